@@ -1,0 +1,1 @@
+//! C ABI library librps3 for PLC and legacy C code

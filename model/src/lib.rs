@@ -1,0 +1,29 @@
+//! The data of the 3-RPS model of MODEL.md: validated robot parameters, motion states,
+//! the outputs every engine produces, and the errors they report.
+//!
+//! This crate computes no dynamics. It is shared by the reference solver, the symbolic
+//! generator, the generated kernels, the C ABI and the FMUs, so that all of them read the
+//! same parameter files, agree on one flat parameter layout and apply the same pose checks.
+//!
+//! # Example
+//! ```
+//! use rps3_model::{Params, paper_state};
+//! let p = Params::paper();
+//! assert_eq!(p.get().platform.mass, 1821.55);
+//! let s = paper_state(0.0);
+//! assert_eq!(s.q, [0.516, 0.0, 0.03]);
+//! ```
+
+mod layout;
+mod load;
+mod output;
+mod params;
+mod state;
+mod validate;
+
+pub use layout::{param_index, N_PARAMS, PARAM_NAMES};
+pub use load::{LoadError, Format};
+pub use output::{check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, DET_JA_MIN, N_INVERSE_OUT};
+pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_TOML};
+pub use state::{paper_state, PaperTrajectory, State, STATE_NAMES};
+pub use validate::{ParamError, ParamErrors};

@@ -1,0 +1,112 @@
+//! What the engines return, the errors they report, and the pose checks they share.
+
+/// Singularity threshold on `|det JA|` (units m^2: JA's columns are m/m, m/rad, m/rad).
+///
+/// Why this value: the driving forces are `J̄^T W` with `J̄ = J2A JA^-1`, so they scale with
+/// `1/det JA`. Over the paper's workspace `|det JA|` stays between about 0.5 and 2 m^2, so a
+/// determinant of 1e-6 m^2 means forces amplified by roughly 1e6 over the nominal ones
+/// (above 1e9 N for this robot) and a relative error of about 1e-10 (the rounding of the
+/// chain, 1e-16, times the amplification squared through the inverse) in what remains: past
+/// that the numbers no longer describe a physical robot, so they are an error, not output.
+pub const DET_JA_MIN: f64 = 1e-6;
+
+/// Number of values in [`InverseOutput::to_array`].
+pub const N_INVERSE_OUT: usize = 17;
+
+/// Inverse dynamics of one state.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct InverseOutput {
+    /// Actuator forces F1..F3 (N), positive extends the leg.
+    pub force: [f64; 3],
+    /// Leg lengths l_i (m), joint centre to joint centre.
+    pub leg_len: [f64; 3],
+    /// Leg rates (m/s).
+    pub leg_rate: [f64; 3],
+    /// Leg accelerations (m/s^2).
+    pub leg_acc: [f64; 3],
+    /// The dependent coordinates x, y of the platform (m) and their rates (m/s).
+    pub x: f64,
+    pub y: f64,
+    pub xd: f64,
+    pub yd: f64,
+    /// det JA (m^2); see [`DET_JA_MIN`].
+    pub det_ja: f64,
+}
+
+impl InverseOutput {
+    /// Flat layout: F1..3, L1..3, Ld1..3, Ldd1..3, x, y, xd, yd, detJA.
+    pub fn to_array(&self) -> [f64; N_INVERSE_OUT] {
+        let mut a = [0.0; N_INVERSE_OUT];
+        a[..3].copy_from_slice(&self.force);
+        a[3..6].copy_from_slice(&self.leg_len);
+        a[6..9].copy_from_slice(&self.leg_rate);
+        a[9..12].copy_from_slice(&self.leg_acc);
+        a[12..].copy_from_slice(&[self.x, self.y, self.xd, self.yd, self.det_ja]);
+        a
+    }
+
+    pub fn from_array(a: &[f64; N_INVERSE_OUT]) -> InverseOutput {
+        let v3 = |i: usize| [a[i], a[i + 1], a[i + 2]];
+        InverseOutput {
+            force: v3(0),
+            leg_len: v3(3),
+            leg_rate: v3(6),
+            leg_acc: v3(9),
+            x: a[12],
+            y: a[13],
+            xd: a[14],
+            yd: a[15],
+            det_ja: a[16],
+        }
+    }
+}
+
+/// Forward dynamics of one state: `qdd = M^-1 (F - h)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForwardOutput {
+    /// Second derivatives of (z, beta, gamma).
+    pub qdd: [f64; 3],
+    /// `M = dF/dqdd`, rows F1..F3, columns zdd, betadd, gammadd.
+    pub mass_matrix: [[f64; 3]; 3],
+    /// `h = F(qdd = 0)`.
+    pub bias: [f64; 3],
+}
+
+/// Why an engine refused a state.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum EvalError {
+    #[error("non-finite input: {name} = {value}")]
+    NonFiniteInput { name: &'static str, value: f64 },
+    #[error("singular pose: |det JA| = {det_ja:e} m^2 is below the threshold {DET_JA_MIN:e}")]
+    Singular { det_ja: f64 },
+    #[error("leg {leg} has non-positive length {length} m")]
+    LegLength { leg: usize, length: f64 },
+    #[error("singular mass matrix: det M = {det_m:e}")]
+    SingularMass { det_m: f64 },
+    #[error("the result is not finite ({name} = {value}); the state is out of range")]
+    NonFiniteOutput { name: &'static str, value: f64 },
+}
+
+/// Checks inputs for finiteness; `names` label the values in the message.
+pub fn check_finite(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {
+    for (v, name) in values.iter().zip(names) {
+        if !v.is_finite() {
+            return Err(EvalError::NonFiniteInput { name, value: *v });
+        }
+    }
+    Ok(())
+}
+
+/// The pose checks every engine applies after evaluating: positive leg lengths, then
+/// `|det JA| >= DET_JA_MIN`. A NaN determinant fails too.
+pub fn check_pose(det_ja: f64, leg_len: &[f64; 3]) -> Result<(), EvalError> {
+    for (i, &l) in leg_len.iter().enumerate() {
+        if !(l > 0.0) {
+            return Err(EvalError::LegLength { leg: i + 1, length: l });
+        }
+    }
+    if !(det_ja.abs() >= DET_JA_MIN) {
+        return Err(EvalError::Singular { det_ja });
+    }
+    Ok(())
+}

@@ -1,0 +1,106 @@
+//! The parameter file (MODEL.md section 8) and the validated `Params` built from it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::validate::{validate, ParamErrors};
+
+/// The paper's robot (MODEL.md section 8), as shipped in `params/paper.toml`.
+pub const PAPER_TOML: &str = include_str!("../../params/paper.toml");
+
+/// The platform: mass, inertia about its centre of mass in frame B, and the external
+/// wrench (in B, applied at the centre of mass).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Platform {
+    pub mass: f64,
+    pub inertia: [[f64; 3]; 3],
+    pub external_force: [f64; 3],
+    pub external_torque: [f64; 3],
+}
+
+/// One of the two leg parts (cylinder or piston); both are axisymmetric.
+///
+/// `com` is the distance of the centre of mass from the revolute joint for the cylinder
+/// (`com_from_base`) and from the spherical joint for the piston (`com_from_tip`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegPart {
+    pub mass: f64,
+    pub com: f64,
+    pub inertia_transverse: f64,
+    pub inertia_axial: f64,
+}
+
+/// Leg attachment points: `base` = a_i in frame A, `platform` = b_i in frame B.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LegGeometry {
+    pub base: [f64; 3],
+    pub platform: [f64; 3],
+}
+
+/// The contents of a parameter file, not yet validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamFile {
+    pub gravity: [f64; 3],
+    pub platform: Platform,
+    pub cylinder: LegPart,
+    pub piston: LegPart,
+    /// Exactly three legs once validated.
+    pub legs: Vec<LegGeometry>,
+}
+
+/// A parameter set that passed every rule of [`validate`](crate::ParamErrors): it cannot be
+/// built invalid, so the engines never check it again.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Params(ParamFile);
+
+impl Params {
+    /// Validates `file`; every problem is reported at once.
+    pub fn new(file: ParamFile) -> Result<Params, ParamErrors> {
+        validate(&file, None)?;
+        Ok(Params(file))
+    }
+
+    /// Like [`Params::new`], with `source` (a file name) named in every message.
+    pub fn with_source(file: ParamFile, source: &str) -> Result<Params, ParamErrors> {
+        validate(&file, Some(source))?;
+        Ok(Params(file))
+    }
+
+    /// The paper's robot, the embedded default.
+    pub fn paper() -> Params {
+        crate::load::parse_str(PAPER_TOML, crate::Format::Toml, "params/paper.toml")
+            .expect("the embedded paper parameters are valid")
+    }
+
+    pub fn get(&self) -> &ParamFile {
+        &self.0
+    }
+
+    pub fn into_inner(self) -> ParamFile {
+        self.0
+    }
+
+    /// The flat layout shared by every engine (see [`PARAM_NAMES`](crate::PARAM_NAMES)).
+    pub fn to_array(&self) -> [f64; crate::N_PARAMS] {
+        crate::layout::to_array(&self.0)
+    }
+
+    /// Builds and validates a parameter set from the flat layout.
+    pub fn from_array(values: &[f64; crate::N_PARAMS]) -> Result<Params, ParamErrors> {
+        Params::new(crate::layout::from_array(values))
+    }
+}
+
+impl ParamFile {
+    /// The file in the TOML format of MODEL.md section 8.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(&crate::load::FileRepr::from(self)).expect("parameters serialise to TOML")
+    }
+
+    /// The file in the JSON format (same structure as the TOML).
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(&crate::load::FileRepr::from(self))
+            .expect("parameters serialise to JSON")
+    }
+}

@@ -1,0 +1,181 @@
+//! The validation rules of a parameter set. Every rule that fails adds one [`ParamError`];
+//! all of them are reported together.
+
+use std::fmt;
+
+use nalgebra::{Matrix3, SymmetricEigen};
+
+use crate::layout::{to_array, N_PARAMS, PARAM_NAMES};
+use crate::params::ParamFile;
+
+/// Relative tolerance for the symmetry of the platform inertia.
+const SYMMETRY_TOL: f64 = 1e-9;
+/// Absolute tolerance (metres) of the geometry requirement of MODEL.md section 1.
+const GEOMETRY_TOL: f64 = 1e-12;
+
+/// One problem in a parameter set: where (`source`, `key`), what was found, what was expected.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParamError {
+    /// The file name, or `<parameters>` for values that did not come from a file.
+    pub source: String,
+    /// The key path, e.g. `leg[2].platform[1]` (1-based indices).
+    pub key: String,
+    pub value: String,
+    pub expected: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {} = {}: expected {}", self.source, self.key, self.value, self.expected)
+    }
+}
+
+/// All problems found in one parameter set (never empty).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParamErrors(pub Vec<ParamError>);
+
+impl fmt::Display for ParamErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.0.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ParamErrors {}
+
+struct Checker {
+    source: String,
+    errors: Vec<ParamError>,
+}
+
+impl Checker {
+    fn fail(&mut self, key: &str, value: impl fmt::Display, expected: impl Into<String>) {
+        self.errors.push(ParamError {
+            source: self.source.clone(),
+            key: key.to_string(),
+            value: value.to_string(),
+            expected: expected.into(),
+        });
+    }
+
+    fn positive(&mut self, key: &str, v: f64) {
+        if v.is_finite() && v <= 0.0 {
+            self.fail(key, v, "a mass > 0");
+        }
+    }
+
+    fn non_negative(&mut self, key: &str, v: f64, what: &str) {
+        if v.is_finite() && v < 0.0 {
+            self.fail(key, v, format!("{what} >= 0"));
+        }
+    }
+}
+
+pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<(), ParamErrors> {
+    let mut c = Checker { source: source.unwrap_or("<parameters>").to_string(), errors: Vec::new() };
+
+    if f.legs.len() != 3 {
+        c.fail("leg", format!("{} [[leg]] entries", f.legs.len()), "exactly 3 [[leg]] entries");
+    }
+    let values = to_array(f);
+    let n_values = if f.legs.len() == 3 { N_PARAMS } else { 27 };
+    for (name, v) in PARAM_NAMES.iter().zip(values).take(n_values) {
+        if !v.is_finite() {
+            c.fail(name, v, "a finite number");
+        }
+    }
+
+    c.positive("platform.mass", f.platform.mass);
+    for (name, part, com) in
+        [("cylinder", &f.cylinder, "com_from_base"), ("piston", &f.piston, "com_from_tip")]
+    {
+        c.positive(&format!("{name}.mass"), part.mass);
+        c.non_negative(&format!("{name}.{com}"), part.com, "a centre-of-mass offset");
+        c.non_negative(&format!("{name}.inertia_transverse"), part.inertia_transverse, "an inertia");
+        c.non_negative(&format!("{name}.inertia_axial"), part.inertia_axial, "an inertia");
+        let (ia, it) = (part.inertia_axial, part.inertia_transverse);
+        if ia.is_finite() && it.is_finite() && ia > 2.0 * it {
+            c.fail(
+                &format!("{name}.inertia_axial"),
+                ia,
+                format!("<= 2 x {name}.inertia_transverse = {} (a rigid axisymmetric body)", 2.0 * it),
+            );
+        }
+    }
+    platform_inertia(&mut c, &f.platform.inertia);
+    if f.legs.len() == 3 {
+        geometry(&mut c, f);
+    }
+
+    if c.errors.is_empty() {
+        Ok(())
+    } else {
+        Err(ParamErrors(c.errors))
+    }
+}
+
+fn platform_inertia(c: &mut Checker, i: &[[f64; 3]; 3]) {
+    if i.iter().flatten().any(|v| !v.is_finite()) {
+        return; // already reported element by element
+    }
+    let scale = i.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut symmetric = true;
+    for (r, s) in [(0, 1), (0, 2), (1, 2)] {
+        if (i[r][s] - i[s][r]).abs() > SYMMETRY_TOL * scale {
+            symmetric = false;
+            c.fail(
+                &format!("platform.inertia[{},{}]", r + 1, s + 1),
+                i[r][s],
+                format!(
+                    "equal to platform.inertia[{},{}] = {} (the inertia is symmetric, to {SYMMETRY_TOL:e} relative)",
+                    s + 1,
+                    r + 1,
+                    i[s][r]
+                ),
+            );
+        }
+    }
+    if !symmetric {
+        return;
+    }
+    let m = Matrix3::from_fn(|r, s| i[r][s]);
+    let eig = SymmetricEigen::new(m).eigenvalues;
+    let mut e = [eig[0], eig[1], eig[2]];
+    e.sort_by(f64::total_cmp);
+    let shown = format!("{i:?} (principal moments {:?})", e);
+    if e[0] <= 0.0 {
+        c.fail("platform.inertia", shown, "a positive definite matrix");
+    } else if e[0] + e[1] < e[2] * (1.0 - 1e-12) {
+        c.fail(
+            "platform.inertia",
+            shown,
+            "principal moments that satisfy the triangle inequality (I1 + I2 >= I3)",
+        );
+    }
+}
+
+fn geometry(c: &mut Checker, f: &ParamFile) {
+    let (l2, l3) = (&f.legs[1], &f.legs[2]);
+    let pairs = [
+        ("leg[3].base[2]", l3.base[1], "leg[2].base[2]", l2.base[1]),
+        ("leg[3].platform[2]", l3.platform[1], "leg[2].platform[2]", l2.platform[1]),
+        ("leg[3].platform[3]", l3.platform[2], "leg[2].platform[3]", l2.platform[2]),
+    ];
+    for (key, v, other, w) in pairs {
+        if v.is_finite() && w.is_finite() && (v - w).abs() > GEOMETRY_TOL {
+            c.fail(
+                key,
+                v,
+                format!(
+                    "equal to {other} = {w} within {GEOMETRY_TOL:e} (MODEL.md section 1: legs 2 and 3 \
+                     must be mirror images, or the platform cannot keep alpha = 0)"
+                ),
+            );
+        }
+    }
+}

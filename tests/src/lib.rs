@@ -1,0 +1,1 @@
+//! Cross-crate tests: golden files, C harness, freshness of generated files
