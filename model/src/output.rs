@@ -2,12 +2,14 @@
 
 /// Singularity threshold on `|det JA|` (units m^2: JA's columns are m/m, m/rad, m/rad).
 ///
-/// Why this value: the driving forces are `J̄^T W` with `J̄ = J2A JA^-1`, so they scale with
-/// `1/det JA`. Over the paper's workspace `|det JA|` stays between about 0.5 and 2 m^2, so a
-/// determinant of 1e-6 m^2 means forces amplified by roughly 1e6 over the nominal ones
-/// (above 1e9 N for this robot) and a relative error of about 1e-10 (the rounding of the
-/// chain, 1e-16, times the amplification squared through the inverse) in what remains: past
-/// that the numbers no longer describe a physical robot, so they are an error, not output.
+/// Why this value: the driving forces are `J̄^T W` with `J̄ = J2A JA^-1`, so they grow like
+/// `1/det JA`. Over the paper's workspace (z in 0.45..0.58 m, |beta|, |gamma| <= 0.06 rad)
+/// `|det JA|` stays between 1.25 and 1.81 m^2; the nearest singular pose of the paper's robot
+/// is at z = 0.061 m (legs folded down). At `|det JA| = 1e-6` the forces are amplified about
+/// 1e6 times over the nominal ones (some 1e10 N for this robot) and the rounding error of the
+/// chain (1e-16 relative, amplified by the condition number squared through the inverse)
+/// reaches 1e-4 relative: past that the numbers no longer describe a robot, so they are an
+/// error, not output.
 pub const DET_JA_MIN: f64 = 1e-6;
 
 /// Number of values in [`InverseOutput::to_array`].

@@ -99,7 +99,7 @@ pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<(), ParamE
         c.non_negative(&format!("{name}.inertia_transverse"), part.inertia_transverse, "an inertia");
         c.non_negative(&format!("{name}.inertia_axial"), part.inertia_axial, "an inertia");
         let (ia, it) = (part.inertia_axial, part.inertia_transverse);
-        if ia.is_finite() && it.is_finite() && ia > 2.0 * it {
+        if ia.is_finite() && it >= 0.0 && it.is_finite() && ia > 2.0 * it {
             c.fail(
                 &format!("{name}.inertia_axial"),
                 ia,
