@@ -491,3 +491,86 @@ class Rps3MuJoCo:
             solve_residual=float(residual), rank=rank, cond=float(sv[0] / sv[-1]),
             pos_residual=float(pos_residual), vel_residual=float(vel_residual), acc_residual=float(acc_residual),
             jacobian_mismatch=float(np.max(np.abs(J - J_sites))), rne_mismatch=float(rne_mismatch))
+
+
+# --------------------------------------------------------------------------------------------
+# Talking to `rpsgen solve` (the comparisons of test_mujoco.py and verify_plot.py)
+# --------------------------------------------------------------------------------------------
+
+STATE_COLUMNS = ("z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd")
+
+
+class RpsgenError(RuntimeError):
+    """`rpsgen solve` is missing, failed, or wrote output this module cannot read."""
+
+
+def default_rpsgen() -> Path:
+    """The binary under test: $RPSGEN, else target/release/rpsgen of this repository."""
+    import os
+    env = os.environ.get("RPSGEN")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "target" / "release" / "rpsgen"
+
+
+def read_csv(path) -> dict:
+    """A numeric CSV file as {column name: float array}."""
+    import csv
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise RpsgenError(f"{path}: empty CSV file")
+    header, body = rows[0], [r for r in rows[1:] if r]
+    try:
+        data = np.array([[float(v) for v in r] for r in body], dtype=float).reshape(len(body), len(header))
+    except ValueError as e:
+        raise RpsgenError(f"{path}: not a numeric CSV with {len(header)} columns: {e}") from e
+    return {name: data[:, j] for j, name in enumerate(header)}
+
+
+def write_trajectory_csv(path, t, q, qd, qdd) -> None:
+    """The trajectory format of `rpsgen solve --trajectory`, with round-trip float precision."""
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("t," + ",".join(STATE_COLUMNS) + "\n")
+        for k in range(len(t)):
+            vals = [t[k], *q[k], *qd[k], *qdd[k]]
+            f.write(",".join(repr(float(v)) for v in vals) + "\n")
+
+
+def states_from_columns(cols: dict):
+    """(q, qd, qdd) arrays (n x 3 each) from a trajectory CSV read by `read_csv`."""
+    missing = [c for c in STATE_COLUMNS if c not in cols]
+    if missing:
+        raise RpsgenError(f"trajectory CSV lacks column(s) {missing}")
+    s = np.column_stack([cols[c] for c in STATE_COLUMNS])
+    return s[:, 0:3], s[:, 3:6], s[:, 6:9]
+
+
+def run_rpsgen_solve(rpsgen, args, workdir) -> dict:
+    """Runs `rpsgen solve ARGS --output FILE` and returns the output columns."""
+    import subprocess
+    rpsgen = Path(rpsgen)
+    if not rpsgen.is_file():
+        raise RpsgenError(f"rpsgen binary not found at {rpsgen}: build it with "
+                          "`cargo build --release -p rpsgen`, or set RPSGEN to its path")
+    out = Path(workdir) / "rpsgen_out.csv"
+    cmd = [str(rpsgen), "solve", *map(str, args), "--output", str(out)]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if proc.returncode != 0:
+        raise RpsgenError(f"`{' '.join(cmd)}` failed with exit code {proc.returncode}:\n{proc.stderr}")
+    cols = read_csv(out)
+    missing = [c for c in ("t", "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y") if c not in cols]
+    if missing:
+        raise RpsgenError(f"`{' '.join(cmd)}` output lacks column(s) {missing}; header: {list(cols)}")
+    return cols
+
+
+def solve_many(sim: Rps3MuJoCo, q, qd, qdd):
+    """MuJoCo solutions for n states (rows of q, qd, qdd)."""
+    return [sim.solve(q[k], qd[k], qdd[k]) for k in range(len(q))]
+
+
+def relative_force_error(forces_a, forces_b) -> np.ndarray:
+    """Per state: max_i |F_a,i - F_b,i| / max_i |F_b,i| (the force vector's relative error)."""
+    forces_a, forces_b = np.asarray(forces_a), np.asarray(forces_b)
+    return np.max(np.abs(forces_a - forces_b), axis=1) / np.max(np.abs(forces_b), axis=1)

@@ -1,0 +1,281 @@
+"""rpsgen against MuJoCo, an independent multibody engine (issue 8).
+
+The MuJoCo model and the 12x12 solve for actuator and spherical-joint forces are in
+rps3_mujoco.py. These tests check, in this order:
+- that the MuJoCo model is put into exactly the intended state (the free-joint velocity
+  convention, leg directions), and that the solve is well posed (rank 12, tiny residual)
+  with the loop constraints closed at position, velocity and acceleration level;
+- MuJoCo against the normative numbers of MODEL.md section 9 and tests/fixtures/h2_expected.csv;
+- MuJoCo against `rpsgen solve` (binary: $RPSGEN, default target/release/rpsgen) on the paper
+  trajectory, on random states, and on h2 (external wrench, tilted gravity): 1e-9 relative;
+- that the comparison has teeth: a piston mass changed by 1% fails it.
+
+Run: `.venv/bin/python -m pytest tests/python/test_mujoco.py -rP` (-rP prints the measured numbers).
+A missing rpsgen binary is a test failure, not a skip.
+"""
+
+import math
+import sys
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import rps3_mujoco as rm  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+PAPER_PARAMS = REPO / "params" / "paper.toml"
+H2_PARAMS = REPO / "tests" / "fixtures" / "h2.toml"
+H2_STATES = REPO / "tests" / "fixtures" / "h2_states.csv"
+H2_EXPECTED = REPO / "tests" / "fixtures" / "h2_expected.csv"
+
+#: Relative agreement required between rpsgen and MuJoCo (issue 8), per state:
+#: max_i |dF_i| / max_i |F_i|.
+FORCE_RTOL = 1e-9
+#: Leg lengths, rates and x, y are pure kinematics; both sides evaluate closed forms.
+KINEMATICS_ATOL = 1e-12
+#: Paper trajectory for the rpsgen comparison (Table 3, 0..20 s as in the paper's Fig. 8).
+PAPER_T_END, PAPER_DT = 20.0, 0.01
+
+
+@pytest.fixture(scope="module")
+def paper_sim():
+    return rm.Rps3MuJoCo.from_file(PAPER_PARAMS)
+
+
+@pytest.fixture(scope="module")
+def h2_sim():
+    return rm.Rps3MuJoCo.from_file(H2_PARAMS)
+
+
+@pytest.fixture(scope="module")
+def h2_states():
+    return rm.states_from_columns(rm.read_csv(H2_STATES))
+
+
+@pytest.fixture(scope="module")
+def rpsgen():
+    path = rm.default_rpsgen()
+    if not path.is_file():
+        pytest.fail(f"rpsgen binary not found at {path}: build it with `cargo build --release -p rpsgen` "
+                    "or set RPSGEN to its path (the MuJoCo comparison cannot run without it)")
+    return path
+
+
+def paper_states(times):
+    states = [rm.paper_state(t) for t in times]
+    return tuple(np.array([s[j] for s in states]) for j in range(3))
+
+
+def random_states(seed, n):
+    """States around the nominal pose, inside the workspace of both robots."""
+    rng = np.random.default_rng(seed)
+    q = np.column_stack([rng.uniform(0.47, 0.56, n), rng.uniform(-0.04, 0.04, n), rng.uniform(-0.04, 0.04, n)])
+    qd = np.column_stack([rng.uniform(-0.1, 0.1, n), rng.uniform(-0.08, 0.08, n), rng.uniform(-0.08, 0.08, n)])
+    qdd = np.column_stack([rng.uniform(-0.5, 0.5, n), rng.uniform(-0.4, 0.4, n), rng.uniform(-0.4, 0.4, n)])
+    return q, qd, qdd
+
+
+def forces_of(solutions):
+    return np.array([s.force for s in solutions])
+
+
+def rpsgen_forces(cols):
+    return np.column_stack([cols["F1"], cols["F2"], cols["F3"]])
+
+
+def compare_with_rpsgen(label, solutions, cols):
+    """Asserts force agreement (FORCE_RTOL) and kinematic agreement; returns the max relative error."""
+    n = len(solutions)
+    assert len(cols["t"]) == n, f"{label}: rpsgen wrote {len(cols['t'])} rows, expected {n}"
+    rel = rm.relative_force_error(rpsgen_forces(cols), forces_of(solutions))
+    worst = int(np.argmax(rel))
+    kin_ours = np.array([[*s.leg_len, *s.leg_rate, s.x, s.y] for s in solutions])
+    kin_theirs = np.column_stack([cols[c] for c in ("L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y")])
+    kin_err = float(np.max(np.abs(kin_ours - kin_theirs)))
+    print(f"{label}: {n} states, max relative force difference {rel.max():.3e} (row {worst}), "
+          f"max |kinematics difference| {kin_err:.3e}")
+    assert rel.max() <= FORCE_RTOL, (
+        f"{label}: rpsgen and MuJoCo forces differ by {rel.max():.3e} relative at row {worst} "
+        f"(rpsgen {rpsgen_forces(cols)[worst]}, MuJoCo {solutions[worst].force}), tolerance {FORCE_RTOL}")
+    assert kin_err <= KINEMATICS_ATOL, f"{label}: leg lengths/rates or x, y differ by {kin_err:.3e}"
+    return float(rel.max())
+
+
+# --------------------------------------------------------------------------------------------
+# The MuJoCo side on its own
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("which", ["paper", "h2"])
+def test_mujoco_state_is_the_intended_one(which, paper_sim, h2_sim, h2_states):
+    """qpos/qvel mean what exact_kinematics says: pose, free-joint velocity convention
+    (linear in world, angular in the body frame), and legs along s_i with length l_i."""
+    sim = paper_sim if which == "paper" else h2_sim
+    q, qd, qdd = paper_states([0.0, 1.0, 2.5]) if which == "paper" else tuple(a[:5] for a in h2_states)
+    m, d, p = sim.model, sim.data, sim.params
+    for k in range(len(q)):
+        kin = sim.set_state(q[k], qd[k], qdd[k])
+        beta, gamma = q[k][1], q[k][2]
+        cb, sb, cg, sg = math.cos(beta), math.sin(beta), math.cos(gamma), math.sin(gamma)
+        R = np.array([[cb, sb * sg, sb * cg], [0.0, cg, -sg], [-sb, cb * sg, cb * cg]])
+        assert np.max(np.abs(d.xmat[sim.platform].reshape(3, 3) - R)) < 1e-15
+        assert np.max(np.abs(d.xpos[sim.platform] - kin.P)) < 1e-15
+        vel = np.zeros(6)  # (angular, linear) in world, at the body origin (= platform com)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, sim.platform, vel, 0)
+        w_B = np.array([cb * qd[k][2], qd[k][1], -sb * qd[k][2]])  # MODEL.md section 3
+        assert np.max(np.abs(vel[:3] - w_B)) < 1e-15
+        assert np.max(np.abs(vel[3:] - kin.qvel[:3])) < 1e-15
+        for i, (s1, s2) in enumerate(sim.sites):
+            L = kin.P + R @ p.b[i] - p.a[i]
+            assert np.max(np.abs(d.site_xpos[s2] - p.a[i] - L)) < 1e-14, f"leg {i + 1} tip is not at b_i"
+            assert abs(np.linalg.norm(L) - kin.leg_len[i]) < 1e-15
+
+
+@pytest.mark.parametrize("which", ["paper", "h2", "random"])
+def test_solve_is_well_posed_and_constraints_closed(which, paper_sim, h2_sim, h2_states):
+    sim = h2_sim if which == "h2" else paper_sim
+    if which == "paper":
+        states = paper_states(np.linspace(0.0, 20.0, 41))
+    elif which == "h2":
+        states = h2_states
+    else:
+        states = random_states(8, 40)
+    sols = rm.solve_many(sim, *states)
+    worst = {name: max(getattr(s, name) for s in sols)
+             for name in ("solve_residual", "cond", "pos_residual", "vel_residual", "acc_residual",
+                          "jacobian_mismatch", "rne_mismatch")}
+    ranks = sorted({s.rank for s in sols})
+    print(f"{which}: {len(sols)} states, ranks {ranks}, worst: " + ", ".join(f"{k} {v:.3e}" for k, v in worst.items()))
+    assert ranks == [12], f"12x12 system [B J^T] not of full rank: ranks {ranks}"
+    assert worst["cond"] < 1e4
+    assert worst["solve_residual"] < 1e-14
+    assert worst["pos_residual"] < 1e-14  # m
+    assert worst["vel_residual"] < 1e-14  # m/s
+    assert worst["acc_residual"] < 1e-13  # m/s^2
+    assert worst["jacobian_mismatch"] < 1e-14  # efc_J rows are J(b_i on platform) - J(tip of piston i)
+    assert worst["rne_mismatch"] < 1e-13
+
+
+def test_inconsistent_state_is_visible_in_the_residuals(paper_sim):
+    """The residual checks can fail: an acceleration off the constraint manifold shows."""
+    q, qd, qdd = rm.paper_state(1.0)
+    sol = paper_sim.solve(q, qd, qdd)
+    m, d = paper_sim.model, paper_sim.data
+    qacc = np.zeros(m.nv)
+    qacc[paper_sim.dof_index] = rm.exact_kinematics(paper_sim.params, q, qd, qdd).qacc
+    qacc[paper_sim.slide_dof[0]] += 1e-6  # piston 1 accelerates, the platform does not follow
+    J = d.efc_J.reshape(d.nefc, m.nv)
+    s1, s2 = paper_sim.sites[0]
+    jd1, jd2 = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    mujoco.mj_jacDot(m, d, jd1, None, d.site_xpos[s1].copy(), m.site_bodyid[s1])
+    mujoco.mj_jacDot(m, d, jd2, None, d.site_xpos[s2].copy(), m.site_bodyid[s2])
+    jd = jd1 - jd2
+    assert sol.acc_residual < 1e-13
+    assert np.max(np.abs(J[:3] @ qacc + jd @ d.qvel)) > 1e-7
+
+
+def test_mujoco_matches_model_md_checkpoints(paper_sim):
+    """MODEL.md section 9 (paper parameters), derived there by Lagrange and by the chain."""
+    expected = {0.0: [8603.855443215, 4696.157586098, 4696.157586098],
+                math.pi / 2: [8498.678683949, 2470.346309658, 7152.317121138],
+                2.0: [8473.619479031, 2291.498561751, 7397.340424732]}
+    worst = 0.0
+    for t, F in expected.items():
+        sol = paper_sim.solve(*rm.paper_state(t))
+        worst = max(worst, rm.relative_force_error([sol.force], [F])[0])
+    static = paper_sim.solve([0.516, 0.0, 0.0], [0.0] * 3, [0.0] * 3)
+    worst = max(worst, rm.relative_force_error([static.force], [[8525.551092122, 4777.652493743, 4777.652493743]])[0])
+    print(f"MODEL.md section 9 forces: max relative difference {worst:.3e}")
+    assert worst < FORCE_RTOL
+
+    at0 = paper_sim.solve(*rm.paper_state(0.0))
+    assert np.max(np.abs(at0.leg_len - [0.36869987, 0.49172594, 0.49172594])) < 5e-9
+    assert abs(at0.x) < 5e-9 and abs(at0.y - 0.07724583) < 5e-9
+
+    # M = dF/dqdd at t = 0: F is affine in qdd, so columns are F(qdd = e_j) - F(qdd = 0).
+    q, qd, _ = rm.paper_state(0.0)
+    f0 = paper_sim.solve(q, qd, [0.0] * 3).force
+    M = np.column_stack([paper_sim.solve(q, qd, np.eye(3)[j]).force - f0 for j in range(3)])
+    M_expected = np.array([[874.358083712, 0.0, -880.717133258],
+                           [480.047706725, 8357.200523449, 440.165063124],
+                           [480.047706725, -8357.200523449, 440.165063124]])
+    err = np.max(np.abs(M - M_expected)) / np.max(np.abs(M_expected))
+    print(f"MODEL.md section 9 mass matrix: max relative difference {err:.3e}")
+    assert err < FORCE_RTOL
+
+
+def test_mujoco_matches_h2_fixture(h2_sim, h2_states):
+    """tests/fixtures/h2_expected.csv: external wrench and tilted gravity, 40 states."""
+    exp = rm.read_csv(H2_EXPECTED)
+    sols = rm.solve_many(h2_sim, *h2_states)
+    rel = rm.relative_force_error(forces_of(sols), np.column_stack([exp["F1"], exp["F2"], exp["F3"]]))
+    kin = np.array([[*s.leg_len, s.x, s.y] for s in sols])
+    kin_err = np.max(np.abs(kin - np.column_stack([exp[c] for c in ("L1", "L2", "L3", "x", "y")])))
+    print(f"h2 fixture: max relative force difference {rel.max():.3e}, max |L, x, y difference| {kin_err:.3e}")
+    assert rel.max() < FORCE_RTOL
+    assert kin_err < KINEMATICS_ATOL
+
+
+def test_wrong_piston_mass_fails_against_fixture(h2_sim, h2_states):
+    """Teeth, without rpsgen: the h2 fixture rejects a MuJoCo model whose piston is 1% heavier."""
+    wrong = rm.Rps3MuJoCo(h2_sim.params.replace(m_p=h2_sim.params.m_p * 1.01))
+    exp = rm.read_csv(H2_EXPECTED)
+    rel = rm.relative_force_error(forces_of(rm.solve_many(wrong, *h2_states)),
+                                  np.column_stack([exp["F1"], exp["F2"], exp["F3"]]))
+    print(f"h2 fixture, piston mass +1%: max relative force difference {rel.max():.3e}")
+    assert rel.max() > 100 * FORCE_RTOL
+
+
+def test_bad_parameter_file_is_reported(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(PAPER_PARAMS.read_text().replace("com_from_tip", "com_from_top"))
+    with pytest.raises(rm.ParamError, match=r"bad.toml: unknown key\(s\) \['com_from_top'\] in \[piston\]"):
+        rm.load_params(bad)
+
+
+# --------------------------------------------------------------------------------------------
+# rpsgen against MuJoCo
+# --------------------------------------------------------------------------------------------
+
+
+def paper_run(rpsgen, tmp_path):
+    cols = rm.run_rpsgen_solve(rpsgen, ["--paper", "--t-end", PAPER_T_END, "--dt", PAPER_DT], tmp_path)
+    n = int(round(PAPER_T_END / PAPER_DT)) + 1
+    assert len(cols["t"]) == n, f"rpsgen --paper wrote {len(cols['t'])} rows, expected {n}"
+    assert np.max(np.abs(cols["t"] - PAPER_DT * np.arange(n))) < 1e-9
+    return cols
+
+
+def test_paper_trajectory_matches_rpsgen(rpsgen, paper_sim, tmp_path):
+    cols = paper_run(rpsgen, tmp_path)
+    compare_with_rpsgen("paper trajectory", rm.solve_many(paper_sim, *paper_states(cols["t"])), cols)
+
+
+@pytest.mark.parametrize("which", ["paper", "h2"])
+def test_random_states_match_rpsgen(which, rpsgen, paper_sim, h2_sim, tmp_path):
+    sim, params = (paper_sim, PAPER_PARAMS) if which == "paper" else (h2_sim, H2_PARAMS)
+    q, qd, qdd = random_states(20261213 if which == "paper" else 42, 200)
+    traj = tmp_path / "random.csv"
+    rm.write_trajectory_csv(traj, np.arange(len(q), dtype=float), q, qd, qdd)
+    cols = rm.run_rpsgen_solve(rpsgen, ["--params", params, "--trajectory", traj], tmp_path)
+    compare_with_rpsgen(f"random states, {which} parameters", rm.solve_many(sim, q, qd, qdd), cols)
+
+
+def test_h2_states_match_rpsgen(rpsgen, h2_sim, h2_states, tmp_path):
+    cols = rm.run_rpsgen_solve(rpsgen, ["--params", H2_PARAMS, "--trajectory", H2_STATES], tmp_path)
+    compare_with_rpsgen("h2 states", rm.solve_many(h2_sim, *h2_states), cols)
+
+
+def test_wrong_piston_mass_fails_against_rpsgen(rpsgen, paper_sim, tmp_path):
+    """Teeth: the same comparison with a MuJoCo piston 1% heavier must fail by far."""
+    cols = paper_run(rpsgen, tmp_path)
+    wrong = rm.Rps3MuJoCo(paper_sim.params.replace(m_p=paper_sim.params.m_p * 1.01))
+    rel = rm.relative_force_error(rpsgen_forces(cols), forces_of(rm.solve_many(wrong, *paper_states(cols["t"]))))
+    print(f"paper trajectory, piston mass +1%: max relative force difference {rel.max():.3e}, "
+          f"min {rel.min():.3e} (tolerance {FORCE_RTOL})")
+    assert rel.max() > 100 * FORCE_RTOL
+    with pytest.raises(AssertionError, match="rpsgen and MuJoCo forces differ"):
+        compare_with_rpsgen("paper trajectory, piston mass +1%", rm.solve_many(wrong, *paper_states(cols["t"])), cols)
