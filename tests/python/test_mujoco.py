@@ -57,11 +57,17 @@ def h2_states():
 
 @pytest.fixture(scope="module")
 def rpsgen():
-    path = rm.default_rpsgen()
-    if not path.is_file():
-        pytest.fail(f"rpsgen binary not found at {path}: build it with `cargo build --release -p rpsgen` "
-                    "or set RPSGEN to its path (the MuJoCo comparison cannot run without it)")
-    return path
+    """The binary's path; a missing binary fails each test that needs it (run_rpsgen)."""
+    return rm.default_rpsgen()
+
+
+def run_rpsgen(rpsgen, args, tmp_path):
+    """`rpsgen solve ARGS`; a missing or failing binary is a test failure with the reason."""
+    try:
+        return rm.run_rpsgen_solve(rpsgen, args, tmp_path)
+    except rm.RpsgenError as e:
+        reason = str(e)
+    pytest.fail(f"{reason}\n(the MuJoCo comparison needs rpsgen; it is not skipped)", pytrace=False)
 
 
 def paper_states(times):
@@ -242,7 +248,7 @@ def test_bad_parameter_file_is_reported(tmp_path):
 
 
 def paper_run(rpsgen, tmp_path):
-    cols = rm.run_rpsgen_solve(rpsgen, ["--paper", "--t-end", PAPER_T_END, "--dt", PAPER_DT], tmp_path)
+    cols = run_rpsgen(rpsgen, ["--paper", "--t-end", PAPER_T_END, "--dt", PAPER_DT], tmp_path)
     n = int(round(PAPER_T_END / PAPER_DT)) + 1
     assert len(cols["t"]) == n, f"rpsgen --paper wrote {len(cols['t'])} rows, expected {n}"
     assert np.max(np.abs(cols["t"] - PAPER_DT * np.arange(n))) < 1e-9
@@ -260,12 +266,12 @@ def test_random_states_match_rpsgen(which, rpsgen, paper_sim, h2_sim, tmp_path):
     q, qd, qdd = random_states(20261213 if which == "paper" else 42, 200)
     traj = tmp_path / "random.csv"
     rm.write_trajectory_csv(traj, np.arange(len(q), dtype=float), q, qd, qdd)
-    cols = rm.run_rpsgen_solve(rpsgen, ["--params", params, "--trajectory", traj], tmp_path)
+    cols = run_rpsgen(rpsgen, ["--params", params, "--trajectory", traj], tmp_path)
     compare_with_rpsgen(f"random states, {which} parameters", rm.solve_many(sim, q, qd, qdd), cols)
 
 
 def test_h2_states_match_rpsgen(rpsgen, h2_sim, h2_states, tmp_path):
-    cols = rm.run_rpsgen_solve(rpsgen, ["--params", H2_PARAMS, "--trajectory", H2_STATES], tmp_path)
+    cols = run_rpsgen(rpsgen, ["--params", H2_PARAMS, "--trajectory", H2_STATES], tmp_path)
     compare_with_rpsgen("h2 states", rm.solve_many(h2_sim, *h2_states), cols)
 
 
