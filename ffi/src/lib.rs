@@ -1,1 +1,38 @@
-//! C ABI library librps3 for PLC and legacy C code
+//! librps3: the 3-RPS inverse and forward dynamics behind a C ABI, for PLC runtimes and
+//! legacy C code. The declarations are in `include/rps3.h`, generated from this crate by
+//! cbindgen (`cargo run -p rps3-ffi --example write_header`).
+//!
+//! Contract of every exported function: it runs behind a panic boundary (a panic becomes
+//! `RPS3_ERR_INTERNAL`), checks every pointer before doing any work, returns a status code,
+//! writes its outputs only on success, and touches no global mutable state, so any number of
+//! threads may call it at once.
+//!
+//! # Example (from Rust, through the same entry points C uses)
+//! ```
+//! use rps3::*;
+//! let mut p = rps3_params::default();
+//! assert_eq!(unsafe { rps3_params_paper(&mut p) }, RPS3_OK);
+//! let (q, qd, qdd) = ([0.516, 0.0, 0.03], [0.0, 0.03, 0.0], [0.0, 0.0, -0.03]);
+//! let mut f = [0.0; 3];
+//! let status = unsafe { rps3_inverse_dynamics(&p, q.as_ptr(), qd.as_ptr(), qdd.as_ptr(), f.as_mut_ptr()) };
+//! assert_eq!(status, RPS3_OK);
+//! // MODEL.md section 9, t = 0.
+//! assert!((f[0] - 8603.855443215).abs() < 1e-6);
+//! ```
+
+#![deny(unsafe_op_in_unsafe_fn)]
+
+mod api;
+mod boundary;
+mod engine;
+mod pkg_config;
+mod status;
+mod types;
+
+pub use api::*;
+pub use pkg_config::{pkg_config, NATIVE_STATIC_LIBS};
+pub use status::*;
+pub use types::*;
+
+/// The crate version as a C string, for rps3_version.
+const VERSION_C: &str = concat!(env!("CARGO_PKG_VERSION"), "\0");

@@ -1,0 +1,310 @@
+//! The exported functions. Each one runs behind [`guard`], checks every pointer before any
+//! work, and writes its outputs only on success (the batch: only the rows before the first
+//! failure), so a failed call leaves the caller's memory as it was.
+
+use std::ffi::{c_char, c_int, CStr};
+use std::path::PathBuf;
+
+use rps3_model::{Params, State};
+
+use crate::boundary::{guard, guard_str, non_null, read, read_struct, write_message};
+use crate::engine;
+use crate::status::*;
+use crate::types::{rps3_output, rps3_params};
+
+/// The validated parameter set of a C struct. The evaluation functions call this on every
+/// call: a struct is plain data that the caller may have edited since it was validated.
+fn checked(p: &rps3_params) -> Result<Params, c_int> {
+    Params::from_array(&p.to_array()).map_err(|_| RPS3_ERR_INVALID_PARAMS)
+}
+
+fn state(q: [f64; 3], qd: [f64; 3], qdd: [f64; 3]) -> State {
+    State { q, qd, qdd }
+}
+
+/// Writes `v` to C memory.
+///
+/// # Safety
+/// `ptr` is non-NULL and points to `N` writable, aligned doubles.
+unsafe fn write<const N: usize>(ptr: *mut f64, v: [f64; N]) {
+    // SAFETY: guaranteed by the caller.
+    unsafe { ptr.cast::<[f64; N]>().write(v) }
+}
+
+/// Fills `*out` with the paper's robot (MODEL.md section 8, the embedded default).
+///
+/// Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL.
+///
+/// # Safety
+/// `out` is NULL or points to a writable rps3_params.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_paper(out: *mut rps3_params) -> c_int {
+    guard(|| {
+        let out = non_null(out)?;
+        let p = rps3_params::from_params(&Params::paper());
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(p) };
+        Ok(())
+    })
+}
+
+/// Reads and validates a parameter file (TOML or JSON, chosen by the extension .toml or
+/// .json) into `*out`.
+///
+/// `err` (may be NULL when `err_len` is 0) receives a NUL-terminated message on failure, cut
+/// to `err_len - 1` bytes; on success it receives "". The message names the file, and for
+/// invalid contents every problem found: key path, value, what was expected.
+///
+/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER (`path` or `out` NULL); RPS3_ERR_IO (the file is
+/// missing or unreadable); RPS3_ERR_INVALID_PARAMS (malformed or invalid contents);
+/// RPS3_ERR_BAD_ARGUMENT (not a .toml or .json name, or a path that is not valid text here).
+/// `*out` is written only on success.
+///
+/// # Safety
+/// `path` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is NULL or
+/// points to `err_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_load(
+    path: *const c_char,
+    out: *mut rps3_params,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    let mut message = String::new();
+    let status = guard(|| {
+        if path.is_null() {
+            message = "rps3_params_load: path is NULL".into();
+            return Err(RPS3_ERR_NULL_POINTER);
+        }
+        if out.is_null() {
+            message = "rps3_params_load: out is NULL".into();
+            return Err(RPS3_ERR_NULL_POINTER);
+        }
+        // SAFETY: non-null and NUL-terminated by the caller's contract.
+        let bytes = unsafe { CStr::from_ptr(path) }.to_bytes();
+        let path = path_from_bytes(bytes).ok_or_else(|| {
+            message = format!(
+                "rps3_params_load: the path {:?} is not a valid file name on this system",
+                String::from_utf8_lossy(bytes)
+            );
+            RPS3_ERR_BAD_ARGUMENT
+        })?;
+        match Params::load(&path) {
+            Ok(p) => {
+                // SAFETY: non-null, writable by the caller's contract.
+                unsafe { out.write(rps3_params::from_params(&p)) };
+                Ok(())
+            }
+            Err(e) => {
+                message = e.to_string();
+                Err(load_status(&e))
+            }
+        }
+    });
+    if status == RPS3_ERR_INTERNAL && message.is_empty() {
+        message = "rps3_params_load: internal error (a bug in librps3)".into();
+    }
+    // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
+    unsafe { write_message(err, err_len, &message) };
+    status
+}
+
+#[cfg(unix)]
+fn path_from_bytes(bytes: &[u8]) -> Option<PathBuf> {
+    use std::os::unix::ffi::OsStrExt;
+    Some(std::ffi::OsStr::from_bytes(bytes).into())
+}
+
+#[cfg(not(unix))]
+fn path_from_bytes(bytes: &[u8]) -> Option<PathBuf> {
+    std::str::from_utf8(bytes).ok().map(PathBuf::from)
+}
+
+/// Checks a parameter set against every rule of the parameter file (finite values, positive
+/// masses, non-negative offsets and inertias, a symmetric positive definite platform inertia
+/// satisfying the triangle inequalities, the mirror geometry of legs 2 and 3).
+///
+/// Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
+/// one per line, each naming the key path (e.g. `leg[2].platform[1]`), the value and what was
+/// expected; RPS3_ERR_NULL_POINTER if `p` is NULL. `err` as for rps3_params_load.
+///
+/// # Safety
+/// `p` is NULL or points to a readable rps3_params; `err` is NULL or points to `err_len`
+/// writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_validate(
+    p: *const rps3_params,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    let mut message = String::new();
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }.inspect_err(|_| {
+            message = "rps3_params_validate: p is NULL".into();
+        })?;
+        Params::from_array(&p.to_array()).map(drop).map_err(|e| {
+            message = e.to_string();
+            RPS3_ERR_INVALID_PARAMS
+        })
+    });
+    if status == RPS3_ERR_INTERNAL && message.is_empty() {
+        message = "rps3_params_validate: internal error (a bug in librps3)".into();
+    }
+    // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
+    unsafe { write_message(err, err_len, &message) };
+    status
+}
+
+/// Inverse dynamics: the actuator forces F1..F3 (N) that drive the state (q, qd, qdd).
+///
+/// `q` = (z, beta, gamma) in m and rad, `qd` and `qdd` their first and second time
+/// derivatives; 3 doubles each. `force` receives 3 doubles (may alias an input).
+///
+/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails validation;
+/// rps3_params_validate gives the message); RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
+/// RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in that order.
+///
+/// # Safety
+/// Every pointer is NULL or points to the documented number of aligned doubles (`p` to a
+/// readable rps3_params).
+#[no_mangle]
+pub unsafe extern "C" fn rps3_inverse_dynamics(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    force: *mut f64,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
+        let force = non_null(force)?;
+        let out = engine::inverse(&checked(&p)?, &state(q, qd, qdd)).map_err(|e| eval_status(&e))?;
+        // SAFETY: non-null, 3 writable doubles by the caller's contract.
+        unsafe { write(force, out.force) };
+        Ok(())
+    })
+}
+
+/// Inverse dynamics with every output: forces, leg lengths, rates and accelerations, x, y,
+/// their rates and det JA (see rps3_output). Arguments and status codes as for
+/// rps3_inverse_dynamics; `*out` is written only on success.
+///
+/// # Safety
+/// As for rps3_inverse_dynamics; `out` is NULL or points to a writable rps3_output.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_inverse_dynamics_full(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    out: *mut rps3_output,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
+        let out = non_null(out)?;
+        let result = engine::inverse(&checked(&p)?, &state(q, qd, qdd)).map_err(|e| eval_status(&e))?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(rps3_output::from(&result)) };
+        Ok(())
+    })
+}
+
+/// Forward dynamics: the accelerations qdd = M(q)^-1 (F - h(q, qd)) produced by the actuator
+/// forces `force` (3 doubles, N) at the pose `q` moving with `qd`. `qdd` receives 3 doubles
+/// (may alias an input).
+///
+/// Returns the codes of rps3_inverse_dynamics, plus RPS3_ERR_SINGULAR_MASS.
+///
+/// # Safety
+/// As for rps3_inverse_dynamics.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_forward_dynamics(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    force: *const f64,
+    qdd: *mut f64,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, f) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(force)?) };
+        let qdd = non_null(qdd)?;
+        let out = engine::forward(&checked(&p)?, &q, &qd, &f).map_err(|e| eval_status(&e))?;
+        // SAFETY: non-null, 3 writable doubles by the caller's contract.
+        unsafe { write(qdd, out.qdd) };
+        Ok(())
+    })
+}
+
+/// Inverse dynamics of `n` states: `states` is n rows of 9 doubles (z, beta, gamma, zd,
+/// betad, gammad, zdd, betadd, gammadd), `forces` receives n rows of 3 doubles (F1..F3).
+///
+/// Stops at the first state that fails and returns its status; rows before it are written,
+/// that row and the ones after it are not. `*first_failed` (if `first_failed` is not NULL)
+/// receives the index of that row, `n` when all succeed, and 0 for an error in the arguments
+/// (a NULL pointer, invalid parameters, a too large `n`). With `n == 0`, `states` and
+/// `forces` may be NULL. The parameter set is checked once for the whole batch.
+///
+/// Returns the codes of rps3_inverse_dynamics, and RPS3_ERR_BAD_ARGUMENT when `n` rows of 9
+/// doubles exceed the address space.
+///
+/// # Safety
+/// `p` is NULL or readable; `states` is NULL or points to 9n readable doubles; `forces` is
+/// NULL or points to 3n writable doubles; `first_failed` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
+    p: *const rps3_params,
+    n: usize,
+    states: *const f64,
+    forces: *mut f64,
+    first_failed: *mut usize,
+) -> c_int {
+    let mut failed = 0usize;
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }?;
+        if n == 0 {
+            return Ok(());
+        }
+        if states.is_null() || forces.is_null() {
+            return Err(RPS3_ERR_NULL_POINTER);
+        }
+        // An allocation of 9n doubles must fit in isize::MAX bytes; a larger n cannot describe
+        // real C arrays and would overflow the offsets below.
+        if n.checked_mul(9 * std::mem::size_of::<f64>()).map_or(true, |b| b > isize::MAX as usize) {
+            return Err(RPS3_ERR_BAD_ARGUMENT);
+        }
+        let params = checked(&p)?;
+        for i in 0..n {
+            failed = i;
+            // SAFETY: row i of 9 doubles lies within the caller's 9n doubles.
+            let row: [f64; 9] = unsafe { read(states.add(9 * i)) }?;
+            let out = engine::inverse(&params, &State::from_array(&row)).map_err(|e| eval_status(&e))?;
+            // SAFETY: row i of 3 doubles lies within the caller's 3n doubles.
+            unsafe { write(forces.add(3 * i), out.force) };
+        }
+        failed = n;
+        Ok(())
+    });
+    if !first_failed.is_null() {
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { first_failed.write(failed) };
+    }
+    status
+}
+
+/// A static, NUL-terminated description of a status code ("unknown rps3 status code" for a
+/// value that is not one). Never NULL; the caller must not free it.
+#[no_mangle]
+pub extern "C" fn rps3_status_string(status: c_int) -> *const c_char {
+    guard_str(|| crate::status::status_str(status))
+}
+
+/// The library version ("MAJOR.MINOR.PATCH"), static and NUL-terminated. Never NULL.
+#[no_mangle]
+pub extern "C" fn rps3_version() -> *const c_char {
+    guard_str(|| crate::VERSION_C.as_ptr().cast())
+}

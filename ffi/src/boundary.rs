@@ -1,0 +1,123 @@
+//! The edge between C and Rust: the panic boundary every entry point runs behind (after
+//! rustls-ffi's `ffi_panic_boundary!`), pointer reads that never form a Rust reference to C
+//! memory, and the error-message buffer.
+
+use std::ffi::{c_char, c_int};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::status::{RPS3_ERR_INTERNAL, RPS3_ERR_NULL_POINTER};
+
+/// Runs `body`, turning a panic into `RPS3_ERR_INTERNAL`: a panic must never unwind into C
+/// (undefined behaviour) or abort the host process (a PLC runtime, a simulation tool).
+///
+/// `AssertUnwindSafe` is sound here: after a panic nothing observes the closure's state
+/// again, and the library has no shared mutable state that could be left half-updated.
+pub(crate) fn guard(body: impl FnOnce() -> Result<(), c_int>) -> c_int {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(Ok(())) => crate::status::RPS3_OK,
+        Ok(Err(status)) => status,
+        Err(_) => RPS3_ERR_INTERNAL,
+    }
+}
+
+/// The panic boundary of the functions that return a static string: a panic returns a
+/// static description of the internal error, never NULL.
+pub(crate) fn guard_str(body: impl FnOnce() -> *const c_char) -> *const c_char {
+    catch_unwind(AssertUnwindSafe(body)).unwrap_or_else(|_| INTERNAL_ERROR_TEXT.as_ptr().cast())
+}
+
+const INTERNAL_ERROR_TEXT: &str = "internal error in librps3 (a bug; please report it)\0";
+
+/// Copies `N` values from C memory.
+///
+/// Reading by value (instead of borrowing a `&[f64; N]`) means that inputs and outputs may
+/// alias, as C callers expect of `f(x, x)`, without creating overlapping Rust references.
+///
+/// # Safety
+/// `ptr` is NULL or points to `N` readable, aligned doubles.
+pub(crate) unsafe fn read<const N: usize>(ptr: *const f64) -> Result<[f64; N], c_int> {
+    if ptr.is_null() {
+        return Err(RPS3_ERR_NULL_POINTER);
+    }
+    // SAFETY: non-null, and the caller guarantees N readable aligned doubles.
+    Ok(unsafe { ptr.cast::<[f64; N]>().read() })
+}
+
+/// Copies a plain struct of doubles from C memory (any bit pattern is a valid value).
+///
+/// # Safety
+/// `ptr` is NULL or points to a readable, aligned `T`.
+pub(crate) unsafe fn read_struct<T: Copy>(ptr: *const T) -> Result<T, c_int> {
+    if ptr.is_null() {
+        return Err(RPS3_ERR_NULL_POINTER);
+    }
+    // SAFETY: non-null, and the caller guarantees a readable aligned T.
+    Ok(unsafe { ptr.read() })
+}
+
+/// Fails with `RPS3_ERR_NULL_POINTER` if an output pointer is NULL; checked before any work
+/// so that a call with a NULL output never half-writes the others.
+pub(crate) fn non_null<T>(ptr: *mut T) -> Result<*mut T, c_int> {
+    if ptr.is_null() {
+        Err(RPS3_ERR_NULL_POINTER)
+    } else {
+        Ok(ptr)
+    }
+}
+
+/// Writes `msg` into the caller's buffer `err` of `err_len` bytes, always NUL-terminated:
+/// at most `err_len - 1` bytes of text, cut at a UTF-8 character boundary. A NULL buffer or
+/// `err_len == 0` writes nothing (the message is optional for the caller).
+///
+/// # Safety
+/// `err` is NULL or points to `err_len` writable bytes.
+pub(crate) unsafe fn write_message(err: *mut c_char, err_len: usize, msg: &str) {
+    if err.is_null() || err_len == 0 {
+        return;
+    }
+    let mut n = msg.len().min(err_len - 1);
+    while !msg.is_char_boundary(n) {
+        n -= 1;
+    }
+    // SAFETY: n + 1 <= err_len bytes are writable; the source is a live &str, which cannot
+    // overlap a buffer the caller handed us for writing.
+    unsafe {
+        std::ptr::copy_nonoverlapping(msg.as_ptr(), err.cast::<u8>(), n);
+        *err.add(n) = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_the_internal_error_code() {
+        let status = guard(|| panic!("deliberate test panic"));
+        assert_eq!(status, RPS3_ERR_INTERNAL);
+        assert_eq!(guard(|| Err(42)), 42);
+        assert_eq!(guard(|| Ok(())), crate::status::RPS3_OK);
+        let text = guard_str(|| panic!("deliberate test panic"));
+        assert_eq!(text, INTERNAL_ERROR_TEXT.as_ptr().cast());
+    }
+
+    fn written(err_len: usize, msg: &str) -> Vec<u8> {
+        let mut buf = vec![0xAAu8; err_len + 4];
+        unsafe { write_message(buf.as_mut_ptr().cast(), err_len, msg) };
+        // Nothing past err_len is touched.
+        assert!(buf[err_len..].iter().all(|&b| b == 0xAA), "wrote past err_len");
+        buf.truncate(err_len);
+        buf
+    }
+
+    #[test]
+    fn messages_are_truncated_and_terminated() {
+        assert_eq!(written(0, "abc"), b"");
+        assert_eq!(written(1, "abc"), b"\0");
+        assert_eq!(written(3, "abc"), b"ab\0");
+        assert_eq!(&written(8, "abc")[..4], b"abc\0");
+        // "é" is two bytes: a cut inside it backs off to the boundary before it.
+        assert_eq!(&written(3, "aé")[..2], b"a\0");
+        unsafe { write_message(std::ptr::null_mut(), 10, "ignored") };
+    }
+}

@@ -1,0 +1,38 @@
+//! The pkg-config file of the distribution (`lib/pkgconfig/rps3.pc`).
+
+/// The contents of `rps3.pc` for a distribution installed under `prefix` (an absolute path;
+/// `include/rps3.h`, `lib/librps3.so` and `lib/librps3.a` below it).
+///
+/// `Libs.private` lists the system libraries that the Rust standard library inside
+/// `librps3.a` needs, so that `pkg-config --static --libs rps3` links the static library.
+///
+/// # Example
+/// ```
+/// let pc = rps3::pkg_config("/opt/rps3");
+/// assert!(pc.contains("prefix=/opt/rps3\n"));
+/// assert!(pc.contains("Libs: -L${libdir} -lrps3\n"));
+/// ```
+pub fn pkg_config(prefix: &str) -> String {
+    format!(
+        "prefix={prefix}\n\
+         includedir=${{prefix}}/include\n\
+         libdir=${{prefix}}/lib\n\
+         \n\
+         Name: rps3\n\
+         Description: 3-RPS parallel robot inverse and forward dynamics (rpsgen C ABI)\n\
+         Version: {version}\n\
+         Cflags: -I${{includedir}}\n\
+         Libs: -L${{libdir}} -lrps3\n\
+         Libs.private: {private}\n",
+        version = env!("CARGO_PKG_VERSION"),
+        private = NATIVE_STATIC_LIBS,
+    )
+}
+
+/// What `rustc --print native-static-libs` reports for a staticlib on this platform.
+#[cfg(target_os = "linux")]
+pub const NATIVE_STATIC_LIBS: &str = "-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc";
+#[cfg(target_os = "macos")]
+pub const NATIVE_STATIC_LIBS: &str = "-framework CoreFoundation -liconv -lSystem -lc -lm";
+#[cfg(not(any(target_os = "linux", target_os = "macos")))]
+pub const NATIVE_STATIC_LIBS: &str = "";

@@ -1,0 +1,87 @@
+//! The status codes every function returns, their descriptions, and how the Rust errors
+//! map onto them.
+
+use std::ffi::{c_char, c_int};
+
+use rps3_model::{EvalError, LoadError};
+
+/// Success.
+pub const RPS3_OK: c_int = 0;
+/// A pointer argument that must not be NULL was NULL.
+pub const RPS3_ERR_NULL_POINTER: c_int = 1;
+/// An input value (state or force) was NaN or infinite.
+pub const RPS3_ERR_NON_FINITE_INPUT: c_int = 2;
+/// The pose is singular: |det JA| is below 1e-6 m^2.
+pub const RPS3_ERR_SINGULAR_POSE: c_int = 3;
+/// The parameter set (or parameter file) is invalid; the message says which value and why.
+pub const RPS3_ERR_INVALID_PARAMS: c_int = 4;
+/// A file could not be read (missing, unreadable).
+pub const RPS3_ERR_IO: c_int = 5;
+/// A bug in the library (a caught panic); please report it.
+pub const RPS3_ERR_INTERNAL: c_int = 6;
+/// A leg length is not positive at this pose.
+pub const RPS3_ERR_LEG_LENGTH: c_int = 7;
+/// Forward dynamics: the mass matrix M is singular at this pose.
+pub const RPS3_ERR_SINGULAR_MASS: c_int = 8;
+/// The result is not finite: the state is far outside the workspace.
+pub const RPS3_ERR_NON_FINITE_OUTPUT: c_int = 9;
+/// An argument is outside its documented range (a file name without .toml or .json, a
+/// batch size whose arrays cannot exist, a path that is not valid text on this system).
+pub const RPS3_ERR_BAD_ARGUMENT: c_int = 10;
+
+/// Every code with its description, NUL-terminated for C. Kept as one table so that
+/// rps3_status_string and the tests cannot disagree about which codes exist.
+pub(crate) const STATUS_TABLE: [(c_int, &str); 11] = [
+    (RPS3_OK, "success\0"),
+    (RPS3_ERR_NULL_POINTER, "a required pointer argument is NULL\0"),
+    (RPS3_ERR_NON_FINITE_INPUT, "an input value is NaN or infinite\0"),
+    (RPS3_ERR_SINGULAR_POSE, "singular pose: |det JA| is below 1e-6 m^2\0"),
+    (RPS3_ERR_INVALID_PARAMS, "invalid parameters (see the message)\0"),
+    (RPS3_ERR_IO, "cannot read the file\0"),
+    (RPS3_ERR_INTERNAL, "internal error in librps3 (a bug; please report it)\0"),
+    (RPS3_ERR_LEG_LENGTH, "a leg length is not positive at this pose\0"),
+    (RPS3_ERR_SINGULAR_MASS, "singular mass matrix at this pose\0"),
+    (RPS3_ERR_NON_FINITE_OUTPUT, "the result is not finite: the state is out of range\0"),
+    (RPS3_ERR_BAD_ARGUMENT, "an argument is outside its documented range\0"),
+];
+
+const UNKNOWN_STATUS: &str = "unknown rps3 status code\0";
+
+/// The description of a status code, as a static NUL-terminated C string.
+pub(crate) fn status_str(status: c_int) -> *const c_char {
+    let text = STATUS_TABLE.iter().find(|(code, _)| *code == status).map_or(UNKNOWN_STATUS, |(_, t)| t);
+    text.as_ptr().cast()
+}
+
+pub(crate) fn eval_status(e: &EvalError) -> c_int {
+    match e {
+        EvalError::NonFiniteInput { .. } => RPS3_ERR_NON_FINITE_INPUT,
+        EvalError::Singular { .. } => RPS3_ERR_SINGULAR_POSE,
+        EvalError::LegLength { .. } => RPS3_ERR_LEG_LENGTH,
+        EvalError::SingularMass { .. } => RPS3_ERR_SINGULAR_MASS,
+        EvalError::NonFiniteOutput { .. } => RPS3_ERR_NON_FINITE_OUTPUT,
+    }
+}
+
+pub(crate) fn load_status(e: &LoadError) -> c_int {
+    match e {
+        LoadError::Io { .. } => RPS3_ERR_IO,
+        LoadError::Extension { .. } => RPS3_ERR_BAD_ARGUMENT,
+        LoadError::Syntax { .. } | LoadError::Invalid(_) => RPS3_ERR_INVALID_PARAMS,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_are_distinct_and_described() {
+        for (i, (a, text)) in STATUS_TABLE.iter().enumerate() {
+            assert_eq!(*a, i as c_int, "codes are 0..n in table order");
+            assert!(text.ends_with('\0') && text.len() > 1 && !text[..text.len() - 1].contains('\0'));
+        }
+        assert_eq!(status_str(-1), UNKNOWN_STATUS.as_ptr().cast());
+        assert_eq!(status_str(STATUS_TABLE.len() as c_int), UNKNOWN_STATUS.as_ptr().cast());
+    }
+}
