@@ -1,0 +1,106 @@
+//! Emitters: the scheduled kernels printed as C99 or Rust through one `fmt::Write` sink.
+//!
+//! Both dialects share the statement printer below; they differ only in declarations, the
+//! function signature and the path of the math functions. Constants print with Rust's
+//! shortest round-trip form (`{:?}`), which is also a valid C double literal, and each is
+//! printed once, as a named local.
+
+pub mod c;
+pub mod rust;
+
+use std::fmt::{self, Write};
+
+use crate::dag::{Node, NodeId};
+use crate::kernel::Kernel;
+
+/// The command that regenerates each committed file, named in its first line.
+pub fn command(target: &str, dir: &str) -> String {
+    format!("cargo run -p rpsgen -- emit {target} --out {dir}")
+}
+
+/// How one dialect spells the pieces of a statement.
+pub(crate) struct Syntax {
+    /// Declaration of an immutable local, e.g. `const double ` or `let `.
+    pub decl: &'static str,
+    /// Type annotation after the name, e.g. `: f64` (empty in C).
+    pub ty: &'static str,
+    /// Prefix of sin/cos/sqrt, e.g. `` (C) or `::libm::`.
+    pub math: String,
+    /// Statement indent.
+    pub indent: &'static str,
+}
+
+/// Name of a node in the emitted code.
+pub(crate) fn name(k: &Kernel, id: NodeId, const_names: &[Option<usize>]) -> String {
+    match k.graph.node(id) {
+        Node::Sym(s) => {
+            let (a, i) = k.locate_symbol(s).expect("verified: every symbol has an input");
+            format!("{}{}", k.inputs[a].name, i)
+        }
+        Node::Const(_) => format!("k{}", const_names[id.index()].expect("constants are declared")),
+        _ => format!("t{}", id.index()),
+    }
+}
+
+/// Prints loads, constants and statements, then the output stores with `store(array,
+/// index, value_name)`.
+pub(crate) fn write_body(
+    k: &Kernel,
+    syn: &Syntax,
+    out: &mut dyn Write,
+    store: &dyn Fn(&str, usize, &str) -> String,
+) -> fmt::Result {
+    let sched = k.schedule();
+    let mut const_names = vec![None; k.graph.len()];
+    for (n, (id, _)) in sched.constants.iter().enumerate() {
+        const_names[id.index()] = Some(n);
+    }
+    let nm = |id: NodeId| name(k, id, &const_names);
+    let (ind, decl, ty) = (syn.indent, syn.decl, syn.ty);
+    for (id, s) in &sched.loads {
+        let (a, i) = k.locate_symbol(*s).expect("verified: every symbol has an input");
+        let input = &k.inputs[a];
+        writeln!(out, "{ind}{decl}{}{ty} = {}[{i}]; /* {} */", nm(*id), input.name, input.labels[i])?;
+    }
+    for (id, v) in &sched.constants {
+        writeln!(out, "{ind}{decl}{}{ty} = {v:?};", nm(*id))?;
+    }
+    for &id in &sched.statements {
+        let m = &syn.math;
+        let rhs = match k.graph.node(id) {
+            Node::Add(a, b) => format!("{} + {}", nm(a), nm(b)),
+            Node::Sub(a, b) => format!("{} - {}", nm(a), nm(b)),
+            Node::Mul(a, b) => format!("{} * {}", nm(a), nm(b)),
+            Node::Neg(a) => format!("-{}", nm(a)),
+            Node::Recip(a) => format!("1.0 / {}", nm(a)),
+            Node::Sin(a) => format!("{m}sin({})", nm(a)),
+            Node::Cos(a) => format!("{m}cos({})", nm(a)),
+            Node::Sqrt(a) => format!("{m}sqrt({})", nm(a)),
+            Node::Powi(a, n) => {
+                let x = nm(a);
+                let mut e = x.clone();
+                for _ in 1..n {
+                    e = format!("{e} * {x}");
+                }
+                e
+            }
+            Node::Const(_) | Node::Sym(_) => unreachable!("schedule holds operations only"),
+        };
+        writeln!(out, "{ind}{decl}{}{ty} = {rhs};", nm(id))?;
+    }
+    for o in &k.outputs {
+        for (i, &id) in o.nodes.iter().enumerate() {
+            writeln!(out, "{ind}{} /* {} */", store(&o.name, i, &nm(id)), o.labels[i])?;
+        }
+    }
+    Ok(())
+}
+
+/// One line per kernel: its operation counts (for `--stats`).
+pub fn stats(kernels: &[Kernel]) -> String {
+    let mut s = String::new();
+    for k in kernels {
+        let _ = writeln!(s, "{:<8} {}", k.name, k.op_counts());
+    }
+    s
+}

@@ -1,0 +1,379 @@
+//! The 3-RPS model of MODEL.md sections 2 to 7, built symbolically.
+//!
+//! Parameters and state are symbols, so one kernel serves every validated parameter set.
+//! The chain is evaluated in the cheap order, which is the same mathematics as the paper's:
+//!
+//! * `J̄ci = Jci J̄` and `J̄pi = Jpi J̄` (6x3) are never formed. Since
+//!   `J̄ci^T W = J̄^T (Jci^T W)`, the kernel accumulates one 6-vector
+//!   `G = W_B + sum_i (Jci^T W_ci + Jpi^T W_pi)` and then `F = -J̄^T G = -JA^-T (J2A^T G)`,
+//!   with `JA^-T = cof(JA) / det JA` (one division).
+//! * With `S = skew(s_i)`, `X = skew(r_i)`, `S^T = -S`, `X^T = -X`, MODEL.md 3 gives
+//!   `Jci^T [f; n] = [u; r_i x u]` with `u = -(h_c S^2 f + S n) / l_i`, and
+//!   `Jpi^T [f; n] = [v; r_i x v]` with `v = f + (h_p/l_i) S^2 f - S n / l_i`. The sum of
+//!   the two leg terms is therefore `[w; r_i x w]` with
+//!   `w = f_p + (1/l_i) s_i x (s_i x (h_p f_p - h_c f_c) - (n_c + n_p))`.
+//! * The leg's angular velocity `w_i = s_i x V_bi / l_i` is orthogonal to `s_i`, so the
+//!   axisymmetric inertias act on it as `It w_i` and the gyroscopic terms
+//!   `w_i x (I w_i) = (Ia - It)(s_i . w_i)(w_i x s_i)` vanish exactly. For the same reason
+//!   `s_i x (n_c + n_p) = -(It_c + It_p) s_i x e_i`: the axial inertias drop out of F.
+//! * The platform's inertial torque is formed in frame B: `I_A e = R I_B R^T e`, with the
+//!   body-frame angular velocity `R^T w_B = (gd, cg bd, -sg bd)` and its exact derivative
+//!   `R^T e_B` (`d/dt (R^T w_B) = R^T e_B`, because `Rdot^T w_B = -(R^T w_B) x (R^T w_B) = 0`).
+//!
+//! All accelerations are total time derivatives of the velocity expressions, taken on the
+//! graph ([`crate::diff`]); there are no finite differences.
+
+use crate::dag::{Graph, NodeId, SymId};
+use crate::diff::{differentiate, substitute, Partial, TimeDerivative};
+use crate::kernel::{Input, Kernel, Output};
+use crate::matrix::{self as mx, Mat3, Mat6x3, Vec3};
+
+/// Number of scalars in the flat parameter layout (`rps3_model::N_PARAMS`).
+pub const N_PARAMS: usize = 45;
+
+/// The flat parameter layout, identical to `rps3_model::PARAM_NAMES` (a test checks it).
+/// Kept here so that the proc-macro does not depend on the model crate and its parsers.
+pub const PARAM_NAMES: [&str; N_PARAMS] = [
+    "gravity[1]", "gravity[2]", "gravity[3]",
+    "platform.mass",
+    "platform.inertia[1,1]", "platform.inertia[1,2]", "platform.inertia[1,3]",
+    "platform.inertia[2,1]", "platform.inertia[2,2]", "platform.inertia[2,3]",
+    "platform.inertia[3,1]", "platform.inertia[3,2]", "platform.inertia[3,3]",
+    "platform.external_force[1]", "platform.external_force[2]", "platform.external_force[3]",
+    "platform.external_torque[1]", "platform.external_torque[2]", "platform.external_torque[3]",
+    "cylinder.mass", "cylinder.com_from_base", "cylinder.inertia_transverse", "cylinder.inertia_axial",
+    "piston.mass", "piston.com_from_tip", "piston.inertia_transverse", "piston.inertia_axial",
+    "leg[1].base[1]", "leg[1].base[2]", "leg[1].base[3]",
+    "leg[1].platform[1]", "leg[1].platform[2]", "leg[1].platform[3]",
+    "leg[2].base[1]", "leg[2].base[2]", "leg[2].base[3]",
+    "leg[2].platform[1]", "leg[2].platform[2]", "leg[2].platform[3]",
+    "leg[3].base[1]", "leg[3].base[2]", "leg[3].base[3]",
+    "leg[3].platform[1]", "leg[3].platform[2]", "leg[3].platform[3]",
+];
+
+/// The state layout (`rps3_model::STATE_NAMES`); also the symbol names.
+pub const STATE_NAMES: [&str; 9] =
+    ["z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd"];
+
+/// The inverse kernel's output layout (`rps3_model::InverseOutput::to_array`).
+pub const INVERSE_OUT_NAMES: [&str; 17] = [
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y",
+    "xd", "yd", "detJA",
+];
+
+/// The forward kernel's output layout.
+pub const FORWARD_OUT_NAMES: [&str; 20] = [
+    "zdd", "betadd", "gammadd", "M11", "M12", "M13", "M21", "M22", "M23", "M31", "M32", "M33",
+    "h1", "h2", "h3", "L1", "L2", "L3", "detJA", "detM",
+];
+
+/// Where the parameters are: how the model reads its symbols.
+struct P {
+    p: Vec<NodeId>,
+}
+
+impl P {
+    fn v3(&self, i: usize) -> Vec3 {
+        [self.p[i], self.p[i + 1], self.p[i + 2]]
+    }
+    fn gravity(&self) -> Vec3 {
+        self.v3(0)
+    }
+    fn platform_mass(&self) -> NodeId {
+        self.p[3]
+    }
+    fn platform_inertia(&self) -> Mat3 {
+        [self.v3(4), self.v3(7), self.v3(10)]
+    }
+    fn external_force(&self) -> Vec3 {
+        self.v3(13)
+    }
+    fn external_torque(&self) -> Vec3 {
+        self.v3(16)
+    }
+    /// (mass, com distance, transverse inertia) of the cylinder (0) or piston (1).
+    fn part(&self, k: usize) -> (NodeId, NodeId, NodeId) {
+        let i = 19 + 4 * k;
+        (self.p[i], self.p[i + 1], self.p[i + 2])
+    }
+    fn base(&self, leg: usize) -> Vec3 {
+        self.v3(27 + 6 * leg)
+    }
+    fn platform(&self, leg: usize) -> Vec3 {
+        self.v3(30 + 6 * leg)
+    }
+}
+
+/// Everything the inverse dynamics computes, as nodes of one graph.
+pub struct Chain {
+    pub force: Vec3,
+    pub leg_len: Vec3,
+    pub leg_rate: Vec3,
+    pub leg_acc: Vec3,
+    pub x: NodeId,
+    pub y: NodeId,
+    pub xd: NodeId,
+    pub yd: NodeId,
+    pub det_ja: NodeId,
+}
+
+/// Symbols of the state, in [`STATE_NAMES`] order.
+pub struct StateSyms {
+    pub ids: [SymId; 9],
+    pub nodes: [NodeId; 9],
+}
+
+pub fn param_symbols(g: &mut Graph) -> Vec<SymId> {
+    (0..N_PARAMS).map(|i| g.sym_id(&format!("p{i}"))).collect()
+}
+
+pub fn state_symbols(g: &mut Graph) -> StateSyms {
+    let ids = STATE_NAMES.map(|n| g.sym_id(n));
+    let nodes = ids.map(|s| g.sym_node(s));
+    StateSyms { ids, nodes }
+}
+
+/// `d/dt q = qd`, `d/dt qd = qdd`.
+pub fn time_seed(s: &StateSyms) -> TimeDerivative {
+    TimeDerivative { pairs: (0..6).map(|k| (s.ids[k], s.ids[k + 3])).collect() }
+}
+
+fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
+    let d = differentiate(g, &v, seed);
+    [d[0], d[1], d[2]]
+}
+
+/// Builds MODEL.md sections 2 to 6 on `g` for the parameter symbols `psyms` and state `st`.
+pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
+    let p = P { p: psyms.iter().map(|&s| g.sym_node(s)).collect() };
+    let seed = time_seed(st);
+    let [z, beta, gamma, zd, betad, gammad, _, _, _] = st.nodes;
+    let qd = [zd, betad, gammad];
+    let zero = g.c(0.0);
+    let one = g.c(1.0);
+
+    // Section 2: position level, R = Ry(beta) Rx(gamma).
+    let (cb, sb, cg, sg) = (g.cos(beta), g.sin(beta), g.cos(gamma), g.sin(gamma));
+    let nsb = g.neg(sb);
+    let nsg = g.neg(sg);
+    let r = [
+        [cb, g.mul(sb, sg), g.mul(sb, cg)],
+        [zero, cg, nsg],
+        [nsb, g.mul(cb, sg), g.mul(cb, cg)],
+    ];
+    let rb: Vec<Vec3> = (0..3).map(|i| mx::mat_vec(g, &r, p.platform(i))).collect();
+    let x = g.sub(p.base(0)[0], rb[0][0]);
+    let y = g.sub(p.base(1)[1], rb[1][1]);
+    let pos = [x, y, z];
+
+    // Section 3: J2A from the exact partials of x and y, the twist, and JA.
+    let qsyms = [st.ids[0], st.ids[1], st.ids[2]];
+    let dx: Vec<NodeId> = qsyms.iter().map(|&q| differentiate(g, &[x], &Partial(q))[0]).collect();
+    let dy: Vec<NodeId> = qsyms.iter().map(|&q| differentiate(g, &[y], &Partial(q))[0]).collect();
+    let j2a: Mat6x3 = [
+        [dx[0], dx[1], dx[2]],
+        [dy[0], dy[1], dy[2]],
+        [one, zero, zero],
+        [zero, zero, cb],
+        [zero, one, zero],
+        [zero, zero, nsb],
+    ];
+    let twist = mx::mat6x3_vec(g, &j2a, qd);
+    let v_b = [twist[0], twist[1], twist[2]];
+    let w_b = [twist[3], twist[4], twist[5]];
+    let a_b = dt3(g, v_b, &seed);
+
+    let (m_c, h_c, it_c) = p.part(0);
+    let (m_p, h_p, it_p) = p.part(1);
+    let it_leg = g.add(it_c, it_p);
+    let grav = p.gravity();
+
+    let mut ja: Mat3 = [[zero; 3]; 3];
+    let mut leg_len = [zero; 3];
+    let mut leg_rate = [zero; 3];
+    let mut leg_acc = [zero; 3];
+    // G, the 6-vector of the summed wrenches mapped to the platform twist.
+    let mut g_f = [zero; 3];
+    let mut g_n = [zero; 3];
+    for i in 0..3 {
+        let ri = rb[i];
+        let pa = mx::add(g, pos, ri);
+        let big_l = mx::sub(g, pa, p.base(i));
+        let l2 = mx::dot(g, big_l, big_l);
+        let l = g.sqrt(l2);
+        let il = g.recip(l);
+        let s = mx::scale(g, il, big_l);
+        let rxs = mx::cross(g, ri, s);
+        for j in 0..3 {
+            let col = [j2a[0][j], j2a[1][j], j2a[2][j]];
+            let colw = [j2a[3][j], j2a[4][j], j2a[5][j]];
+            let a = mx::dot(g, s, col);
+            let b = mx::dot(g, rxs, colw);
+            ja[i][j] = g.add(a, b);
+        }
+        let wxr = mx::cross(g, w_b, ri);
+        let v_bi = mx::add(g, v_b, wxr);
+        let ld = mx::dot(g, s, v_bi);
+        let sxv = mx::cross(g, s, v_bi);
+        let w_i = mx::scale(g, il, sxv);
+        // u = w_i x s_i = (V_bi - ld s_i) / l_i
+        let lds = mx::scale(g, ld, s);
+        let trans = mx::sub(g, v_bi, lds);
+        let u = mx::scale(g, il, trans);
+        let v_ci = mx::scale(g, h_c, u);
+        let lp = g.sub(l, h_p);
+        let lpu = mx::scale(g, lp, u);
+        let v_pi = mx::add(g, lpu, lds);
+
+        let ldd = differentiate(g, &[ld], &seed)[0];
+        let e_i = dt3(g, w_i, &seed);
+        let a_ci = dt3(g, v_ci, &seed);
+        let a_pi = dt3(g, v_pi, &seed);
+
+        let gc = mx::sub(g, grav, a_ci);
+        let f_c = mx::scale(g, m_c, gc);
+        let gp = mx::sub(g, grav, a_pi);
+        let f_p = mx::scale(g, m_p, gp);
+        let hf_p = mx::scale(g, h_p, f_p);
+        let hf_c = mx::scale(g, h_c, f_c);
+        let k = mx::sub(g, hf_p, hf_c);
+        let sxk = mx::cross(g, s, k);
+        let ite = mx::scale(g, it_leg, e_i);
+        let inner = mx::add(g, sxk, ite);
+        let outer = mx::cross(g, s, inner);
+        let outer = mx::scale(g, il, outer);
+        let w = mx::add(g, f_p, outer);
+        let rxw = mx::cross(g, ri, w);
+        g_f = mx::add(g, g_f, w);
+        g_n = mx::add(g, g_n, rxw);
+
+        leg_len[i] = l;
+        leg_rate[i] = ld;
+        leg_acc[i] = ldd;
+    }
+
+    // Section 5: the platform wrench. The torque is formed in frame B and rotated back.
+    let m_b = p.platform_mass();
+    let ga = mx::sub(g, grav, a_b);
+    let f_b0 = mx::scale(g, m_b, ga);
+    let rfw = mx::mat_vec(g, &r, p.external_force());
+    let f_b = mx::add(g, f_b0, rfw);
+    let cgbd = g.mul(cg, betad);
+    let sgbd = g.mul(sg, betad);
+    let nsgbd = g.neg(sgbd);
+    let w_body = [gammad, cgbd, nsgbd];
+    let e_body = dt3(g, w_body, &seed);
+    let ib = p.platform_inertia();
+    let ie = mx::mat_vec(g, &ib, e_body);
+    let iw = mx::mat_vec(g, &ib, w_body);
+    let gyro = mx::cross(g, w_body, iw);
+    let t = mx::add(g, ie, gyro);
+    let n_body = mx::sub(g, p.external_torque(), t);
+    let n_b = mx::mat_vec(g, &r, n_body);
+    g_f = mx::add(g, g_f, f_b);
+    g_n = mx::add(g, g_n, n_b);
+
+    // Section 6: F = -JA^-T (J2A^T G), JA^-T = cof(JA) / det JA.
+    let gv = [g_f[0], g_f[1], g_f[2], g_n[0], g_n[1], g_n[2]];
+    let h = mx::mat6x3_tvec(g, &j2a, gv);
+    let cof = mx::cofactor(g, &ja);
+    let det_ja = mx::det_from_cofactor(g, &ja, &cof);
+    let inv_det = g.recip(det_ja);
+    let ninv = g.neg(inv_det);
+    let ch = mx::mat_vec(g, &cof, h);
+    let force = mx::scale(g, ninv, ch);
+
+    Chain { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja }
+}
+
+fn input(name: &str, symbols: Vec<SymId>, labels: &[&str]) -> Input {
+    Input { name: name.into(), symbols, labels: labels.iter().map(|s| s.to_string()).collect() }
+}
+
+fn output(name: &str, nodes: Vec<NodeId>, labels: &[&str]) -> Output {
+    Output { name: name.into(), nodes, labels: labels.iter().map(|s| s.to_string()).collect() }
+}
+
+/// The inverse-dynamics kernel: `(p[45], s[9]) -> out[17]`.
+pub fn inverse_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let c = build_chain(&mut g, &ps, &st);
+    let mut out = Vec::with_capacity(17);
+    out.extend(c.force);
+    out.extend(c.leg_len);
+    out.extend(c.leg_rate);
+    out.extend(c.leg_acc);
+    out.extend([c.x, c.y, c.xd, c.yd, c.det_ja]);
+    let mut k = Kernel {
+        name: "inverse".into(),
+        doc: "Inverse dynamics: actuator forces and leg kinematics of one state.".into(),
+        graph: g,
+        inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
+        outputs: vec![output("out", out, &INVERSE_OUT_NAMES)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
+/// The forward-dynamics kernel: `(p[45], q[3], qd[3], force[3]) -> out[20]`:
+/// `qdd = M^-1 (F - h)` with `M = dF/dqdd`, `h = F(qdd = 0)`, and M, h, the leg lengths,
+/// det JA and det M for the pose checks.
+pub fn forward_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
+    let c = build_chain(&mut g, &ps, &st);
+    let qdd = [st.ids[6], st.ids[7], st.ids[8]];
+    // M = dF/dqdd (F is affine in qdd, so M does not depend on qdd; the substitution below
+    // only removes qdd symbols that multiply exact zeros).
+    let mut m = [[c.force[0]; 3]; 3];
+    for (j, &a) in qdd.iter().enumerate() {
+        let col = differentiate(&mut g, &c.force, &Partial(a));
+        for i in 0..3 {
+            m[i][j] = col[i];
+        }
+    }
+    let zero = g.c(0.0);
+    let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
+    let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
+    roots.extend(c.force);
+    let sub = substitute(&mut g, &roots, &at_rest);
+    let m: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
+    let h = [sub[9], sub[10], sub[11]];
+    let f_in = fsyms.map(|s| g.sym_node(s));
+    let rhs = mx::sub(&mut g, f_in, h);
+    let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
+    let acc = mx::mat_vec(&mut g, &minv, rhs);
+    let mut out = Vec::with_capacity(20);
+    out.extend(acc);
+    out.extend(m.iter().flatten().copied());
+    out.extend(h);
+    out.extend(c.leg_len);
+    out.extend([c.det_ja, det_m]);
+    let mut k = Kernel {
+        name: "forward".into(),
+        doc: "Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0).".into(),
+        graph: g,
+        inputs: vec![
+            input("p", ps, &PARAM_NAMES),
+            input("q", qdd_free(&st, 0), &STATE_NAMES[..3]),
+            input("qd", qdd_free(&st, 3), &STATE_NAMES[3..6]),
+            input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
+        ],
+        outputs: vec![output("out", out, &FORWARD_OUT_NAMES)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
+fn qdd_free(st: &StateSyms, from: usize) -> Vec<SymId> {
+    st.ids[from..from + 3].to_vec()
+}
+
+/// All kernels, in emission order.
+pub fn all_kernels() -> Vec<Kernel> {
+    vec![inverse_kernel(), forward_kernel()]
+}
