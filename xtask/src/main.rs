@@ -1,1 +1,140 @@
-fn main() {}
+//! Build glue, in the style of rust-analyzer's xtask: `cargo xtask <task>`.
+//!
+//! - `dist [--out DIR] [--params FILE]`: the main job. Builds everything a user takes away
+//!   into one folder (default `dist/`), atomically: built in a sibling temporary folder and
+//!   renamed over the old one only when every step succeeded.
+//! - `test`: every test: `cargo test --workspace`, the distribution build, and the Python
+//!   tests (fmpy, MuJoCo) in a project-local virtual environment `.venv`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+type Result<T> = std::result::Result<T, String>;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("dist") => parse_dist(&args[1..]).and_then(|(out, params)| dist(&out, params.as_deref())),
+        Some("test") => test(),
+        _ => Err("usage: cargo xtask dist [--out DIR] [--params FILE] | cargo xtask test".into()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+fn parse_dist(args: &[String]) -> Result<(PathBuf, Option<PathBuf>)> {
+    let mut out = root().join("dist");
+    let mut params = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let mut value = || it.next().cloned().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--out" => out = PathBuf::from(value()?),
+            "--params" => params = Some(PathBuf::from(value()?)),
+            other => return Err(format!("unknown argument {other:?} (expected --out DIR, --params FILE)")),
+        }
+    }
+    Ok((out, params))
+}
+
+fn run(cmd: &mut Command) -> Result<()> {
+    eprintln!("xtask: running {cmd:?}");
+    let status = cmd.status().map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{cmd:?} failed ({status})"))
+    }
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root().join("target"), PathBuf::from)
+}
+
+fn copy(from: &Path, to: &Path) -> Result<()> {
+    if let Some(dir) = to.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    std::fs::copy(from, to).map_err(|e| format!("copy {} -> {}: {e}", from.display(), to.display()))?;
+    Ok(())
+}
+
+fn dist(out: &Path, params: Option<&Path>) -> Result<()> {
+    // Validate the parameter file first: a bad file must not cost a build.
+    let robot = match params {
+        Some(p) => rps3_model::Params::load(p).map_err(|e| e.to_string())?,
+        None => rps3_model::Params::paper(),
+    };
+    let _ = &robot;
+    run(cargo().args(["build", "--release", "-p", "rpsgen"]))?;
+    let name = out.file_name().ok_or(format!("{}: not a folder name", out.display()))?;
+    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+    let staging = parent.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    let _ = std::fs::remove_dir_all(&staging);
+    std::fs::create_dir_all(&staging).map_err(|e| format!("{}: {e}", staging.display()))?;
+    let built = build_into(&staging, params);
+    if let Err(e) = built {
+        let _ = std::fs::remove_dir_all(&staging);
+        return Err(e);
+    }
+    // Swap the finished folder in; the old one is removed only after the new one is complete.
+    let old = parent.join(format!(".{}.old{}", name.to_string_lossy(), std::process::id()));
+    if out.exists() {
+        std::fs::rename(out, &old).map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    std::fs::rename(&staging, out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let _ = std::fs::remove_dir_all(&old);
+    eprintln!("xtask: distribution written to {}", out.display());
+    Ok(())
+}
+
+fn build_into(dir: &Path, params: Option<&Path>) -> Result<()> {
+    let rpsgen = target_dir().join("release/rpsgen");
+    let mut solve = Command::new(&rpsgen);
+    solve.args(["solve", "--paper"]);
+    if let Some(p) = params {
+        solve.arg("--params").arg(p);
+    }
+    std::fs::create_dir_all(dir.join("forces")).map_err(|e| e.to_string())?;
+    solve.arg("--output").arg(dir.join("forces/paper_trajectory.csv"));
+    solve.arg("--plot").arg(dir.join("forces/paper_trajectory.svg"));
+    run(&mut solve)?;
+    copy(&rpsgen, &dir.join("bin/rpsgen"))?;
+    Ok(())
+}
+
+fn test() -> Result<()> {
+    let root = root();
+    run(cargo().args(["test", "--workspace", "--release"]))?;
+    let dist_dir = target_dir().join("dist-test");
+    dist(&dist_dir, None)?;
+    let venv = root.join(".venv");
+    let python = venv.join("bin/python");
+    if !python.exists() {
+        run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
+    }
+    run(Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+        .arg(root.join("tests/python/requirements.txt")))?;
+    run(Command::new(&python)
+        .args(["-m", "pytest", "-q", "tests/python"])
+        .current_dir(&root)
+        .env("RPS3_DIST", &dist_dir)
+        .env("RPSGEN", target_dir().join("release/rpsgen")))?;
+    Ok(())
+}
