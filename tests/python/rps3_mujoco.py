@@ -437,26 +437,11 @@ class Rps3MuJoCo:
         mujoco.mj_fwdVelocity(m, d)
         return k
 
-    def solve(self, q, qd, qdd) -> Solution:
+    def constraint_jacobians(self):
+        """For the current state: MuJoCo's constraint Jacobian of the three connects (the 9
+        equality rows of efc_J), the same from mj_jacSite (J(b_i) - J(tip_i), to pin down what
+        efc_J means), Jdot qvel from mj_jacDot, and the efc row indices."""
         m, d = self.model, self.data
-        k = self.set_state(q, qd, qdd)
-        qvel, qacc = d.qvel.copy(), np.zeros(m.nv)
-        qacc[self.dof_index] = k.qacc
-
-        # Open-tree inverse dynamics: M qacc + c (Coriolis, centrifugal, gravity).
-        d.qacc[:] = qacc
-        tau_open = np.zeros(m.nv)
-        mujoco.mj_rne(m, d, 1, tau_open)
-        m_qacc = np.zeros(m.nv)
-        mujoco.mj_mulM(m, d, m_qacc, qacc)
-        rne_mismatch = np.max(np.abs(tau_open - (m_qacc + d.qfrc_bias))) / np.max(np.abs(tau_open))
-
-        # The external wrench, as set in xfrc_applied (world frame, at the platform com).
-        tau_ext = np.zeros(m.nv)
-        mujoco.mj_applyFT(m, d, d.xfrc_applied[self.platform, :3].copy(), d.xfrc_applied[self.platform, 3:].copy(),
-                          d.xipos[self.platform].copy(), self.platform, tau_ext)
-
-        # MuJoCo's constraint Jacobian of the three connect equalities.
         eq_rows = np.flatnonzero(d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
         if d.nefc != 9 or eq_rows.size != 9:
             raise RuntimeError(f"expected 9 equality constraint rows, MuJoCo has nefc={d.nefc}")
@@ -472,11 +457,39 @@ class Rps3MuJoCo:
             jd1, jd2 = np.zeros((3, m.nv)), np.zeros((3, m.nv))
             mujoco.mj_jacDot(m, d, jd1, None, d.site_xpos[s1].copy(), m.site_bodyid[s1])
             mujoco.mj_jacDot(m, d, jd2, None, d.site_xpos[s2].copy(), m.site_bodyid[s2])
-            Jdot_qvel[rows] = (jd1 - jd2) @ qvel
+            Jdot_qvel[rows] = (jd1 - jd2) @ d.qvel
+        return J, J_sites, Jdot_qvel, eq_rows
 
-        pos_residual = np.max(np.abs(d.efc_pos[eq_rows]))
-        vel_residual = np.max(np.abs(J @ qvel))
-        acc_residual = np.max(np.abs(J @ qacc + Jdot_qvel))
+    def constraint_residuals(self, qacc):
+        """Max violation of the spherical joints for the current (qpos, qvel) and `qacc`
+        (MuJoCo DOF order): position |efc_pos| (m), velocity |J qvel| (m/s), acceleration
+        |J qacc + Jdot qvel| (m/s^2)."""
+        J, _, Jdot_qvel, eq_rows = self.constraint_jacobians()
+        d = self.data
+        return (float(np.max(np.abs(d.efc_pos[eq_rows]))), float(np.max(np.abs(J @ d.qvel))),
+                float(np.max(np.abs(J @ qacc + Jdot_qvel))))
+
+    def solve(self, q, qd, qdd) -> Solution:
+        m, d = self.model, self.data
+        k = self.set_state(q, qd, qdd)
+        qacc = np.zeros(m.nv)
+        qacc[self.dof_index] = k.qacc
+
+        # Open-tree inverse dynamics: M qacc + c (Coriolis, centrifugal, gravity).
+        d.qacc[:] = qacc
+        tau_open = np.zeros(m.nv)
+        mujoco.mj_rne(m, d, 1, tau_open)
+        m_qacc = np.zeros(m.nv)
+        mujoco.mj_mulM(m, d, m_qacc, qacc)
+        rne_mismatch = np.max(np.abs(tau_open - (m_qacc + d.qfrc_bias))) / np.max(np.abs(tau_open))
+
+        # The external wrench, as set in xfrc_applied (world frame, at the platform com).
+        tau_ext = np.zeros(m.nv)
+        mujoco.mj_applyFT(m, d, d.xfrc_applied[self.platform, :3].copy(), d.xfrc_applied[self.platform, 3:].copy(),
+                          d.xipos[self.platform].copy(), self.platform, tau_ext)
+
+        J, J_sites, Jdot_qvel, eq_rows = self.constraint_jacobians()
+        pos_residual, vel_residual, acc_residual = self.constraint_residuals(qacc)
 
         # tau_open = tau_ext + B f + J^T lambda.
         A = np.hstack([self.B, J.T])

@@ -166,21 +166,25 @@ def test_solve_is_well_posed_and_constraints_closed(which, paper_sim, h2_sim, h2
 
 
 def test_inconsistent_state_is_visible_in_the_residuals(paper_sim):
-    """The residual checks can fail: an acceleration off the constraint manifold shows."""
+    """The residual checks can fail: a state off the constraint manifold shows at its level."""
+    sim = paper_sim
+    m, d = sim.model, sim.data
     q, qd, qdd = rm.paper_state(1.0)
-    sol = paper_sim.solve(q, qd, qdd)
-    m, d = paper_sim.model, paper_sim.data
+    kin = sim.set_state(q, qd, qdd)
     qacc = np.zeros(m.nv)
-    qacc[paper_sim.dof_index] = rm.exact_kinematics(paper_sim.params, q, qd, qdd).qacc
-    qacc[paper_sim.slide_dof[0]] += 1e-6  # piston 1 accelerates, the platform does not follow
-    J = d.efc_J.reshape(d.nefc, m.nv)
-    s1, s2 = paper_sim.sites[0]
-    jd1, jd2 = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-    mujoco.mj_jacDot(m, d, jd1, None, d.site_xpos[s1].copy(), m.site_bodyid[s1])
-    mujoco.mj_jacDot(m, d, jd2, None, d.site_xpos[s2].copy(), m.site_bodyid[s2])
-    jd = jd1 - jd2
-    assert sol.acc_residual < 1e-13
-    assert np.max(np.abs(J[:3] @ qacc + jd @ d.qvel)) > 1e-7
+    qacc[sim.dof_index] = kin.qacc
+    assert max(sim.constraint_residuals(qacc)) < 1e-13
+    slide1 = sim.slide_dof[0]
+    bad = qacc.copy()
+    bad[slide1] += 1e-6  # piston 1 accelerates, the platform does not follow
+    assert sim.constraint_residuals(bad)[2] > 0.5e-6
+    d.qvel[slide1] += 1e-6
+    mujoco.mj_fwdPosition(m, d)
+    mujoco.mj_fwdVelocity(m, d)
+    assert sim.constraint_residuals(qacc)[1] > 0.5e-6
+    d.qpos[m.jnt_qposadr[m.dof_jntid[slide1]]] += 1e-6
+    mujoco.mj_fwdPosition(m, d)
+    assert sim.constraint_residuals(qacc)[0] > 0.5e-6
 
 
 def test_mujoco_matches_model_md_checkpoints(paper_sim):
