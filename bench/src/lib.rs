@@ -1,1 +1,1 @@
-//! Criterion benchmarks of every engine
+//! Benchmarks live in benches/; this crate has no library code.
