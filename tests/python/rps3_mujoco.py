@@ -260,6 +260,7 @@ class Kinematics:
     qacc: np.ndarray  # 12: time derivative of qvel
     R: np.ndarray  # platform orientation, B to A
     P: np.ndarray  # platform com position in A: (x, y, z)
+    P_dot: np.ndarray  # its velocity V_B
     leg_len: np.ndarray  # l_i
     leg_rate: np.ndarray  # ld_i
     leg_acc: np.ndarray  # ldd_i
@@ -316,7 +317,7 @@ def exact_kinematics(p: Params, q, qd, qdd) -> Kinematics:
     qvel = np.concatenate([_vals(P, "d"), w_local, _vals(hinge, "d"), _vals(slide, "d")])
     qacc = np.concatenate([_vals(P, "dd"), w_local_dot, _vals(hinge, "dd"), _vals(slide, "dd")])
     Rv = np.array([[e.v for e in row] for row in R])
-    return Kinematics(qpos=qpos, qvel=qvel, qacc=qacc, R=Rv, P=_vals(P, "v"),
+    return Kinematics(qpos=qpos, qvel=qvel, qacc=qacc, R=Rv, P=_vals(P, "v"), P_dot=_vals(P, "d"),
                       leg_len=_vals(slide, "v"), leg_rate=_vals(slide, "d"), leg_acc=_vals(slide, "dd"))
 
 
@@ -382,8 +383,11 @@ class Solution:
     joint_force: np.ndarray  # 3x3: row i = force of leg i on the platform at b_i, in A
     leg_len: np.ndarray
     leg_rate: np.ndarray
+    leg_acc: np.ndarray
     x: float
     y: float
+    xd: float
+    yd: float
     solve_residual: float  # ||A u - rhs|| / ||rhs|| of the 12x12 solve
     rank: int  # numerical rank of A (12 expected)
     cond: float  # 2-norm condition number of A
@@ -500,7 +504,8 @@ class Rps3MuJoCo:
         residual = np.linalg.norm(A @ u - rhs) / np.linalg.norm(rhs)
         return Solution(
             force=u[:3].copy(), joint_force=u[3:].reshape(3, 3).copy(),
-            leg_len=k.leg_len, leg_rate=k.leg_rate, x=float(k.P[0]), y=float(k.P[1]),
+            leg_len=k.leg_len, leg_rate=k.leg_rate, leg_acc=k.leg_acc,
+            x=float(k.P[0]), y=float(k.P[1]), xd=float(k.P_dot[0]), yd=float(k.P_dot[1]),
             solve_residual=float(residual), rank=rank, cond=float(sv[0] / sv[-1]),
             pos_residual=float(pos_residual), vel_residual=float(vel_residual), acc_residual=float(acc_residual),
             jacobian_mismatch=float(np.max(np.abs(J - J_sites))), rne_mismatch=float(rne_mismatch))
