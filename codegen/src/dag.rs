@@ -208,6 +208,18 @@ impl Graph {
             let two = self.c(2.0);
             return self.mul(two, a);
         }
+        // x + (y - x) = y: cancellations of this kind are structural zeros of the model
+        // (e.g. the x-component of leg 1, which stays in the plane x = a_1x).
+        if let Node::Sub(x, y) = self.node(b) {
+            if y == a {
+                return x;
+            }
+        }
+        if let Node::Sub(x, y) = self.node(a) {
+            if y == b {
+                return x;
+            }
+        }
         let (a, b) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Add(a, b))
     }
@@ -233,6 +245,33 @@ impl Graph {
         if let Some(x) = self.neg_of(a) {
             let s = self.add(x, b);
             return self.neg(s);
+        }
+        // (x + y) - x = y, x - (x - y) = y, (x - y) - x = -y, x - (x + y) = -y.
+        if let Node::Add(x, y) = self.node(a) {
+            if x == b {
+                return y;
+            }
+            if y == b {
+                return x;
+            }
+        }
+        if let Node::Sub(x, y) = self.node(b) {
+            if x == a {
+                return y;
+            }
+        }
+        if let Node::Sub(x, y) = self.node(a) {
+            if x == b {
+                return self.neg(y);
+            }
+        }
+        if let Node::Add(x, y) = self.node(b) {
+            if x == a {
+                return self.neg(y);
+            }
+            if y == a {
+                return self.neg(x);
+            }
         }
         self.intern(Node::Sub(a, b))
     }

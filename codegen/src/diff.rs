@@ -10,6 +10,12 @@ use crate::dag::{Graph, Node, NodeId, SymId};
 /// How each symbol moves: its derivative, or none (a constant of the differentiation).
 pub trait Seed {
     fn derivative(&self, g: &mut Graph, s: SymId) -> Option<NodeId>;
+
+    /// A derivative known for an intermediate node (a kinematic identity such as
+    /// `d/dt l_i = ld_i`), used instead of the rules; `None` applies the rules.
+    fn known(&self, _id: NodeId) -> Option<NodeId> {
+        None
+    }
 }
 
 /// `d/dx`: one for the symbol `x`, zero for every other.
@@ -23,13 +29,20 @@ impl Seed for Partial {
 
 /// The total time derivative along a trajectory: `d/dt x = pairs[x]` for each pair
 /// (`q -> qd`, `qd -> qdd`); symbols without a pair (parameters) are constant in time.
+/// `known` lists exact time derivatives of intermediate nodes (each one an identity of the
+/// model, proven where it is added and checked against the plain rules by a test).
 pub struct TimeDerivative {
     pub pairs: Vec<(SymId, SymId)>,
+    pub known: Vec<(NodeId, NodeId)>,
 }
 
 impl Seed for TimeDerivative {
     fn derivative(&self, g: &mut Graph, s: SymId) -> Option<NodeId> {
         self.pairs.iter().find(|(x, _)| *x == s).map(|&(_, d)| g.sym_node(d))
+    }
+
+    fn known(&self, id: NodeId) -> Option<NodeId> {
+        self.known.iter().find(|(x, _)| *x == id).map(|&(_, d)| d)
     }
 }
 
@@ -54,6 +67,10 @@ pub fn differentiate(g: &mut Graph, roots: &[NodeId], seed: &dyn Seed) -> Vec<No
             continue;
         }
         let this = NodeId(i as u32);
+        if let Some(k) = seed.known(this) {
+            d[i] = (g.as_const(k) != Some(0.0)).then_some(k);
+            continue;
+        }
         let dd = |id: NodeId| d[id.index()];
         d[i] = match g.nodes[i] {
             Node::Const(_) => None,

@@ -87,23 +87,43 @@ impl Kernel {
         c
     }
 
-    /// Scheduling: the straight-line statement list. The node order is already a valid
-    /// evaluation order; constants and symbols are not statements (they become named
-    /// constants and input loads).
+    /// Scheduling: the straight-line statement list. Statements are placed depth-first
+    /// from the outputs, in output order, each operand just before its first use: the C
+    /// compiler keeps source order on x86 (no pre-allocation scheduling), so this order
+    /// is what keeps few values alive at once and avoids register spills. Constants and
+    /// symbols are not statements (they become named constants and input loads).
     pub fn schedule(&self) -> Schedule {
-        let live = live_nodes(&self.graph, &self.output_nodes());
+        let g = &self.graph;
+        let mut placed = vec![false; g.len()];
         let mut s = Schedule::default();
-        for (i, node) in self.graph.nodes.iter().enumerate() {
-            if !live[i] {
-                continue;
-            }
-            let id = NodeId(i as u32);
-            match node {
-                Node::Const(bits) => s.constants.push((id, f64::from_bits(*bits))),
-                Node::Sym(sym) => s.loads.push((id, *sym)),
-                _ => s.statements.push(id),
+        for root in self.output_nodes() {
+            // Iterative post-order: (node, operands already pushed).
+            let mut stack = vec![(root, false)];
+            while let Some((id, expanded)) = stack.pop() {
+                if placed[id.index()] {
+                    continue;
+                }
+                let node = g.node(id);
+                if !expanded {
+                    stack.push((id, true));
+                    let children: Vec<NodeId> = node.children().collect();
+                    for c in children.into_iter().rev() {
+                        if !placed[c.index()] {
+                            stack.push((c, false));
+                        }
+                    }
+                    continue;
+                }
+                placed[id.index()] = true;
+                match node {
+                    Node::Const(bits) => s.constants.push((id, f64::from_bits(bits))),
+                    Node::Sym(sym) => s.loads.push((id, sym)),
+                    _ => s.statements.push(id),
+                }
             }
         }
+        s.constants.sort_by_key(|(id, _)| *id);
+        s.loads.sort_by_key(|(id, _)| *id);
         s
     }
 

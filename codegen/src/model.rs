@@ -96,11 +96,24 @@ impl P {
         let i = 19 + 4 * k;
         (self.p[i], self.p[i + 1], self.p[i + 2])
     }
+    /// `a_i`. For leg 3 the y-component is leg 2's: validated parameters satisfy the
+    /// geometry requirement `a_2y = a_3y` (MODEL.md section 1, to 1e-12 m), and reading one
+    /// value for both makes `L_3y = 0` structurally, as it is in exact arithmetic.
     fn base(&self, leg: usize) -> Vec3 {
-        self.v3(27 + 6 * leg)
+        let mut v = self.v3(27 + 6 * leg);
+        if leg == 2 {
+            v[1] = self.p[27 + 6 + 1];
+        }
+        v
     }
+    /// `b_i`; for leg 3, `b_3y = b_2y` and `b_3z = b_2z` are read from leg 2 (see `base`).
     fn platform(&self, leg: usize) -> Vec3 {
-        self.v3(30 + 6 * leg)
+        let mut v = self.v3(30 + 6 * leg);
+        if leg == 2 {
+            v[1] = self.p[30 + 6 + 1];
+            v[2] = self.p[30 + 6 + 2];
+        }
+        v
     }
 }
 
@@ -135,7 +148,7 @@ pub fn state_symbols(g: &mut Graph) -> StateSyms {
 
 /// `d/dt q = qd`, `d/dt qd = qdd`.
 pub fn time_seed(s: &StateSyms) -> TimeDerivative {
-    TimeDerivative { pairs: (0..6).map(|k| (s.ids[k], s.ids[k + 3])).collect() }
+    TimeDerivative { pairs: (0..6).map(|k| (s.ids[k], s.ids[k + 3])).collect(), known: Vec::new() }
 }
 
 fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
@@ -181,29 +194,41 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let twist = mx::mat6x3_vec(g, &j2a, qd);
     let v_b = [twist[0], twist[1], twist[2]];
     let w_b = [twist[3], twist[4], twist[5]];
-    let a_b = dt3(g, v_b, &seed);
 
     let (m_c, h_c, it_c) = p.part(0);
     let (m_p, h_p, it_p) = p.part(1);
-    let it_leg = g.add(it_c, it_p);
     let grav = p.gravity();
+    // Leg-independent parameter combinations of the leg wrench (see the module doc).
+    let hm_p = g.mul(h_p, m_p);
+    let hm_c = g.mul(h_c, m_c);
+    let c_g = g.sub(hm_p, hm_c);
+    let hhm_c = g.mul(h_c, hm_c);
+    let it = g.add(it_c, it_p);
+    let c_du = g.add(hhm_c, it);
+    let m_p_g = mx::scale(g, m_p, grav);
+    let c_g_g = mx::scale(g, c_g, grav);
 
+    // Velocity level of every leg first: the known derivatives below refer to it.
+    struct Leg {
+        r: Vec3,
+        l: NodeId,
+        il: NodeId,
+        s: Vec3,
+        wxr: Vec3,
+        ld: NodeId,
+        u: Vec3,
+    }
+    let mut legs = Vec::with_capacity(3);
     let mut ja: Mat3 = [[zero; 3]; 3];
-    let mut leg_len = [zero; 3];
-    let mut leg_rate = [zero; 3];
-    let mut leg_acc = [zero; 3];
-    // G, the 6-vector of the summed wrenches mapped to the platform twist.
-    let mut g_f = [zero; 3];
-    let mut g_n = [zero; 3];
     for i in 0..3 {
-        let ri = rb[i];
-        let pa = mx::add(g, pos, ri);
+        let r = rb[i];
+        let pa = mx::add(g, pos, r);
         let big_l = mx::sub(g, pa, p.base(i));
         let l2 = mx::dot(g, big_l, big_l);
         let l = g.sqrt(l2);
         let il = g.recip(l);
         let s = mx::scale(g, il, big_l);
-        let rxs = mx::cross(g, ri, s);
+        let rxs = mx::cross(g, r, s);
         for j in 0..3 {
             let col = [j2a[0][j], j2a[1][j], j2a[2][j]];
             let colw = [j2a[3][j], j2a[4][j], j2a[5][j]];
@@ -211,39 +236,69 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
             let b = mx::dot(g, rxs, colw);
             ja[i][j] = g.add(a, b);
         }
-        let wxr = mx::cross(g, w_b, ri);
-        let v_bi = mx::add(g, v_b, wxr);
-        let ld = mx::dot(g, s, v_bi);
-        let sxv = mx::cross(g, s, v_bi);
-        let w_i = mx::scale(g, il, sxv);
-        // u = w_i x s_i = (V_bi - ld s_i) / l_i
+        let wxr = mx::cross(g, w_b, r);
+        let v = mx::add(g, v_b, wxr);
+        let ld = mx::dot(g, s, v);
+        // u = w_i x s_i = (V_bi - ld s_i) / l_i, the transverse velocity over l_i.
         let lds = mx::scale(g, ld, s);
-        let trans = mx::sub(g, v_bi, lds);
+        let trans = mx::sub(g, v, lds);
         let u = mx::scale(g, il, trans);
-        let v_ci = mx::scale(g, h_c, u);
+        legs.push(Leg { r, l, il, s, wxr, ld, u });
+    }
+
+    // Exact time derivatives of intermediates (kinematic identities):
+    // d/dt r_i = w_B x r_i (Rdot = skew(w_B) R); d/dt l_i = s_i . V_bi = ld_i (l = |L|,
+    // d/dt L_i = V_bi); d/dt s_i = (V_bi - ld_i s_i) / l_i = u_i.
+    let mut known = Vec::new();
+    for leg in &legs {
+        for k in 0..3 {
+            known.push((leg.r[k], leg.wxr[k]));
+            known.push((leg.s[k], leg.u[k]));
+        }
+        known.push((leg.l, leg.ld));
+    }
+    let mut seed = TimeDerivative { pairs: seed.pairs, known };
+    // a_B: x = a_1x - r_1x and y = a_2y - r_2y, so d/dt V_B = (-d/dt (w_B x r_1)_x,
+    // -d/dt (w_B x r_2)_y, zdd); the same terms appear in the accelerations of b_1, b_2.
+    let d1 = dt3(g, legs[0].wxr, &seed);
+    let d2 = dt3(g, legs[1].wxr, &seed);
+    let a_b = [g.neg(d1[0]), g.neg(d2[1]), st.nodes[6]];
+    for k in 0..3 {
+        seed.known.push((v_b[k], a_b[k]));
+    }
+
+    let mut leg_len = [zero; 3];
+    let mut leg_rate = [zero; 3];
+    let mut leg_acc = [zero; 3];
+    // G, the 6-vector of the summed wrenches mapped to the platform twist.
+    let mut g_f = [zero; 3];
+    let mut g_n = [zero; 3];
+    for (i, leg) in legs.iter().enumerate() {
+        let Leg { r, l, il, s, ld, u, .. } = *leg;
+        // w_i = s_i x u_i (u_i is orthogonal to s_i), so e_i = s_i x du_i/dt.
+        let ldd = differentiate(g, &[ld], &seed)[0];
+        let du = dt3(g, u, &seed);
+        // V_pi = (l_i - h_p) u_i + ld_i s_i.
         let lp = g.sub(l, h_p);
         let lpu = mx::scale(g, lp, u);
+        let lds = mx::scale(g, ld, s);
         let v_pi = mx::add(g, lpu, lds);
-
-        let ldd = differentiate(g, &[ld], &seed)[0];
-        let e_i = dt3(g, w_i, &seed);
-        let a_ci = dt3(g, v_ci, &seed);
-        let a_pi = dt3(g, v_pi, &seed);
-
-        let gc = mx::sub(g, grav, a_ci);
-        let f_c = mx::scale(g, m_c, gc);
-        let gp = mx::sub(g, grav, a_pi);
-        let f_p = mx::scale(g, m_p, gp);
-        let hf_p = mx::scale(g, h_p, f_p);
-        let hf_c = mx::scale(g, h_c, f_c);
-        let k = mx::sub(g, hf_p, hf_c);
-        let sxk = mx::cross(g, s, k);
-        let ite = mx::scale(g, it_leg, e_i);
-        let inner = mx::add(g, sxk, ite);
-        let outer = mx::cross(g, s, inner);
-        let outer = mx::scale(g, il, outer);
-        let w = mx::add(g, f_p, outer);
-        let rxw = mx::cross(g, ri, w);
+        let a_p = dt3(g, v_pi, &seed);
+        // m = h_p f_p - h_c f_c + It e-part, with a_ci = h_c du_i/dt:
+        // m = (h_p m_p - h_c m_c) g - h_p m_p a_pi + (h_c^2 m_c + It_c + It_p) du_i/dt,
+        // and the summed leg wrench is w = f_p - (m - s_i (s_i . m)) / l_i.
+        let t1 = mx::scale(g, hm_p, a_p);
+        let t2 = mx::scale(g, c_du, du);
+        let t = mx::sub(g, c_g_g, t1);
+        let m = mx::add(g, t, t2);
+        let sm = mx::dot(g, s, m);
+        let ssm = mx::scale(g, sm, s);
+        let m_perp = mx::sub(g, m, ssm);
+        let m_perp = mx::scale(g, il, m_perp);
+        let mpa = mx::scale(g, m_p, a_p);
+        let f_p = mx::sub(g, m_p_g, mpa);
+        let w = mx::sub(g, f_p, m_perp);
+        let rxw = mx::cross(g, r, w);
         g_f = mx::add(g, g_f, w);
         g_n = mx::add(g, g_n, rxw);
 
