@@ -36,7 +36,14 @@ fn draw<DB: DrawingBackend>(
         .x_label_area_size(45)
         .y_label_area_size(75)
         .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))?;
-    chart.configure_mesh().x_desc("time t (s)").y_desc("driving force (N)").draw()?;
+    chart
+        .configure_mesh()
+        .light_line_style(TRANSPARENT)
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .x_desc("time t (s)")
+        .y_desc("driving force (N)")
+        .draw()?;
     let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
     for (i, colour) in colours.into_iter().enumerate() {
         let series = t.iter().zip(forces).map(|(t, f)| (*t, f[i]));
@@ -48,6 +55,7 @@ fn draw<DB: DrawingBackend>(
     chart
         .configure_series_labels()
         .position(SeriesLabelPosition::UpperRight)
+        .label_font(("sans-serif", 14))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()?;
