@@ -1,1 +1,46 @@
-//! FMI 2.0 co-simulation FMUs: RPS3InverseDynamics and RPS3ForwardDynamics
+//! FMI 2.0 co-simulation FMUs of the 3-RPS robot: `RPS3InverseDynamics` (motion in,
+//! actuator forces out) and `RPS3ForwardDynamics` (forces in, motion out, RK4 inside
+//! `fmi2DoStep`).
+//!
+//! One shared library (this crate's cdylib) serves both models; `fmi2Instantiate` tells
+//! them apart by the GUID, which is a hash of the model description. The rlib side offers
+//! the packager: [`write_fmu`] builds an archive around the shared library.
+//!
+//! Code map: `fmi2` (the C types), `variables` (the one table of variables), `description`
+//! (XML, GUID, HTML from that table), `model` (dynamics and RK4), `instance` (values and
+//! operations), `state_machine` (which call is legal when), `logging`, `snapshot` (FMU
+//! states), `exports` (the 34 `extern "C"` functions), `resources`, `package`.
+//!
+//! # Example
+//! ```
+//! use rps3_fmu::{model_description, FmuKind};
+//! let xml = model_description(FmuKind::Inverse, &rps3_model::Params::paper());
+//! assert!(xml.contains(r#"name="leg[2].platform[1]""#));
+//! ```
+
+mod description;
+pub mod exports;
+pub mod fmi2;
+mod instance;
+mod logging;
+mod model;
+mod package;
+mod resources;
+mod snapshot;
+mod state_machine;
+pub mod variables;
+
+pub use description::{documentation, guid, model_description, LOG_CATEGORIES};
+pub use package::write_fmu;
+pub use resources::PARAMS_FILE;
+
+/// The two models the shared library implements.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FmuKind {
+    Inverse,
+    Forward,
+}
+
+impl FmuKind {
+    pub const ALL: [FmuKind; 2] = [FmuKind::Inverse, FmuKind::Forward];
+}

@@ -1,0 +1,592 @@
+//! The 34 functions of FMI 2.0 co-simulation, exported with their standard names.
+//!
+//! Every function follows one pattern (after Reference-FMUs' `fmi2Functions.c`): inside a
+//! panic boundary, first the state-machine check of `state_machine.rs` ("illegal call
+//! sequence" is logged and returned as `fmi2Error`), then the pointer checks, then the work
+//! in `Instance`. Any `fmi2Error` puts the instance into the Error state, as the standard
+//! says (only inspection, `fmi2SetFMUstate`, `fmi2Reset` and `fmi2FreeInstance` remain).
+//! A panic (a bug) is logged and returned as `fmi2Error`; it never unwinds into C.
+
+use std::any::Any;
+use std::ffi::{c_char, c_int, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::fmi2::*;
+use crate::instance::{Fallible, Instance, INSTANCE_MAGIC};
+use crate::logging::Logger;
+use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
+use crate::state_machine::{self as sm, Call, Mode};
+use crate::variables::VarType;
+
+fn panic_message(p: &(dyn Any + Send)) -> String {
+    p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "unknown panic".into())
+}
+
+/// The instance behind `c`, or `None` for NULL or a pointer that is not a live instance.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by `fmi2Instantiate` and not yet freed.
+unsafe fn instance<'a>(c: Fmi2Component) -> Option<&'a mut Instance> {
+    let inst = (c as *mut Instance).as_mut()?;
+    (inst.magic == INSTANCE_MAGIC).then_some(inst)
+}
+
+/// The common frame of every function that takes an instance.
+fn run(c: Fmi2Component, call: Call, body: impl FnOnce(&mut Instance) -> Fallible<Fmi2Status>) -> Fmi2Status {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: the importer passes what fmi2Instantiate returned (FMI 2.0, 2.1.5).
+        let Some(inst) = (unsafe { instance(c) }) else { return Fmi2Status::Error };
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            if !call.allows(inst.mode) {
+                return Err(format!(
+                    "{}: illegal call sequence: the instance is in state {}, the call is allowed in {}",
+                    call.name,
+                    inst.mode.name(),
+                    match call.allowed_names() {
+                        v if v.is_empty() => "no state of this FMU (it has no asynchronous steps)".to_string(),
+                        v => v.join(", "),
+                    }
+                ));
+            }
+            body(&mut *inst)
+        }));
+        let message = match outcome {
+            Ok(Ok(status)) => return status,
+            Ok(Err(message)) => message,
+            Err(panic) => format!("{}: internal error (please report): {}", call.name, panic_message(&*panic)),
+        };
+        inst.log.error(&message);
+        if inst.mode != Mode::Fatal {
+            inst.mode = Mode::Error;
+        }
+        Fmi2Status::Error
+    }));
+    // Only a panic inside the logger itself can get here.
+    result.unwrap_or(Fmi2Status::Error)
+}
+
+/// # Safety
+/// `p` must be NULL or point to `n` readable values.
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Fallible<&'a [T]> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(format!("{what} is NULL but {n} values were announced"));
+    }
+    Ok(std::slice::from_raw_parts(p, n))
+}
+
+/// # Safety
+/// `p` must be NULL or point to `n` writable values.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Fallible<&'a mut [T]> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(format!("{what} is NULL but {n} values were announced"));
+    }
+    Ok(std::slice::from_raw_parts_mut(p, n))
+}
+
+/// # Safety
+/// `p` must be NULL or point to a writable `T`.
+unsafe fn out<'a, T>(p: *mut T, what: &str) -> Fallible<&'a mut T> {
+    p.as_mut().ok_or_else(|| format!("{what} is NULL"))
+}
+
+/// # Safety
+/// `s` must be NULL or what `fmi2GetFMUstate` / `fmi2DeSerializeFMUstate` returned.
+unsafe fn snapshot<'a>(s: Fmi2FmuState, func: &str) -> Fallible<&'a mut Snapshot> {
+    match (s as *mut Snapshot).as_mut() {
+        None => Err(format!("{func}: FMUstate is NULL")),
+        Some(snap) if snap.magic == SNAPSHOT_MAGIC => Ok(snap),
+        Some(_) => Err(format!("{func}: FMUstate was not made by this FMU")),
+    }
+}
+
+/// # Safety
+/// `s` must be NULL or a NUL-terminated string.
+unsafe fn string(s: *const c_char) -> Option<String> {
+    (!s.is_null()).then(|| CStr::from_ptr(s).to_string_lossy().into_owned())
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    catch_unwind(|| c"default".as_ptr()).unwrap_or(std::ptr::null())
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    catch_unwind(|| c"2.0".as_ptr()).unwrap_or(std::ptr::null())
+}
+
+/// # Safety
+/// FMI 2.0: `categories` holds `n_categories` strings.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, logging_on: Fmi2Boolean, n_categories: usize, categories: *const Fmi2String) -> Fmi2Status {
+    run(c, sm::SET_DEBUG_LOGGING, |inst| {
+        let ptrs = slice(categories, n_categories, "fmi2SetDebugLogging: categories")?;
+        let mut names = Vec::with_capacity(ptrs.len());
+        for (i, p) in ptrs.iter().enumerate() {
+            names.push(string(*p).ok_or_else(|| format!("fmi2SetDebugLogging: categories[{i}] is NULL"))?);
+        }
+        inst.log.configure(logging_on != FMI2_FALSE, &names).map_err(|e| format!("fmi2SetDebugLogging: {e}"))?;
+        inst.log.call(|| format!("fmi2SetDebugLogging(loggingOn = {logging_on}, categories = {names:?})"));
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: strings are NULL or NUL-terminated; `functions` is NULL or a valid struct.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    fmu_guid: Fmi2String,
+    fmu_resource_location: Fmi2String,
+    functions: *const Fmi2CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        // Without callbacks (or a logger) nothing can be reported: refuse silently.
+        let callbacks = *functions.as_ref()?;
+        callbacks.logger?;
+        let name = string(instance_name);
+        let log = Logger::new(callbacks, CString::new(name.clone().unwrap_or_default()).ok()?, true);
+        let fail = |m: String| {
+            log.error(&format!("fmi2Instantiate: {m}"));
+            None
+        };
+        let Some(name) = name else { return fail("instanceName is NULL".into()) };
+        if fmu_type != FMI2_CO_SIMULATION {
+            let what = if fmu_type == FMI2_MODEL_EXCHANGE { "model exchange".to_string() } else { format!("fmuType {fmu_type}") };
+            return fail(format!("{what} is not supported: this FMU is co-simulation only (fmi2CoSimulation = 1)"));
+        }
+        let Some(guid) = string(fmu_guid) else { return fail("fmuGUID is NULL".into()) };
+        let resources = string(fmu_resource_location);
+        let (params, source) = match crate::resources::load_params(resources.as_deref()) {
+            Ok(found) => found,
+            Err(e) => return fail(e),
+        };
+        let Some(kind) = crate::FmuKind::ALL.into_iter().find(|k| crate::guid(*k, &params) == guid) else {
+            let known: Vec<String> = crate::FmuKind::ALL.iter().map(|k| format!("{} {}", k.model_identifier(), crate::guid(*k, &params))).collect();
+            return fail(format!("fmuGUID {guid} is not one of this binary's models with the parameters of {source} ({})", known.join(", ")));
+        };
+        let inst = Instance::new(kind, &params, CString::new(name).ok()?, callbacks, logging_on != FMI2_FALSE);
+        inst.log.call(|| format!("fmi2Instantiate: {} with parameters from {source}", kind.model_identifier()));
+        Some(Box::into_raw(Box::new(inst)) as Fmi2Component)
+    }));
+    made.ok().flatten().unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// `c` is NULL or an instance not yet freed; it is invalid afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    let mut free = false;
+    run(c, sm::FREE_INSTANCE, |inst| {
+        inst.log.call(|| "fmi2FreeInstance".into());
+        free = true;
+        Ok(Fmi2Status::Ok)
+    });
+    if free {
+        let _ = catch_unwind(|| {
+            // SAFETY: `c` is a live instance made by Box::into_raw in fmi2Instantiate.
+            let mut b = Box::from_raw(c as *mut Instance);
+            b.magic = 0;
+            drop(b);
+        });
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, _tolerance_defined: Fmi2Boolean, _tolerance: Fmi2Real, start_time: Fmi2Real, stop_time_defined: Fmi2Boolean, stop_time: Fmi2Real) -> Fmi2Status {
+    run(c, sm::SETUP_EXPERIMENT, |inst| {
+        let stop = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
+        inst.log.call(|| format!("fmi2SetupExperiment(startTime = {start_time}, stopTime = {stop:?})"));
+        inst.setup_experiment(start_time, stop)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::ENTER_INITIALIZATION_MODE, |inst| {
+        inst.log.call(|| "fmi2EnterInitializationMode".into());
+        inst.mode = Mode::InitializationMode;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::EXIT_INITIALIZATION_MODE, |inst| {
+        inst.log.call(|| "fmi2ExitInitializationMode".into());
+        inst.exit_initialization().map_err(|e| format!("fmi2ExitInitializationMode: {e}"))?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::TERMINATE, |inst| {
+        inst.log.call(|| "fmi2Terminate".into());
+        inst.mode = Mode::Terminated;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::RESET, |inst| {
+        inst.log.call(|| "fmi2Reset".into());
+        inst.reset();
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Real) -> Fmi2Status {
+    run(c, sm::GET_REAL, |inst| {
+        let vrs = slice(vr, nvr, "fmi2GetReal: vr")?;
+        let values = slice_mut(value, nvr, "fmi2GetReal: value")?;
+        inst.get_values(vrs, values, VarType::Real, "fmi2GetReal")?;
+        inst.log.call(|| format!("fmi2GetReal(vr = {vrs:?}) -> {values:?}"));
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Integer) -> Fmi2Status {
+    run(c, sm::GET_INTEGER, |inst| {
+        let vrs = slice(vr, nvr, "fmi2GetInteger: vr")?;
+        let values = slice_mut(value, nvr, "fmi2GetInteger: value")?;
+        let mut tmp = vec![0.0; nvr];
+        inst.get_values(vrs, &mut tmp, VarType::Integer, "fmi2GetInteger")?;
+        for (o, v) in values.iter_mut().zip(&tmp) {
+            *o = *v as Fmi2Integer;
+        }
+        inst.log.call(|| format!("fmi2GetInteger(vr = {vrs:?}) -> {values:?}"));
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+fn no_variables_of(func: &str, ty: &str, vrs: &[u32]) -> Fallible<Fmi2Status> {
+    match vrs.first() {
+        None => Ok(Fmi2Status::Ok),
+        Some(vr) => Err(format!("{func}: unknown value reference {vr}: this FMU has no {ty} variables")),
+    }
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Boolean) -> Fmi2Status {
+    run(c, sm::GET_BOOLEAN, |_| {
+        let vrs = slice(vr, nvr, "fmi2GetBoolean: vr")?;
+        slice_mut(value, nvr, "fmi2GetBoolean: value")?;
+        no_variables_of("fmi2GetBoolean", "Boolean", vrs)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2String) -> Fmi2Status {
+    run(c, sm::GET_STRING, |_| {
+        let vrs = slice(vr, nvr, "fmi2GetString: vr")?;
+        slice_mut(value, nvr, "fmi2GetString: value")?;
+        no_variables_of("fmi2GetString", "String", vrs)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Real) -> Fmi2Status {
+    run(c, sm::SET_REAL, |inst| {
+        let vrs = slice(vr, nvr, "fmi2SetReal: vr")?;
+        let values = slice(value, nvr, "fmi2SetReal: value")?;
+        inst.log.call(|| format!("fmi2SetReal(vr = {vrs:?}, value = {values:?})"));
+        inst.set_values(vrs, values, VarType::Real, "fmi2SetReal")?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Integer) -> Fmi2Status {
+    run(c, sm::SET_INTEGER, |inst| {
+        let vrs = slice(vr, nvr, "fmi2SetInteger: vr")?;
+        let values = slice(value, nvr, "fmi2SetInteger: value")?;
+        inst.log.call(|| format!("fmi2SetInteger(vr = {vrs:?}, value = {values:?})"));
+        let as_f64: Vec<f64> = values.iter().map(|v| *v as f64).collect();
+        inst.set_values(vrs, &as_f64, VarType::Integer, "fmi2SetInteger")?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Boolean) -> Fmi2Status {
+    run(c, sm::SET_BOOLEAN, |_| {
+        let vrs = slice(vr, nvr, "fmi2SetBoolean: vr")?;
+        slice(value, nvr, "fmi2SetBoolean: value")?;
+        no_variables_of("fmi2SetBoolean", "Boolean", vrs)
+    })
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2String) -> Fmi2Status {
+    run(c, sm::SET_STRING, |_| {
+        let vrs = slice(vr, nvr, "fmi2SetString: vr")?;
+        slice(value, nvr, "fmi2SetString: value")?;
+        no_variables_of("fmi2SetString", "String", vrs)
+    })
+}
+
+/// # Safety
+/// `state` points to NULL or to a state of this FMU, which is then overwritten.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    run(c, sm::GET_FMU_STATE, |inst| {
+        inst.log.call(|| "fmi2GetFMUstate".into());
+        let slot = out(state, "fmi2GetFMUstate: FMUstate")?;
+        let snap = Snapshot::of(inst);
+        if slot.is_null() {
+            *slot = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+        } else {
+            *snapshot(*slot, "fmi2GetFMUstate")? = snap;
+        }
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `state` is NULL or a state of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    run(c, sm::SET_FMU_STATE, |inst| {
+        inst.log.call(|| "fmi2SetFMUstate".into());
+        snapshot(state, "fmi2SetFMUstate")?.clone().restore_into(inst)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `state` points to NULL or to a state of this FMU; it is NULL afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+    run(c, sm::FREE_FMU_STATE, |inst| {
+        inst.log.call(|| "fmi2FreeFMUstate".into());
+        let slot = out(state, "fmi2FreeFMUstate: FMUstate")?;
+        if !slot.is_null() {
+            let snap = snapshot(*slot, "fmi2FreeFMUstate")?;
+            snap.magic = 0;
+            drop(Box::from_raw(snap as *mut Snapshot));
+            *slot = std::ptr::null_mut();
+        }
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `state` is NULL or a state of this FMU; `size` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+    run(c, sm::SERIALIZED_FMU_STATE_SIZE, |_| {
+        let snap = snapshot(state, "fmi2SerializedFMUstateSize")?;
+        *out(size, "fmi2SerializedFMUstateSize: size")? = snap.serialized_size();
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `serialized` holds `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuState, serialized: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+    run(c, sm::SERIALIZE_FMU_STATE, |_| {
+        let bytes = snapshot(state, "fmi2SerializeFMUstate")?.to_bytes();
+        if size < bytes.len() {
+            return Err(format!("fmi2SerializeFMUstate: the buffer has {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)", bytes.len()));
+        }
+        let buf = slice_mut(serialized as *mut u8, size, "fmi2SerializeFMUstate: serializedState")?;
+        buf[..bytes.len()].copy_from_slice(&bytes);
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `serialized` holds `size` readable bytes; `state` points to NULL or a state of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, serialized: *const Fmi2Byte, size: usize, state: *mut Fmi2FmuState) -> Fmi2Status {
+    run(c, sm::DESERIALIZE_FMU_STATE, |inst| {
+        let bytes = slice(serialized as *const u8, size, "fmi2DeSerializeFMUstate: serializedState")?;
+        let snap = Snapshot::from_bytes(bytes, inst.kind)?;
+        if snap.data.values.len() != inst.table.len() {
+            return Err(format!("fmi2DeSerializeFMUstate: the state has {} values, expected {}", snap.data.values.len(), inst.table.len()));
+        }
+        let slot = out(state, "fmi2DeSerializeFMUstate: FMUstate")?;
+        if slot.is_null() {
+            *slot = Box::into_raw(Box::new(snap)) as Fmi2FmuState;
+        } else {
+            *snapshot(*slot, "fmi2DeSerializeFMUstate")? = snap;
+        }
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: Fmi2Component,
+    _unknown: *const Fmi2ValueReference,
+    _n_unknown: usize,
+    _known: *const Fmi2ValueReference,
+    _n_known: usize,
+    _dv_known: *const Fmi2Real,
+    _dv_unknown: *mut Fmi2Real,
+) -> Fmi2Status {
+    run(c, sm::GET_DIRECTIONAL_DERIVATIVE, |_| Err("fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative = false)".into()))
+}
+
+/// # Safety
+/// FMI 2.0: arrays hold `nvr` elements.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, order: *const Fmi2Integer, value: *const Fmi2Real) -> Fmi2Status {
+    run(c, sm::SET_REAL_INPUT_DERIVATIVES, |inst| {
+        let vrs = slice(vr, nvr, "fmi2SetRealInputDerivatives: vr")?;
+        let orders = slice(order, nvr, "fmi2SetRealInputDerivatives: order")?;
+        let values = slice(value, nvr, "fmi2SetRealInputDerivatives: value")?;
+        inst.log.call(|| format!("fmi2SetRealInputDerivatives(vr = {vrs:?}, order = {orders:?}, value = {values:?})"));
+        inst.set_input_derivatives(vrs, orders, values)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *mut Fmi2Real) -> Fmi2Status {
+    run(c, sm::GET_REAL_OUTPUT_DERIVATIVES, |_| Err("fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder = 0)".into()))
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, current_communication_point: Fmi2Real, communication_step_size: Fmi2Real, _no_set_fmu_state_prior: Fmi2Boolean) -> Fmi2Status {
+    run(c, sm::DO_STEP, |inst| {
+        inst.log.call(|| format!("fmi2DoStep(currentCommunicationPoint = {current_communication_point}, communicationStepSize = {communication_step_size})"));
+        inst.do_step(current_communication_point, communication_step_size)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::CANCEL_STEP, |_| Err("fmi2CancelStep: no asynchronous step to cancel".into()))
+}
+
+fn status_kind_name(kind: c_int) -> String {
+    match kind {
+        FMI2_DO_STEP_STATUS => "fmi2DoStepStatus".into(),
+        FMI2_PENDING_STATUS => "fmi2PendingStatus".into(),
+        FMI2_LAST_SUCCESSFUL_TIME => "fmi2LastSuccessfulTime".into(),
+        FMI2_TERMINATED => "fmi2Terminated".into(),
+        k => format!("unknown status kind {k}"),
+    }
+}
+
+/// # Safety
+/// `value` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Status) -> Fmi2Status {
+    run(c, sm::GET_STATUS, |_| {
+        let v = out(value, "fmi2GetStatus: value")?;
+        match kind {
+            // Steps are synchronous: the last one is complete, and it succeeded (or the
+            // instance would be in the Error state, where this call is illegal).
+            FMI2_DO_STEP_STATUS => {
+                *v = Fmi2Status::Ok;
+                Ok(Fmi2Status::Ok)
+            }
+            k => Err(format!("fmi2GetStatus: {} is not available (no asynchronous steps; see the standard's table of status kinds)", status_kind_name(k))),
+        }
+    })
+}
+
+/// # Safety
+/// `value` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Real) -> Fmi2Status {
+    run(c, sm::GET_REAL_STATUS, |inst| {
+        let v = out(value, "fmi2GetRealStatus: value")?;
+        match kind {
+            FMI2_LAST_SUCCESSFUL_TIME => {
+                *v = inst.data.time;
+                Ok(Fmi2Status::Ok)
+            }
+            k => Err(format!("fmi2GetRealStatus: {} has no Real value (only fmi2LastSuccessfulTime)", status_kind_name(k))),
+        }
+    })
+}
+
+/// # Safety
+/// `value` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Integer) -> Fmi2Status {
+    run(c, sm::GET_INTEGER_STATUS, |_| {
+        out(value, "fmi2GetIntegerStatus: value")?;
+        Err(format!("fmi2GetIntegerStatus: {} has no Integer value (FMI 2.0 defines none)", status_kind_name(kind)))
+    })
+}
+
+/// # Safety
+/// `value` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status {
+    run(c, sm::GET_BOOLEAN_STATUS, |_| {
+        let v = out(value, "fmi2GetBooleanStatus: value")?;
+        match kind {
+            // The FMU never asks the master to end the simulation.
+            FMI2_TERMINATED => {
+                *v = FMI2_FALSE;
+                Ok(Fmi2Status::Ok)
+            }
+            k => Err(format!("fmi2GetBooleanStatus: {} has no Boolean value (only fmi2Terminated)", status_kind_name(k))),
+        }
+    })
+}
+
+/// # Safety
+/// `value` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2String) -> Fmi2Status {
+    run(c, sm::GET_STRING_STATUS, |_| {
+        out(value, "fmi2GetStringStatus: value")?;
+        Err(format!("fmi2GetStringStatus: {} is not available (no asynchronous steps)", status_kind_name(kind)))
+    })
+}

@@ -1,0 +1,371 @@
+//! One FMU instance: its values, its state-machine mode and its logger, and the operations
+//! the exported functions perform on it. Nothing here is `unsafe` or global: the exported
+//! functions in `exports.rs` turn pointers into references and call these methods.
+
+use std::ffi::CString;
+
+use rps3_model::{check_pose, Params, State};
+
+use crate::fmi2::Fmi2CallbackFunctions;
+use crate::logging::Logger;
+use crate::model::{self, ForceSignal};
+use crate::state_machine::Mode;
+use crate::variables::{table, Causality, Output, Role, VarType, Variable};
+use crate::FmuKind;
+
+/// Marks a live instance, so that a pointer that is not one is refused (best effort).
+pub const INSTANCE_MAGIC: u64 = 0x5250_5333_494e_5354; // "RPS3INST"
+
+/// Everything that makes up the simulation state of an instance: what `fmi2GetFMUstate`
+/// saves and `fmi2Reset` restores. Values only, no pointers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelData {
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    /// By value reference; output slots are unused (outputs are computed on demand).
+    pub values: Vec<f64>,
+    /// Forward FMU: (q, qd) at `time`.
+    pub x: [f64; 6],
+    /// Forward FMU: input derivatives of order 1 and 2 of F1..F3 for the next step.
+    pub input_derivs: [[f64; 3]; 2],
+}
+
+/// An error message for the log; the caller returns `fmi2Error`.
+pub type Fallible<T> = Result<T, String>;
+
+pub struct Instance {
+    pub magic: u64,
+    pub kind: FmuKind,
+    pub mode: Mode,
+    pub data: ModelData,
+    /// The data right after instantiation, for `fmi2Reset`.
+    initial: ModelData,
+    pub table: Vec<Variable>,
+    pub log: Logger,
+}
+
+impl Instance {
+    pub fn new(kind: FmuKind, params: &Params, name: CString, callbacks: Fmi2CallbackFunctions, logging_on: bool) -> Instance {
+        let table = table(kind, params);
+        let values: Vec<f64> = table.iter().map(|v| v.start.unwrap_or(f64::NAN)).collect();
+        let data = ModelData {
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            values,
+            x: [0.0; 6],
+            input_derivs: [[0.0; 3]; 2],
+        };
+        let mut inst = Instance {
+            magic: INSTANCE_MAGIC,
+            kind,
+            mode: Mode::Instantiated,
+            initial: data.clone(),
+            data,
+            table,
+            log: Logger::new(callbacks, name, logging_on),
+        };
+        inst.data.x = inst.start_state();
+        inst.initial.x = inst.data.x;
+        inst
+    }
+
+    pub fn reset(&mut self) {
+        self.data = self.initial.clone();
+        self.mode = Mode::Instantiated;
+    }
+
+    fn vr_of(&self, role: Role) -> usize {
+        self.table.iter().position(|v| v.role == role).expect("the table has every role of its kind")
+    }
+
+    fn value(&self, role: Role) -> f64 {
+        self.data.values[self.vr_of(role)]
+    }
+
+    fn start_state(&self) -> [f64; 6] {
+        match self.kind {
+            FmuKind::Forward => std::array::from_fn(|i| self.value(Role::StartState(i))),
+            FmuKind::Inverse => [0.0; 6],
+        }
+    }
+
+    fn variable(&self, vr: u32) -> Fallible<&Variable> {
+        self.table.get(vr as usize).ok_or_else(|| {
+            format!("unknown value reference {vr}: {} has value references 0 to {}", self.kind.model_identifier(), self.table.len() - 1)
+        })
+    }
+
+    fn typed(&self, vr: u32, ty: VarType, func: &str) -> Fallible<&Variable> {
+        let v = self.variable(vr)?;
+        if v.var_type != ty {
+            return Err(format!("{func}: value reference {vr} ({}) is a {:?} variable, not {ty:?}", v.name, v.var_type));
+        }
+        Ok(v)
+    }
+
+    /// The parameters as currently set, validated.
+    pub fn params(&self) -> Fallible<Params> {
+        let mut flat = [0.0; rps3_model::N_PARAMS];
+        for (vr, v) in self.table.iter().enumerate() {
+            if let Role::Model(i) = v.role {
+                flat[i] = self.data.values[vr];
+            }
+        }
+        Params::from_array(&flat).map_err(|e| {
+            let lines: Vec<String> = e.0.iter().map(|p| format!("{} = {}: expected {}", p.key, p.value, p.expected)).collect();
+            format!("invalid parameters: {}", lines.join("; "))
+        })
+    }
+
+    /// The checks of the non-model parameters; all problems at once.
+    fn check_own_parameters(&self) -> Fallible<()> {
+        let mut problems = Vec::new();
+        for (vr, v) in self.table.iter().enumerate() {
+            let x = self.data.values[vr];
+            match v.role {
+                Role::IntegratorStep if !(x > 0.0 && x.is_finite()) => {
+                    problems.push(format!("integrator_step = {x}: expected a finite step > 0 s"))
+                }
+                Role::Trajectory if x != 0.0 && x != 1.0 => problems.push(format!("trajectory = {x}: expected 0 or 1")),
+                _ => {}
+            }
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("invalid parameters: {}", problems.join("; ")))
+        }
+    }
+
+    /// Checks a whole `fmi2SetReal`/`fmi2SetInteger` call before changing anything, so that
+    /// a refused call leaves every value as it was.
+    fn check_set(&self, vr: u32, value: f64, ty: VarType, func: &str) -> Fallible<usize> {
+        let v = self.typed(vr, ty, func)?;
+        match v.causality {
+            Causality::Output => return Err(format!("{func}: {} (value reference {vr}) is an output; outputs cannot be set", v.name)),
+            Causality::Parameter if !matches!(self.mode, Mode::Instantiated | Mode::InitializationMode) => {
+                return Err(format!(
+                    "{func}: {} (value reference {vr}) is a fixed parameter; it can only be set before fmi2ExitInitializationMode (state is {})",
+                    v.name,
+                    self.mode.name()
+                ))
+            }
+            _ => {}
+        }
+        if !value.is_finite() {
+            return Err(format!("{func}: {} = {value}: expected a finite number", v.name));
+        }
+        if v.role == Role::Trajectory && value != 0.0 && value != 1.0 {
+            return Err(format!("{func}: trajectory = {value}: expected 0 (motion from the inputs) or 1 (built-in paper trajectory)"));
+        }
+        Ok(vr as usize)
+    }
+
+    pub fn set_values(&mut self, vrs: &[u32], values: &[f64], ty: VarType, func: &str) -> Fallible<()> {
+        let slots = vrs.iter().zip(values).map(|(&vr, &x)| self.check_set(vr, x, ty, func)).collect::<Fallible<Vec<usize>>>()?;
+        for (slot, &x) in slots.into_iter().zip(values) {
+            self.data.values[slot] = x;
+        }
+        Ok(())
+    }
+
+    pub fn get_values(&self, vrs: &[u32], out: &mut [f64], ty: VarType, func: &str) -> Fallible<()> {
+        let mut vars = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            vars.push((vr as usize, self.typed(vr, ty, func)?));
+        }
+        let outputs = if vars.iter().any(|(_, v)| v.causality == Causality::Output) { Some(self.outputs()?) } else { None };
+        for (o, (vr, v)) in out.iter_mut().zip(vars) {
+            *o = match (v.role, &outputs) {
+                (Role::Out(which), Some(values)) => values[output_slot(which)],
+                _ => self.data.values[vr],
+            };
+        }
+        Ok(())
+    }
+
+    /// The motion the inverse FMU evaluates now.
+    fn inverse_state(&self) -> State {
+        if self.value(Role::Trajectory) == 1.0 {
+            let p = |i| self.value(Role::Paper(i));
+            model::paper(p(0), p(1), p(2), p(3), self.data.time)
+        } else {
+            State::from_array(&std::array::from_fn(|i| self.value(Role::Motion(i))))
+        }
+    }
+
+    /// The forward FMU's (q, qd): the start parameters until initialization ends.
+    fn forward_state(&self) -> [f64; 6] {
+        match self.mode {
+            Mode::Instantiated | Mode::InitializationMode => self.start_state(),
+            _ => self.data.x,
+        }
+    }
+
+    fn forces(&self) -> [f64; 3] {
+        std::array::from_fn(|i| self.value(Role::Force(i)))
+    }
+
+    /// All outputs, by [`output_slot`], consistent with the current time, state and inputs.
+    pub fn outputs(&self) -> Fallible<[f64; N_OUTPUT_SLOTS]> {
+        let params = self.params()?;
+        self.check_own_parameters()?;
+        let t = self.data.time;
+        let (s, out) = match self.kind {
+            FmuKind::Inverse => {
+                let s = self.inverse_state();
+                let out = model::inverse(&params, &s).map_err(|e| format!("t = {t} s: cannot evaluate the motion {:?}: {e}", s.to_array()))?;
+                (s, out)
+            }
+            FmuKind::Forward => {
+                let x = self.forward_state();
+                let (q, qd) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+                let f = self.forces();
+                let qdd = model::accel(&params, &q, &qd, &f).map_err(|e| format!("t = {t} s: forward dynamics at (q, qd) = {x:?}, F = {f:?}: {e}"))?;
+                let s = State { q, qd, qdd };
+                let out = model::inverse(&params, &s).map_err(|e| format!("t = {t} s: state (q, qd) = {x:?}: {e}"))?;
+                (s, out)
+            }
+        };
+        let mut slots = [0.0; N_OUTPUT_SLOTS];
+        let st = s.to_array();
+        for which in ALL_OUTPUTS {
+            slots[output_slot(which)] = match which {
+                Output::Force(i) => out.force[i],
+                Output::LegLen(i) => out.leg_len[i],
+                Output::LegRate(i) => out.leg_rate[i],
+                Output::X => out.x,
+                Output::Y => out.y,
+                Output::DetJa => out.det_ja,
+                Output::State(i) => st[i],
+            };
+        }
+        if let Some(bad) = slots.iter().position(|v| !v.is_finite()) {
+            return Err(format!("t = {t} s: output slot {bad} is not finite; the state is out of range"));
+        }
+        Ok(slots)
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fallible<()> {
+        if !start.is_finite() {
+            return Err(format!("fmi2SetupExperiment: startTime = {start}: expected a finite time"));
+        }
+        if let Some(stop) = stop {
+            if !(stop >= start) {
+                return Err(format!("fmi2SetupExperiment: stopTime = {stop}: expected a time >= startTime = {start}"));
+            }
+        }
+        self.data.start_time = start;
+        self.data.time = start;
+        self.data.stop_time = stop;
+        Ok(())
+    }
+
+    /// End of initialization: the parameters are validated and the start state must be a
+    /// pose the model can evaluate.
+    pub fn exit_initialization(&mut self) -> Fallible<()> {
+        let params = self.params();
+        let own = self.check_own_parameters();
+        match (params, own) {
+            (Err(a), Err(b)) => return Err(format!("{a}; {b}")),
+            (Err(e), _) | (_, Err(e)) => return Err(e),
+            _ => {}
+        }
+        let x = self.start_state();
+        if self.kind == FmuKind::Forward {
+            let p = self.params()?;
+            let s = State { q: [x[0], x[1], x[2]], qd: [x[3], x[4], x[5]], qdd: [0.0; 3] };
+            model::inverse(&p, &s).map_err(|e| format!("the start state (z_start .. gammad_start) = {x:?} is refused: {e}"))?;
+        }
+        self.data.x = x;
+        self.mode = Mode::StepComplete;
+        // Outputs at the start time must be computable too (a singular start is an error now,
+        // not at the first fmi2GetReal).
+        self.outputs()?;
+        Ok(())
+    }
+
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Fallible<()> {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        if self.kind == FmuKind::Inverse {
+            return Err(format!("{F}: not supported by {} (canInterpolateInputs = false): its outputs depend on the inputs at the communication point only", self.kind.model_identifier()));
+        }
+        let mut slots = Vec::with_capacity(vrs.len());
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let v = self.typed(vr, VarType::Real, F)?;
+            let Role::Force(i) = v.role else {
+                return Err(format!("{F}: {} (value reference {vr}) is not an input; derivatives can be set for F1, F2, F3 only", v.name));
+            };
+            if !(1..=2).contains(&order) {
+                return Err(format!("{F}: order {order} for {}: expected 1 or 2", v.name));
+            }
+            if !value.is_finite() {
+                return Err(format!("{F}: derivative of order {order} of {} = {value}: expected a finite number", v.name));
+            }
+            slots.push((order as usize - 1, i, value));
+        }
+        for (o, i, value) in slots {
+            self.data.input_derivs[o][i] = value;
+        }
+        Ok(())
+    }
+
+    pub fn do_step(&mut self, tc: f64, h: f64) -> Fallible<()> {
+        const F: &str = "fmi2DoStep";
+        let t = self.data.time;
+        let tol = 1e-9 * (1.0 + t.abs());
+        if !tc.is_finite() || (tc - t).abs() > tol {
+            return Err(format!("{F}: currentCommunicationPoint = {tc} s does not match the FMU's time {t} s (tolerance {tol:e} s)"));
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!("{F}: communicationStepSize = {h} s: expected a finite step > 0"));
+        }
+        if let Some(stop) = self.data.stop_time {
+            if tc + h > stop + tol {
+                return Err(format!("{F}: the step from {tc} s by {h} s ends after the stop time {stop} s"));
+            }
+        }
+        if self.kind == FmuKind::Forward {
+            let p = self.params()?;
+            let max_step = self.value(Role::IntegratorStep);
+            let signal = ForceSignal { t0: tc, value: self.forces(), derivs: self.data.input_derivs };
+            let x = model::rk4(&p, &self.data.x, tc, h, max_step, &signal)
+                .map_err(|e| format!("{F}: the step from {tc} s by {h} s failed at t = {} s: {}", e.t, e.error))?;
+            if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+                return Err(format!("{F}: the state became non-finite ({} = {}) in the step from {tc} s", rps3_model::STATE_NAMES[i], x[i]));
+            }
+            let s = State { q: [x[0], x[1], x[2]], qd: [x[3], x[4], x[5]], qdd: [0.0; 3] };
+            let out = model::inverse(&p, &s).map_err(|e| format!("{F}: the state {x:?} reached at t = {} s is refused: {e}", tc + h))?;
+            check_pose(out.det_ja, &out.leg_len).map_err(|e| format!("{F}: at t = {} s: {e}", tc + h))?;
+            self.data.x = x;
+            self.data.input_derivs = [[0.0; 3]; 2];
+        }
+        self.data.time = tc + h;
+        Ok(())
+    }
+}
+
+/// Every output kind, each with its own slot in [`Instance::outputs`].
+const ALL_OUTPUTS: [Output; 21] = [
+    Output::Force(0), Output::Force(1), Output::Force(2),
+    Output::LegLen(0), Output::LegLen(1), Output::LegLen(2),
+    Output::LegRate(0), Output::LegRate(1), Output::LegRate(2),
+    Output::X, Output::Y, Output::DetJa,
+    Output::State(0), Output::State(1), Output::State(2), Output::State(3), Output::State(4),
+    Output::State(5), Output::State(6), Output::State(7), Output::State(8),
+];
+pub const N_OUTPUT_SLOTS: usize = ALL_OUTPUTS.len();
+
+fn output_slot(o: Output) -> usize {
+    match o {
+        Output::Force(i) => i,
+        Output::LegLen(i) => 3 + i,
+        Output::LegRate(i) => 6 + i,
+        Output::X => 9,
+        Output::Y => 10,
+        Output::DetJa => 11,
+        Output::State(i) => 12 + i,
+    }
+}

@@ -1,0 +1,132 @@
+//! The dynamics behind both FMUs: evaluation of the outputs and the RK4 integrator of the
+//! forward FMU. Pure functions of validated parameters and plain values, so that instances
+//! share nothing.
+
+use rps3_model::{EvalError, InverseOutput, PaperTrajectory, Params, State};
+
+// The kernels: switch this one line to `use rps3_generated as engine;` once rps3-generated
+// exposes inverse_dynamics / forward_dynamics (same signatures as rps3-reference).
+use rps3_reference as engine;
+
+/// Inverse dynamics of one state.
+pub fn inverse(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
+    engine::inverse_dynamics(p, s)
+}
+
+/// `qdd` for the forces `force` at `(q, qd)`.
+pub fn accel(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<[f64; 3], EvalError> {
+    Ok(engine::forward_dynamics(p, q, qd, force)?.qdd)
+}
+
+/// The forces that hold `start = (q, qd)` with zero acceleration, `h(q, qd)`; NaN if the
+/// start state cannot be evaluated (the description then carries no usable start value
+/// and the FMU refuses the start state with a logged reason at initialization).
+pub fn holding_forces(p: &Params, start: &[f64; 6]) -> [f64; 3] {
+    let s = State { q: [start[0], start[1], start[2]], qd: [start[3], start[4], start[5]], qdd: [0.0; 3] };
+    inverse(p, &s).map(|o| o.force).unwrap_or([f64::NAN; 3])
+}
+
+/// The built-in trajectory of the inverse FMU.
+pub fn paper(z0: f64, beta_amplitude: f64, gamma_amplitude: f64, omega: f64, t: f64) -> State {
+    PaperTrajectory { z0, beta_amplitude, gamma_amplitude, omega }.state(t)
+}
+
+/// Actuator forces as a function of time within one communication step:
+/// `F(t) = F0 + F' (t - t0) + F'' (t - t0)^2 / 2` (input derivatives, zero unless set).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceSignal {
+    pub t0: f64,
+    pub value: [f64; 3],
+    /// `derivs[order - 1][i]` for orders 1 and 2.
+    pub derivs: [[f64; 3]; 2],
+}
+
+impl ForceSignal {
+    pub fn at(&self, t: f64) -> [f64; 3] {
+        let dt = t - self.t0;
+        std::array::from_fn(|i| self.value[i] + self.derivs[0][i] * dt + 0.5 * self.derivs[1][i] * dt * dt)
+    }
+}
+
+/// Why a step failed, with the time at which it happened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepError {
+    pub t: f64,
+    pub error: EvalError,
+}
+
+type X = [f64; 6];
+
+fn rhs(p: &Params, x: &X, f: &[f64; 3]) -> Result<X, EvalError> {
+    let q = [x[0], x[1], x[2]];
+    let qd = [x[3], x[4], x[5]];
+    let qdd = accel(p, &q, &qd, f)?;
+    Ok([qd[0], qd[1], qd[2], qdd[0], qdd[1], qdd[2]])
+}
+
+fn axpy(x: &X, a: f64, k: &X) -> X {
+    std::array::from_fn(|i| x[i] + a * k[i])
+}
+
+/// Integrates `x = (q, qd)` from `t0` to `t0 + h` with classical RK4 sub-steps of at most
+/// `max_step`; the sub-step times are `t0 + k max_step`, and the last sub-step is shortened
+/// so that it ends exactly on `t0 + h` (no drift of the communication grid).
+///
+/// A sub-step remainder below 1e-9 `max_step` is merged into the previous sub-step instead
+/// of producing a degenerate step of a few ulps.
+pub fn rk4(p: &Params, x0: &X, t0: f64, h: f64, max_step: f64, force: &ForceSignal) -> Result<X, StepError> {
+    let t_end = t0 + h;
+    let n_full = (h / max_step * (1.0 + 1e-12)).floor() as u64;
+    let rem = h - n_full as f64 * max_step;
+    let n = if rem > 1e-9 * max_step || n_full == 0 { n_full + 1 } else { n_full };
+    let mut x = *x0;
+    let mut t = t0;
+    for k in 1..=n {
+        let t_next = if k == n { t_end } else { t0 + k as f64 * max_step };
+        let dt = t_next - t;
+        let err = |error| StepError { t, error };
+        let k1 = rhs(p, &x, &force.at(t)).map_err(err)?;
+        let k2 = rhs(p, &axpy(&x, dt / 2.0, &k1), &force.at(t + dt / 2.0)).map_err(err)?;
+        let k3 = rhs(p, &axpy(&x, dt / 2.0, &k2), &force.at(t + dt / 2.0)).map_err(err)?;
+        let k4 = rhs(p, &axpy(&x, dt, &k3), &force.at(t_next)).map_err(err)?;
+        x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        t = t_next;
+    }
+    Ok(x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The forces h(q, 0) keep a platform at rest where it is: RK4 must not drift.
+    #[test]
+    fn holding_forces_hold_a_state_at_rest() {
+        let p = Params::paper();
+        let x0 = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let f = holding_forces(&p, &x0);
+        let sig = ForceSignal { t0: 0.0, value: f, derivs: [[0.0; 3]; 2] };
+        let x = rk4(&p, &x0, 0.0, 0.5, 1e-3, &sig).unwrap();
+        for i in 0..6 {
+            assert!((x[i] - x0[i]).abs() < 1e-12, "x[{i}] = {} drifted from {}", x[i], x0[i]);
+        }
+    }
+
+    #[test]
+    fn the_last_substep_lands_on_the_communication_point() {
+        // A force that ramps: the state after two half steps equals one full step only if
+        // the sub-step grid restarts at each communication point and lands exactly.
+        let p = Params::paper();
+        let x0 = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let f = holding_forces(&p, &x0);
+        let sig = ForceSignal { t0: 0.0, value: [f[0] + 50.0, f[1], f[2]], derivs: [[0.0; 3]; 2] };
+        let one = rk4(&p, &x0, 0.0, 0.0025, 1e-3, &sig).unwrap();
+        // 0.0025 = 2 full sub-steps + a shortened one of 0.0005.
+        let a = rk4(&p, &x0, 0.0, 0.002, 1e-3, &sig).unwrap();
+        let b = rk4(&p, &a, 0.002, 0.0005, 1e-3, &sig).unwrap();
+        for i in 0..6 {
+            assert!((one[i] - b[i]).abs() <= 1e-15 * (1.0 + one[i].abs()), "component {i}: {} vs {}", one[i], b[i]);
+        }
+        assert!(one[0] > x0[0], "a pushing force must lift the platform");
+    }
+}

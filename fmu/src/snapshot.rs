@@ -1,0 +1,102 @@
+//! FMU states for `fmi2GetFMUstate` / `fmi2SetFMUstate` and their byte serialization.
+//!
+//! A snapshot is the mode plus [`ModelData`]: values only, so a serialized state can be
+//! restored into another instance of the same model (even in another process).
+//!
+//! Byte layout (little endian): magic `RPS3FMU` + format version 1 (8 bytes), kind (u8),
+//! mode (u8), stop time defined (u8), reserved (u8), number of values n (u32), then f64s:
+//! time, start time, stop time, x[6], input derivatives[6], values[n].
+
+use crate::instance::{Fallible, Instance, ModelData};
+use crate::state_machine::Mode;
+use crate::FmuKind;
+
+pub const SNAPSHOT_MAGIC: u64 = 0x5250_5333_5354_4154; // "RPS3STAT"
+const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x01";
+const HEADER: usize = 16;
+const FIXED_F64: usize = 3 + 6 + 6;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub magic: u64,
+    pub kind: FmuKind,
+    pub mode: Mode,
+    pub data: ModelData,
+}
+
+impl Snapshot {
+    pub fn of(inst: &Instance) -> Snapshot {
+        Snapshot { magic: SNAPSHOT_MAGIC, kind: inst.kind, mode: inst.mode, data: inst.data.clone() }
+    }
+
+    pub fn restore_into(&self, inst: &mut Instance) -> Fallible<()> {
+        if self.kind != inst.kind {
+            return Err(format!(
+                "fmi2SetFMUstate: the state belongs to {}, this instance is {}",
+                self.kind.model_identifier(),
+                inst.kind.model_identifier()
+            ));
+        }
+        if self.data.values.len() != inst.table.len() {
+            return Err(format!("fmi2SetFMUstate: the state has {} values, expected {}", self.data.values.len(), inst.table.len()));
+        }
+        inst.data = self.data.clone();
+        inst.mode = self.mode;
+        Ok(())
+    }
+
+    pub fn serialized_size(&self) -> usize {
+        HEADER + 8 * (FIXED_F64 + self.data.values.len())
+    }
+
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let d = &self.data;
+        let mut b = Vec::with_capacity(self.serialized_size());
+        b.extend_from_slice(&BYTES_MAGIC);
+        b.push(match self.kind {
+            FmuKind::Inverse => 0,
+            FmuKind::Forward => 1,
+        });
+        b.push(self.mode as u8);
+        b.push(d.stop_time.is_some() as u8);
+        b.push(0);
+        b.extend_from_slice(&(d.values.len() as u32).to_le_bytes());
+        let fixed = [d.time, d.start_time, d.stop_time.unwrap_or(0.0)];
+        let derivs = d.input_derivs.as_flattened();
+        for v in fixed.iter().chain(&d.x).chain(derivs).chain(&d.values) {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b
+    }
+
+    pub fn from_bytes(b: &[u8], expected_kind: FmuKind) -> Fallible<Snapshot> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        if b.len() < HEADER || b[..8] != BYTES_MAGIC {
+            return Err(format!("{F}: the {} bytes are not a serialized rps3-fmu state (format 1)", b.len()));
+        }
+        let kind = match b[8] {
+            0 => FmuKind::Inverse,
+            1 => FmuKind::Forward,
+            k => return Err(format!("{F}: unknown model kind {k}")),
+        };
+        if kind != expected_kind {
+            return Err(format!("{F}: the state belongs to {}, this instance is {}", kind.model_identifier(), expected_kind.model_identifier()));
+        }
+        let mode = Mode::from_u8(b[9]).ok_or_else(|| format!("{F}: unknown instance state {}", b[9]))?;
+        let n = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
+        let size = HEADER + 8 * (FIXED_F64 + n);
+        if b.len() != size {
+            return Err(format!("{F}: {} bytes given, the header announces {size}", b.len()));
+        }
+        let f: Vec<f64> = b[HEADER..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+        let data = ModelData {
+            time: f[0],
+            start_time: f[1],
+            stop_time: (b[10] != 0).then_some(f[2]),
+            x: std::array::from_fn(|i| f[3 + i]),
+            input_derivs: [std::array::from_fn(|i| f[9 + i]), std::array::from_fn(|i| f[12 + i])],
+            values: f[FIXED_F64..].to_vec(),
+        };
+        Ok(Snapshot { magic: SNAPSHOT_MAGIC, kind, mode, data })
+    }
+}
