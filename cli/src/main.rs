@@ -1,11 +1,6 @@
 //! `rpsgen`: inverse dynamics of the CFETR 3-RPS divertor platform, and the generator of
 //! its kernels. See README.md for usage.
 
-mod atomic;
-mod plot;
-mod solve;
-mod trajectory;
-
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -20,13 +15,13 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Solve the inverse dynamics along a trajectory and write F, L, Ld, x, y, det JA as CSV.
-    Solve(solve::SolveArgs),
+    Solve(rpsgen::solve::SolveArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Solve(args) => solve::run(args, solve::Engine::Reference),
+        Command::Solve(args) => rpsgen::solve::run(args, rpsgen::solve::Engine::Reference),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

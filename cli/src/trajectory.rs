@@ -26,7 +26,7 @@ pub enum Origin {
 
 /// A source of rows.
 pub enum Source {
-    Csv(CsvReader),
+    Csv(CsvReader<BufReader<File>>),
     Paper { traj: PaperTrajectory, dt: f64, n: usize, k: usize },
 }
 
@@ -46,7 +46,9 @@ impl Source {
     }
 
     pub fn csv(path: &Path) -> Result<Source, String> {
-        CsvReader::open(path).map(Source::Csv)
+        let name = path.display().to_string();
+        let file = File::open(path).map_err(|e| format!("{name}: cannot read the trajectory: {e}"))?;
+        CsvReader::new(name, BufReader::with_capacity(1 << 16, file)).map(Source::Csv)
     }
 
     /// The next row, `None` at the end; errors name the file, line and column.
@@ -65,20 +67,19 @@ impl Source {
     }
 }
 
-pub struct CsvReader {
+/// A streaming reader of trajectory rows; `name` labels messages.
+pub struct CsvReader<R> {
     name: String,
-    reader: BufReader<File>,
+    reader: R,
     line: String,
     line_no: usize,
     /// For each column of the file, its index in COLUMNS (other columns are ignored).
     slot: Vec<Option<usize>>,
 }
 
-impl CsvReader {
-    fn open(path: &Path) -> Result<CsvReader, String> {
-        let name = path.display().to_string();
-        let file = File::open(path).map_err(|e| format!("{name}: cannot read the trajectory: {e}"))?;
-        let mut reader = BufReader::with_capacity(1 << 16, file);
+impl<R: BufRead> CsvReader<R> {
+    /// Reads and checks the header.
+    pub fn new(name: String, mut reader: R) -> Result<CsvReader<R>, String> {
         let mut header = String::new();
         let n = reader.read_line(&mut header).map_err(|e| format!("{name}:1: cannot read: {e}"))?;
         if n == 0 || header.trim().is_empty() {
@@ -119,7 +120,8 @@ impl CsvReader {
         Ok(CsvReader { name, reader, line: String::new(), line_no: 1, slot })
     }
 
-    fn next_row(&mut self) -> Option<Result<Row, String>> {
+    /// The next row, `None` at the end.
+    pub fn next_row(&mut self) -> Option<Result<Row, String>> {
         loop {
             self.line.clear();
             self.line_no += 1;

@@ -1,0 +1,6 @@
+//! The library behind the `rpsgen` command (also used by the fuzz targets and tests).
+
+pub mod atomic;
+pub mod plot;
+pub mod solve;
+pub mod trajectory;
