@@ -26,7 +26,10 @@ Instead, for a state (q, qd, qdd):
    show that the state handed to MuJoCo is consistent.
 
 `lambda_i` is the force (in frame A) that leg i exerts on the platform at b_i; the piston
-receives `-lambda_i`. These are the spherical-joint reactions a future rpsgen output must match.
+receives `-lambda_i`. With these forces in `efc_force`, `mj_rnePostConstraint` gives the
+interaction wrench of every joint (`cfrc_int`), hence the revolute-joint reactions (force and
+moment about a_i that the base exerts on cylinder i). Spherical and revolute reactions are what
+a future rpsgen output of joint reactions must match.
 
 The parameter file is the TOML (or JSON) format of MODEL.md section 8.
 """
@@ -264,6 +267,8 @@ class Kinematics:
     leg_len: np.ndarray  # l_i
     leg_rate: np.ndarray  # ld_i
     leg_acc: np.ndarray  # ldd_i
+    cylinder_com_acc: np.ndarray  # 3x3, row i = a_ci (d^2/dt^2 of a_i + h_c s_i)
+    piston_com_acc: np.ndarray  # 3x3, row i = a_pi (d^2/dt^2 of a_i + (l_i - h_p) s_i)
 
 
 #: Revolute axes (MODEL.md section 1): leg 1 about global X, legs 2 and 3 about global Y.
@@ -294,7 +299,7 @@ def exact_kinematics(p: Params, q, qd, qdd) -> Kinematics:
     y = a[1, 1] - r2[1]
     P = [x, y, z]
 
-    hinge, slide = [], []
+    hinge, slide, acc_c, acc_p = [], [], [], []
     for i in range(3):
         r = rot(b[i])
         L = [P[k] + r[k] - a[i, k] for k in range(3)]
@@ -302,6 +307,9 @@ def exact_kinematics(p: Params, q, qd, qdd) -> Kinematics:
         theta = jatan2(-1.0 * L[1], L[2]) if i == 0 else jatan2(L[0], L[2])
         hinge.append(theta)
         slide.append(l)
+        sdir = [L[k] / l for k in range(3)]
+        acc_c.append([(p.h_c * sdir[k]).dd for k in range(3)])
+        acc_p.append([((l - p.h_p) * sdir[k]).dd for k in range(3)])
 
     half_b, half_g = 0.5 * beta.v, 0.5 * gamma.v
     quat = np.array([math.cos(half_b) * math.cos(half_g), math.cos(half_b) * math.sin(half_g),
@@ -318,7 +326,8 @@ def exact_kinematics(p: Params, q, qd, qdd) -> Kinematics:
     qacc = np.concatenate([_vals(P, "dd"), w_local_dot, _vals(hinge, "dd"), _vals(slide, "dd")])
     Rv = np.array([[e.v for e in row] for row in R])
     return Kinematics(qpos=qpos, qvel=qvel, qacc=qacc, R=Rv, P=_vals(P, "v"), P_dot=_vals(P, "d"),
-                      leg_len=_vals(slide, "v"), leg_rate=_vals(slide, "d"), leg_acc=_vals(slide, "dd"))
+                      leg_len=_vals(slide, "v"), leg_rate=_vals(slide, "d"), leg_acc=_vals(slide, "dd"),
+                      cylinder_com_acc=np.array(acc_c), piston_com_acc=np.array(acc_p))
 
 
 def paper_state(t: float):
@@ -381,6 +390,8 @@ class Solution:
 
     force: np.ndarray  # F_i, actuator force on the piston along s_i (positive extends)
     joint_force: np.ndarray  # 3x3: row i = force of leg i on the platform at b_i, in A
+    revolute_force: np.ndarray  # 3x3: row i = force of the base on cylinder i at a_i, in A
+    revolute_moment: np.ndarray  # 3x3: row i = its moment about a_i, in A (zero along the hinge axis)
     leg_len: np.ndarray
     leg_rate: np.ndarray
     leg_acc: np.ndarray
@@ -396,6 +407,8 @@ class Solution:
     acc_residual: float  # max |J qacc + Jdot qvel| (m/s^2)
     jacobian_mismatch: float  # max |efc_J - (J_site1 - J_site2)|: what efc_J means
     rne_mismatch: float  # max |mj_rne - (M qacc + qfrc_bias)| / max |tau_open|
+    hinge_axis_moment: float  # max |revolute moment . hinge axis| (N m): the hinges are free
+    piston_axial_mismatch: float  # max |(slide-joint force on piston) . s_i - F_i| (N)
 
 
 class Rps3MuJoCo:
@@ -419,6 +432,8 @@ class Rps3MuJoCo:
         self.slide_dof = m.jnt_dofadr[ids[4:]]
         self.sites = [(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"b{n}"),
                        mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"tip{n}")) for n in (1, 2, 3)]
+        self.cylinder_body = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"cylinder{n}") for n in (1, 2, 3)]
+        self.piston_body = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"piston{n}") for n in (1, 2, 3)]
         self.B = np.zeros((12, 3))
         self.B[self.slide_dof, [0, 1, 2]] = 1.0
 
@@ -508,7 +523,31 @@ class Rps3MuJoCo:
             x=float(k.P[0]), y=float(k.P[1]), xd=float(k.P_dot[0]), yd=float(k.P_dot[1]),
             solve_residual=float(residual), rank=rank, cond=float(sv[0] / sv[-1]),
             pos_residual=float(pos_residual), vel_residual=float(vel_residual), acc_residual=float(acc_residual),
-            jacobian_mismatch=float(np.max(np.abs(J - J_sites))), rne_mismatch=float(rne_mismatch))
+            jacobian_mismatch=float(np.max(np.abs(J - J_sites))), rne_mismatch=float(rne_mismatch),
+            **self._joint_reactions(qacc, eq_rows, u[3:], u[:3]))
+
+    def _joint_reactions(self, qacc, eq_rows, lam, force) -> dict:
+        """Revolute reactions from MuJoCo's cfrc_int, given the solved constraint forces.
+
+        cfrc_int[b] is the spatial force (torque; force) the parent exerts on body b through
+        its joint, in world orientation, with the torque taken about subtree_com of the root."""
+        m, d = self.model, self.data
+        d.qacc[:] = qacc
+        d.efc_force[:] = 0.0
+        d.efc_force[eq_rows] = lam
+        mujoco.mj_rnePostConstraint(m, d)
+        rev_f, rev_m = np.zeros((3, 3)), np.zeros((3, 3))
+        axial_mismatch, axis_moment = 0.0, 0.0
+        for i in range(3):
+            cyl, pis = self.cylinder_body[i], self.piston_body[i]
+            centre = d.subtree_com[m.body_rootid[cyl]]
+            rev_f[i] = d.cfrc_int[cyl, 3:]
+            rev_m[i] = d.cfrc_int[cyl, :3] + np.cross(centre - self.params.a[i], rev_f[i])
+            axis_moment = max(axis_moment, abs(rev_m[i] @ HINGE_AXES[i]))
+            s = d.xmat[pis].reshape(3, 3)[:, 2]  # the slide axis, local z of the piston
+            axial_mismatch = max(axial_mismatch, abs(d.cfrc_int[pis, 3:] @ s - force[i]))
+        return dict(revolute_force=rev_f, revolute_moment=rev_m,
+                    hinge_axis_moment=float(axis_moment), piston_axial_mismatch=float(axial_mismatch))
 
 
 # --------------------------------------------------------------------------------------------

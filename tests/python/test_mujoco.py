@@ -168,6 +168,43 @@ def test_solve_is_well_posed_and_constraints_closed(which, paper_sim, h2_sim, h2
     assert worst["rne_mismatch"] < 1e-13
 
 
+@pytest.mark.parametrize("which", ["paper", "h2"])
+def test_joint_reactions_satisfy_newton_euler(which, paper_sim, h2_sim, h2_states):
+    """The solved spherical forces and MuJoCo's revolute reactions balance the bodies'
+    momentum rates from exact kinematics: platform (force and moment about its com) and the
+    whole robot (force); hinges transmit no moment about their axes, pistons carry F_i."""
+    sim = h2_sim if which == "h2" else paper_sim
+    states = h2_states if which == "h2" else paper_states(np.linspace(0.0, 20.0, 21))
+    p = sim.params
+    m_total = p.m_B + 3.0 * (p.m_c + p.m_p)
+    worst = dict(platform_force=0.0, platform_moment=0.0, robot_force=0.0, hinge_axis_moment=0.0,
+                 piston_axial=0.0)
+    for k in range(len(states[0])):
+        q, qd, qdd = (a[k] for a in states)
+        sol = sim.solve(q, qd, qdd)
+        kin = rm.exact_kinematics(p, q, qd, qdd)
+        R = kin.R
+        a_B = kin.qacc[:3]
+        w = R @ kin.qvel[3:6]
+        e = R @ kin.qacc[3:6]
+        I_A = R @ p.I_B @ R.T
+        scale = m_total * np.linalg.norm(p.gravity)
+        f_plat = sol.joint_force.sum(axis=0) + p.m_B * p.gravity + R @ p.F_W - p.m_B * a_B
+        r = (R @ p.b.T).T
+        m_plat = (np.cross(r, sol.joint_force).sum(axis=0) + R @ p.N_W - I_A @ e - np.cross(w, I_A @ w))
+        f_robot = (sol.revolute_force.sum(axis=0) + m_total * p.gravity + R @ p.F_W - p.m_B * a_B
+                   - p.m_c * kin.cylinder_com_acc.sum(axis=0) - p.m_p * kin.piston_com_acc.sum(axis=0))
+        worst["platform_force"] = max(worst["platform_force"], np.max(np.abs(f_plat)) / scale)
+        worst["platform_moment"] = max(worst["platform_moment"], np.max(np.abs(m_plat)) / scale)
+        worst["robot_force"] = max(worst["robot_force"], np.max(np.abs(f_robot)) / scale)
+        worst["hinge_axis_moment"] = max(worst["hinge_axis_moment"], sol.hinge_axis_moment / scale)
+        worst["piston_axial"] = max(worst["piston_axial"], sol.piston_axial_mismatch / scale)
+    print(f"{which}: Newton-Euler residuals relative to total weight: "
+          + ", ".join(f"{k} {v:.2e}" for k, v in worst.items()))
+    for name, value in worst.items():
+        assert value < 1e-13, f"{which}: {name} residual {value:.3e} (relative to the total weight)"
+
+
 def test_inconsistent_state_is_visible_in_the_residuals(paper_sim):
     """The residual checks can fail: a state off the constraint manifold shows at its level."""
     sim = paper_sim
