@@ -119,6 +119,35 @@ def compare_with_rpsgen(label, solutions, cols):
 
 
 @pytest.mark.parametrize("which", ["paper", "h2"])
+def test_mujoco_model_is_as_specified(which, paper_sim, h2_sim):
+    """Compiled model: masses, inertias (MuJoCo diagonalises fullinertia), gravity, no
+    damping, armature, friction loss, stiffness or contacts."""
+    sim = paper_sim if which == "paper" else h2_sim
+    m, p = sim.model, sim.params
+    assert np.all(m.dof_damping == 0) and np.all(m.dof_armature == 0) and np.all(m.dof_frictionloss == 0)
+    assert np.all(m.jnt_stiffness == 0) and m.ngeom == 0
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT
+    assert np.array_equal(m.opt.gravity, p.gravity)
+
+    def inertia_in_body_frame(body):
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, m.body_iquat[body])
+        rot = rot.reshape(3, 3)
+        return rot @ np.diag(m.body_inertia[body]) @ rot.T
+
+    assert m.body_mass[sim.platform] == p.m_B
+    assert np.max(np.abs(inertia_in_body_frame(sim.platform) - p.I_B)) < 1e-12 * np.max(np.abs(p.I_B))
+    assert np.max(np.abs(m.body_ipos[sim.platform])) == 0.0
+    for i in range(3):
+        cyl, pis = sim.cylinder_body[i], sim.piston_body[i]
+        assert m.body_mass[cyl] == p.m_c and m.body_mass[pis] == p.m_p
+        assert np.allclose(inertia_in_body_frame(cyl), np.diag([p.It_c, p.It_c, p.Ia_c]), rtol=1e-14, atol=0)
+        assert np.allclose(inertia_in_body_frame(pis), np.diag([p.It_p, p.It_p, p.Ia_p]), rtol=1e-14, atol=0)
+        assert np.array_equal(m.body_ipos[cyl], [0.0, 0.0, p.h_c])
+        assert np.array_equal(m.body_ipos[pis], [0.0, 0.0, -p.h_p])
+
+
+@pytest.mark.parametrize("which", ["paper", "h2"])
 def test_mujoco_state_is_the_intended_one(which, paper_sim, h2_sim, h2_states):
     """qpos/qvel mean what exact_kinematics says: pose, free-joint velocity convention
     (linear in world, angular in the body frame), and legs along s_i with length l_i."""
