@@ -216,6 +216,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         s: Vec3,
         wxr: Vec3,
         ld: NodeId,
+        trans: Vec3,
         u: Vec3,
     }
     let mut legs = Vec::with_capacity(3);
@@ -243,7 +244,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         let lds = mx::scale(g, ld, s);
         let trans = mx::sub(g, v, lds);
         let u = mx::scale(g, il, trans);
-        legs.push(Leg { r, l, il, s, wxr, ld, u });
+        legs.push(Leg { r, l, il, s, wxr, ld, trans, u });
     }
 
     // Exact time derivatives of intermediates (kinematic identities):
@@ -274,10 +275,18 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let mut g_f = [zero; 3];
     let mut g_n = [zero; 3];
     for (i, leg) in legs.iter().enumerate() {
-        let Leg { r, l, il, s, ld, u, .. } = *leg;
+        let Leg { r, l, il, s, ld, trans, u, .. } = *leg;
         // w_i = s_i x u_i (u_i is orthogonal to s_i), so e_i = s_i x du_i/dt.
         let ldd = differentiate(g, &[ld], &seed)[0];
-        let du = dt3(g, u, &seed);
+        // du/dt = d/dt (trans / l) = (d trans/dt - u ld) / l, given as a known derivative so
+        // that the product rule does not expand 1/l^2.
+        let dtrans = dt3(g, trans, &seed);
+        let uld = mx::scale(g, ld, u);
+        let dt_minus = mx::sub(g, dtrans, uld);
+        let du = mx::scale(g, il, dt_minus);
+        for k in 0..3 {
+            seed.known.push((u[k], du[k]));
+        }
         // V_pi = (l_i - h_p) u_i + ld_i s_i.
         let lp = g.sub(l, h_p);
         let lpu = mx::scale(g, lp, u);
@@ -324,13 +333,18 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let gyro = mx::cross(g, w_body, iw);
     let t = mx::add(g, ie, gyro);
     let n_body = mx::sub(g, p.external_torque(), t);
-    let n_b = mx::mat_vec(g, &r, n_body);
     g_f = mx::add(g, g_f, f_b);
-    g_n = mx::add(g, g_n, n_b);
 
     // Section 6: F = -JA^-T (J2A^T G), JA^-T = cof(JA) / det JA.
     let gv = [g_f[0], g_f[1], g_f[2], g_n[0], g_n[1], g_n[2]];
-    let h = mx::mat6x3_tvec(g, &j2a, gv);
+    let h_legs = mx::mat6x3_tvec(g, &j2a, gv);
+    // The platform torque R n_body enters J2A^T G through the rotational columns of J2A,
+    // (0, 1, 0) = R (0, cg, -sg) and (cb, 0, -sb) = R (1, 0, 0): so its share of J2A^T G is
+    // (0, cg n_y - sg n_z, n_x) in frame B, without rotating n_body.
+    let cny = g.mul(cg, n_body[1]);
+    let sgnz = g.mul(sg, n_body[2]);
+    let hb = g.sub(cny, sgnz);
+    let h = [h_legs[0], g.add(h_legs[1], hb), g.add(h_legs[2], n_body[0])];
     let cof = mx::cofactor(g, &ja);
     let det_ja = mx::det_from_cofactor(g, &ja, &cof);
     let inv_det = g.recip(det_ja);
