@@ -368,7 +368,7 @@ def build_mjcf(p: Params) -> str:
     connects = "".join(f'\n    <connect name="spherical{i + 1}" site1="b{i + 1}" site2="tip{i + 1}"/>' for i in range(3))
     return f"""<mujoco model="rps3">
   <compiler angle="radian" inertiafromgeom="false" balanceinertia="false"/>
-  <option gravity="{_fmt(p.gravity)}" integrator="Euler">
+  <option gravity="{_fmt(p.gravity)}" integrator="Euler" jacobian="dense">
     <flag contact="disable"/>
   </option>
   <worldbody>
@@ -464,7 +464,7 @@ class Rps3MuJoCo:
         eq_rows = np.flatnonzero(d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
         if d.nefc != 9 or eq_rows.size != 9:
             raise RuntimeError(f"expected 9 equality constraint rows, MuJoCo has nefc={d.nefc}")
-        J = d.efc_J.reshape(d.nefc, m.nv)[eq_rows]
+        J = d.efc_J.reshape(d.nefc, m.nv)[eq_rows]  # dense: the model sets jacobian="dense"
         J_sites = np.zeros((9, m.nv))
         Jdot_qvel = np.zeros(9)
         for i, (s1, s2) in enumerate(self.sites):
