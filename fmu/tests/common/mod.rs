@@ -1,0 +1,229 @@
+//! A minimal FMI 2.0 importer for the tests: loads the cdylib with libloading, resolves the
+//! functions by their standard names, and records what the FMU logs.
+
+#![allow(dead_code)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::path::PathBuf;
+use std::sync::{Mutex, OnceLock};
+
+use libloading::Library;
+use rps3_fmu::fmi2::{Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Status};
+use rps3_fmu::FmuKind;
+
+pub type C = *mut c_void;
+pub type St = Fmi2Status;
+
+/// The shared library, brought up to date first: cargo builds only the rlib of this crate
+/// for its integration tests, so the cdylib is built explicitly.
+pub fn library_path() -> PathBuf {
+    static PATH: OnceLock<PathBuf> = OnceLock::new();
+    PATH.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable path");
+        // target/<profile>/deps/<test> -> target/<profile>
+        let dir = exe.parent().and_then(|p| p.parent()).expect("target folder").to_path_buf();
+        let mut cmd = std::process::Command::new(env!("CARGO"));
+        cmd.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR"));
+        if dir.file_name().is_some_and(|n| n == "release") {
+            cmd.arg("--release");
+        }
+        let status = cmd.status().expect("run cargo build for the cdylib");
+        assert!(status.success(), "cargo build -p rps3-fmu --lib failed");
+        let lib = dir.join("librps3_fmu.so");
+        assert!(lib.is_file(), "{} was not built", lib.display());
+        lib
+    })
+    .clone()
+}
+
+/// Messages received by the logger of one instance: (status, category, message).
+#[derive(Default, Debug)]
+pub struct Log(pub Mutex<Vec<(c_int, String, String)>>);
+
+impl Log {
+    pub fn contains(&self, category: &str, needle: &str) -> bool {
+        self.0.lock().unwrap().iter().any(|(_, c, m)| c == category && m.contains(needle))
+    }
+    pub fn count(&self, category: &str) -> usize {
+        self.0.lock().unwrap().iter().filter(|(_, c, _)| c == category).count()
+    }
+    pub fn clear(&self) {
+        self.0.lock().unwrap().clear();
+    }
+    pub fn dump(&self) -> String {
+        format!("{:#?}", self.0.lock().unwrap())
+    }
+}
+
+/// The logger the FMU calls. FMI declares it variadic; the FMU always calls it with the
+/// format "%s" and one string argument, so this non-variadic function with that argument
+/// receives exactly what a printf-like logger would (on the x86-64 and AArch64 Linux ABIs
+/// a variadic call passes these pointer arguments like a fixed-argument call).
+unsafe extern "C" fn record(env: *mut c_void, _name: *const c_char, status: c_int, category: *const c_char, format: *const c_char, arg: *const c_char) {
+    let log = &*(env as *const Log);
+    let format = CStr::from_ptr(format).to_string_lossy();
+    assert_eq!(format, "%s", "the FMU must pass its message as the argument of \"%s\"");
+    let category = CStr::from_ptr(category).to_string_lossy().into_owned();
+    let message = CStr::from_ptr(arg).to_string_lossy().into_owned();
+    log.0.lock().unwrap().push((status, category, message));
+}
+
+pub fn callbacks(log: &Log) -> Fmi2CallbackFunctions {
+    type Fixed = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+    let fixed: Fixed = record;
+    // SAFETY: see `record`; the tests run on x86-64 / AArch64 Linux, where FMUs are built.
+    let logger: Fmi2CallbackLogger = unsafe { std::mem::transmute::<Option<Fixed>, Fmi2CallbackLogger>(Some(fixed)) };
+    Fmi2CallbackFunctions {
+        logger,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: log as *const Log as *mut c_void,
+    }
+}
+
+macro_rules! api {
+    ($($field:ident: $name:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
+        /// The 34 functions, resolved by name.
+        pub struct Api {
+            _lib: Library,
+            $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)*
+        }
+        pub const NAMES: &[&str] = &[$($name),*];
+        impl Api {
+            pub fn load() -> Api {
+                // SAFETY: loading the FMU's own library runs no initialisers of concern.
+                let lib = unsafe { Library::new(library_path()) }.expect("load librps3_fmu.so");
+                unsafe {
+                    $(let $field = *lib.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($name, "\0").as_bytes()).expect($name);)*
+                    Api { _lib: lib, $($field),* }
+                }
+            }
+        }
+    };
+}
+
+type Vr = c_uint;
+api! {
+    get_types_platform: "fmi2GetTypesPlatform" => fn() -> *const c_char;
+    get_version: "fmi2GetVersion" => fn() -> *const c_char;
+    set_debug_logging: "fmi2SetDebugLogging" => fn(C, c_int, usize, *const *const c_char) -> St;
+    instantiate: "fmi2Instantiate" => fn(*const c_char, c_int, *const c_char, *const c_char, *const Fmi2CallbackFunctions, c_int, c_int) -> C;
+    free_instance: "fmi2FreeInstance" => fn(C);
+    setup_experiment: "fmi2SetupExperiment" => fn(C, c_int, f64, f64, c_int, f64) -> St;
+    enter_init: "fmi2EnterInitializationMode" => fn(C) -> St;
+    exit_init: "fmi2ExitInitializationMode" => fn(C) -> St;
+    terminate: "fmi2Terminate" => fn(C) -> St;
+    reset: "fmi2Reset" => fn(C) -> St;
+    get_real: "fmi2GetReal" => fn(C, *const Vr, usize, *mut f64) -> St;
+    get_integer: "fmi2GetInteger" => fn(C, *const Vr, usize, *mut c_int) -> St;
+    get_boolean: "fmi2GetBoolean" => fn(C, *const Vr, usize, *mut c_int) -> St;
+    get_string: "fmi2GetString" => fn(C, *const Vr, usize, *mut *const c_char) -> St;
+    set_real: "fmi2SetReal" => fn(C, *const Vr, usize, *const f64) -> St;
+    set_integer: "fmi2SetInteger" => fn(C, *const Vr, usize, *const c_int) -> St;
+    set_boolean: "fmi2SetBoolean" => fn(C, *const Vr, usize, *const c_int) -> St;
+    set_string: "fmi2SetString" => fn(C, *const Vr, usize, *const *const c_char) -> St;
+    get_fmu_state: "fmi2GetFMUstate" => fn(C, *mut C) -> St;
+    set_fmu_state: "fmi2SetFMUstate" => fn(C, C) -> St;
+    free_fmu_state: "fmi2FreeFMUstate" => fn(C, *mut C) -> St;
+    serialized_size: "fmi2SerializedFMUstateSize" => fn(C, C, *mut usize) -> St;
+    serialize: "fmi2SerializeFMUstate" => fn(C, C, *mut c_char, usize) -> St;
+    deserialize: "fmi2DeSerializeFMUstate" => fn(C, *const c_char, usize, *mut C) -> St;
+    get_directional_derivative: "fmi2GetDirectionalDerivative" => fn(C, *const Vr, usize, *const Vr, usize, *const f64, *mut f64) -> St;
+    set_input_derivatives: "fmi2SetRealInputDerivatives" => fn(C, *const Vr, usize, *const c_int, *const f64) -> St;
+    get_output_derivatives: "fmi2GetRealOutputDerivatives" => fn(C, *const Vr, usize, *const c_int, *mut f64) -> St;
+    do_step: "fmi2DoStep" => fn(C, f64, f64, c_int) -> St;
+    cancel_step: "fmi2CancelStep" => fn(C) -> St;
+    get_status: "fmi2GetStatus" => fn(C, c_int, *mut St) -> St;
+    get_real_status: "fmi2GetRealStatus" => fn(C, c_int, *mut f64) -> St;
+    get_integer_status: "fmi2GetIntegerStatus" => fn(C, c_int, *mut c_int) -> St;
+    get_boolean_status: "fmi2GetBooleanStatus" => fn(C, c_int, *mut c_int) -> St;
+    get_string_status: "fmi2GetStringStatus" => fn(C, c_int, *mut *const c_char) -> St;
+}
+
+pub fn api() -> &'static Api {
+    static API: OnceLock<Api> = OnceLock::new();
+    API.get_or_init(Api::load)
+}
+
+/// Value reference of a variable by name.
+pub fn vr(kind: FmuKind, name: &str) -> Vr {
+    rps3_fmu::variables::table(kind, &rps3_model::Params::paper())
+        .iter()
+        .position(|v| v.name == name)
+        .unwrap_or_else(|| panic!("no variable {name}")) as Vr
+}
+
+/// One instance with its own log; freed on drop.
+pub struct Inst {
+    pub c: C,
+    pub log: Box<Log>,
+    pub kind: FmuKind,
+}
+
+// The instance is used by one thread at a time, as FMI requires; moving it is allowed.
+unsafe impl Send for Inst {}
+
+impl Inst {
+    pub fn new(kind: FmuKind) -> Inst {
+        Inst::with(kind, &rps3_fmu::guid(kind, &rps3_model::Params::paper()), None, false).expect("instantiate")
+    }
+
+    pub fn with(kind: FmuKind, guid: &str, resources: Option<&str>, logging_on: bool) -> Result<Inst, Box<Log>> {
+        let log = Box::new(Log::default());
+        let cb = callbacks(&log);
+        let name = CString::new(format!("test-{kind:?}")).unwrap();
+        let guid = CString::new(guid).unwrap();
+        let res = resources.map(|r| CString::new(r).unwrap());
+        let c = unsafe {
+            (api().instantiate)(name.as_ptr(), 1, guid.as_ptr(), res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()), &cb, 0, logging_on as c_int)
+        };
+        if c.is_null() {
+            Err(log)
+        } else {
+            Ok(Inst { c, log, kind })
+        }
+    }
+
+    pub fn vr(&self, name: &str) -> Vr {
+        vr(self.kind, name)
+    }
+
+    /// Instantiated -> StepComplete at t = 0.
+    pub fn init(&self) {
+        unsafe {
+            assert_eq!((api().setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), St::Ok);
+            assert_eq!((api().enter_init)(self.c), St::Ok);
+            assert_eq!((api().exit_init)(self.c), St::Ok, "{}", self.log.dump());
+        }
+    }
+
+    pub fn get(&self, names: &[&str]) -> Vec<f64> {
+        let vrs: Vec<Vr> = names.iter().map(|n| self.vr(n)).collect();
+        let mut out = vec![f64::NAN; vrs.len()];
+        let st = unsafe { (api().get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        assert_eq!(st, St::Ok, "fmi2GetReal {names:?}: {}", self.log.dump());
+        out
+    }
+
+    pub fn set(&self, names: &[&str], values: &[f64]) -> St {
+        let vrs: Vec<Vr> = names.iter().map(|n| self.vr(n)).collect();
+        unsafe { (api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    pub fn step(&self, t: f64, h: f64) -> St {
+        unsafe { (api().do_step)(self.c, t, h, 0) }
+    }
+}
+
+impl Drop for Inst {
+    fn drop(&mut self) {
+        unsafe { (api().free_instance)(self.c) }
+    }
+}
+
+/// Every output of the forward FMU.
+pub const FORWARD_OUTPUTS: [&str; 18] = [
+    "z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA",
+];
+pub const INVERSE_OUTPUTS: [&str; 12] = ["F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"];
