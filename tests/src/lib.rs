@@ -1,1 +1,18 @@
-//! Cross-crate tests: golden files, C harness, freshness of generated files
+//! Cross-crate tests: the golden files of `tests/golden/` (written by the reference solver),
+//! the C harness of `tests/c/` and the C example of `examples/c/`, built and run from
+//! `cargo test`.
+//!
+//! The library part is what the tests and the xtask share: [`write_golden`] regenerates the
+//! golden files, [`golden`] reads them back, [`cbuild`] builds librps3 and C programs.
+
+pub mod cbuild;
+pub mod csv;
+pub mod golden;
+pub mod rng;
+
+pub use golden::{golden_dir, golden_files, write_golden};
+
+/// The repository root (the workspace directory), found from this crate's manifest.
+pub fn repo_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ has a parent").to_path_buf()
+}

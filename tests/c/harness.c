@@ -1,0 +1,689 @@
+/* harness.c: the C test harness of librps3 (issue 4, tests/c/README.md).
+ *
+ * Usage: harness ROOT SCRATCH
+ *   ROOT     the repository root (reads the CSV files of ROOT/tests/golden and ROOT/params)
+ *   SCRATCH  an existing writable directory for the parameter files this test writes
+ *
+ * It compares librps3 with the reference solver's golden files to 1e-10 relative, checks every
+ * status code, and calls the library from two threads at once. Exit status 0 when every check
+ * passes; the last line reports the number of checks.
+ */
+#define _POSIX_C_SOURCE 200809L
+
+#include "rps3.h"
+#include "golden.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The golden comparison: 1e-10 relative (see golden_close for the floor near zero). */
+#define GOLDEN_RTOL 1e-10
+/* forward(q, qd, F_golden) recovers the golden qdd: a round trip through M^-1, whose
+ * conditioning (F - h is a small difference of large forces) costs some digits. */
+#define ROUND_TRIP_RTOL 1e-9
+
+static const char *const OUT_NAMES[17] = {"F1",   "F2",   "F3",  "L1",  "L2",   "L3",
+                                          "Ld1",  "Ld2",  "Ld3", "x",   "y",    "detJA",
+                                          "Ldd1", "Ldd2", "Ldd3", "xd", "yd"};
+static const char *const STATE_NAMES[9] = {"z",  "beta",  "gamma",  "zd",     "betad",
+                                           "gammad", "zdd", "betadd", "gammadd"};
+
+static char root[4096];
+static char scratch[4096];
+
+static void join(char *buf, size_t n, const char *dir, const char *rel) {
+    snprintf(buf, n, "%s/%s", dir, rel);
+}
+
+/* rps3_output in the column order of the golden files. */
+static void out_values(const rps3_output *o, double v[17]) {
+    v[0] = o->force[0];
+    v[1] = o->force[1];
+    v[2] = o->force[2];
+    v[3] = o->leg_len[0];
+    v[4] = o->leg_len[1];
+    v[5] = o->leg_len[2];
+    v[6] = o->leg_rate[0];
+    v[7] = o->leg_rate[1];
+    v[8] = o->leg_rate[2];
+    v[9] = o->x;
+    v[10] = o->y;
+    v[11] = o->det_ja;
+    v[12] = o->leg_acc[0];
+    v[13] = o->leg_acc[1];
+    v[14] = o->leg_acc[2];
+    v[15] = o->xd;
+    v[16] = o->yd;
+}
+
+/* The paper trajectory of MODEL.md section 8 at time t, as 9 state values. */
+static void paper_state(double t, double s[9]) {
+    s[0] = 0.516;
+    s[1] = 0.03 * sin(t);
+    s[2] = 0.03 * cos(t);
+    s[3] = 0.0;
+    s[4] = 0.03 * cos(t);
+    s[5] = -0.03 * sin(t);
+    s[6] = 0.0;
+    s[7] = -0.03 * sin(t);
+    s[8] = -0.03 * cos(t);
+}
+
+/* A set of states with the library's answers, for the golden and the threading checks. */
+typedef struct case_set {
+    const char *label;
+    rps3_params params;
+    size_t n;
+    double *states;      /* n x 9 */
+    double *want;        /* n x 17, golden outputs */
+    double scale[17];    /* column scales of the golden outputs */
+    rps3_output *serial; /* the library's outputs, computed serially */
+    double *qdd_serial;  /* n x 3, forward(q, qd, F_golden) */
+} case_set;
+
+static int load_cases(case_set *cs, const char *label, const char *file, int paper_time) {
+    char path[8192];
+    golden_table t;
+    size_t r;
+    int c, cols[17], state_cols[9], tcol = -1;
+    char rel[256];
+    snprintf(rel, sizeof rel, "tests/golden/%s", file);
+    join(path, sizeof path, root, rel);
+    if (golden_load(path, &t) != 0) {
+        return -1;
+    }
+    for (c = 0; c < 17; c++) {
+        cols[c] = golden_col(&t, OUT_NAMES[c]);
+        if (cols[c] < 0) {
+            return -1;
+        }
+    }
+    if (paper_time) {
+        tcol = golden_col(&t, "t");
+        if (tcol < 0) {
+            return -1;
+        }
+    } else {
+        for (c = 0; c < 9; c++) {
+            state_cols[c] = golden_col(&t, STATE_NAMES[c]);
+            if (state_cols[c] < 0) {
+                return -1;
+            }
+        }
+    }
+    cs->label = label;
+    cs->n = t.n_rows;
+    cs->states = (double *)malloc(t.n_rows * 9 * sizeof(double));
+    cs->want = (double *)malloc(t.n_rows * 17 * sizeof(double));
+    cs->serial = (rps3_output *)malloc(t.n_rows * sizeof(rps3_output));
+    cs->qdd_serial = (double *)malloc(t.n_rows * 3 * sizeof(double));
+    if (!cs->states || !cs->want || !cs->serial || !cs->qdd_serial) {
+        fprintf(stderr, "out of memory\n");
+        return -1;
+    }
+    for (r = 0; r < t.n_rows; r++) {
+        if (paper_time) {
+            paper_state(golden_at(&t, r, tcol), cs->states + 9 * r);
+        } else {
+            for (c = 0; c < 9; c++) {
+                cs->states[9 * r + (size_t)c] = golden_at(&t, r, state_cols[c]);
+            }
+        }
+        for (c = 0; c < 17; c++) {
+            cs->want[17 * r + (size_t)c] = golden_at(&t, r, cols[c]);
+        }
+    }
+    for (c = 0; c < 17; c++) {
+        cs->scale[c] = golden_scale(&t, cols[c]);
+    }
+    golden_free(&t);
+    return 0;
+}
+
+static double rel_err(double got, double want, double scale) {
+    double floor = 1e-3 * scale;
+    double ref = fabs(want) > floor ? fabs(want) : floor;
+    return ref > 0.0 ? fabs(got - want) / ref : fabs(got - want);
+}
+
+/* Every golden row through rps3_inverse_dynamics_full, _dynamics, _batch and forward. */
+static void check_golden(case_set *cs) {
+    size_t r, first_failed = 12345;
+    int c, status;
+    double max_err = 0.0, max_rt = 0.0, qdd_scale = 0.0;
+    double *batch = (double *)malloc(cs->n * 3 * sizeof(double));
+    check(cs->n > 0, "%s: the golden file has rows", cs->label);
+    for (r = 0; r < cs->n; r++) {
+        for (c = 6; c < 9; c++) {
+            double v = fabs(cs->states[9 * r + (size_t)c]);
+            qdd_scale = v > qdd_scale ? v : qdd_scale;
+        }
+    }
+    for (r = 0; r < cs->n; r++) {
+        const double *s = cs->states + 9 * r;
+        const double *want = cs->want + 17 * r;
+        double got[17], force[3], qdd[3];
+        rps3_output *o = &cs->serial[r];
+        status = rps3_inverse_dynamics_full(&cs->params, s, s + 3, s + 6, o);
+        check(status == RPS3_OK, "%s row %lu: full status %d (%s)", cs->label, (unsigned long)r,
+              status, rps3_status_string(status));
+        out_values(o, got);
+        for (c = 0; c < 17; c++) {
+            double e = rel_err(got[c], want[c], cs->scale[c]);
+            max_err = e > max_err ? e : max_err;
+            check(golden_close(got[c], want[c], GOLDEN_RTOL, cs->scale[c]),
+                  "%s row %lu: %s = %.17g, golden %.17g", cs->label, (unsigned long)r,
+                  OUT_NAMES[c], got[c], want[c]);
+        }
+        status = rps3_inverse_dynamics(&cs->params, s, s + 3, s + 6, force);
+        check(status == RPS3_OK && memcmp(force, o->force, sizeof force) == 0,
+              "%s row %lu: rps3_inverse_dynamics differs from _full", cs->label, (unsigned long)r);
+        /* Forward dynamics with the golden forces recovers the state's qdd. */
+        status = rps3_forward_dynamics(&cs->params, s, s + 3, want, qdd);
+        check(status == RPS3_OK, "%s row %lu: forward status %d", cs->label, (unsigned long)r,
+              status);
+        for (c = 0; c < 3; c++) {
+            double e = rel_err(qdd[c], s[6 + c], qdd_scale);
+            max_rt = e > max_rt ? e : max_rt;
+            check(golden_close(qdd[c], s[6 + c], ROUND_TRIP_RTOL, qdd_scale),
+                  "%s row %lu: forward %s = %.17g, state %.17g", cs->label, (unsigned long)r,
+                  STATE_NAMES[6 + c], qdd[c], s[6 + c]);
+            cs->qdd_serial[3 * r + (size_t)c] = qdd[c];
+        }
+    }
+    if (batch) {
+        status = rps3_inverse_dynamics_batch(&cs->params, cs->n, cs->states, batch, &first_failed);
+        check(status == RPS3_OK && first_failed == cs->n, "%s: batch status %d, first_failed %lu",
+              cs->label, status, (unsigned long)first_failed);
+        for (r = 0; r < cs->n; r++) {
+            check(memcmp(batch + 3 * r, cs->serial[r].force, 3 * sizeof(double)) == 0,
+                  "%s row %lu: batch forces differ from single calls", cs->label,
+                  (unsigned long)r);
+        }
+        free(batch);
+    }
+    printf("%s: %lu states, max relative error vs golden %.3g (tolerance %g), forward "
+           "round trip %.3g (tolerance %g)\n",
+           cs->label, (unsigned long)cs->n, max_err, GOLDEN_RTOL, max_rt, ROUND_TRIP_RTOL);
+}
+
+/* ---- threads: two threads at once give the serial results bit for bit ---- */
+
+typedef struct thread_job {
+    case_set *cs;
+    int passes;
+    long mismatches;
+    long errors;
+} thread_job;
+
+static void *thread_main(void *arg) {
+    thread_job *job = (thread_job *)arg;
+    int pass;
+    size_t r;
+    for (pass = 0; pass < job->passes; pass++) {
+        for (r = 0; r < job->cs->n; r++) {
+            const double *s = job->cs->states + 9 * r;
+            rps3_output o;
+            double qdd[3];
+            if (rps3_inverse_dynamics_full(&job->cs->params, s, s + 3, s + 6, &o) != RPS3_OK ||
+                rps3_forward_dynamics(&job->cs->params, s, s + 3, job->cs->want + 17 * r, qdd) !=
+                    RPS3_OK) {
+                job->errors++;
+                continue;
+            }
+            if (memcmp(&o, &job->cs->serial[r], sizeof o) != 0 ||
+                memcmp(qdd, job->cs->qdd_serial + 3 * r, sizeof qdd) != 0) {
+                job->mismatches++;
+            }
+        }
+    }
+    return NULL;
+}
+
+static void check_threads(case_set *a, case_set *b) {
+    pthread_t th[2];
+    thread_job jobs[2];
+    int i, started[2];
+    jobs[0].cs = a;
+    jobs[1].cs = b;
+    for (i = 0; i < 2; i++) {
+        jobs[i].passes = 20;
+        jobs[i].mismatches = 0;
+        jobs[i].errors = 0;
+        started[i] = pthread_create(&th[i], NULL, thread_main, &jobs[i]) == 0;
+        check(started[i], "pthread_create %d", i);
+    }
+    for (i = 0; i < 2; i++) {
+        if (started[i]) {
+            pthread_join(th[i], NULL);
+            check(jobs[i].errors == 0 && jobs[i].mismatches == 0,
+                  "thread %d (%s): %ld errors, %ld results differ from the serial ones", i,
+                  jobs[i].cs->label, jobs[i].errors, jobs[i].mismatches);
+        }
+    }
+    printf("threads: 2 threads x 20 passes over %lu + %lu states, results identical to serial\n",
+           (unsigned long)a->n, (unsigned long)b->n);
+}
+
+/* ---- parameters: paper, files, validation messages ---- */
+
+static int write_file(const char *path, const char *text) {
+    FILE *f = fopen(path, "wb");
+    if (!f) {
+        return -1;
+    }
+    fputs(text, f);
+    return fclose(f);
+}
+
+static int contains(const char *haystack, const char *needle) {
+    return strstr(haystack, needle) != NULL;
+}
+
+static void check_params(const rps3_params *paper) {
+    rps3_params p, q;
+    char err[1024], path[8192];
+    int status;
+
+    check(paper->platform.mass == 1821.55 && paper->gravity[2] == -9.81 &&
+              paper->leg[1].platform[0] == -0.208 && paper->piston.com_from_tip == 0.141,
+          "rps3_params_paper holds the paper's values");
+    check(sizeof(rps3_params) == 45 * sizeof(double), "rps3_params is 45 doubles");
+
+    join(path, sizeof path, root, "params/paper.toml");
+    status = rps3_params_load(path, &p, err, sizeof err);
+    check(status == RPS3_OK && err[0] == '\0', "load params/paper.toml: %d %s", status, err);
+    check(memcmp(&p, paper, sizeof p) == 0, "params/paper.toml equals rps3_params_paper");
+
+    /* The same robot as JSON. */
+    join(path, sizeof path, scratch, "paper.json");
+    check(write_file(path,
+                     "{\"gravity\": [0.0, 0.0, -9.81],\n"
+                     " \"platform\": {\"mass\": 1821.55, \"inertia\": [[3760.0, 0.0, 0.0], "
+                     "[0.0, 840.0, -1070.0], [0.0, -1070.0, 3027.0]],\n"
+                     "   \"external_force\": [0, 0, 0], \"external_torque\": [0, 0, 0]},\n"
+                     " \"cylinder\": {\"mass\": 5.32, \"com_from_base\": 0.17, "
+                     "\"inertia_transverse\": 0.048, \"inertia_axial\": 0.0028},\n"
+                     " \"piston\": {\"mass\": 2.52, \"com_from_tip\": 0.141, "
+                     "\"inertia_transverse\": 0.02, \"inertia_axial\": 0.0004},\n"
+                     " \"leg\": [{\"base\": [0.0, -2.1, 1.336], \"platform\": [0.0, -2.1, 1.25]},\n"
+                     "  {\"base\": [-0.208, 2.135, 0.03], \"platform\": [-0.208, 2.057, -0.056]},\n"
+                     "  {\"base\": [0.208, 2.135, 0.03], \"platform\": [0.208, 2.057, -0.056]}]}\n") == 0,
+          "write %s", path);
+    memset(&q, 0, sizeof q);
+    status = rps3_params_load(path, &q, err, sizeof err);
+    check(status == RPS3_OK && memcmp(&q, paper, sizeof q) == 0, "load paper.json: %d %s", status,
+          err);
+
+    /* A missing file: RPS3_ERR_IO, the message names the file; *out untouched. */
+    join(path, sizeof path, scratch, "no_such_params.toml");
+    memset(&q, 0x5A, sizeof q);
+    memcpy(&p, &q, sizeof p);
+    status = rps3_params_load(path, &q, err, sizeof err);
+    check(status == RPS3_ERR_IO, "missing file: status %d, expected RPS3_ERR_IO", status);
+    check(contains(err, "no_such_params.toml") && contains(err, "cannot read"),
+          "missing file message names the file: \"%s\"", err);
+    check(memcmp(&p, &q, sizeof p) == 0, "a failed load leaves *out untouched");
+
+    /* A wrong extension. */
+    join(path, sizeof path, scratch, "params.yaml");
+    status = rps3_params_load(path, &q, err, sizeof err);
+    check(status == RPS3_ERR_BAD_ARGUMENT && contains(err, ".toml"),
+          "wrong extension: status %d \"%s\"", status, err);
+
+    /* Invalid contents: every problem, with key path and value. */
+    join(path, sizeof path, scratch, "invalid.toml");
+    check(write_file(path, "gravity = [0.0, 0.0, -9.81]\n"
+                           "[platform]\nmass = -5.0\n"
+                           "inertia = [[3760.0, 0.0, 0.0], [0.0, 840.0, -1070.0], [0.0, -1070.0, 3027.0]]\n"
+                           "external_force = [0.0, 0.0, 0.0]\nexternal_torque = [0.0, 0.0, 0.0]\n"
+                           "[cylinder]\nmass = 5.32\ncom_from_base = 0.17\n"
+                           "inertia_transverse = 0.048\ninertia_axial = 0.0028\n"
+                           "[piston]\nmass = 2.52\ncom_from_tip = 0.141\n"
+                           "inertia_transverse = 0.02\ninertia_axial = 0.0004\n"
+                           "[[leg]]\nbase = [0.0, -2.1, 1.336]\nplatform = [0.0, -2.1, 1.25]\n"
+                           "[[leg]]\nbase = [-0.208, 2.135, 0.03]\nplatform = [-0.208, 2.057, -0.056]\n"
+                           "[[leg]]\nbase = [0.208, 2.2, 0.03]\nplatform = [0.208, 2.057, -0.056]\n") == 0,
+          "write %s", path);
+    status = rps3_params_load(path, &q, err, sizeof err);
+    check(status == RPS3_ERR_INVALID_PARAMS, "invalid file: status %d", status);
+    check(contains(err, "invalid.toml") && contains(err, "platform.mass = -5") &&
+              contains(err, "leg[3].base[2] = 2.2") && contains(err, "\n"),
+          "invalid file message names the file and both problems: \"%s\"", err);
+
+    /* Malformed TOML: the message has the line. */
+    join(path, sizeof path, scratch, "malformed.toml");
+    check(write_file(path, "gravity = [0.0, 0.0, -9.81]\n[platform\nmass = 1.0\n") == 0, "write %s",
+          path);
+    status = rps3_params_load(path, &q, err, sizeof err);
+    check(status == RPS3_ERR_INVALID_PARAMS && contains(err, "malformed.toml:2:"),
+          "malformed file: status %d \"%s\"", status, err);
+
+    /* Message buffers: always NUL-terminated, cut to err_len - 1 bytes; NULL allowed. */
+    join(path, sizeof path, scratch, "no_such_params.toml");
+    memset(err, 'x', sizeof err);
+    status = rps3_params_load(path, &q, err, 8);
+    check(status == RPS3_ERR_IO && strlen(err) == 7 && err[8] == 'x',
+          "err_len 8: message cut to 7 bytes and terminated, nothing written past it");
+    memset(err, 'x', sizeof err);
+    status = rps3_params_load(path, &q, err, 1);
+    check(status == RPS3_ERR_IO && err[0] == '\0' && err[1] == 'x', "err_len 1: empty message");
+    memset(err, 'x', sizeof err);
+    status = rps3_params_load(path, &q, err, 0);
+    check(status == RPS3_ERR_IO && err[0] == 'x', "err_len 0: nothing written");
+    check(rps3_params_load(path, &q, NULL, 0) == RPS3_ERR_IO, "err NULL: status still returned");
+
+    /* NULL pointers. */
+    check(rps3_params_paper(NULL) == RPS3_ERR_NULL_POINTER, "rps3_params_paper(NULL)");
+    status = rps3_params_load(NULL, &q, err, sizeof err);
+    check(status == RPS3_ERR_NULL_POINTER && contains(err, "path"), "load(NULL path): %d \"%s\"",
+          status, err);
+    join(path, sizeof path, root, "params/paper.toml");
+    status = rps3_params_load(path, NULL, err, sizeof err);
+    check(status == RPS3_ERR_NULL_POINTER && contains(err, "out"), "load(NULL out): %d \"%s\"",
+          status, err);
+    status = rps3_params_validate(NULL, err, sizeof err);
+    check(status == RPS3_ERR_NULL_POINTER, "validate(NULL): %d", status);
+
+    /* Validation of hand-edited structs: each rule names its key. */
+    status = rps3_params_validate(paper, err, sizeof err);
+    check(status == RPS3_OK && err[0] == '\0', "validate(paper): %d \"%s\"", status, err);
+    q = *paper;
+    q.platform.mass = -1.0;
+    status = rps3_params_validate(&q, err, sizeof err);
+    check(status == RPS3_ERR_INVALID_PARAMS && contains(err, "platform.mass = -1") &&
+              contains(err, "mass > 0"),
+          "validate(mass -1): %d \"%s\"", status, err);
+    q = *paper;
+    q.platform.inertia[0][1] = 5.0;
+    status = rps3_params_validate(&q, err, sizeof err);
+    check(status == RPS3_ERR_INVALID_PARAMS && contains(err, "platform.inertia[1,2]"),
+          "validate(asymmetric inertia): %d \"%s\"", status, err);
+    q = *paper;
+    q.leg[2].platform[2] = -0.05;
+    status = rps3_params_validate(&q, err, sizeof err);
+    check(status == RPS3_ERR_INVALID_PARAMS && contains(err, "leg[3].platform[3]"),
+          "validate(leg geometry): %d \"%s\"", status, err);
+    q = *paper;
+    q.gravity[0] = NAN;
+    q.cylinder.inertia_axial = 1.0;
+    status = rps3_params_validate(&q, err, sizeof err);
+    check(status == RPS3_ERR_INVALID_PARAMS && contains(err, "gravity[1]") &&
+              contains(err, "cylinder.inertia_axial") && contains(err, "\n"),
+          "validate(two problems): %d \"%s\"", status, err);
+}
+
+/* ---- evaluation errors ---- */
+
+#define SENTINEL 123456.789
+
+static int untouched(const double *v, size_t n) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (v[i] != SENTINEL) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void fill(double *v, size_t n) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+        v[i] = SENTINEL;
+    }
+}
+
+static void check_eval_errors(const rps3_params *paper) {
+    static const double q[3] = {0.516, 0.01, 0.03}, qd[3] = {0.01, 0.02, -0.03},
+                        qdd[3] = {0.1, -0.2, 0.3};
+    double f[3], out_qdd[3], s[9], states[27], forces[9];
+    rps3_output o;
+    rps3_params bad, legs;
+    size_t first_failed, i;
+    int status, k;
+    const double nonfinite[3] = {NAN, INFINITY, -INFINITY};
+    /* A singular pose of the paper robot: at beta = gamma = 0, qd = 0, the rows of JA are
+     * (h, 0, -0.078 * 1.306 - 2.1 h) / l1, (1, 0.208, 2.057), (1, -0.208, 2.057) with
+     * h = z - 0.086, so det JA = (1.729312 h + 0.416 * 0.101868) / l1 vanishes at
+     * h = -0.416 * 0.101868 / 1.729312. */
+    const double z_singular = 0.086 - 0.416 * 0.101868 / 1.729312;
+    const double q_sing[3] = {z_singular, 0.0, 0.0}, zero[3] = {0.0, 0.0, 0.0};
+    const double q_near[3] = {z_singular + 1e-3, 0.0, 0.0};
+    const double huge_qd[3] = {0.0, 1e160, 0.0};
+
+    /* NULL pointers, one argument at a time; outputs untouched. */
+    fill(f, 3);
+    check(rps3_inverse_dynamics(NULL, q, qd, qdd, f) == RPS3_ERR_NULL_POINTER && untouched(f, 3),
+          "inverse: NULL p");
+    check(rps3_inverse_dynamics(paper, NULL, qd, qdd, f) == RPS3_ERR_NULL_POINTER &&
+              untouched(f, 3),
+          "inverse: NULL q");
+    check(rps3_inverse_dynamics(paper, q, NULL, qdd, f) == RPS3_ERR_NULL_POINTER &&
+              untouched(f, 3),
+          "inverse: NULL qd");
+    check(rps3_inverse_dynamics(paper, q, qd, NULL, f) == RPS3_ERR_NULL_POINTER && untouched(f, 3),
+          "inverse: NULL qdd");
+    check(rps3_inverse_dynamics(paper, q, qd, qdd, NULL) == RPS3_ERR_NULL_POINTER,
+          "inverse: NULL force");
+    check(rps3_inverse_dynamics_full(NULL, q, qd, qdd, &o) == RPS3_ERR_NULL_POINTER,
+          "full: NULL p");
+    check(rps3_inverse_dynamics_full(paper, NULL, qd, qdd, &o) == RPS3_ERR_NULL_POINTER,
+          "full: NULL q");
+    check(rps3_inverse_dynamics_full(paper, q, NULL, qdd, &o) == RPS3_ERR_NULL_POINTER,
+          "full: NULL qd");
+    check(rps3_inverse_dynamics_full(paper, q, qd, NULL, &o) == RPS3_ERR_NULL_POINTER,
+          "full: NULL qdd");
+    check(rps3_inverse_dynamics_full(paper, q, qd, qdd, NULL) == RPS3_ERR_NULL_POINTER,
+          "full: NULL out");
+    fill(out_qdd, 3);
+    check(rps3_forward_dynamics(NULL, q, qd, f, out_qdd) == RPS3_ERR_NULL_POINTER &&
+              untouched(out_qdd, 3),
+          "forward: NULL p");
+    check(rps3_forward_dynamics(paper, NULL, qd, f, out_qdd) == RPS3_ERR_NULL_POINTER,
+          "forward: NULL q");
+    check(rps3_forward_dynamics(paper, q, NULL, f, out_qdd) == RPS3_ERR_NULL_POINTER,
+          "forward: NULL qd");
+    check(rps3_forward_dynamics(paper, q, qd, NULL, out_qdd) == RPS3_ERR_NULL_POINTER,
+          "forward: NULL force");
+    check(rps3_forward_dynamics(paper, q, qd, f, NULL) == RPS3_ERR_NULL_POINTER,
+          "forward: NULL qdd");
+    for (i = 0; i < 3; i++) {
+        memcpy(states + 9 * i, q, sizeof q);
+        memcpy(states + 9 * i + 3, qd, sizeof qd);
+        memcpy(states + 9 * i + 6, qdd, sizeof qdd);
+    }
+    first_failed = 99;
+    check(rps3_inverse_dynamics_batch(NULL, 3, states, forces, &first_failed) ==
+                  RPS3_ERR_NULL_POINTER &&
+              first_failed == 0,
+          "batch: NULL p");
+    check(rps3_inverse_dynamics_batch(paper, 3, NULL, forces, &first_failed) ==
+              RPS3_ERR_NULL_POINTER,
+          "batch: NULL states");
+    check(rps3_inverse_dynamics_batch(paper, 3, states, NULL, &first_failed) ==
+              RPS3_ERR_NULL_POINTER,
+          "batch: NULL forces");
+    first_failed = 99;
+    check(rps3_inverse_dynamics_batch(paper, 0, NULL, NULL, &first_failed) == RPS3_OK &&
+              first_failed == 0,
+          "batch: n = 0 with NULL arrays is fine");
+    check(rps3_inverse_dynamics_batch(paper, 3, states, forces, NULL) == RPS3_OK,
+          "batch: first_failed may be NULL");
+    check(rps3_inverse_dynamics_batch(paper, SIZE_MAX, states, forces, &first_failed) ==
+              RPS3_ERR_BAD_ARGUMENT,
+          "batch: n = SIZE_MAX is refused before any access");
+
+    /* Aliasing: output over an input. */
+    memcpy(s, q, sizeof q);
+    memcpy(s + 3, qd, sizeof qd);
+    memcpy(s + 6, qdd, sizeof qdd);
+    check(rps3_inverse_dynamics(paper, q, qd, qdd, f) == RPS3_OK, "inverse at a regular pose");
+    status = rps3_inverse_dynamics(paper, s, s + 3, s + 6, s + 6);
+    check(status == RPS3_OK && memcmp(s + 6, f, sizeof f) == 0, "force may alias qdd");
+
+    /* NaN and infinities in each of the nine state values, and in the forces. */
+    for (k = 0; k < 9; k++) {
+        int j;
+        for (j = 0; j < 3; j++) {
+            double st[9];
+            memcpy(st, q, sizeof q);
+            memcpy(st + 3, qd, sizeof qd);
+            memcpy(st + 6, qdd, sizeof qdd);
+            st[k] = nonfinite[j];
+            fill(f, 3);
+            status = rps3_inverse_dynamics(paper, st, st + 3, st + 6, f);
+            check(status == RPS3_ERR_NON_FINITE_INPUT && untouched(f, 3),
+                  "inverse: %s = %g gives %d", STATE_NAMES[k], st[k], status);
+            status = rps3_inverse_dynamics_full(paper, st, st + 3, st + 6, &o);
+            check(status == RPS3_ERR_NON_FINITE_INPUT, "full: %s = %g gives %d", STATE_NAMES[k],
+                  st[k], status);
+            if (k < 6) {
+                double force[3] = {8000.0, 4000.0, 4000.0};
+                status = rps3_forward_dynamics(paper, st, st + 3, force, out_qdd);
+                check(status == RPS3_ERR_NON_FINITE_INPUT, "forward: %s = %g gives %d",
+                      STATE_NAMES[k], st[k], status);
+            } else {
+                double force[3] = {8000.0, 4000.0, 4000.0};
+                force[k - 6] = nonfinite[j];
+                status = rps3_forward_dynamics(paper, q, qd, force, out_qdd);
+                check(status == RPS3_ERR_NON_FINITE_INPUT, "forward: F%d = %g gives %d", k - 5,
+                      force[k - 6], status);
+            }
+        }
+    }
+
+    /* A singular pose, and a pose 1 mm away from it that is fine. */
+    fill(f, 3);
+    status = rps3_inverse_dynamics(paper, q_sing, zero, zero, f);
+    check(status == RPS3_ERR_SINGULAR_POSE && untouched(f, 3),
+          "inverse at the singular pose z = %.17g: %d (%s)", z_singular, status,
+          rps3_status_string(status));
+    status = rps3_inverse_dynamics_full(paper, q_sing, zero, zero, &o);
+    check(status == RPS3_ERR_SINGULAR_POSE, "full at the singular pose: %d", status);
+    status = rps3_forward_dynamics(paper, q_sing, zero, f, out_qdd);
+    check(status == RPS3_ERR_SINGULAR_POSE, "forward at the singular pose: %d", status);
+    status = rps3_inverse_dynamics_full(paper, q_near, zero, zero, &o);
+    check(status == RPS3_OK && fabs(o.det_ja) > 1e-3 && fabs(o.det_ja) < 0.5,
+          "1 mm from the singular pose: %d, det JA = %g", status, o.det_ja);
+
+    /* Batch: row 1 singular. Row 0 is written, rows 1 and 2 are not. */
+    memcpy(states + 9, q_sing, sizeof q_sing);
+    memset(states + 12, 0, 6 * sizeof(double));
+    fill(forces, 9);
+    first_failed = 99;
+    status = rps3_inverse_dynamics_batch(paper, 3, states, forces, &first_failed);
+    check(status == RPS3_ERR_SINGULAR_POSE && first_failed == 1, "batch: %d, first_failed %lu",
+          status, (unsigned long)first_failed);
+    check(!untouched(forces, 3) && untouched(forces + 3, 6),
+          "batch: rows before the failure written, the rest untouched");
+
+    /* Leg length zero: a robot whose joints coincide at q = 0 (valid parameters). */
+    legs = *paper;
+    for (k = 0; k < 3; k++) {
+        static const double pts[3][3] = {{0.0, -2.0, 1.0}, {-0.25, 2.0, 0.0}, {0.25, 2.0, 0.0}};
+        memcpy(legs.leg[k].base, pts[k], sizeof pts[k]);
+        memcpy(legs.leg[k].platform, pts[k], sizeof pts[k]);
+    }
+    check(rps3_params_validate(&legs, NULL, 0) == RPS3_OK, "coincident-joint robot is valid");
+    status = rps3_inverse_dynamics(&legs, zero, zero, zero, f);
+    check(status == RPS3_ERR_LEG_LENGTH, "zero leg length: %d (%s)", status,
+          rps3_status_string(status));
+
+    /* A finite state so fast that the forces overflow. */
+    status = rps3_inverse_dynamics(paper, q, huge_qd, zero, f);
+    check(status == RPS3_ERR_NON_FINITE_OUTPUT, "overflowing forces: %d (%s)", status,
+          rps3_status_string(status));
+
+    /* Invalid parameters reach no kernel. */
+    bad = *paper;
+    bad.platform.mass = -1.0;
+    check(rps3_inverse_dynamics(&bad, q, qd, qdd, f) == RPS3_ERR_INVALID_PARAMS,
+          "inverse with invalid params");
+    check(rps3_inverse_dynamics_full(&bad, q, qd, qdd, &o) == RPS3_ERR_INVALID_PARAMS,
+          "full with invalid params");
+    check(rps3_forward_dynamics(&bad, q, qd, f, out_qdd) == RPS3_ERR_INVALID_PARAMS,
+          "forward with invalid params");
+    check(rps3_inverse_dynamics_batch(&bad, 3, states, forces, &first_failed) ==
+                  RPS3_ERR_INVALID_PARAMS &&
+              first_failed == 0,
+          "batch with invalid params");
+    bad = *paper;
+    bad.leg[0].base[2] = NAN;
+    check(rps3_inverse_dynamics(&bad, q, qd, qdd, f) == RPS3_ERR_INVALID_PARAMS,
+          "inverse with a NaN parameter");
+}
+
+static void check_strings(void) {
+    int codes[] = {RPS3_OK,
+                   RPS3_ERR_NULL_POINTER,
+                   RPS3_ERR_NON_FINITE_INPUT,
+                   RPS3_ERR_SINGULAR_POSE,
+                   RPS3_ERR_INVALID_PARAMS,
+                   RPS3_ERR_IO,
+                   RPS3_ERR_INTERNAL,
+                   RPS3_ERR_LEG_LENGTH,
+                   RPS3_ERR_SINGULAR_MASS,
+                   RPS3_ERR_NON_FINITE_OUTPUT,
+                   RPS3_ERR_BAD_ARGUMENT};
+    size_t i, j, n = sizeof codes / sizeof codes[0];
+    const char *v = rps3_version();
+    check(v != NULL && v[0] >= '0' && v[0] <= '9' && strchr(v, '.') != NULL, "version \"%s\"",
+          v ? v : "(null)");
+    for (i = 0; i < n; i++) {
+        const char *s = rps3_status_string(codes[i]);
+        check(s != NULL && s[0] != '\0' && !contains(s, "unknown"), "status string of %d",
+              codes[i]);
+        for (j = 0; j < i; j++) {
+            check(codes[i] != codes[j] && strcmp(s, rps3_status_string(codes[j])) != 0,
+                  "codes %d and %d are distinct", codes[i], codes[j]);
+        }
+    }
+    check(RPS3_OK == 0, "RPS3_OK is 0");
+    check(contains(rps3_status_string(-7), "unknown") &&
+              contains(rps3_status_string(1000), "unknown"),
+          "unknown codes are described as unknown");
+}
+
+int main(int argc, char **argv) {
+    rps3_params paper, h2;
+    char path[8192], err[1024];
+    case_set traj, rnd_paper, rnd_h2;
+    int status;
+    if (argc != 3) {
+        fprintf(stderr, "usage: %s ROOT SCRATCH\n", argv[0]);
+        return 2;
+    }
+    snprintf(root, sizeof root, "%s", argv[1]);
+    snprintf(scratch, sizeof scratch, "%s", argv[2]);
+    printf("librps3 %s\n", rps3_version());
+
+    check_strings();
+    check(rps3_params_paper(&paper) == RPS3_OK, "rps3_params_paper");
+    check_params(&paper);
+    join(path, sizeof path, root, "params/h2.toml");
+    status = rps3_params_load(path, &h2, err, sizeof err);
+    check(status == RPS3_OK, "load params/h2.toml: %d %s", status, err);
+
+    if (load_cases(&traj, "paper trajectory", "paper_trajectory.csv", 1) != 0 ||
+        load_cases(&rnd_paper, "random states, paper robot", "random_paper.csv", 0) != 0 ||
+        load_cases(&rnd_h2, "random states, h2 robot", "random_h2.csv", 0) != 0) {
+        puts("FAIL: cannot read the golden files");
+        return 1;
+    }
+    traj.params = paper;
+    rnd_paper.params = paper;
+    rnd_h2.params = h2;
+    check_golden(&traj);
+    check_golden(&rnd_paper);
+    check_golden(&rnd_h2);
+    check_threads(&traj, &rnd_h2);
+    check_eval_errors(&paper);
+
+    printf("harness: %ld checks, %ld failures\n", checks, failures);
+    return failures == 0 ? 0 : 1;
+}

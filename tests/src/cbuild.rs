@@ -1,0 +1,187 @@
+//! Building C against librps3 from inside `cargo test`: the library's release artefacts, and
+//! C programs compiled with the strict flags by the compiler the `cc` crate finds.
+//!
+//! librps3 is built by a nested `cargo build -p rps3-ffi --release` with a target directory
+//! of its own (`<target>/c-harness`): the outer `cargo test` holds the lock on its own target
+//! directory while the tests run, and a nested build there would wait for it forever.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// The strict flags of issue 4: every C file of the project compiles cleanly with them.
+pub const STRICT_C_FLAGS: [&str; 5] = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"];
+
+/// Where the release build of rps3-ffi put its artefacts.
+#[derive(Debug, Clone)]
+pub struct FfiArtifacts {
+    /// Holds `rps3.h`.
+    pub include_dir: PathBuf,
+    /// Holds `librps3.so` (or `.dylib`) and `librps3.a`.
+    pub lib_dir: PathBuf,
+    pub static_lib: PathBuf,
+    pub shared_lib: PathBuf,
+}
+
+/// The target directory of the running test binary (it lives in `<target>/<profile>/deps`;
+/// cargo marks the target directory with `CACHEDIR.TAG`), so that the nested build follows
+/// `CARGO_TARGET_DIR` and stays under it; `<repo>/target` when that cannot be found.
+pub fn outer_target_dir() -> PathBuf {
+    std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.ancestors().find(|d| d.join("CACHEDIR.TAG").is_file()).map(Path::to_path_buf))
+        .unwrap_or_else(|| crate::repo_root().join("target"))
+}
+
+fn shared_lib_name() -> &'static str {
+    if cfg!(target_os = "macos") {
+        "librps3.dylib"
+    } else {
+        "librps3.so"
+    }
+}
+
+/// Builds librps3 once per test process; later calls return the same result.
+pub fn ffi_artifacts() -> Result<&'static FfiArtifacts, String> {
+    static BUILT: OnceLock<Result<FfiArtifacts, String>> = OnceLock::new();
+    BUILT.get_or_init(build_ffi).as_ref().map_err(Clone::clone)
+}
+
+fn build_ffi() -> Result<FfiArtifacts, String> {
+    let root = crate::repo_root();
+    let target_dir = outer_target_dir().join("c-harness");
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let output = Command::new(&cargo)
+        .args(["build", "--release", "-p", "rps3-ffi", "--manifest-path"])
+        .arg(root.join("Cargo.toml"))
+        .env("CARGO_TARGET_DIR", &target_dir)
+        .output()
+        .map_err(|e| format!("cannot run {cargo:?} to build rps3-ffi: {e}"))?;
+    if !output.status.success() {
+        return Err(format!(
+            "`cargo build --release -p rps3-ffi` failed ({}):\n{}",
+            output.status,
+            String::from_utf8_lossy(&output.stderr)
+        ));
+    }
+    let lib_dir = target_dir.join("release");
+    let artifacts = FfiArtifacts {
+        include_dir: root.join("ffi").join("include"),
+        static_lib: lib_dir.join("librps3.a"),
+        shared_lib: lib_dir.join(shared_lib_name()),
+        lib_dir,
+    };
+    for f in [&artifacts.static_lib, &artifacts.shared_lib, &artifacts.include_dir.join("rps3.h")] {
+        if !f.is_file() {
+            return Err(format!("the rps3-ffi build did not produce {}", f.display()));
+        }
+    }
+    Ok(artifacts)
+}
+
+/// How a C program is linked.
+#[derive(Debug, Clone)]
+pub enum Link<'a> {
+    /// Against `librps3.a` (plus the system libraries the Rust standard library needs).
+    Static(&'a FfiArtifacts),
+    /// Against `librps3.so`, found at run time through an rpath.
+    Shared(&'a FfiArtifacts),
+    /// Only the given sources (e.g. the standalone generated C kernel).
+    None,
+}
+
+/// One C program to build: sources, include directories, language, link mode.
+#[derive(Debug, Clone)]
+pub struct CProgram<'a> {
+    pub sources: Vec<PathBuf>,
+    pub include_dirs: Vec<PathBuf>,
+    pub link: Link<'a>,
+    /// Compile as C++ (the header's `extern "C"` check) instead of C99.
+    pub cplusplus: bool,
+    pub output: PathBuf,
+}
+
+fn cc_build(cplusplus: bool) -> cc::Build {
+    let mut b = cc::Build::new();
+    b.target(env!("RPS3_TESTS_TARGET"))
+        .host(env!("RPS3_TESTS_HOST"))
+        .opt_level(2)
+        .debug(false)
+        .cargo_metadata(false)
+        .cpp(cplusplus);
+    b
+}
+
+impl CProgram<'_> {
+    /// Compiles and links; the error carries the compiler's full output.
+    pub fn build(&self) -> Result<PathBuf, String> {
+        let compiler = cc_build(self.cplusplus).try_get_compiler().map_err(|e| format!("no C compiler: {e}"))?;
+        let mut cmd = compiler.to_command();
+        if self.cplusplus {
+            cmd.args(["-std=c++11", "-pedantic", "-Wall", "-Wextra", "-Werror", "-x", "c++"]);
+        } else {
+            cmd.args(STRICT_C_FLAGS);
+        }
+        for dir in &self.include_dirs {
+            cmd.arg("-I").arg(dir);
+        }
+        cmd.args(&self.sources);
+        if self.cplusplus {
+            // Anything after this is a library or object, not C++ source.
+            cmd.args(["-x", "none"]);
+        }
+        match &self.link {
+            Link::Static(a) => {
+                cmd.arg(&a.static_lib);
+                cmd.args(rps3::NATIVE_STATIC_LIBS.split_whitespace());
+                cmd.arg("-pthread");
+            }
+            Link::Shared(a) => {
+                cmd.arg("-L").arg(&a.lib_dir).arg("-lrps3");
+                cmd.arg(format!("-Wl,-rpath,{}", a.lib_dir.display()));
+                cmd.arg("-pthread");
+            }
+            Link::None => {
+                cmd.arg("-pthread");
+            }
+        }
+        cmd.arg("-lm").arg("-o").arg(&self.output);
+        let out = cmd.output().map_err(|e| format!("cannot run the C compiler {cmd:?}: {e}"))?;
+        if !out.status.success() {
+            return Err(format!(
+                "compiling {} failed:\n{:?}\n{}{}",
+                self.output.display(),
+                cmd,
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            ));
+        }
+        Ok(self.output.clone())
+    }
+}
+
+/// A fresh directory under the outer target directory for one test's programs and files.
+pub fn work_dir(name: &str) -> Result<PathBuf, String> {
+    let dir = outer_target_dir().join("c-harness").join("work").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    Ok(dir)
+}
+
+/// Runs a built program; returns its standard output, or an error with both outputs.
+pub fn run(program: &Path, args: &[&Path]) -> Result<String, String> {
+    let out = Command::new(program)
+        .args(args)
+        .output()
+        .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    if !out.status.success() {
+        return Err(format!(
+            "{} failed ({}):\n{stdout}{}",
+            program.display(),
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(stdout)
+}

@@ -1,0 +1,117 @@
+//! The golden files of `tests/golden/`: the reference solver's answers that every other
+//! engine (generated Rust and C, the C ABI, the FMUs) is compared with.
+//!
+//! Regenerate with `cargo xtask golden` (which calls [`write_golden`]); the test
+//! `tests/tests/golden_fresh.rs` fails when the committed files differ from a fresh run.
+
+use std::io;
+use std::path::{Path, PathBuf};
+
+use rps3_model::{paper_state, InverseOutput, Params, State, STATE_NAMES};
+
+use crate::rng::SplitMix64;
+
+/// The header of `rpsgen solve` output, which paper_trajectory.csv reproduces.
+pub const TRAJECTORY_HEADER: &str = "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd";
+/// Output columns of the random-state files, after the state columns.
+pub const OUTPUT_COLUMNS: [&str; 17] = [
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA", "Ldd1", "Ldd2", "Ldd3",
+    "xd", "yd",
+];
+
+/// The paper trajectory: 0 to 20 s in steps of 0.01 s (2001 rows), `t = k * 0.01`.
+pub const TRAJECTORY_STEPS: usize = 2000;
+pub const TRAJECTORY_DT: f64 = 0.01;
+/// Random states per robot.
+pub const RANDOM_STATES: usize = 250;
+
+/// The two robots of the random-state files: file name, parameter file, generator seed.
+pub const RANDOM_SETS: [(&str, &str, u64); 2] = [
+    ("random_paper.csv", "params/paper.toml", 0x5EED_0001),
+    ("random_h2.csv", "params/h2.toml", 0x5EED_0002),
+];
+
+/// Where the golden files live in the repository.
+pub fn golden_dir() -> PathBuf {
+    crate::repo_root().join("tests").join("golden")
+}
+
+/// The sampling box of the random states: the workspace of MODEL.md (poses), with
+/// velocities and accelerations of the size the paper trajectory reaches and more.
+pub fn random_state(rng: &mut SplitMix64) -> State {
+    State {
+        q: [rng.uniform(0.45, 0.58), rng.uniform(-0.06, 0.06), rng.uniform(-0.06, 0.06)],
+        qd: [rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)],
+        qdd: [rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)],
+    }
+}
+
+/// Output values in the column order of [`OUTPUT_COLUMNS`] (the `rpsgen solve` order).
+fn output_values(o: &InverseOutput) -> [f64; 17] {
+    [
+        o.force[0], o.force[1], o.force[2], o.leg_len[0], o.leg_len[1], o.leg_len[2], o.leg_rate[0],
+        o.leg_rate[1], o.leg_rate[2], o.x, o.y, o.det_ja, o.leg_acc[0], o.leg_acc[1], o.leg_acc[2],
+        o.xd, o.yd,
+    ]
+}
+
+/// Appends one CSV row: `first` (the time, or the state index) and then `values`.
+fn push_row(text: &mut String, first: &str, values: impl IntoIterator<Item = f64>) {
+    let mut buf = ryu::Buffer::new();
+    text.push_str(first);
+    for v in values {
+        text.push(',');
+        text.push_str(buf.format(v));
+    }
+    text.push('\n');
+}
+
+fn solve(p: &Params, s: &State, what: impl Fn() -> String) -> io::Result<InverseOutput> {
+    rps3_reference::inverse_dynamics(p, s)
+        .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, format!("{}: {e}", what())))
+}
+
+fn load_params(rel: &str) -> io::Result<Params> {
+    let path = crate::repo_root().join(rel);
+    Params::load(&path).map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))
+}
+
+/// The contents of every golden file, by file name, computed by the reference solver.
+pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
+    let mut files = Vec::new();
+
+    let paper = Params::paper();
+    let mut text = format!("{TRAJECTORY_HEADER}\n");
+    for k in 0..=TRAJECTORY_STEPS {
+        let t = k as f64 * TRAJECTORY_DT;
+        let out = solve(&paper, &paper_state(t), || format!("paper trajectory at t = {t}"))?;
+        push_row(&mut text, ryu::Buffer::new().format(t), output_values(&out));
+    }
+    files.push(("paper_trajectory.csv", text));
+
+    for (name, params_file, seed) in RANDOM_SETS {
+        let p = load_params(params_file)?;
+        let mut rng = SplitMix64::new(seed);
+        let mut text = format!("i,{},{}\n", STATE_NAMES.join(","), OUTPUT_COLUMNS.join(","));
+        for i in 0..RANDOM_STATES {
+            let s = random_state(&mut rng);
+            let out = solve(&p, &s, || format!("{name} state {i}"))?;
+            push_row(&mut text, &i.to_string(), s.to_array().into_iter().chain(output_values(&out)));
+        }
+        files.push((name, text));
+    }
+    Ok(files)
+}
+
+/// Writes every golden file into `dir`, each to a temporary file in `dir` first and then
+/// renamed, so that a failed run leaves the previous files intact.
+pub fn write_golden(dir: &Path) -> io::Result<()> {
+    let files = golden_files()?;
+    std::fs::create_dir_all(dir)?;
+    for (name, text) in files {
+        let tmp = dir.join(format!(".{name}.tmp"));
+        std::fs::write(&tmp, text)?;
+        std::fs::rename(&tmp, dir.join(name))?;
+    }
+    Ok(())
+}

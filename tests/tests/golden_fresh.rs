@@ -1,0 +1,70 @@
+//! The committed golden files are what the reference solver gives today.
+//!
+//! Compared numerically, not byte for byte: the values pass through the platform's sin and
+//! cos, which may differ in the last bit between C libraries; 1e-12 relative is far below
+//! any real change of the solver and far above such rounding.
+
+use rps3_tests::csv::{close, Table};
+use rps3_tests::{golden_dir, golden_files};
+
+const STALE: &str = "run `cargo xtask golden` and commit";
+const FRESH_RTOL: f64 = 1e-12;
+
+#[test]
+fn golden_files_are_fresh() {
+    let fresh = golden_files().expect("the reference solver computes every golden state");
+    for (name, text) in &fresh {
+        let path = golden_dir().join(name);
+        let committed = Table::read(&path).unwrap_or_else(|e| panic!("{e}: {STALE}"));
+        let now = Table::parse(text, name).unwrap();
+        assert_eq!(committed.header, now.header, "{}: the columns changed: {STALE}", path.display());
+        assert_eq!(committed.rows.len(), now.rows.len(), "{}: the row count changed: {STALE}", path.display());
+        for c in 0..now.header.len() {
+            let scale = now.column_scale(c);
+            for (r, (a, b)) in committed.rows.iter().zip(&now.rows).enumerate() {
+                assert!(
+                    close(a[c], b[c], FRESH_RTOL, scale),
+                    "{}:{}: {} = {} but the reference solver now gives {}: {STALE}",
+                    path.display(),
+                    r + 2,
+                    now.header[c],
+                    a[c],
+                    b[c]
+                );
+            }
+        }
+    }
+    // Nothing in the folder that write_golden no longer writes.
+    for entry in std::fs::read_dir(golden_dir()).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        assert!(
+            name == "README.md" || fresh.iter().any(|(n, _)| *n == name),
+            "tests/golden/{name} is not written by write_golden: remove it or {STALE}"
+        );
+    }
+}
+
+/// The golden paper trajectory holds the checkpoints of MODEL.md section 9 (t = 0 and
+/// t = 2 s are rows 0 and 200), so the files are tied to the specification, not only to
+/// the solver that wrote them.
+#[test]
+fn golden_trajectory_matches_the_model_checkpoints() {
+    let t = Table::read(&golden_dir().join("paper_trajectory.csv")).unwrap();
+    let col = |name: &str| t.header.iter().position(|h| h == name).unwrap();
+    let checkpoints = [
+        (0, [8603.855443215, 4696.157586098, 4696.157586098]),
+        (200, [8473.619479031, 2291.498561751, 7397.340424732]),
+    ];
+    for (row, forces) in checkpoints {
+        for (i, want) in forces.iter().enumerate() {
+            let got = t.rows[row][col(&format!("F{}", i + 1))];
+            assert!((got - want).abs() <= 1e-9 * want.abs(), "row {row}: F{} = {got}, MODEL.md {want}", i + 1);
+        }
+    }
+    let row0 = &t.rows[0];
+    for (name, want) in [("L1", 0.36869987), ("L2", 0.49172594), ("x", 0.0), ("y", 0.07724583)] {
+        assert!((row0[col(name)] - want).abs() < 5e-9, "t = 0: {name} = {}, MODEL.md {want}", row0[col(name)]);
+    }
+    assert_eq!(t.rows.len(), 2001);
+    assert_eq!(t.rows[2000][0], 20.0);
+}
