@@ -1,1 +1,140 @@
-//! The generated 3-RPS kernels (flat, branch-free Rust) and their safe API
+//! The generated 3-RPS kernels (flat, branch-free Rust) and their safe API.
+//!
+//! The kernels are expanded at compile time by `rps3_codegen_macro::kernels!` from the
+//! symbolic model of rps3-codegen (the same items are committed, readable, in
+//! `generated/rust/kernels.rs`). The safe functions have exactly the signatures of
+//! rps3-reference, so that a caller switches engines by one `use` line, and they report
+//! the same errors: the kernel runs first, branch-free, and all checks happen once on its
+//! inputs and outputs, in the reference's order.
+//!
+//! # Example
+//! ```
+//! use rps3_model::{paper_state, Params};
+//! let out = rps3_generated::inverse_dynamics(&Params::paper(), &paper_state(0.0)).unwrap();
+//! // MODEL.md section 9, t = 0.
+//! assert!((out.force[0] - 8603.855443215).abs() < 1e-6);
+//! ```
+
+use rps3_model::{
+    check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, N_PARAMS,
+    STATE_NAMES,
+};
+
+rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
+
+/// Names of the inverse kernel's outputs, for the error messages.
+pub const INVERSE_OUT_NAMES: [&str; 17] = [
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y", "xd",
+    "yd", "detJA",
+];
+
+/// Layout of the forward kernel's `out[20]`: qdd, M (row-major), h, leg lengths, det JA, det M.
+pub const FORWARD_OUT_NAMES: [&str; 20] = [
+    "zdd", "betadd", "gammadd", "M11", "M12", "M13", "M21", "M22", "M23", "M31", "M32", "M33",
+    "h1", "h2", "h3", "L1", "L2", "L3", "detJA", "detM",
+];
+
+const FORCE_NAMES: [&str; 3] = ["F1", "F2", "F3"];
+
+/// The flat parameter layout (`Params::to_array`) without its temporary allocation, which
+/// would cost as much as the kernel; a test checks that both agree.
+pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
+    let f = p.get();
+    let mut a = [0.0; N_PARAMS];
+    a[0..3].copy_from_slice(&f.gravity);
+    a[3] = f.platform.mass;
+    for (k, row) in f.platform.inertia.iter().enumerate() {
+        a[4 + 3 * k..7 + 3 * k].copy_from_slice(row);
+    }
+    a[13..16].copy_from_slice(&f.platform.external_force);
+    a[16..19].copy_from_slice(&f.platform.external_torque);
+    for (k, part) in [&f.cylinder, &f.piston].into_iter().enumerate() {
+        a[19 + 4 * k..23 + 4 * k]
+            .copy_from_slice(&[part.mass, part.com, part.inertia_transverse, part.inertia_axial]);
+    }
+    // A validated parameter set has exactly three legs.
+    for (i, leg) in f.legs.iter().take(3).enumerate() {
+        a[27 + 6 * i..30 + 6 * i].copy_from_slice(&leg.base);
+        a[30 + 6 * i..33 + 6 * i].copy_from_slice(&leg.platform);
+    }
+    a
+}
+
+/// Inverse dynamics of one state: the actuator forces and the leg kinematics.
+pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
+    let sa = s.to_array();
+    let mut out = [0.0; 17];
+    inverse_kernel(&flat_params(p), &sa, &mut out);
+    check_finite(&sa, &STATE_NAMES)?;
+    let o = InverseOutput::from_array(&out);
+    check_pose(o.det_ja, &o.leg_len)?;
+    check_output(&out, &INVERSE_OUT_NAMES)?;
+    Ok(o)
+}
+
+/// The forward kernel's output, unpacked.
+struct Forward {
+    qdd: [f64; 3],
+    m: [[f64; 3]; 3],
+    h: [f64; 3],
+    leg_len: [f64; 3],
+    det_ja: f64,
+    det_m: f64,
+}
+
+fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Forward {
+    let mut o = [0.0; 20];
+    forward_kernel(&flat_params(p), q, qd, force, &mut o);
+    Forward {
+        qdd: [o[0], o[1], o[2]],
+        m: [[o[3], o[4], o[5]], [o[6], o[7], o[8]], [o[9], o[10], o[11]]],
+        h: [o[12], o[13], o[14]],
+        leg_len: [o[15], o[16], o[17]],
+        det_ja: o[18],
+        det_m: o[19],
+    }
+}
+
+/// The checks of `mass_and_bias`, in the reference's order.
+fn check_mass_and_bias(q: &[f64; 3], qd: &[f64; 3], f: &Forward) -> Result<(), EvalError> {
+    check_finite(q, &STATE_NAMES[..3])?;
+    check_finite(qd, &STATE_NAMES[3..6])?;
+    check_pose(f.det_ja, &f.leg_len)?;
+    check_output(f.m.as_flattened(), &["M"; 9])?;
+    check_output(&f.h, &["h"; 3])
+}
+
+/// `M(q) = dF/dqdd` and `h(q, qd) = F(qdd = 0)` (MODEL.md section 7).
+pub fn mass_and_bias(
+    p: &Params,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+) -> Result<([[f64; 3]; 3], [f64; 3]), EvalError> {
+    let f = forward_raw(p, q, qd, &[0.0; 3]);
+    check_mass_and_bias(q, qd, &f)?;
+    Ok((f.m, f.h))
+}
+
+/// Forward dynamics: `qdd = M^-1 (F - h)` for the actuator forces `force`.
+pub fn forward_dynamics(
+    p: &Params,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    force: &[f64; 3],
+) -> Result<ForwardOutput, EvalError> {
+    let f = forward_raw(p, q, qd, force);
+    check_finite(force, &FORCE_NAMES)?;
+    check_mass_and_bias(q, qd, &f)?;
+    if !(f.det_m.abs() > 0.0) {
+        return Err(EvalError::SingularMass { det_m: f.det_m });
+    }
+    check_output(&f.qdd, &STATE_NAMES[6..9])?;
+    Ok(ForwardOutput { qdd: f.qdd, mass_matrix: f.m, bias: f.h })
+}
+
+fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {
+    match values.iter().zip(names).find(|(v, _)| !v.is_finite()) {
+        Some((v, name)) => Err(EvalError::NonFiniteOutput { name, value: *v }),
+        None => Ok(()),
+    }
+}

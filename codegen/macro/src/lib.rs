@@ -1,1 +1,131 @@
-//! Proc-macro front of rps3-codegen: expands the symbolic model into flat Rust kernels
+//! Proc-macro front of rps3-codegen: expands the symbolic model into flat Rust kernels.
+//!
+//! The macro is only parse -> expand -> `to_compile_error()`; the model, the passes and
+//! the Rust emitter are rps3-codegen's, the same code that `rpsgen emit rust` runs.
+//!
+//! ```ignore
+//! rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
+//! // defines inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17])
+//! // and forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20])
+//! ```
+
+use proc_macro::TokenStream;
+use syn::parse::{Parse, ParseStream};
+use syn::punctuated::Punctuated;
+use syn::{bracketed, Ident, Token};
+
+use rps3_codegen::emit::rust::{write_items, Math};
+use rps3_codegen::model;
+
+/// Expands into the flat kernel functions `<name>_kernel`.
+///
+/// Arguments (all optional, comma separated):
+/// - `math = std | libm`: where sin, cos and sqrt come from (`libm` for `no_std`);
+///   default `std`.
+/// - `kernels = [inverse, forward]`: which kernels; default all.
+#[proc_macro]
+pub fn kernels(input: TokenStream) -> TokenStream {
+    match syn::parse::<Args>(input).and_then(expand) {
+        Ok(ts) => ts.into(),
+        Err(e) => e.to_compile_error().into(),
+    }
+}
+
+struct Args {
+    math: Math,
+    kernels: Vec<String>,
+}
+
+enum Arg {
+    Math(Ident, Math),
+    Kernels(Ident, Vec<String>),
+}
+
+const KERNEL_NAMES: [&str; 2] = ["inverse", "forward"];
+
+impl Parse for Arg {
+    fn parse(input: ParseStream) -> syn::Result<Arg> {
+        let key: Ident = input.parse()?;
+        input.parse::<Token![=]>()?;
+        match key.to_string().as_str() {
+            "math" => {
+                let v: Ident = input.parse()?;
+                let math = match v.to_string().as_str() {
+                    "std" => Math::Std,
+                    "libm" => Math::Libm,
+                    other => {
+                        return Err(syn::Error::new(
+                            v.span(),
+                            format!("unknown math `{other}`: expected `std` or `libm`"),
+                        ))
+                    }
+                };
+                Ok(Arg::Math(key, math))
+            }
+            "kernels" => {
+                let content;
+                bracketed!(content in input);
+                let names = Punctuated::<Ident, Token![,]>::parse_terminated(&content)?;
+                let mut out = Vec::new();
+                for n in names {
+                    let s = n.to_string();
+                    if !KERNEL_NAMES.contains(&s.as_str()) {
+                        return Err(syn::Error::new(
+                            n.span(),
+                            format!("unknown kernel `{s}`: expected one of {}", KERNEL_NAMES.join(", ")),
+                        ));
+                    }
+                    if out.contains(&s) {
+                        return Err(syn::Error::new(n.span(), format!("kernel `{s}` is listed twice")));
+                    }
+                    out.push(s);
+                }
+                if out.is_empty() {
+                    return Err(syn::Error::new(key.span(), "`kernels` lists no kernel"));
+                }
+                Ok(Arg::Kernels(key, out))
+            }
+            other => Err(syn::Error::new(
+                key.span(),
+                format!("unknown argument `{other}`: expected `math` or `kernels`"),
+            )),
+        }
+    }
+}
+
+impl Parse for Args {
+    fn parse(input: ParseStream) -> syn::Result<Args> {
+        let list = Punctuated::<Arg, Token![,]>::parse_terminated(input)?;
+        let mut math: Option<Math> = None;
+        let mut kernels: Option<Vec<String>> = None;
+        for arg in list {
+            match arg {
+                Arg::Math(key, m) => {
+                    if math.replace(m).is_some() {
+                        return Err(syn::Error::new(key.span(), "`math` is given twice"));
+                    }
+                }
+                Arg::Kernels(key, k) => {
+                    if kernels.replace(k).is_some() {
+                        return Err(syn::Error::new(key.span(), "`kernels` is given twice"));
+                    }
+                }
+            }
+        }
+        Ok(Args {
+            math: math.unwrap_or(Math::Std),
+            kernels: kernels.unwrap_or_else(|| KERNEL_NAMES.iter().map(|s| s.to_string()).collect()),
+        })
+    }
+}
+
+fn expand(args: Args) -> syn::Result<proc_macro2::TokenStream> {
+    let kernels: Vec<_> =
+        model::all_kernels().into_iter().filter(|k| args.kernels.contains(&k.name)).collect();
+    let mut src = String::new();
+    write_items(&kernels, args.math, &mut src)
+        .map_err(|_| syn::Error::new(proc_macro2::Span::call_site(), "rps3-codegen: formatting failed"))?;
+    src.parse::<proc_macro2::TokenStream>().map_err(|e| {
+        syn::Error::new(proc_macro2::Span::call_site(), format!("rps3-codegen emitted invalid Rust: {e}"))
+    })
+}
