@@ -1,1 +1,9 @@
-//! Benchmarks live in benches/; this crate has no library code.
+//! Support for the benchmarks in benches/ and the instruction counts of callgrind.sh: the
+//! inputs every row is timed on, safe wrappers of the C rows, and the check that every row
+//! computes the reference's numbers before anything is timed.
+//!
+//! `cargo bench -p rps3-bench`; the CasADi row needs `bash bench/peer/generate.sh` first.
+
+pub mod c_rows;
+pub mod check;
+pub mod inputs;
