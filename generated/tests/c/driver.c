@@ -1,0 +1,51 @@
+/* Test driver for the committed C kernels: reads one evaluation per line from stdin and
+ * prints the outputs with 17 significant digits (exact round trip).
+ *   I p[45] s[9]                      -> 17 values of rps3_kernel_inverse
+ *   F p[45] q[3] qd[3] force[3]       -> 20 values of rps3_kernel_forward */
+#include <stdio.h>
+#include <stdlib.h>
+#include "rps3_kernels.h"
+
+static int read_n(double *v, int n) {
+    int i;
+    for (i = 0; i < n; i++) {
+        if (scanf("%lf", &v[i]) != 1) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void print_n(const double *v, int n) {
+    int i;
+    for (i = 0; i < n; i++) {
+        printf(i ? " %.17g" : "%.17g", v[i]);
+    }
+    printf("\n");
+}
+
+int main(void) {
+    char kind[2];
+    double p[45], a[9], out[20];
+    while (scanf("%1s", kind) == 1) {
+        if (!read_n(p, 45)) {
+            return 2;
+        }
+        if (kind[0] == 'I') {
+            if (!read_n(a, 9)) {
+                return 2;
+            }
+            rps3_kernel_inverse(p, a, out);
+            print_n(out, 17);
+        } else if (kind[0] == 'F') {
+            if (!read_n(a, 9)) {
+                return 2;
+            }
+            rps3_kernel_forward(p, a, a + 3, a + 6, out);
+            print_n(out, 20);
+        } else {
+            return 3;
+        }
+    }
+    return 0;
+}
