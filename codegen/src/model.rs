@@ -128,6 +128,9 @@ pub struct Chain {
     pub xd: NodeId,
     pub yd: NodeId,
     pub det_ja: NodeId,
+    /// The known time derivatives used (node, its derivative), for the test that checks
+    /// each against the plain differentiation rules.
+    pub known: Vec<(NodeId, NodeId)>,
 }
 
 /// Symbols of the state, in [`STATE_NAMES`] order.
@@ -352,7 +355,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let ch = mx::mat_vec(g, &cof, h);
     let force = mx::scale(g, ninv, ch);
 
-    Chain { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja }
+    Chain { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja, known: seed.known }
 }
 
 fn input(name: &str, symbols: Vec<SymId>, labels: &[&str]) -> Input {
@@ -363,8 +366,15 @@ fn output(name: &str, nodes: Vec<NodeId>, labels: &[&str]) -> Output {
     Output { name: name.into(), nodes, labels: labels.iter().map(|s| s.to_string()).collect() }
 }
 
-/// The inverse-dynamics kernel: `(p[45], s[9]) -> out[17]`.
+/// The inverse-dynamics kernel: `(p[45], s[9]) -> out[17]`, after the passes.
 pub fn inverse_kernel() -> Kernel {
+    let mut k = inverse_kernel_built();
+    k.remove_dead_nodes();
+    k
+}
+
+/// The inverse-dynamics kernel as built, before dead-node removal.
+pub fn inverse_kernel_built() -> Kernel {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
@@ -375,14 +385,13 @@ pub fn inverse_kernel() -> Kernel {
     out.extend(c.leg_rate);
     out.extend(c.leg_acc);
     out.extend([c.x, c.y, c.xd, c.yd, c.det_ja]);
-    let mut k = Kernel {
+    let k = Kernel {
         name: "inverse".into(),
         doc: "Inverse dynamics: actuator forces and leg kinematics of one state.".into(),
         graph: g,
         inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
         outputs: vec![output("out", out, &INVERSE_OUT_NAMES)],
     };
-    k.remove_dead_nodes();
     k
 }
 
@@ -390,6 +399,13 @@ pub fn inverse_kernel() -> Kernel {
 /// `qdd = M^-1 (F - h)` with `M = dF/dqdd`, `h = F(qdd = 0)`, and M, h, the leg lengths,
 /// det JA and det M for the pose checks.
 pub fn forward_kernel() -> Kernel {
+    let mut k = forward_kernel_built();
+    k.remove_dead_nodes();
+    k
+}
+
+/// The forward-dynamics kernel as built, before dead-node removal.
+pub fn forward_kernel_built() -> Kernel {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
@@ -422,7 +438,7 @@ pub fn forward_kernel() -> Kernel {
     out.extend(h);
     out.extend(c.leg_len);
     out.extend([c.det_ja, det_m]);
-    let mut k = Kernel {
+    let k = Kernel {
         name: "forward".into(),
         doc: "Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0).".into(),
         graph: g,
@@ -434,7 +450,6 @@ pub fn forward_kernel() -> Kernel {
         ],
         outputs: vec![output("out", out, &FORWARD_OUT_NAMES)],
     };
-    k.remove_dead_nodes();
     k
 }
 

@@ -3,7 +3,7 @@
 use std::fmt;
 
 use crate::dag::{Graph, Node, NodeId};
-use crate::kernel::{live_nodes, Kernel};
+use crate::kernel::{live_nodes, Kernel, Schedule};
 
 /// A broken invariant: which node and what is wrong.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,8 +28,9 @@ impl fmt::Display for VerifyError {
 /// 2. **Interned**: no two nodes are equal, and the interning table maps every node to
 ///    its own id and holds nothing else.
 /// 3. **Canonical operands**: `Add` and `Mul` store their operands sorted.
-/// 4. **Folded constants**: no operation has only constant operands, and every constant
-///    is finite and not `-0.0`; no `x+0`, `x*0`, `x*1`, `--x` or `x-x` survives.
+/// 4. **Folded constants**: no operation has only constant operands (unless its value is
+///    not finite, e.g. `1/0`, which stays symbolic), and every constant is finite and not
+///    `-0.0`; no `x+0`, `x*0`, `x*1`, `--x` or `x-x` survives.
 /// 5. **Symbols** refer to an entry of the symbol table, and the symbol table's index
 ///    agrees with it.
 pub fn verify_graph(g: &Graph) -> Result<(), VerifyError> {
@@ -73,7 +74,11 @@ pub fn verify_graph(g: &Graph) -> Result<(), VerifyError> {
         }
         let children: Vec<NodeId> = node.children().collect();
         if !children.is_empty() && children.iter().all(|&c| is_c(c).is_some()) {
-            return err(i, format!("operation on constants only ({node:?})"));
+            let nan = vec![f64::NAN; g.symbols.len()];
+            let v = g.eval(&[NodeId(i as u32)], &nan)[0];
+            if v.is_finite() {
+                return err(i, format!("operation on constants only ({node:?}) was not folded"));
+            }
         }
         let trivial = match *node {
             Node::Add(a, b) => is_c(a) == Some(0.0) || is_c(b) == Some(0.0) || a == b,
@@ -121,4 +126,101 @@ pub fn verify_kernel(k: &Kernel, compacted: bool) -> Result<(), VerifyError> {
         }
     }
     Ok(())
+}
+
+/// Checks a schedule against its kernel:
+///
+/// 9. every live operation is scheduled exactly once, and nothing else is;
+/// 10. every operand of a statement is a constant, an input load or an earlier statement
+///     (straight-line code reads nothing undefined);
+/// 11. every constant and every load is of a live node, each once.
+pub fn verify_schedule(k: &Kernel, s: &Schedule) -> Result<(), VerifyError> {
+    let live = live_nodes(&k.graph, &k.output_nodes());
+    let fail = |node: usize, message: String| Err(VerifyError { node: Some(node), message });
+    let mut defined = vec![false; k.graph.len()];
+    for &(id, _) in &s.constants {
+        if !matches!(k.graph.node(id), Node::Const(_)) || defined[id.index()] || !live[id.index()] {
+            return fail(id.index(), "constant entry is not a live, unique constant node".into());
+        }
+        defined[id.index()] = true;
+    }
+    for &(id, _) in &s.loads {
+        if !matches!(k.graph.node(id), Node::Sym(_)) || defined[id.index()] || !live[id.index()] {
+            return fail(id.index(), "load entry is not a live, unique symbol node".into());
+        }
+        defined[id.index()] = true;
+    }
+    for &id in &s.statements {
+        let node = k.graph.node(id);
+        if matches!(node, Node::Const(_) | Node::Sym(_)) || defined[id.index()] || !live[id.index()] {
+            return fail(id.index(), "statement is not a live operation scheduled once".into());
+        }
+        if let Some(c) = node.children().find(|c| !defined[c.index()]) {
+            return fail(id.index(), format!("operand {} is used before it is defined", c.index()));
+        }
+        defined[id.index()] = true;
+    }
+    if let Some(i) = (0..k.graph.len()).find(|&i| live[i] && !defined[i]) {
+        return fail(i, "live node is not scheduled".into());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> Graph {
+        let mut g = Graph::new();
+        let x = g.sym("x");
+        let y = g.sym("y");
+        let s = g.add(x, y);
+        let _ = g.sin(s);
+        g
+    }
+
+    #[test]
+    fn a_built_graph_passes() {
+        assert_eq!(verify_graph(&small()), Ok(()));
+    }
+
+    #[test]
+    fn each_broken_invariant_is_reported() {
+        // Operand after its user.
+        let mut g = small();
+        g.nodes[2] = Node::Add(NodeId(0), NodeId(3));
+        g.index.clear();
+        for (i, n) in g.nodes.iter().enumerate() {
+            g.index.insert(*n, NodeId(i as u32));
+        }
+        assert!(verify_graph(&g).unwrap_err().message.contains("not before"));
+        // A duplicate node.
+        let mut g = small();
+        g.nodes.push(g.nodes[2]);
+        assert!(verify_graph(&g).is_err());
+        // Unsorted commutative operands.
+        let mut g = small();
+        let n = Node::Add(NodeId(1), NodeId(0));
+        g.index.remove(&g.nodes[2]);
+        g.nodes[2] = n;
+        g.index.insert(n, NodeId(2));
+        assert!(verify_graph(&g).unwrap_err().message.contains("sorted"));
+        // An unfolded constant operation.
+        let mut g = small();
+        let a = g.c(2.0);
+        let b = g.c(3.0);
+        let n = Node::Mul(a, b);
+        g.intern(n);
+        assert!(verify_graph(&g).unwrap_err().message.contains("constants only"));
+        // x * 1 left in place.
+        let mut g = small();
+        let one = g.c(1.0);
+        let x = NodeId(0);
+        g.intern(Node::Mul(x, one));
+        assert!(verify_graph(&g).unwrap_err().message.contains("unsimplified"));
+        // -0.0 constant.
+        let mut g = small();
+        g.intern(Node::Const((-0.0f64).to_bits()));
+        assert!(verify_graph(&g).is_err());
+    }
 }
