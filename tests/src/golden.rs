@@ -100,6 +100,14 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
         }
         files.push((name, text));
     }
+    // The flat parameter layout of both robots, for programs without a parameter-file
+    // reader (the standalone C kernel's harness, tests/c/kernel_harness.c).
+    let h2 = load_params(RANDOM_SETS[1].1)?.to_array();
+    let mut text = String::from("i,paper,h2\n");
+    for (i, (a, b)) in paper.to_array().iter().zip(h2).enumerate() {
+        push_row(&mut text, &i.to_string(), [*a, b]);
+    }
+    files.push(("params_flat.csv", text));
     Ok(files)
 }
 

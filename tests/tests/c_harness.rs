@@ -1,6 +1,7 @@
 //! The C harness of tests/c (harness.c + golden.c), compiled with the strict flags and run
 //! once against the static and once against the shared librps3, plus the header compiled as
-//! C++ and linked. See tests/c/README.md for the same builds by hand.
+//! C++ and linked, and the standalone generated C kernel through kernel_harness.c. See
+//! tests/c/README.md for the same builds by hand.
 
 use std::path::PathBuf;
 
@@ -48,6 +49,33 @@ fn harness_against_the_static_library() {
 #[test]
 fn harness_against_the_shared_library() {
     build_and_run("harness-shared", |a| Link::Shared(a));
+}
+
+/// The standalone generated C kernel (generated/c: rps3_kernels.h/.c, no Rust) against the
+/// same golden files, through tests/c/kernel_harness.c.
+#[test]
+fn kernel_harness_against_the_standalone_generated_c() {
+    let generated = rps3_tests::repo_root().join("generated").join("c");
+    let dir = work_dir("kernel-harness").unwrap_or_else(|e| panic!("{e}"));
+    let exe = CProgram {
+        sources: vec![c_dir().join("kernel_harness.c"), c_dir().join("golden.c"), generated.join("rps3_kernels.c")],
+        include_dirs: vec![generated.clone(), c_dir()],
+        link: Link::None,
+        cplusplus: false,
+        output: dir.join("kernel_harness"),
+    }
+    .build()
+    .unwrap_or_else(|e| panic!("{e}"));
+    let stdout = run(&exe, &[&rps3_tests::repo_root()]).unwrap_or_else(|e| panic!("{e}"));
+    println!("{stdout}");
+    let last = stdout.lines().last().unwrap_or_default();
+    let checks: u64 = last
+        .strip_prefix("kernel harness: ")
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no summary line in the kernel harness output:\n{stdout}"));
+    assert!(last.ends_with(" 0 failures"), "{last}");
+    assert!(checks >= 50_000, "only {checks} checks ran:\n{stdout}");
 }
 
 #[test]

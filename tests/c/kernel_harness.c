@@ -1,0 +1,172 @@
+/* kernel_harness.c: the standalone generated C kernel (generated/c/rps3_kernels.c, no Rust)
+ * against the golden files, from C (issue 4, tests/c/README.md).
+ *
+ * Usage: kernel_harness ROOT
+ *   ROOT  the repository root (reads the CSV files of ROOT/tests/golden)
+ *
+ * The kernels are branch-free and check nothing; a caller checks the outputs (finite, leg
+ * lengths > 0, |det JA| >= 1e-6), which this harness also exercises at a singular pose.
+ */
+#include "rps3_kernels.h"
+#include "golden.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define GOLDEN_RTOL 1e-10
+#define ROUND_TRIP_RTOL 1e-9
+#define DET_JA_MIN 1e-6
+
+/* The kernel's out[17] order (rps3_kernels.h) and the golden column of each entry. */
+static const char *const KERNEL_OUT[17] = {"F1",   "F2",   "F3",   "L1", "L2", "L3",
+                                           "Ld1",  "Ld2",  "Ld3",  "Ldd1", "Ldd2", "Ldd3",
+                                           "x",    "y",    "xd",   "yd", "detJA"};
+static const char *const STATE_NAMES[9] = {"z",  "beta",  "gamma",  "zd",     "betad",
+                                           "gammad", "zdd", "betadd", "gammadd"};
+
+static char root[4096];
+
+static int load(const char *file, golden_table *t) {
+    char path[8192];
+    snprintf(path, sizeof path, "%s/tests/golden/%s", root, file);
+    return golden_load(path, t);
+}
+
+static double rel_err(double got, double want, double scale) {
+    double floor = 1e-3 * scale;
+    double ref = fabs(want) > floor ? fabs(want) : floor;
+    return ref > 0.0 ? fabs(got - want) / ref : fabs(got - want);
+}
+
+/* The paper trajectory of MODEL.md section 8 at time t. */
+static void paper_state(double t, double s[9]) {
+    s[0] = 0.516;
+    s[1] = 0.03 * sin(t);
+    s[2] = 0.03 * cos(t);
+    s[3] = 0.0;
+    s[4] = 0.03 * cos(t);
+    s[5] = -0.03 * sin(t);
+    s[6] = 0.0;
+    s[7] = -0.03 * sin(t);
+    s[8] = -0.03 * cos(t);
+}
+
+static void check_set(const char *label, const char *file, const double p[45], int paper_time) {
+    golden_table t;
+    int cols[17], scols[9], c, tcol = -1;
+    double scales[17];
+    size_t r;
+    double max_err = 0.0, max_rt = 0.0, qdd_scale = 0.0;
+    if (load(file, &t) != 0) {
+        check(0, "%s: cannot read %s", label, file);
+        return;
+    }
+    for (c = 0; c < 17; c++) {
+        cols[c] = golden_col(&t, KERNEL_OUT[c]);
+        if (cols[c] < 0) {
+            check(0, "%s: no column %s", label, KERNEL_OUT[c]);
+            golden_free(&t);
+            return;
+        }
+        scales[c] = golden_scale(&t, cols[c]);
+    }
+    if (paper_time) {
+        tcol = golden_col(&t, "t");
+    } else {
+        for (c = 0; c < 9; c++) {
+            scols[c] = golden_col(&t, STATE_NAMES[c]);
+        }
+    }
+    check(t.n_rows > 0, "%s: rows", label);
+    for (r = 0; r < t.n_rows; r++) {
+        double s[9];
+        if (paper_time) {
+            paper_state(golden_at(&t, r, tcol), s);
+        } else {
+            for (c = 0; c < 9; c++) {
+                s[c] = golden_at(&t, r, scols[c]);
+            }
+        }
+        for (c = 6; c < 9; c++) {
+            qdd_scale = fabs(s[c]) > qdd_scale ? fabs(s[c]) : qdd_scale;
+        }
+    }
+    for (r = 0; r < t.n_rows; r++) {
+        double s[9], out[17], force[3], fwd[20];
+        if (paper_time) {
+            paper_state(golden_at(&t, r, tcol), s);
+        } else {
+            for (c = 0; c < 9; c++) {
+                s[c] = golden_at(&t, r, scols[c]);
+            }
+        }
+        rps3_kernel_inverse(p, s, out);
+        for (c = 0; c < 17; c++) {
+            double want = golden_at(&t, r, cols[c]), scale = scales[c];
+            double e = rel_err(out[c], want, scale);
+            max_err = e > max_err ? e : max_err;
+            check(golden_close(out[c], want, GOLDEN_RTOL, scale), "%s row %lu: %s = %.17g, golden %.17g",
+                  label, (unsigned long)r, KERNEL_OUT[c], out[c], want);
+        }
+        for (c = 0; c < 3; c++) {
+            force[c] = golden_at(&t, r, cols[c]);
+        }
+        rps3_kernel_forward(p, s, s + 3, force, fwd);
+        for (c = 0; c < 3; c++) {
+            double e = rel_err(fwd[c], s[6 + c], qdd_scale);
+            max_rt = e > max_rt ? e : max_rt;
+            check(golden_close(fwd[c], s[6 + c], ROUND_TRIP_RTOL, qdd_scale),
+                  "%s row %lu: forward %s = %.17g, state %.17g", label, (unsigned long)r,
+                  STATE_NAMES[6 + c], fwd[c], s[6 + c]);
+        }
+        /* The forward kernel's leg lengths and det JA are the inverse kernel's. */
+        check(golden_close(fwd[15], out[3], GOLDEN_RTOL, 1.0) &&
+                  golden_close(fwd[16], out[4], GOLDEN_RTOL, 1.0) &&
+                  golden_close(fwd[17], out[5], GOLDEN_RTOL, 1.0) &&
+                  golden_close(fwd[18], out[16], GOLDEN_RTOL, 1.0) && fabs(fwd[19]) > 0.0,
+              "%s row %lu: forward kernel's L, det JA, det M", label, (unsigned long)r);
+    }
+    printf("%s: %lu states, max relative error vs golden %.3g (tolerance %g), forward round trip "
+           "%.3g (tolerance %g)\n",
+           label, (unsigned long)t.n_rows, max_err, GOLDEN_RTOL, max_rt, ROUND_TRIP_RTOL);
+    golden_free(&t);
+}
+
+int main(int argc, char **argv) {
+    golden_table pt;
+    double paper[45], h2[45], out[17];
+    int c_paper, c_h2;
+    size_t i;
+    /* The singular pose of the paper robot (derived in harness.c). */
+    const double s_sing[9] = {0.086 - 0.416 * 0.101868 / 1.729312, 0, 0, 0, 0, 0, 0, 0, 0};
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s ROOT\n", argv[0]);
+        return 2;
+    }
+    snprintf(root, sizeof root, "%s", argv[1]);
+    if (load("params_flat.csv", &pt) != 0 || pt.n_rows != 45) {
+        puts("FAIL: cannot read tests/golden/params_flat.csv (45 rows)");
+        return 1;
+    }
+    c_paper = golden_col(&pt, "paper");
+    c_h2 = golden_col(&pt, "h2");
+    for (i = 0; i < 45; i++) {
+        paper[i] = golden_at(&pt, i, c_paper);
+        h2[i] = golden_at(&pt, i, c_h2);
+    }
+    golden_free(&pt);
+    check(paper[3] == 1821.55 && h2[3] == 2100.0, "params_flat.csv: platform masses");
+
+    check_set("kernel, paper trajectory", "paper_trajectory.csv", paper, 1);
+    check_set("kernel, random states, paper robot", "random_paper.csv", paper, 0);
+    check_set("kernel, random states, h2 robot", "random_h2.csv", h2, 0);
+
+    /* At a singular pose the kernel still returns numbers; det JA tells the caller. */
+    rps3_kernel_inverse(paper, s_sing, out);
+    check(fabs(out[16]) < DET_JA_MIN, "kernel at the singular pose: det JA = %g", out[16]);
+
+    printf("kernel harness: %ld checks, %ld failures\n", checks, failures);
+    return failures == 0 ? 0 : 1;
+}
