@@ -3,10 +3,22 @@
 //! The macro is only parse -> expand -> `to_compile_error()`; the model, the passes and
 //! the Rust emitter are rps3-codegen's, the same code that `rpsgen emit rust` runs.
 //!
-//! ```ignore
-//! rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
-//! // defines inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17])
-//! // and forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20])
+//! ```
+//! rps3_codegen_macro::kernels!(math = std, kernels = [inverse]);
+//! // inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) is now defined;
+//! // `kernels = [inverse, forward]` (the default) adds
+//! // forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]).
+//! // The paper's parameters (MODEL.md section 8) in the flat layout, at t = 0.
+//! let p = [
+//!     0.0, 0.0, -9.81, 1821.55, 3760.0, 0.0, 0.0, 0.0, 840.0, -1070.0, 0.0, -1070.0, 3027.0,
+//!     0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 5.32, 0.17, 0.048, 0.0028, 2.52, 0.141, 0.02, 0.0004,
+//!     0.0, -2.1, 1.336, 0.0, -2.1, 1.25, -0.208, 2.135, 0.03, -0.208, 2.057, -0.056,
+//!     0.208, 2.135, 0.03, 0.208, 2.057, -0.056,
+//! ];
+//! let s = [0.516, 0.0, 0.03, 0.0, 0.03, 0.0, 0.0, 0.0, -0.03];
+//! let mut out = [0.0; 17];
+//! inverse_kernel(&p, &s, &mut out);
+//! assert!((out[0] - 8603.855443215).abs() < 1e-6); // MODEL.md section 9
 //! ```
 
 use proc_macro::TokenStream;

@@ -1,0 +1,3 @@
+rps3_codegen_macro::kernels!(math = std, math = libm);
+
+fn main() {}

@@ -1,0 +1,3 @@
+rps3_codegen_macro::kernels!(math = std, precision = f32);
+
+fn main() {}

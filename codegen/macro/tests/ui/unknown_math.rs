@@ -1,0 +1,3 @@
+rps3_codegen_macro::kernels!(math = fast);
+
+fn main() {}
