@@ -11,10 +11,15 @@
  * number of threads may call it at once, and it never allocates memory the caller must free.
  *
  * Parameters: rps3_params is the parameter file as a plain struct. Get a valid one from
- * rps3_params_paper() or rps3_params_load(). The evaluation functions re-check the set on
- * every call (it is plain data the caller may have changed) and return
- * RPS3_ERR_INVALID_PARAMS without a message; call rps3_params_validate() after editing fields
- * by hand to learn which value is wrong.
+ * rps3_params_paper() or rps3_params_load(). After filling or editing fields by hand, call
+ * rps3_params_validate() once: it applies every rule and names each wrong value. The
+ * evaluation functions re-check the struct on every call, but only cheaply (full validation
+ * would cost more than the evaluation): they refuse, with RPS3_ERR_INVALID_PARAMS and no
+ * message, any NaN or infinite value, a mass <= 0, a negative centre-of-mass offset or
+ * inertia, a leg part with axial inertia > 2 x transverse, an asymmetric platform inertia,
+ * and legs 2 and 3 that are not mirror images. They do not re-check that the platform inertia
+ * is positive definite and satisfies the triangle inequalities, which only
+ * rps3_params_validate() does (they may refuse such a set too, but need not).
  */
 
 #ifndef RPS3_H
@@ -180,8 +185,9 @@ int rps3_params_validate(const struct rps3_params *p,
 // `q` = (z, beta, gamma) in m and rad, `qd` and `qdd` their first and second time
 // derivatives; 3 doubles each. `force` receives 3 doubles (may alias an input).
 //
-// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails validation;
-// rps3_params_validate gives the message); RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
+// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails the cheap
+// check described at the top of this header; rps3_params_validate gives the message);
+// RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
 // RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in that order.
 //
 // # Safety

@@ -12,10 +12,15 @@ use crate::engine;
 use crate::status::*;
 use crate::types::{rps3_output, rps3_params};
 
-/// The validated parameter set of a C struct. The evaluation functions call this on every
-/// call: a struct is plain data that the caller may have edited since it was validated.
-fn checked(p: &rps3_params) -> Result<Params, c_int> {
-    Params::from_array(&p.to_array()).map_err(|_| RPS3_ERR_INVALID_PARAMS)
+/// The parameter set of a C struct, checked and in the engine's form. The evaluation
+/// functions call this on every call (the batch once): a struct is plain data that the caller
+/// may have edited since it was validated. See `check` for what is checked, and why not all.
+fn checked(p: &rps3_params) -> Result<engine::Prepared, c_int> {
+    let flat = p.to_array();
+    if !crate::check::evaluable(p, &flat) {
+        return Err(RPS3_ERR_INVALID_PARAMS);
+    }
+    engine::prepare(&flat)
 }
 
 fn state(q: [f64; 3], qd: [f64; 3], qdd: [f64; 3]) -> State {
@@ -161,8 +166,9 @@ pub unsafe extern "C" fn rps3_params_validate(
 /// `q` = (z, beta, gamma) in m and rad, `qd` and `qdd` their first and second time
 /// derivatives; 3 doubles each. `force` receives 3 doubles (may alias an input).
 ///
-/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails validation;
-/// rps3_params_validate gives the message); RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
+/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails the cheap
+/// check described at the top of this header; rps3_params_validate gives the message);
+/// RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
 /// RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in that order.
 ///
 /// # Safety
@@ -180,7 +186,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics(
         // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
         let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
         let force = non_null(force)?;
-        let out = engine::inverse(&checked(&p)?, &state(q, qd, qdd)).map_err(|e| eval_status(&e))?;
+        let out = engine::inverse(&checked(&p)?, &state(q, qd, qdd))?;
         // SAFETY: non-null, 3 writable doubles by the caller's contract.
         unsafe { write(force, out.force) };
         Ok(())
@@ -205,7 +211,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_full(
         // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
         let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
         let out = non_null(out)?;
-        let result = engine::inverse(&checked(&p)?, &state(q, qd, qdd)).map_err(|e| eval_status(&e))?;
+        let result = engine::inverse(&checked(&p)?, &state(q, qd, qdd))?;
         // SAFETY: non-null, writable by the caller's contract.
         unsafe { out.write(rps3_output::from(&result)) };
         Ok(())
@@ -232,7 +238,7 @@ pub unsafe extern "C" fn rps3_forward_dynamics(
         // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
         let (p, q, qd, f) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(force)?) };
         let qdd = non_null(qdd)?;
-        let out = engine::forward(&checked(&p)?, &q, &qd, &f).map_err(|e| eval_status(&e))?;
+        let out = engine::forward(&checked(&p)?, &q, &qd, &f)?;
         // SAFETY: non-null, 3 writable doubles by the caller's contract.
         unsafe { write(qdd, out.qdd) };
         Ok(())
@@ -282,7 +288,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
             failed = i;
             // SAFETY: row i of 9 doubles lies within the caller's 9n doubles.
             let row: [f64; 9] = unsafe { read(states.add(9 * i)) }?;
-            let out = engine::inverse(&params, &State::from_array(&row)).map_err(|e| eval_status(&e))?;
+            let out = engine::inverse(&params, &State::from_array(&row))?;
             // SAFETY: row i of 3 doubles lies within the caller's 3n doubles.
             unsafe { write(forces.add(3 * i), out.force) };
         }

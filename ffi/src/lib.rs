@@ -24,6 +24,7 @@
 
 mod api;
 mod boundary;
+mod check;
 mod engine;
 mod pkg_config;
 mod status;

@@ -616,6 +616,23 @@ static void check_eval_errors(const rps3_params *paper) {
     bad.leg[0].base[2] = NAN;
     check(rps3_inverse_dynamics(&bad, q, qd, qdd, f) == RPS3_ERR_INVALID_PARAMS,
           "inverse with a NaN parameter");
+    /* The cheap check of every evaluation (see the top of rps3.h), rule by rule. */
+    bad = *paper;
+    bad.platform.inertia[2][1] = -1000.0;
+    check(rps3_inverse_dynamics(&bad, q, qd, qdd, f) == RPS3_ERR_INVALID_PARAMS,
+          "inverse with an asymmetric platform inertia");
+    bad = *paper;
+    bad.leg[2].base[1] = 2.2;
+    check(rps3_inverse_dynamics(&bad, q, qd, qdd, f) == RPS3_ERR_INVALID_PARAMS,
+          "inverse with legs 2 and 3 not mirror images");
+    bad = *paper;
+    bad.piston.inertia_axial = 1.0;
+    check(rps3_forward_dynamics(&bad, q, qd, f, out_qdd) == RPS3_ERR_INVALID_PARAMS,
+          "forward with axial inertia > 2 x transverse");
+    bad = *paper;
+    bad.cylinder.com_from_base = -0.1;
+    check(rps3_inverse_dynamics_full(&bad, q, qd, qdd, &o) == RPS3_ERR_INVALID_PARAMS,
+          "full with a negative centre-of-mass offset");
 }
 
 static void check_strings(void) {
