@@ -127,6 +127,12 @@ impl Kernel {
         s
     }
 
+    /// Whether the outputs depend on symbol `s` (an unread input is documented as such).
+    pub fn reads(&self, s: SymId) -> bool {
+        let live = live_nodes(&self.graph, &self.output_nodes());
+        self.graph.index.get(&Node::Sym(s)).is_some_and(|id| live[id.index()])
+    }
+
     /// Which input array element holds symbol `s`.
     pub fn locate_symbol(&self, s: SymId) -> Option<(usize, usize)> {
         self.inputs.iter().enumerate().find_map(|(a, input)| {

@@ -3,7 +3,11 @@
  * Standalone: needs only <math.h>; no heap, no globals; the caller owns all arrays.
  * Parameters are runtime inputs in the flat layout of rps3_model::PARAM_NAMES.
  * The kernels do not check their inputs: the caller checks finiteness, leg
- * lengths > 0 and |detJA| >= 1e-6 (and detM != 0) on the outputs. */
+ * lengths > 0 and |detJA| >= 1e-6 (and detM != 0) on the outputs.
+ * Parameters not read: the axial inertias (a leg's angular velocity is orthogonal
+ * to its axis, so they drop out of F exactly), and leg[3].base[2], leg[3].platform[2],
+ * leg[3].platform[3], which the geometry requirement of MODEL.md section 1 makes equal
+ * to leg 2's (validated parameter sets satisfy it to 1e-12 m; leg 2's values are used). */
 #ifndef RPS3_KERNELS_H
 #define RPS3_KERNELS_H
 #ifdef __cplusplus
@@ -34,11 +38,11 @@ extern "C" {
  *   p[19] = cylinder.mass
  *   p[20] = cylinder.com_from_base
  *   p[21] = cylinder.inertia_transverse
- *   p[22] = cylinder.inertia_axial
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
  *   p[23] = piston.mass
  *   p[24] = piston.com_from_tip
  *   p[25] = piston.inertia_transverse
- *   p[26] = piston.inertia_axial
+ *   p[26] = piston.inertia_axial  (not read, see below)
  *   p[27] = leg[1].base[1]
  *   p[28] = leg[1].base[2]
  *   p[29] = leg[1].base[3]
@@ -52,11 +56,11 @@ extern "C" {
  *   p[37] = leg[2].platform[2]
  *   p[38] = leg[2].platform[3]
  *   p[39] = leg[3].base[1]
- *   p[40] = leg[3].base[2]
+ *   p[40] = leg[3].base[2]  (not read, see below)
  *   p[41] = leg[3].base[3]
  *   p[42] = leg[3].platform[1]
- *   p[43] = leg[3].platform[2]
- *   p[44] = leg[3].platform[3]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
  * s[9] (in):
  *   s[0] = z
  *   s[1] = beta
@@ -112,11 +116,11 @@ void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]);
  *   p[19] = cylinder.mass
  *   p[20] = cylinder.com_from_base
  *   p[21] = cylinder.inertia_transverse
- *   p[22] = cylinder.inertia_axial
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
  *   p[23] = piston.mass
  *   p[24] = piston.com_from_tip
  *   p[25] = piston.inertia_transverse
- *   p[26] = piston.inertia_axial
+ *   p[26] = piston.inertia_axial  (not read, see below)
  *   p[27] = leg[1].base[1]
  *   p[28] = leg[1].base[2]
  *   p[29] = leg[1].base[3]
@@ -130,11 +134,11 @@ void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]);
  *   p[37] = leg[2].platform[2]
  *   p[38] = leg[2].platform[3]
  *   p[39] = leg[3].base[1]
- *   p[40] = leg[3].base[2]
+ *   p[40] = leg[3].base[2]  (not read, see below)
  *   p[41] = leg[3].base[3]
  *   p[42] = leg[3].platform[1]
- *   p[43] = leg[3].platform[2]
- *   p[44] = leg[3].platform[3]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
  * q[3] (in):
  *   q[0] = z
  *   q[1] = beta

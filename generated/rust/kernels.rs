@@ -7,6 +7,8 @@
 /// `s`: z, beta, gamma, zd, betad, gammad, zdd, betadd, gammadd.
 /// `out` (written): F1, F2, F3, L1, L2, L3, Ld1, Ld2, Ld3, Ldd1, Ldd2, Ldd3, x, y, xd, yd, detJA.
 ///
+/// Not read (see the C header): p.cylinder.inertia_axial, p.piston.inertia_axial, p.leg[3].base[2], p.leg[3].platform[2], p.leg[3].platform[3].
+///
 /// 639 ops (282 add/sub, 343 mul, 3 neg, 4 div, 3 sqrt, 4 sin/cos). Branch-free; the caller checks the outputs.
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
@@ -676,6 +678,8 @@ pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
 /// `qd`: zd, betad, gammad.
 /// `force`: F1, F2, F3.
 /// `out` (written): zdd, betadd, gammadd, M11, M12, M13, M21, M22, M23, M31, M32, M33, h1, h2, h3, L1, L2, L3, detJA, detM.
+///
+/// Not read (see the C header): p.cylinder.inertia_axial, p.piston.inertia_axial, p.leg[3].base[2], p.leg[3].platform[2], p.leg[3].platform[3].
 ///
 /// 1162 ops (477 add/sub, 657 mul, 16 neg, 5 div, 3 sqrt, 4 sin/cos). Branch-free; the caller checks the outputs.
 #[allow(clippy::all, clippy::pedantic, unused_parens)]

@@ -26,7 +26,11 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
     writeln!(out, " * Standalone: needs only <math.h>; no heap, no globals; the caller owns all arrays.")?;
     writeln!(out, " * Parameters are runtime inputs in the flat layout of rps3_model::PARAM_NAMES.")?;
     writeln!(out, " * The kernels do not check their inputs: the caller checks finiteness, leg")?;
-    writeln!(out, " * lengths > 0 and |detJA| >= 1e-6 (and detM != 0) on the outputs. */")?;
+    writeln!(out, " * lengths > 0 and |detJA| >= 1e-6 (and detM != 0) on the outputs.")?;
+    writeln!(out, " * Parameters not read: the axial inertias (a leg's angular velocity is orthogonal")?;
+    writeln!(out, " * to its axis, so they drop out of F exactly), and leg[3].base[2], leg[3].platform[2],")?;
+    writeln!(out, " * leg[3].platform[3], which the geometry requirement of MODEL.md section 1 makes equal")?;
+    writeln!(out, " * to leg 2's (validated parameter sets satisfy it to 1e-12 m; leg 2's values are used). */")?;
     writeln!(out, "#ifndef RPS3_KERNELS_H")?;
     writeln!(out, "#define RPS3_KERNELS_H")?;
     writeln!(out, "#ifdef __cplusplus")?;
@@ -38,7 +42,8 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         for i in &k.inputs {
             writeln!(out, " * {}[{}] (in):", i.name, i.symbols.len())?;
             for (n, l) in i.labels.iter().enumerate() {
-                writeln!(out, " *   {}[{n}] = {l}", i.name)?;
+                let note = if k.reads(i.symbols[n]) { "" } else { "  (not read, see below)" };
+                writeln!(out, " *   {}[{n}] = {l}{note}", i.name)?;
             }
         }
         for o in &k.outputs {

@@ -46,6 +46,17 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         for o in &k.outputs {
             writeln!(out, "/// `{}` (written): {}.", o.name, o.labels.join(", "))?;
         }
+        let unread: Vec<String> = k
+            .inputs
+            .iter()
+            .flat_map(|i| {
+                i.symbols.iter().zip(&i.labels).filter(|(s, _)| !k.reads(**s)).map(move |(_, l)| format!("{}.{l}", i.name))
+            })
+            .collect();
+        if !unread.is_empty() {
+            writeln!(out, "///")?;
+            writeln!(out, "/// Not read (see the C header): {}.", unread.join(", "))?;
+        }
         writeln!(out, "///")?;
         writeln!(out, "/// {}. Branch-free; the caller checks the outputs.", k.op_counts())?;
         writeln!(out, "#[allow(clippy::all, clippy::pedantic, unused_parens)]")?;
