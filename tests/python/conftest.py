@@ -1,0 +1,58 @@
+"""Shared fixtures of the FMU tests (test_fmu*.py).
+
+The FMUs come from $RPS3_DIST (the distribution folder `cargo xtask dist` writes, holding
+RPS3InverseDynamics.fmu and RPS3ForwardDynamics.fmu). Without $RPS3_DIST they are built
+into a temporary folder with `cargo run --release -p rps3-fmu --example package`, so that
+`pytest tests/python` also works on its own. A $RPS3_DIST without the FMUs is a failure.
+
+`rpsgen` is $RPSGEN, or target/release/rpsgen built with `cargo build --release -p rpsgen`.
+"""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+FMU_NAMES = {"inverse": "RPS3InverseDynamics.fmu", "forward": "RPS3ForwardDynamics.fmu"}
+
+
+def _cargo_target_dir() -> Path:
+    meta = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--no-deps"],
+        cwd=REPO, check=True, capture_output=True, text=True,
+    )
+    return Path(json.loads(meta.stdout)["target_directory"])
+
+
+@pytest.fixture(scope="session")
+def fmu_dist(tmp_path_factory) -> dict:
+    """Paths of the two FMUs, by kind ("inverse", "forward")."""
+    dist = os.environ.get("RPS3_DIST")
+    if dist:
+        folder = Path(dist)
+    else:
+        folder = tmp_path_factory.mktemp("dist")
+        subprocess.run(
+            ["cargo", "run", "--quiet", "--release", "-p", "rps3-fmu", "--example", "package", "--", "--out", str(folder)],
+            cwd=REPO, check=True,
+        )
+    paths = {kind: folder / name for kind, name in FMU_NAMES.items()}
+    missing = [str(p) for p in paths.values() if not p.is_file()]
+    assert not missing, f"FMUs missing (RPS3_DIST={dist!r}): {', '.join(missing)}; run `cargo xtask dist`"
+    return paths
+
+
+@pytest.fixture(scope="session")
+def rpsgen() -> Path:
+    """The rpsgen binary (reference solver behind `rpsgen solve`)."""
+    given = os.environ.get("RPSGEN")
+    if given:
+        path = Path(given)
+    else:
+        subprocess.run(["cargo", "build", "--quiet", "--release", "-p", "rpsgen"], cwd=REPO, check=True)
+        path = _cargo_target_dir() / "release" / "rpsgen"
+    assert path.is_file(), f"rpsgen not found at {path} (RPSGEN={given!r})"
+    return path

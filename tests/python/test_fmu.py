@@ -1,0 +1,270 @@
+"""The FMUs of issue 5 imported with FMPy, against the reference solver.
+
+- fmpy.validation.validate_fmu finds no problem in either FMU;
+- the inverse FMU with its defaults reproduces tests/golden/paper_trajectory.csv (the
+  reference solver on the paper trajectory, 0..20 s by 0.01 s) to 1e-9 relative;
+- input mode (trajectory = 0) driven by a CSV input file, with the paper parameters and,
+  through `start_values`, with params/h2.toml, against the reference's random states
+  (tests/golden/random_paper.csv, random_h2.csv) and against `rpsgen solve --params h2`;
+- closing the loop: the forward FMU driven by the reference forces of the golden file
+  recovers the paper trajectory over 5 s.
+
+Run: `.venv/bin/python -m pytest tests/python/test_fmu.py -rP` (-rP prints the measured numbers).
+"""
+
+import csv
+import math
+import re
+import subprocess
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.util import read_csv
+from fmpy.validation import validate_fmu
+
+REPO = Path(__file__).resolve().parents[2]
+GOLDEN = REPO / "tests" / "golden"
+H2 = REPO / "params" / "h2.toml"
+
+INVERSE_OUTPUTS = ["F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"]
+STATE_NAMES = ["z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd"]
+
+#: Agreement of the inverse FMU with the reference solver: relative to the value, with the
+#: column's largest magnitude as the floor (leg rates and x cross zero on the trajectory).
+RTOL = 1e-9
+
+#: Closed loop. The platform driven by prescribed forces (no feedback) is unstable: any
+#: deviation grows by a factor of about 20 per second (measured: 2.6e-12 after 1 s, 3.9e-7
+#: after 5 s), so the recovered trajectory over 5 s is only as good as the force signal.
+#: The reference forces therefore come from `rpsgen solve --paper --dt 0.001` with first
+#: and second input derivatives (the parabola through three neighbouring samples, as a
+#: master with a tabulated signal would pass them). Tolerance on (z, beta, gamma), m and
+#: rad, over 5 s; measured 3.9e-7 with the reference kernels inside the FMU.
+CLOSED_LOOP_TOL = 1e-4
+CLOSED_LOOP_DT = 0.001
+#: FMPy's own master holds the inputs over each step (zero-order hold: an error of half a
+#: step in the force timing), so over 1 s it stays within this bound (measured 6.7e-5).
+CLOSED_LOOP_ZOH_T_END = 1.0
+CLOSED_LOOP_ZOH_TOL = 2e-4
+CLOSED_LOOP_T_END = 5.0
+
+
+def load_csv(path: Path) -> dict:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def assert_matches(result, reference: dict, names, rows_res, rows_ref, what: str) -> float:
+    """Asserts agreement to RTOL; returns the largest relative difference found."""
+    worst = 0.0
+    for name in names:
+        got = np.asarray(result[name])[rows_res]
+        want = np.asarray(reference[name])[rows_ref]
+        scale = np.maximum(np.abs(want), np.max(np.abs(want)))
+        rel = np.abs(got - want) / scale
+        k = int(np.argmax(rel))
+        assert rel[k] <= RTOL, f"{what}: {name} row {k}: FMU {got[k]!r} vs reference {want[k]!r} (rel {rel[k]:.3e})"
+        worst = max(worst, float(rel[k]))
+    return worst
+
+
+def param_value(params: dict, name: str) -> float:
+    """The value of an FMU parameter name (a key path, e.g. leg[2].platform[1]) in a TOML tree."""
+    node = params
+    for part in name.split("."):
+        m = re.fullmatch(r"(\w+)(?:\[([\d,]+)\])?", part)
+        assert m, f"unexpected parameter name {name!r}"
+        node = node[m.group(1)]
+        for i in (m.group(2) or "").split(",") if m.group(2) else []:
+            node = node[int(i) - 1]
+    return float(node)
+
+
+def model_parameter_names(fmu: Path) -> list:
+    md = read_model_description(fmu)
+    own = {"trajectory", "integrator_step"}
+    return [v.name for v in md.modelVariables if v.causality == "parameter" and v.name not in own
+            and not v.name.startswith("paper.") and not v.name.endswith("_start")]
+
+
+def start_values_from(toml_path: Path, fmu: Path) -> dict:
+    with open(toml_path, "rb") as f:
+        tree = tomllib.load(f)
+    names = model_parameter_names(fmu)
+    assert len(names) == 45, names
+    return {n: param_value(tree, n) for n in names}
+
+
+def states_input_csv(states: dict, path: Path, t_scale: float = 1.0) -> np.ndarray:
+    """Writes the states as an FMPy input CSV (time, z .. gammadd), one per second, with the
+    last state repeated one second later, and reads it back with fmpy.util.read_csv."""
+    n = len(states["z"])
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time"] + STATE_NAMES)
+        for k in range(n + 1):
+            i = min(k, n - 1)
+            w.writerow([repr(k * t_scale)] + [repr(float(states[s][i])) for s in STATE_NAMES])
+    return read_csv(str(path))
+
+
+@pytest.mark.parametrize("kind", ["inverse", "forward"])
+def test_validate_fmu_finds_no_problem(fmu_dist, kind):
+    problems = validate_fmu(str(fmu_dist[kind]))
+    assert problems == [], problems
+
+
+def test_model_structure_declares_direct_feedthrough(fmu_dist):
+    md = read_model_description(fmu_dist["inverse"])
+    index = {v.name: i for i, v in enumerate(md.modelVariables)}
+    deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    assert deps["F1"] == set(STATE_NAMES)
+    assert deps["L1"] == {"z", "beta", "gamma"}
+    assert deps["Ld2"] == {"z", "beta", "gamma", "zd", "betad", "gammad"}
+    assert set(index) >= set(INVERSE_OUTPUTS)
+    fwd = read_model_description(fmu_dist["forward"])
+    deps = {u.variable.name: {d.name for d in u.dependencies} for u in fwd.outputs}
+    assert deps["zdd"] == {"F1", "F2", "F3"} and deps["z"] == set() and deps["detJA"] == set()
+    assert fwd.coSimulation.canInterpolateInputs and fwd.coSimulation.canGetAndSetFMUstate
+    units = {v.name: v.unit for v in fwd.modelVariables}
+    assert units["F1"] == "N" and units["beta"] == "rad" and units["platform.inertia[2,3]"] == "kg.m2"
+
+
+def test_inverse_defaults_reproduce_the_golden_paper_trajectory(fmu_dist):
+    golden = load_csv(GOLDEN / "paper_trajectory.csv")
+    t_end = float(golden["t"][-1])
+    res = simulate_fmu(str(fmu_dist["inverse"]), stop_time=t_end, output_interval=0.01)
+    assert len(res) == len(golden["t"])
+    np.testing.assert_allclose(res["time"], golden["t"], rtol=0, atol=1e-9)
+    worst = assert_matches(res, golden, INVERSE_OUTPUTS, slice(None), slice(None), "paper trajectory")
+    print(f"inverse FMU vs golden paper trajectory ({len(res)} rows, 0..{t_end} s): max rel. diff {worst:.3e}")
+
+
+def test_inverse_input_mode_from_a_csv_file(fmu_dist, tmp_path):
+    ref = load_csv(GOLDEN / "random_paper.csv")
+    signals = states_input_csv(ref, tmp_path / "input.csv")
+    n = len(ref["z"])
+    res = simulate_fmu(str(fmu_dist["inverse"]), start_values={"trajectory": 0}, input=signals,
+                       stop_time=float(n), output_interval=1.0)
+    # Co-simulation inputs are held over a step: the output recorded at t_(k+1) is the one
+    # for the input set at t_k (and the first row for the input at t_0).
+    worst = assert_matches(res, ref, INVERSE_OUTPUTS, slice(0, 1), slice(0, 1), "input mode, first row")
+    worst = max(worst, assert_matches(res, ref, INVERSE_OUTPUTS, slice(1, n + 1), slice(0, n), "input mode"))
+    print(f"inverse FMU, CSV input of {n} random states: max rel. diff {worst:.3e}")
+
+
+def test_changed_parameters_through_start_values_match_the_reference(fmu_dist, tmp_path, rpsgen):
+    start = start_values_from(H2, fmu_dist["inverse"])
+    # Random states with the h2 robot (external wrench, tilted gravity).
+    ref = load_csv(GOLDEN / "random_h2.csv")
+    signals = states_input_csv(ref, tmp_path / "input.csv")
+    n = len(ref["z"])
+    res = simulate_fmu(str(fmu_dist["inverse"]), start_values={**start, "trajectory": 0}, input=signals,
+                       stop_time=float(n), output_interval=1.0)
+    worst = assert_matches(res, ref, INVERSE_OUTPUTS, slice(1, n + 1), slice(0, n), "h2, input mode")
+
+    # The paper trajectory with the h2 robot against `rpsgen solve --params params/h2.toml`.
+    out = tmp_path / "h2.csv"
+    subprocess.run([str(rpsgen), "solve", "--params", str(H2), "--paper", "--t-end", "5", "--dt", "0.01",
+                    "--output", str(out)], check=True)
+    solved = load_csv(out)
+    res = simulate_fmu(str(fmu_dist["inverse"]), start_values=start, stop_time=5.0, output_interval=0.01)
+    assert len(res) == len(solved["t"])
+    worst = max(worst, assert_matches(res, solved, INVERSE_OUTPUTS, slice(None), slice(None), "h2, paper trajectory"))
+    print(f"inverse FMU with h2 start values: max rel. diff {worst:.3e}")
+
+    # The comparison has teeth: 1 % more platform mass is seen.
+    res = simulate_fmu(str(fmu_dist["inverse"]), start_values={**start, "platform.mass": start["platform.mass"] * 1.01},
+                       stop_time=1.0, output_interval=0.01)
+    with pytest.raises(AssertionError):
+        assert_matches(res, solved, ["F1"], slice(None), slice(0, len(res)), "perturbed")
+
+
+def paper_q(t):
+    return np.stack([np.full_like(t, 0.516), 0.03 * np.sin(t), 0.03 * np.cos(t)])
+
+
+def test_forward_fmu_driven_by_the_reference_forces_recovers_the_trajectory(fmu_dist, rpsgen, tmp_path):
+    forces = tmp_path / "forces.csv"
+    subprocess.run([str(rpsgen), "solve", "--paper", "--t-end", repr(CLOSED_LOOP_T_END), "--dt", repr(CLOSED_LOOP_DT),
+                    "--output", str(forces)], check=True)
+    ref = load_csv(forces)
+    path = fmu_dist["forward"]
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    t, F = ref["t"], np.stack([ref["F1"], ref["F2"], ref["F3"]])
+    h = float(t[1] - t[0])
+    n = len(t) - 1
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="closed_loop")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    force_vrs = [vr["F1"], vr["F2"], vr["F3"]]
+    q_vrs = [vr["z"], vr["beta"], vr["gamma"]]
+    q = [fmu.getReal(q_vrs)]
+    for k in range(n):
+        # The parabola through the samples j-1, j, j+1, with j = k inside the table.
+        j = min(max(k, 1), n - 1)
+        f0, fm, fp = F[:, j], F[:, j - 1], F[:, j + 1]
+        d2 = (fp - 2 * f0 + fm) / h**2
+        d1 = (fp - fm) / (2 * h) + d2 * (t[k] - t[j])  # its slope at t_k
+        fmu.setReal(force_vrs, list(F[:, k]))
+        fmu.setRealInputDerivatives(force_vrs, [1, 1, 1], list(d1))
+        fmu.setRealInputDerivatives(force_vrs, [2, 2, 2], list(d2))
+        fmu.doStep(currentCommunicationPoint=t[k], communicationStepSize=t[k + 1] - t[k])
+        q.append(fmu.getReal(q_vrs))
+    fmu.terminate()
+    fmu.freeInstance()
+    err = np.abs(np.array(q).T - paper_q(t))
+    per_second = [f"{err[:, : int(round(s / h)) + 1].max():.2e}" for s in range(1, int(CLOSED_LOOP_T_END) + 1)]
+    print(f"closed loop, reference forces every {h} s with input derivatives: max |error| over 5 s: "
+          f"z {err[0].max():.3e} m, beta {err[1].max():.3e} rad, gamma {err[2].max():.3e} rad; "
+          f"up to t = 1, 2, .. s: {per_second}")
+    assert err.max() <= CLOSED_LOOP_TOL, f"closed loop drifted by {err.max():.3e} (tolerance {CLOSED_LOOP_TOL:g})"
+
+
+def test_forward_fmu_under_fmpys_master_with_a_force_input(fmu_dist, rpsgen, tmp_path):
+    forces = tmp_path / "forces.csv"
+    subprocess.run([str(rpsgen), "solve", "--paper", "--t-end", repr(CLOSED_LOOP_ZOH_T_END), "--dt",
+                    repr(CLOSED_LOOP_DT), "--output", str(forces)], check=True)
+    ref = load_csv(forces)
+    signals = np.array(list(zip(ref["t"], ref["F1"], ref["F2"], ref["F3"])),
+                       dtype=[("time", float), ("F1", float), ("F2", float), ("F3", float)])
+    res = simulate_fmu(str(fmu_dist["forward"]), input=signals, stop_time=CLOSED_LOOP_ZOH_T_END,
+                       output_interval=CLOSED_LOOP_DT, output=["z", "beta", "gamma", "detJA"])
+    err = np.abs(np.stack([res["z"], res["beta"], res["gamma"]]) - paper_q(res["time"]))
+    print(f"forward FMU under simulate_fmu (zero-order hold, {CLOSED_LOOP_DT} s): max |error| over "
+          f"{CLOSED_LOOP_ZOH_T_END} s {err.max():.3e}")
+    assert err.max() <= CLOSED_LOOP_ZOH_TOL
+    assert np.all(np.isfinite(res["detJA"]))
+
+
+@pytest.mark.parametrize("kind,model", [("inverse", "RPS3InverseDynamics"), ("forward", "RPS3ForwardDynamics")])
+def test_archive_layout_and_documentation(fmu_dist, kind, model):
+    import html
+    import zipfile
+
+    with zipfile.ZipFile(fmu_dist[kind]) as z:
+        names = set(z.namelist())
+        assert names == {"modelDescription.xml", f"binaries/linux64/{model}.so", "documentation/index.html",
+                         "resources/params.toml"}, names
+        doc = html.unescape(z.read("documentation/index.html").decode())
+    md = read_model_description(fmu_dist[kind])
+    assert md.coSimulation.modelIdentifier == model and md.modelExchange is None
+    assert md.generationTool.startswith("rpsgen ")
+    assert re.fullmatch(r"\{[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}\}", md.guid)
+    assert md.guid in doc
+    assert md.defaultExperiment.startTime == "0.0" or float(md.defaultExperiment.startTime) == 0.0
+    for v in md.modelVariables:
+        assert f"<td>{v.name}</td>" in doc, f"{v.name} missing from documentation/index.html"
+        assert v.description, f"{v.name} has no description"
+        if v.type == "Real":
+            assert v.unit, f"{v.name} has no unit"
