@@ -11,6 +11,7 @@ fn main() {
     // leaves a truncated header.
     let tmp = path.with_extension("h.tmp");
     std::fs::write(&tmp, &text).unwrap_or_else(|e| panic!("cannot write {}: {e}", tmp.display()));
-    std::fs::rename(&tmp, &path).unwrap_or_else(|e| panic!("cannot rename to {}: {e}", path.display()));
+    std::fs::rename(&tmp, &path)
+        .unwrap_or_else(|e| panic!("cannot rename to {}: {e}", path.display()));
     println!("wrote {}", path.display());
 }

@@ -280,8 +280,9 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
         }
         // An allocation of 9n doubles must fit in isize::MAX bytes; a larger n cannot describe
         // real C arrays and would overflow the offsets below.
-        if n.checked_mul(9 * std::mem::size_of::<f64>()).map_or(true, |b| b > isize::MAX as usize) {
-            return Err(RPS3_ERR_BAD_ARGUMENT);
+        match n.checked_mul(9 * std::mem::size_of::<f64>()) {
+            Some(bytes) if bytes <= isize::MAX as usize => {}
+            _ => return Err(RPS3_ERR_BAD_ARGUMENT),
         }
         let params = checked(&p)?;
         for i in 0..n {

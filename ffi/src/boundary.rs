@@ -105,7 +105,10 @@ mod tests {
         let mut buf = vec![0xAAu8; err_len + 4];
         unsafe { write_message(buf.as_mut_ptr().cast(), err_len, msg) };
         // Nothing past err_len is touched.
-        assert!(buf[err_len..].iter().all(|&b| b == 0xAA), "wrote past err_len");
+        assert!(
+            buf[err_len..].iter().all(|&b| b == 0xAA),
+            "wrote past err_len"
+        );
         buf.truncate(err_len);
         buf
     }

@@ -27,8 +27,18 @@ pub(crate) fn evaluable(p: &rps3_params, flat: &[f64; N_PARAMS]) -> bool {
         return false;
     }
     let parts = [
-        (p.cylinder.mass, p.cylinder.com_from_base, p.cylinder.inertia_transverse, p.cylinder.inertia_axial),
-        (p.piston.mass, p.piston.com_from_tip, p.piston.inertia_transverse, p.piston.inertia_axial),
+        (
+            p.cylinder.mass,
+            p.cylinder.com_from_base,
+            p.cylinder.inertia_transverse,
+            p.cylinder.inertia_axial,
+        ),
+        (
+            p.piston.mass,
+            p.piston.com_from_tip,
+            p.piston.inertia_transverse,
+            p.piston.inertia_axial,
+        ),
     ];
     if p.platform.mass <= 0.0 {
         return false;
@@ -46,7 +56,11 @@ pub(crate) fn evaluable(p: &rps3_params, flat: &[f64; N_PARAMS]) -> bool {
         }
     }
     let (l2, l3) = (&p.leg[1], &p.leg[2]);
-    let mirror = [(l3.base[1], l2.base[1]), (l3.platform[1], l2.platform[1]), (l3.platform[2], l2.platform[2])];
+    let mirror = [
+        (l3.base[1], l2.base[1]),
+        (l3.platform[1], l2.platform[1]),
+        (l3.platform[2], l2.platform[2]),
+    ];
     mirror.iter().all(|(a, b)| (a - b).abs() <= GEOMETRY_TOL)
 }
 
@@ -98,7 +112,10 @@ mod tests {
         ];
         for v in cases {
             assert!(!flat_ok(&v), "accepted {v:?}");
-            assert!(Params::from_array(&v).is_err(), "validation accepts what the check refuses: {v:?}");
+            assert!(
+                Params::from_array(&v).is_err(),
+                "validation accepts what the check refuses: {v:?}"
+            );
         }
     }
 
@@ -113,14 +130,20 @@ mod tests {
         let mut n_valid = 0;
         for k in -20..=20 {
             let f = 1.0 + k as f64 * 0.05; // 0 .. 2 times each tolerance
-            for (idx, delta) in
-                [(i23, SYMMETRY_TOL * scale * f), (a3y, GEOMETRY_TOL * f), (b3z, -GEOMETRY_TOL * f)]
-            {
+            for (idx, delta) in [
+                (i23, SYMMETRY_TOL * scale * f),
+                (a3y, GEOMETRY_TOL * f),
+                (b3z, -GEOMETRY_TOL * f),
+            ] {
                 let mut v = base;
                 v[idx] += delta;
                 if Params::from_array(&v).is_ok() {
                     n_valid += 1;
-                    assert!(flat_ok(&v), "{} off by {delta:e}: valid, but refused", PARAM_NAMES[idx]);
+                    assert!(
+                        flat_ok(&v),
+                        "{} off by {delta:e}: valid, but refused",
+                        PARAM_NAMES[idx]
+                    );
                 }
             }
         }
@@ -152,9 +175,17 @@ mod tests {
                 accepted += 1;
             } else {
                 refused += 1;
-                assert!(Params::from_array(&v).is_err(), "refused a valid set: {} = {}", PARAM_NAMES[idx], v[idx]);
+                assert!(
+                    Params::from_array(&v).is_err(),
+                    "refused a valid set: {} = {}",
+                    PARAM_NAMES[idx],
+                    v[idx]
+                );
             }
         }
-        assert!(refused > 100 && accepted > 100, "refused {refused}, accepted {accepted}");
+        assert!(
+            refused > 100 && accepted > 100,
+            "refused {refused}, accepted {accepted}"
+        );
     }
 }

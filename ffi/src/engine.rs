@@ -19,13 +19,20 @@ pub(crate) struct Prepared(Params);
 /// `Params`, so this also runs the full validation (and allocates); a refusal here is an
 /// invalid set that the cheap check let through (e.g. an inertia that is not positive definite).
 pub(crate) fn prepare(flat: &[f64; N_PARAMS]) -> Result<Prepared, c_int> {
-    Params::from_array(flat).map(Prepared).map_err(|_| RPS3_ERR_INVALID_PARAMS)
+    Params::from_array(flat)
+        .map(Prepared)
+        .map_err(|_| RPS3_ERR_INVALID_PARAMS)
 }
 
 pub(crate) fn inverse(p: &Prepared, s: &State) -> Result<InverseOutput, c_int> {
     engine::inverse_dynamics(&p.0, s).map_err(|e| eval_status(&e))
 }
 
-pub(crate) fn forward(p: &Prepared, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<ForwardOutput, c_int> {
+pub(crate) fn forward(
+    p: &Prepared,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    force: &[f64; 3],
+) -> Result<ForwardOutput, c_int> {
     engine::forward_dynamics(&p.0, q, qd, force).map_err(|e| eval_status(&e))
 }

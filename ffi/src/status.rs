@@ -33,23 +33,53 @@ pub const RPS3_ERR_BAD_ARGUMENT: c_int = 10;
 /// rps3_status_string and the tests cannot disagree about which codes exist.
 pub(crate) const STATUS_TABLE: [(c_int, &str); 11] = [
     (RPS3_OK, "success\0"),
-    (RPS3_ERR_NULL_POINTER, "a required pointer argument is NULL\0"),
-    (RPS3_ERR_NON_FINITE_INPUT, "an input value is NaN or infinite\0"),
-    (RPS3_ERR_SINGULAR_POSE, "singular pose: |det JA| is below 1e-6 m^2\0"),
-    (RPS3_ERR_INVALID_PARAMS, "invalid parameters (see the message)\0"),
+    (
+        RPS3_ERR_NULL_POINTER,
+        "a required pointer argument is NULL\0",
+    ),
+    (
+        RPS3_ERR_NON_FINITE_INPUT,
+        "an input value is NaN or infinite\0",
+    ),
+    (
+        RPS3_ERR_SINGULAR_POSE,
+        "singular pose: |det JA| is below 1e-6 m^2\0",
+    ),
+    (
+        RPS3_ERR_INVALID_PARAMS,
+        "invalid parameters (see the message)\0",
+    ),
     (RPS3_ERR_IO, "cannot read the file\0"),
-    (RPS3_ERR_INTERNAL, "internal error in librps3 (a bug; please report it)\0"),
-    (RPS3_ERR_LEG_LENGTH, "a leg length is not positive at this pose\0"),
-    (RPS3_ERR_SINGULAR_MASS, "singular mass matrix at this pose\0"),
-    (RPS3_ERR_NON_FINITE_OUTPUT, "the result is not finite: the state is out of range\0"),
-    (RPS3_ERR_BAD_ARGUMENT, "an argument is outside its documented range\0"),
+    (
+        RPS3_ERR_INTERNAL,
+        "internal error in librps3 (a bug; please report it)\0",
+    ),
+    (
+        RPS3_ERR_LEG_LENGTH,
+        "a leg length is not positive at this pose\0",
+    ),
+    (
+        RPS3_ERR_SINGULAR_MASS,
+        "singular mass matrix at this pose\0",
+    ),
+    (
+        RPS3_ERR_NON_FINITE_OUTPUT,
+        "the result is not finite: the state is out of range\0",
+    ),
+    (
+        RPS3_ERR_BAD_ARGUMENT,
+        "an argument is outside its documented range\0",
+    ),
 ];
 
 const UNKNOWN_STATUS: &str = "unknown rps3 status code\0";
 
 /// The description of a status code, as a static NUL-terminated C string.
 pub(crate) fn status_str(status: c_int) -> *const c_char {
-    let text = STATUS_TABLE.iter().find(|(code, _)| *code == status).map_or(UNKNOWN_STATUS, |(_, t)| t);
+    let text = STATUS_TABLE
+        .iter()
+        .find(|(code, _)| *code == status)
+        .map_or(UNKNOWN_STATUS, |(_, t)| t);
     text.as_ptr().cast()
 }
 
@@ -79,9 +109,14 @@ mod tests {
     fn codes_are_distinct_and_described() {
         for (i, (a, text)) in STATUS_TABLE.iter().enumerate() {
             assert_eq!(*a, i as c_int, "codes are 0..n in table order");
-            assert!(text.ends_with('\0') && text.len() > 1 && !text[..text.len() - 1].contains('\0'));
+            assert!(
+                text.ends_with('\0') && text.len() > 1 && !text[..text.len() - 1].contains('\0')
+            );
         }
         assert_eq!(status_str(-1), UNKNOWN_STATUS.as_ptr().cast());
-        assert_eq!(status_str(STATUS_TABLE.len() as c_int), UNKNOWN_STATUS.as_ptr().cast());
+        assert_eq!(
+            status_str(STATUS_TABLE.len() as c_int),
+            UNKNOWN_STATUS.as_ptr().cast()
+        );
     }
 }

@@ -114,9 +114,19 @@ impl rps3_params {
         push(&pl.external_force);
         push(&pl.external_torque);
         let c = &self.cylinder;
-        push(&[c.mass, c.com_from_base, c.inertia_transverse, c.inertia_axial]);
+        push(&[
+            c.mass,
+            c.com_from_base,
+            c.inertia_transverse,
+            c.inertia_axial,
+        ]);
         let p = &self.piston;
-        push(&[p.mass, p.com_from_tip, p.inertia_transverse, p.inertia_axial]);
+        push(&[
+            p.mass,
+            p.com_from_tip,
+            p.inertia_transverse,
+            p.inertia_axial,
+        ]);
         for leg in &self.leg {
             push(&leg.base);
             push(&leg.platform);
@@ -148,7 +158,10 @@ impl rps3_params {
                 inertia_transverse: v[25],
                 inertia_axial: v[26],
             },
-            leg: [0, 1, 2].map(|k| rps3_leg { base: v3(27 + 6 * k), platform: v3(30 + 6 * k) }),
+            leg: [0, 1, 2].map(|k| rps3_leg {
+                base: v3(27 + 6 * k),
+                platform: v3(30 + 6 * k),
+            }),
         }
     }
 
@@ -192,12 +205,24 @@ mod tests {
         };
         for i in 0..3 {
             check(&format!("gravity[{}]", i + 1), p.gravity[i]);
-            check(&format!("platform.external_force[{}]", i + 1), p.platform.external_force[i]);
-            check(&format!("platform.external_torque[{}]", i + 1), p.platform.external_torque[i]);
+            check(
+                &format!("platform.external_force[{}]", i + 1),
+                p.platform.external_force[i],
+            );
+            check(
+                &format!("platform.external_torque[{}]", i + 1),
+                p.platform.external_torque[i],
+            );
             for j in 0..3 {
-                check(&format!("platform.inertia[{},{}]", i + 1, j + 1), p.platform.inertia[i][j]);
+                check(
+                    &format!("platform.inertia[{},{}]", i + 1, j + 1),
+                    p.platform.inertia[i][j],
+                );
                 check(&format!("leg[{}].base[{}]", i + 1, j + 1), p.leg[i].base[j]);
-                check(&format!("leg[{}].platform[{}]", i + 1, j + 1), p.leg[i].platform[j]);
+                check(
+                    &format!("leg[{}].platform[{}]", i + 1, j + 1),
+                    p.leg[i].platform[j],
+                );
             }
         }
         check("platform.mass", p.platform.mass);

@@ -23,10 +23,18 @@ fn header_is_fresh() {
 fn header_declares_every_entry_point() {
     let fresh = common::header_gen::generate_header();
     for name in [
-        "int rps3_params_paper(", "int rps3_params_load(", "int rps3_params_validate(",
-        "int rps3_inverse_dynamics(", "int rps3_inverse_dynamics_full(", "int rps3_forward_dynamics(",
-        "int rps3_inverse_dynamics_batch(", "const char *rps3_status_string(", "const char *rps3_version(",
-        "#define RPS3_OK 0", "typedef struct rps3_params {", "typedef struct rps3_output {",
+        "int rps3_params_paper(",
+        "int rps3_params_load(",
+        "int rps3_params_validate(",
+        "int rps3_inverse_dynamics(",
+        "int rps3_inverse_dynamics_full(",
+        "int rps3_forward_dynamics(",
+        "int rps3_inverse_dynamics_batch(",
+        "const char *rps3_status_string(",
+        "const char *rps3_version(",
+        "#define RPS3_OK 0",
+        "typedef struct rps3_params {",
+        "typedef struct rps3_output {",
         "extern \"C\" {",
     ] {
         assert!(fresh.contains(name), "the header lacks `{name}`:\n{fresh}");

@@ -4,7 +4,10 @@
 fn main() {
     let dir = rps3_tests::golden_dir();
     if let Err(e) = rps3_tests::write_golden(&dir) {
-        eprintln!("error: cannot write the golden files into {}: {e}", dir.display());
+        eprintln!(
+            "error: cannot write the golden files into {}: {e}",
+            dir.display()
+        );
         std::process::exit(1);
     }
     println!("wrote the golden files into {}", dir.display());

@@ -29,7 +29,11 @@ pub struct FfiArtifacts {
 pub fn outer_target_dir() -> PathBuf {
     std::env::current_exe()
         .ok()
-        .and_then(|exe| exe.ancestors().find(|d| d.join("CACHEDIR.TAG").is_file()).map(Path::to_path_buf))
+        .and_then(|exe| {
+            exe.ancestors()
+                .find(|d| d.join("CACHEDIR.TAG").is_file())
+                .map(Path::to_path_buf)
+        })
         .unwrap_or_else(|| crate::repo_root().join("target"))
 }
 
@@ -71,9 +75,16 @@ fn build_ffi() -> Result<FfiArtifacts, String> {
         shared_lib: lib_dir.join(shared_lib_name()),
         lib_dir,
     };
-    for f in [&artifacts.static_lib, &artifacts.shared_lib, &artifacts.include_dir.join("rps3.h")] {
+    for f in [
+        &artifacts.static_lib,
+        &artifacts.shared_lib,
+        &artifacts.include_dir.join("rps3.h"),
+    ] {
         if !f.is_file() {
-            return Err(format!("the rps3-ffi build did not produce {}", f.display()));
+            return Err(format!(
+                "the rps3-ffi build did not produce {}",
+                f.display()
+            ));
         }
     }
     Ok(artifacts)
@@ -115,10 +126,20 @@ fn cc_build(cplusplus: bool) -> cc::Build {
 impl CProgram<'_> {
     /// Compiles and links; the error carries the compiler's full output.
     pub fn build(&self) -> Result<PathBuf, String> {
-        let compiler = cc_build(self.cplusplus).try_get_compiler().map_err(|e| format!("no C compiler: {e}"))?;
+        let compiler = cc_build(self.cplusplus)
+            .try_get_compiler()
+            .map_err(|e| format!("no C compiler: {e}"))?;
         let mut cmd = compiler.to_command();
         if self.cplusplus {
-            cmd.args(["-std=c++11", "-pedantic", "-Wall", "-Wextra", "-Werror", "-x", "c++"]);
+            cmd.args([
+                "-std=c++11",
+                "-pedantic",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-x",
+                "c++",
+            ]);
         } else {
             cmd.args(STRICT_C_FLAGS);
         }
@@ -146,7 +167,9 @@ impl CProgram<'_> {
             }
         }
         cmd.arg("-lm").arg("-o").arg(&self.output);
-        let out = cmd.output().map_err(|e| format!("cannot run the C compiler {cmd:?}: {e}"))?;
+        let out = cmd
+            .output()
+            .map_err(|e| format!("cannot run the C compiler {cmd:?}: {e}"))?;
         if !out.status.success() {
             return Err(format!(
                 "compiling {} failed:\n{:?}\n{}{}",

@@ -12,7 +12,9 @@ pub struct Table {
 impl Table {
     pub fn parse(text: &str, name: &str) -> Result<Table, String> {
         let mut lines = text.lines().enumerate();
-        let (_, head) = lines.next().ok_or_else(|| format!("{name}: empty file, expected a header line"))?;
+        let (_, head) = lines
+            .next()
+            .ok_or_else(|| format!("{name}: empty file, expected a header line"))?;
         let header: Vec<String> = head.split(',').map(str::to_string).collect();
         let mut rows = Vec::new();
         for (i, line) in lines {
@@ -30,7 +32,12 @@ impl Table {
                 .enumerate()
                 .map(|(c, s)| {
                     s.parse::<f64>().map_err(|_| {
-                        format!("{name}:{}:{}: {s:?} in column {}: expected a number", i + 1, c + 1, header[c])
+                        format!(
+                            "{name}:{}:{}: {s:?} in column {}: expected a number",
+                            i + 1,
+                            c + 1,
+                            header[c]
+                        )
                     })
                 })
                 .collect::<Result<Vec<f64>, String>>()?;
@@ -40,7 +47,8 @@ impl Table {
     }
 
     pub fn read(path: &Path) -> Result<Table, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
         Table::parse(&text, &path.display().to_string())
     }
 

@@ -12,11 +12,12 @@ use rps3_model::{paper_state, InverseOutput, Params, State, STATE_NAMES};
 use crate::rng::SplitMix64;
 
 /// The header of `rpsgen solve` output, which paper_trajectory.csv reproduces.
-pub const TRAJECTORY_HEADER: &str = "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd";
+pub const TRAJECTORY_HEADER: &str =
+    "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd";
 /// Output columns of the random-state files, after the state columns.
 pub const OUTPUT_COLUMNS: [&str; 17] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA", "Ldd1", "Ldd2", "Ldd3",
-    "xd", "yd",
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA", "Ldd1", "Ldd2",
+    "Ldd3", "xd", "yd",
 ];
 
 /// The paper trajectory: 0 to 20 s in steps of 0.01 s (2001 rows), `t = k * 0.01`.
@@ -40,18 +41,44 @@ pub fn golden_dir() -> PathBuf {
 /// velocities and accelerations of the size the paper trajectory reaches and more.
 pub fn random_state(rng: &mut SplitMix64) -> State {
     State {
-        q: [rng.uniform(0.45, 0.58), rng.uniform(-0.06, 0.06), rng.uniform(-0.06, 0.06)],
-        qd: [rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)],
-        qdd: [rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)],
+        q: [
+            rng.uniform(0.45, 0.58),
+            rng.uniform(-0.06, 0.06),
+            rng.uniform(-0.06, 0.06),
+        ],
+        qd: [
+            rng.uniform(-0.1, 0.1),
+            rng.uniform(-0.1, 0.1),
+            rng.uniform(-0.1, 0.1),
+        ],
+        qdd: [
+            rng.uniform(-0.5, 0.5),
+            rng.uniform(-0.5, 0.5),
+            rng.uniform(-0.5, 0.5),
+        ],
     }
 }
 
 /// Output values in the column order of [`OUTPUT_COLUMNS`] (the `rpsgen solve` order).
 fn output_values(o: &InverseOutput) -> [f64; 17] {
     [
-        o.force[0], o.force[1], o.force[2], o.leg_len[0], o.leg_len[1], o.leg_len[2], o.leg_rate[0],
-        o.leg_rate[1], o.leg_rate[2], o.x, o.y, o.det_ja, o.leg_acc[0], o.leg_acc[1], o.leg_acc[2],
-        o.xd, o.yd,
+        o.force[0],
+        o.force[1],
+        o.force[2],
+        o.leg_len[0],
+        o.leg_len[1],
+        o.leg_len[2],
+        o.leg_rate[0],
+        o.leg_rate[1],
+        o.leg_rate[2],
+        o.x,
+        o.y,
+        o.det_ja,
+        o.leg_acc[0],
+        o.leg_acc[1],
+        o.leg_acc[2],
+        o.xd,
+        o.yd,
     ]
 }
 
@@ -84,7 +111,9 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
     let mut text = format!("{TRAJECTORY_HEADER}\n");
     for k in 0..=TRAJECTORY_STEPS {
         let t = k as f64 * TRAJECTORY_DT;
-        let out = solve(&paper, &paper_state(t), || format!("paper trajectory at t = {t}"))?;
+        let out = solve(&paper, &paper_state(t), || {
+            format!("paper trajectory at t = {t}")
+        })?;
         push_row(&mut text, ryu::Buffer::new().format(t), output_values(&out));
     }
     files.push(("paper_trajectory.csv", text));
@@ -96,7 +125,11 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
         for i in 0..RANDOM_STATES {
             let s = random_state(&mut rng);
             let out = solve(&p, &s, || format!("{name} state {i}"))?;
-            push_row(&mut text, &i.to_string(), s.to_array().into_iter().chain(output_values(&out)));
+            push_row(
+                &mut text,
+                &i.to_string(),
+                s.to_array().into_iter().chain(output_values(&out)),
+            );
         }
         files.push((name, text));
     }

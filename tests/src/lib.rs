@@ -14,5 +14,8 @@ pub use golden::{golden_dir, golden_files, write_golden};
 
 /// The repository root (the workspace directory), found from this crate's manifest.
 pub fn repo_root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ has a parent").to_path_buf()
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_path_buf()
 }

@@ -8,7 +8,10 @@ use std::process::Command;
 use rps3_tests::cbuild::{ffi_artifacts, run, work_dir, CProgram, Link, STRICT_C_FLAGS};
 
 fn example_c() -> PathBuf {
-    rps3_tests::repo_root().join("examples").join("c").join("example.c")
+    rps3_tests::repo_root()
+        .join("examples")
+        .join("c")
+        .join("example.c")
 }
 
 /// MODEL.md section 9, t = 0.
@@ -17,9 +20,16 @@ const F_T0: [f64; 3] = [8603.855443215, 4696.157586098, 4696.157586098];
 fn check_output(stdout: &str) {
     for (i, want) in F_T0.iter().enumerate() {
         let prefix = format!("F{} = ", i + 1);
-        let line = stdout.lines().find(|l| l.starts_with(&prefix)).unwrap_or_else(|| panic!("no {prefix}in:\n{stdout}"));
+        let line = stdout
+            .lines()
+            .find(|l| l.starts_with(&prefix))
+            .unwrap_or_else(|| panic!("no {prefix}in:\n{stdout}"));
         let got: f64 = line[prefix.len()..].trim_end_matches(" N").parse().unwrap();
-        assert!((got - want).abs() <= 1e-9 * want, "F{} = {got}, MODEL.md {want}", i + 1);
+        assert!(
+            (got - want).abs() <= 1e-9 * want,
+            "F{} = {got}, MODEL.md {want}",
+            i + 1
+        );
     }
 }
 
@@ -31,7 +41,10 @@ fn paper_toml() -> PathBuf {
 fn example_runs_against_both_libraries() {
     let a = ffi_artifacts().unwrap_or_else(|e| panic!("{e}"));
     let dir = work_dir("example").unwrap_or_else(|e| panic!("{e}"));
-    for (name, link) in [("example-shared", Link::Shared(a)), ("example-static", Link::Static(a))] {
+    for (name, link) in [
+        ("example-shared", Link::Shared(a)),
+        ("example-static", Link::Static(a)),
+    ] {
         let exe = CProgram {
             sources: vec![example_c()],
             include_dirs: vec![a.include_dir.clone()],
@@ -48,7 +61,10 @@ fn example_runs_against_both_libraries() {
         let out = Command::new(&exe).arg(&missing).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{stderr}");
-        assert!(stderr.contains("missing.toml") && stderr.contains("cannot read the file"), "{stderr}");
+        assert!(
+            stderr.contains("missing.toml") && stderr.contains("cannot read the file"),
+            "{stderr}"
+        );
     }
 }
 
@@ -61,13 +77,24 @@ fn example_builds_through_pkg_config() {
     let copy = |from: &Path, to: &str| {
         let to = prefix.join(to);
         std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-        std::fs::copy(from, &to).unwrap_or_else(|e| panic!("copy {} -> {}: {e}", from.display(), to.display()));
+        std::fs::copy(from, &to)
+            .unwrap_or_else(|e| panic!("copy {} -> {}: {e}", from.display(), to.display()));
     };
     copy(&a.include_dir.join("rps3.h"), "include/rps3.h");
-    copy(&a.shared_lib, &format!("lib/{}", a.shared_lib.file_name().unwrap().to_str().unwrap()));
+    copy(
+        &a.shared_lib,
+        &format!(
+            "lib/{}",
+            a.shared_lib.file_name().unwrap().to_str().unwrap()
+        ),
+    );
     copy(&a.static_lib, "lib/librps3.a");
     std::fs::create_dir_all(prefix.join("lib/pkgconfig")).unwrap();
-    std::fs::write(prefix.join("lib/pkgconfig/rps3.pc"), rps3::pkg_config(prefix.to_str().unwrap())).unwrap();
+    std::fs::write(
+        prefix.join("lib/pkgconfig/rps3.pc"),
+        rps3::pkg_config(prefix.to_str().unwrap()),
+    )
+    .unwrap();
 
     let pkg = |args: &[&str]| {
         let out = Command::new("pkg-config")
@@ -76,7 +103,11 @@ fn example_builds_through_pkg_config() {
             .env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig"))
             .output()
             .unwrap_or_else(|e| panic!("pkg-config is needed for this test (install it): {e}"));
-        assert!(out.status.success(), "pkg-config {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "pkg-config {args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         String::from_utf8(out.stdout).unwrap()
     };
     let cflags = pkg(&["--cflags"]);
@@ -84,10 +115,19 @@ fn example_builds_through_pkg_config() {
     let static_libs = pkg(&["--static", "--libs"]);
     assert!(libs.contains("-lrps3"), "{libs}");
 
-    for (name, link_flags, extra) in [("shared", libs, Some(format!("-Wl,-rpath,{}/lib", prefix.display()))), ("static", static_libs, None)] {
+    for (name, link_flags, extra) in [
+        (
+            "shared",
+            libs,
+            Some(format!("-Wl,-rpath,{}/lib", prefix.display())),
+        ),
+        ("static", static_libs, None),
+    ] {
         let exe = prefix.join(format!("example-{name}"));
         let mut cmd = Command::new("cc");
-        cmd.args(STRICT_C_FLAGS).arg(example_c()).args(cflags.split_whitespace());
+        cmd.args(STRICT_C_FLAGS)
+            .arg(example_c())
+            .args(cflags.split_whitespace());
         if name == "static" {
             // Ask the linker for the archive even though the shared library sits beside it.
             cmd.arg("-Wl,-Bstatic").arg("-lrps3").arg("-Wl,-Bdynamic");
@@ -97,7 +137,11 @@ fn example_builds_through_pkg_config() {
         }
         cmd.args(extra).arg("-o").arg(&exe);
         let out = cmd.output().unwrap();
-        assert!(out.status.success(), "{cmd:?}\n{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{cmd:?}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         check_output(&run(&exe, &[&paper_toml()]).unwrap_or_else(|e| panic!("{e}")));
     }
 }

@@ -38,7 +38,10 @@ fn build_and_run(name: &str, link: fn(&FfiArtifacts) -> Link<'_>) {
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no summary line in the harness output:\n{stdout}"));
     assert!(last.ends_with(" 0 failures"), "{last}");
-    assert!(checks >= MIN_CHECKS, "only {checks} checks ran (expected at least {MIN_CHECKS}):\n{stdout}");
+    assert!(
+        checks >= MIN_CHECKS,
+        "only {checks} checks ran (expected at least {MIN_CHECKS}):\n{stdout}"
+    );
 }
 
 #[test]
@@ -58,7 +61,11 @@ fn kernel_harness_against_the_standalone_generated_c() {
     let generated = rps3_tests::repo_root().join("generated").join("c");
     let dir = work_dir("kernel-harness").unwrap_or_else(|e| panic!("{e}"));
     let exe = CProgram {
-        sources: vec![c_dir().join("kernel_harness.c"), c_dir().join("golden.c"), generated.join("rps3_kernels.c")],
+        sources: vec![
+            c_dir().join("kernel_harness.c"),
+            c_dir().join("golden.c"),
+            generated.join("rps3_kernels.c"),
+        ],
         include_dirs: vec![generated.clone(), c_dir()],
         link: Link::None,
         cplusplus: false,

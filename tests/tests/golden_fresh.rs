@@ -17,8 +17,18 @@ fn golden_files_are_fresh() {
         let path = golden_dir().join(name);
         let committed = Table::read(&path).unwrap_or_else(|e| panic!("{e}: {STALE}"));
         let now = Table::parse(text, name).unwrap();
-        assert_eq!(committed.header, now.header, "{}: the columns changed: {STALE}", path.display());
-        assert_eq!(committed.rows.len(), now.rows.len(), "{}: the row count changed: {STALE}", path.display());
+        assert_eq!(
+            committed.header,
+            now.header,
+            "{}: the columns changed: {STALE}",
+            path.display()
+        );
+        assert_eq!(
+            committed.rows.len(),
+            now.rows.len(),
+            "{}: the row count changed: {STALE}",
+            path.display()
+        );
         for c in 0..now.header.len() {
             let scale = now.column_scale(c);
             for (r, (a, b)) in committed.rows.iter().zip(&now.rows).enumerate() {
@@ -58,12 +68,25 @@ fn golden_trajectory_matches_the_model_checkpoints() {
     for (row, forces) in checkpoints {
         for (i, want) in forces.iter().enumerate() {
             let got = t.rows[row][col(&format!("F{}", i + 1))];
-            assert!((got - want).abs() <= 1e-9 * want.abs(), "row {row}: F{} = {got}, MODEL.md {want}", i + 1);
+            assert!(
+                (got - want).abs() <= 1e-9 * want.abs(),
+                "row {row}: F{} = {got}, MODEL.md {want}",
+                i + 1
+            );
         }
     }
     let row0 = &t.rows[0];
-    for (name, want) in [("L1", 0.36869987), ("L2", 0.49172594), ("x", 0.0), ("y", 0.07724583)] {
-        assert!((row0[col(name)] - want).abs() < 5e-9, "t = 0: {name} = {}, MODEL.md {want}", row0[col(name)]);
+    for (name, want) in [
+        ("L1", 0.36869987),
+        ("L2", 0.49172594),
+        ("x", 0.0),
+        ("y", 0.07724583),
+    ] {
+        assert!(
+            (row0[col(name)] - want).abs() < 5e-9,
+            "t = 0: {name} = {}, MODEL.md {want}",
+            row0[col(name)]
+        );
     }
     assert_eq!(t.rows.len(), 2001);
     assert_eq!(t.rows[2000][0], 20.0);

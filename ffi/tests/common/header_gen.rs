@@ -17,7 +17,8 @@ pub fn header_path() -> PathBuf {
 /// works offline and does not depend on the other crates).
 pub fn generate_header() -> String {
     let dir = crate_dir();
-    let config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("ffi/cbindgen.toml is valid");
+    let config =
+        cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("ffi/cbindgen.toml is valid");
     let mut builder = cbindgen::Builder::new().with_config(config);
     for file in ["status.rs", "types.rs", "api.rs"] {
         builder = builder.with_src(Path::new(&dir).join("src").join(file));
