@@ -1,0 +1,60 @@
+/* The C rows of bench/callgrind.sh: calls one kernel N times on the benchmark states
+ * (inputs.h, from `cargo run -p rps3-bench --example c_inputs`). The kernel is compiled in
+ * its own translation unit with the same -O3 as the criterion rows, so it is not inlined and
+ * callgrind can count it with --toggle-collect=<kernel function>.
+ *
+ *   driver inverse|forward N      (built with -DGENERATED or -DCASADI)
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "inputs.h"
+
+#if defined(GENERATED)
+#include "rps3_kernels.h"
+static void inverse(const double *p, const double *s, double *out) { rps3_kernel_inverse(p, s, out); }
+static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
+    rps3_kernel_forward(p, q, qd, f, out);
+}
+#elif defined(CASADI)
+#include "casadi_peer.h"
+static void inverse(const double *p, const double *s, double *out) {
+    const double *arg[casadi_inverse_SZ_ARG] = {p, s};
+    double *res[casadi_inverse_SZ_RES] = {out};
+    casadi_int iw[casadi_inverse_SZ_IW + 1];
+    double w[casadi_inverse_SZ_W + 1];
+    casadi_inverse(arg, res, iw, w, 0);
+}
+static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
+    const double *arg[casadi_forward_SZ_ARG] = {p, q, qd, f};
+    double *res[casadi_forward_SZ_RES] = {out};
+    casadi_int iw[casadi_forward_SZ_IW + 1];
+    double w[casadi_forward_SZ_W + 1];
+    casadi_forward(arg, res, iw, w, 0);
+}
+#else
+#error "define GENERATED or CASADI"
+#endif
+
+int main(int argc, char **argv) {
+    char *end = NULL;
+    long n = argc == 3 ? strtol(argv[2], &end, 10) : -1;
+    if (argc != 3 || *end != '\0' || n < 0 || (strcmp(argv[1], "inverse") && strcmp(argv[1], "forward"))) {
+        fprintf(stderr, "usage: %s inverse|forward N\n", argv[0]);
+        return 2;
+    }
+    int inv = strcmp(argv[1], "inverse") == 0;
+    double out[20], sum = 0.0;
+    for (long k = 0; k < n; k++) {
+        const double *s = STATES[k % N_STATES];
+        if (inv) {
+            inverse(PARAMS, s, out);
+        } else {
+            forward(PARAMS, s, s + 3, FORCE, out);
+        }
+        sum += out[0];
+    }
+    /* Printing the sum keeps the calls observable. */
+    printf("%e\n", sum);
+    return 0;
+}
