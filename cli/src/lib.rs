@@ -1,6 +1,7 @@
 //! The library behind the `rpsgen` command (also used by the fuzz targets and tests).
 
 pub mod atomic;
+pub mod emit;
 pub mod plot;
 pub mod solve;
 pub mod trajectory;

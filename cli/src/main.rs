@@ -16,12 +16,15 @@ struct Cli {
 enum Command {
     /// Solve the inverse dynamics along a trajectory and write F, L, Ld, x, y, det JA as CSV.
     Solve(rpsgen::solve::SolveArgs),
+    /// Emit the generated kernels as standalone C99 or readable Rust.
+    Emit(rpsgen::emit::EmitArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Solve(args) => rpsgen::solve::run(args, rpsgen::solve::Engine::Reference),
+        Command::Solve(args) => rpsgen::solve::run(args),
+        Command::Emit(args) => rpsgen::emit::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

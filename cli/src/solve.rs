@@ -35,23 +35,31 @@ pub struct SolveArgs {
     /// Also draw the forces against time into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Which implementation evaluates the states: the generated kernels or the reference solver.
+    #[arg(long, value_enum, default_value_t = Engine::Generated)]
+    pub engine: Engine,
 }
 
 /// Which implementation evaluates the states.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Engine {
+    /// The flat generated kernels (rps3-generated).
+    Generated,
+    /// The reference solver (rps3-reference), straight from MODEL.md with nalgebra.
     Reference,
 }
 
 impl Engine {
     fn eval(self, p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
         match self {
+            Engine::Generated => rps3_generated::inverse_dynamics(p, s),
             Engine::Reference => rps3_reference::inverse_dynamics(p, s),
         }
     }
 }
 
-pub fn run(args: &SolveArgs, engine: Engine) -> Result<(), String> {
+pub fn run(args: &SolveArgs) -> Result<(), String> {
+    let engine = args.engine;
     let params = match &args.params {
         Some(path) => Params::load(path).map_err(|e| e.to_string())?,
         None => Params::paper(),

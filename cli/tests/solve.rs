@@ -19,9 +19,21 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 
 const TRAJ_HEADER: &str = "t,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd";
 
+/// Relative agreement of the generated kernels with the reference (issue 3).
+const GENERATED_TOL: f64 = 1e-10;
+
+fn assert_close(got: f64, want: f64, tol: f64, what: &str) {
+    let err = (got - want).abs() / want.abs().max(1.0);
+    assert!(err <= tol, "{what}: {got:?} vs {want:?} (relative {err:e})");
+}
+
+fn first_force(csv: &str) -> f64 {
+    csv.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap()
+}
+
 #[test]
 fn paper_output_round_trips_the_reference_exactly() {
-    let (ok, out, err) = rpsgen(&["solve", "--paper", "--t-end", "2", "--dt", "0.5"]);
+    let (ok, out, err) = rpsgen(&["solve", "--engine", "reference", "--paper", "--t-end", "2", "--dt", "0.5"]);
     assert!(ok, "{err}");
     let mut lines = out.lines();
     assert!(lines.next().unwrap().starts_with("t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA"));
@@ -35,6 +47,16 @@ fn paper_output_round_trips_the_reference_exactly() {
     }
     // MODEL.md section 9 at t = 2.
     assert!((rows[4][1] - 8473.619479031).abs() < 1e-8 * 8473.6);
+
+    // The default engine is the generated one; it agrees with the reference to 1e-10.
+    let (ok, generated, err) = rpsgen(&["solve", "--paper", "--t-end", "2", "--dt", "0.5"]);
+    assert!(ok, "{err}");
+    for (g, r) in generated.lines().zip(out.lines()).skip(1) {
+        for (k, (a, b)) in g.split(',').zip(r.split(',')).enumerate() {
+            let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+            assert!((a - b).abs() <= GENERATED_TOL * b.abs().max(1.0), "column {k}: {a} vs {b}");
+        }
+    }
 }
 
 #[test]
@@ -49,9 +71,8 @@ fn trajectory_columns_in_any_order_and_extra_columns() {
     let traj = write(dir.path(), "t.csv", &text);
     let (ok, out, err) = rpsgen(&["solve", "--trajectory", &traj]);
     assert!(ok, "{err}");
-    let f1: f64 = out.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap();
     let want = rps3_reference::inverse_dynamics(&Params::paper(), &s).unwrap().force[0];
-    assert_eq!(f1, want);
+    assert_close(first_force(&out), want, GENERATED_TOL, "F1");
 }
 
 #[test]
@@ -68,9 +89,8 @@ fn plot_and_params_file() {
     }
     let csv = std::fs::read_to_string(csv).unwrap();
     assert_eq!(csv.lines().count(), 2002);
-    let f1: f64 = csv.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap();
     let want = rps3_reference::inverse_dynamics(&Params::load(h2).unwrap(), &paper_state(0.0)).unwrap();
-    assert_eq!(f1, want.force[0]);
+    assert_close(first_force(&csv), want.force[0], GENERATED_TOL, "h2 F1");
 }
 
 /// The paper robot's singular pose below the workspace (det JA changes sign near z = 0.061 m),
