@@ -4,9 +4,8 @@
 
 use rps3_model::{EvalError, InverseOutput, PaperTrajectory, Params, State};
 
-// The kernels: switch this one line to `use rps3_generated as engine;` once rps3-generated
-// exposes inverse_dynamics / forward_dynamics (same signatures as rps3-reference).
-use rps3_reference as engine;
+// The kernels: the generated code. rps3-reference has the same API; this one line chooses.
+use rps3_generated as engine;
 
 /// Inverse dynamics of one state.
 pub fn inverse(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {

@@ -139,7 +139,9 @@ def test_model_structure_declares_direct_feedthrough(fmu_dist):
 def test_inverse_defaults_reproduce_the_golden_paper_trajectory(fmu_dist):
     golden = load_csv(GOLDEN / "paper_trajectory.csv")
     t_end = float(golden["t"][-1])
-    res = simulate_fmu(str(fmu_dist["inverse"]), stop_time=t_end, output_interval=0.01)
+    # Everything from the FMU: parameters, trajectory = 1, and the DefaultExperiment
+    # (0 .. 20 s by 0.01 s, the grid of `rpsgen solve --paper`).
+    res = simulate_fmu(str(fmu_dist["inverse"]))
     assert len(res) == len(golden["t"])
     np.testing.assert_allclose(res["time"], golden["t"], rtol=0, atol=1e-9)
     worst = assert_matches(res, golden, INVERSE_OUTPUTS, slice(None), slice(None), "paper trajectory")
