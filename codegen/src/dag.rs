@@ -277,7 +277,11 @@ impl Graph {
     }
 
     pub fn mul(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        let (a, b) = if self.as_const(b).is_some() && self.as_const(a).is_none() { (b, a) } else { (a, b) };
+        let (a, b) = if self.as_const(b).is_some() && self.as_const(a).is_none() {
+            (b, a)
+        } else {
+            (a, b)
+        };
         if let Some(x) = self.as_const(a) {
             if let Some(y) = self.as_const(b) {
                 if let Some(r) = self.fold(x * y) {
@@ -301,7 +305,11 @@ impl Graph {
             }
             // c1 * (c2 * x) = (c1 c2) * x
             if let Node::Mul(u, v) = self.node(b) {
-                let (c2, y) = if self.as_const(u).is_some() { (u, v) } else { (v, u) };
+                let (c2, y) = if self.as_const(u).is_some() {
+                    (u, v)
+                } else {
+                    (v, u)
+                };
                 if let Some(v2) = self.as_const(c2) {
                     if let Some(k) = self.fold(x * v2) {
                         return self.mul(k, y);
@@ -473,9 +481,18 @@ impl Graph {
         let (prec, text) = match self.node(id) {
             Node::Const(bits) => (9, format!("{:?}", f64::from_bits(bits))),
             Node::Sym(s) => (9, self.symbols[s.index()].clone()),
-            Node::Add(a, b) => (1, format!("{}+{}", self.sub_infix(a, 1), self.sub_infix(b, 1))),
-            Node::Sub(a, b) => (1, format!("{}-{}", self.sub_infix(a, 1), self.sub_infix(b, 2))),
-            Node::Mul(a, b) => (2, format!("{}*{}", self.sub_infix(a, 2), self.sub_infix(b, 3))),
+            Node::Add(a, b) => (
+                1,
+                format!("{}+{}", self.sub_infix(a, 1), self.sub_infix(b, 1)),
+            ),
+            Node::Sub(a, b) => (
+                1,
+                format!("{}-{}", self.sub_infix(a, 1), self.sub_infix(b, 2)),
+            ),
+            Node::Mul(a, b) => (
+                2,
+                format!("{}*{}", self.sub_infix(a, 2), self.sub_infix(b, 3)),
+            ),
             Node::Neg(a) => (2, format!("-{}", self.sub_infix(a, 3))),
             Node::Recip(a) => (2, format!("1/{}", self.sub_infix(a, 3))),
             Node::Sin(a) => (9, format!("sin({})", self.display(a))),

@@ -38,7 +38,10 @@ pub struct TimeDerivative {
 
 impl Seed for TimeDerivative {
     fn derivative(&self, g: &mut Graph, s: SymId) -> Option<NodeId> {
-        self.pairs.iter().find(|(x, _)| *x == s).map(|&(_, d)| g.sym_node(d))
+        self.pairs
+            .iter()
+            .find(|(x, _)| *x == s)
+            .map(|&(_, d)| g.sym_node(d))
     }
 
     fn known(&self, id: NodeId) -> Option<NodeId> {
@@ -119,7 +122,10 @@ pub fn differentiate(g: &mut Graph, roots: &[NodeId], seed: &dyn Seed) -> Vec<No
             }
         }
     }
-    roots.iter().map(|r| d[r.index()].unwrap_or_else(|| g.c(0.0))).collect()
+    roots
+        .iter()
+        .map(|r| d[r.index()].unwrap_or_else(|| g.c(0.0)))
+        .collect()
 }
 
 fn combine(g: &mut Graph, a: Option<NodeId>, b: Option<NodeId>, subtract: bool) -> Option<NodeId> {

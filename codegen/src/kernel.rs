@@ -36,7 +36,10 @@ pub struct Kernel {
 
 impl Kernel {
     pub fn output_nodes(&self) -> Vec<NodeId> {
-        self.outputs.iter().flat_map(|o| o.nodes.iter().copied()).collect()
+        self.outputs
+            .iter()
+            .flat_map(|o| o.nodes.iter().copied())
+            .collect()
     }
 
     /// Dead-node removal: keeps only the nodes some output needs, in their order (so the
@@ -130,14 +133,18 @@ impl Kernel {
     /// Whether the outputs depend on symbol `s` (an unread input is documented as such).
     pub fn reads(&self, s: SymId) -> bool {
         let live = live_nodes(&self.graph, &self.output_nodes());
-        self.graph.index.get(&Node::Sym(s)).is_some_and(|id| live[id.index()])
+        self.graph
+            .index
+            .get(&Node::Sym(s))
+            .is_some_and(|id| live[id.index()])
     }
 
     /// Which input array element holds symbol `s`.
     pub fn locate_symbol(&self, s: SymId) -> Option<(usize, usize)> {
-        self.inputs.iter().enumerate().find_map(|(a, input)| {
-            input.symbols.iter().position(|x| *x == s).map(|k| (a, k))
-        })
+        self.inputs
+            .iter()
+            .enumerate()
+            .find_map(|(a, input)| input.symbols.iter().position(|x| *x == s).map(|k| (a, k)))
     }
 
     /// Evaluates the kernel with the graph interpreter (the emitters' oracle in tests).
@@ -148,7 +155,10 @@ impl Kernel {
                 values[s.index()] = *v;
             }
         }
-        self.outputs.iter().map(|o| self.graph.eval(&o.nodes, &values)).collect()
+        self.outputs
+            .iter()
+            .map(|o| self.graph.eval(&o.nodes, &values))
+            .collect()
     }
 }
 

@@ -59,7 +59,11 @@ pub fn mat_vec(g: &mut Graph, m: &Mat3, v: Vec3) -> Vec3 {
 }
 
 pub fn transpose(m: &Mat3) -> Mat3 {
-    [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
+    [
+        [m[0][0], m[1][0], m[2][0]],
+        [m[0][1], m[1][1], m[2][1]],
+        [m[0][2], m[1][2], m[2][2]],
+    ]
 }
 
 pub fn mat_mul(g: &mut Graph, a: &Mat3, b: &Mat3) -> Mat3 {
@@ -97,6 +101,7 @@ pub fn mat6x3_tvec(g: &mut Graph, m: &Mat6x3, w: [NodeId; 6]) -> Vec3 {
 }
 
 /// The cofactor matrix: `cof[i][j] = (-1)^(i+j) minor(i, j)`, so `adj = cof^T`.
+#[allow(clippy::needless_range_loop)] // the indices are the mathematics here
 pub fn cofactor(g: &mut Graph, m: &Mat3) -> Mat3 {
     let mut c = *m;
     for i in 0..3 {

@@ -34,26 +34,57 @@ pub const N_PARAMS: usize = 45;
 /// The flat parameter layout, identical to `rps3_model::PARAM_NAMES` (a test checks it).
 /// Kept here so that the proc-macro does not depend on the model crate and its parsers.
 pub const PARAM_NAMES: [&str; N_PARAMS] = [
-    "gravity[1]", "gravity[2]", "gravity[3]",
+    "gravity[1]",
+    "gravity[2]",
+    "gravity[3]",
     "platform.mass",
-    "platform.inertia[1,1]", "platform.inertia[1,2]", "platform.inertia[1,3]",
-    "platform.inertia[2,1]", "platform.inertia[2,2]", "platform.inertia[2,3]",
-    "platform.inertia[3,1]", "platform.inertia[3,2]", "platform.inertia[3,3]",
-    "platform.external_force[1]", "platform.external_force[2]", "platform.external_force[3]",
-    "platform.external_torque[1]", "platform.external_torque[2]", "platform.external_torque[3]",
-    "cylinder.mass", "cylinder.com_from_base", "cylinder.inertia_transverse", "cylinder.inertia_axial",
-    "piston.mass", "piston.com_from_tip", "piston.inertia_transverse", "piston.inertia_axial",
-    "leg[1].base[1]", "leg[1].base[2]", "leg[1].base[3]",
-    "leg[1].platform[1]", "leg[1].platform[2]", "leg[1].platform[3]",
-    "leg[2].base[1]", "leg[2].base[2]", "leg[2].base[3]",
-    "leg[2].platform[1]", "leg[2].platform[2]", "leg[2].platform[3]",
-    "leg[3].base[1]", "leg[3].base[2]", "leg[3].base[3]",
-    "leg[3].platform[1]", "leg[3].platform[2]", "leg[3].platform[3]",
+    "platform.inertia[1,1]",
+    "platform.inertia[1,2]",
+    "platform.inertia[1,3]",
+    "platform.inertia[2,1]",
+    "platform.inertia[2,2]",
+    "platform.inertia[2,3]",
+    "platform.inertia[3,1]",
+    "platform.inertia[3,2]",
+    "platform.inertia[3,3]",
+    "platform.external_force[1]",
+    "platform.external_force[2]",
+    "platform.external_force[3]",
+    "platform.external_torque[1]",
+    "platform.external_torque[2]",
+    "platform.external_torque[3]",
+    "cylinder.mass",
+    "cylinder.com_from_base",
+    "cylinder.inertia_transverse",
+    "cylinder.inertia_axial",
+    "piston.mass",
+    "piston.com_from_tip",
+    "piston.inertia_transverse",
+    "piston.inertia_axial",
+    "leg[1].base[1]",
+    "leg[1].base[2]",
+    "leg[1].base[3]",
+    "leg[1].platform[1]",
+    "leg[1].platform[2]",
+    "leg[1].platform[3]",
+    "leg[2].base[1]",
+    "leg[2].base[2]",
+    "leg[2].base[3]",
+    "leg[2].platform[1]",
+    "leg[2].platform[2]",
+    "leg[2].platform[3]",
+    "leg[3].base[1]",
+    "leg[3].base[2]",
+    "leg[3].base[3]",
+    "leg[3].platform[1]",
+    "leg[3].platform[2]",
+    "leg[3].platform[3]",
 ];
 
 /// The state layout (`rps3_model::STATE_NAMES`); also the symbol names.
-pub const STATE_NAMES: [&str; 9] =
-    ["z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd"];
+pub const STATE_NAMES: [&str; 9] = [
+    "z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd",
+];
 
 /// The inverse kernel's output layout (`rps3_model::InverseOutput::to_array`).
 pub const INVERSE_OUT_NAMES: [&str; 17] = [
@@ -151,7 +182,10 @@ pub fn state_symbols(g: &mut Graph) -> StateSyms {
 
 /// `d/dt q = qd`, `d/dt qd = qdd`.
 pub fn time_seed(s: &StateSyms) -> TimeDerivative {
-    TimeDerivative { pairs: (0..6).map(|k| (s.ids[k], s.ids[k + 3])).collect(), known: Vec::new() }
+    TimeDerivative {
+        pairs: (0..6).map(|k| (s.ids[k], s.ids[k + 3])).collect(),
+        known: Vec::new(),
+    }
 }
 
 fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
@@ -161,7 +195,9 @@ fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
 
 /// Builds MODEL.md sections 2 to 6 on `g` for the parameter symbols `psyms` and state `st`.
 pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
-    let p = P { p: psyms.iter().map(|&s| g.sym_node(s)).collect() };
+    let p = P {
+        p: psyms.iter().map(|&s| g.sym_node(s)).collect(),
+    };
     let seed = time_seed(st);
     let [z, beta, gamma, zd, betad, gammad, _, _, _] = st.nodes;
     let qd = [zd, betad, gammad];
@@ -184,8 +220,14 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
 
     // Section 3: J2A from the exact partials of x and y, the twist, and JA.
     let qsyms = [st.ids[0], st.ids[1], st.ids[2]];
-    let dx: Vec<NodeId> = qsyms.iter().map(|&q| differentiate(g, &[x], &Partial(q))[0]).collect();
-    let dy: Vec<NodeId> = qsyms.iter().map(|&q| differentiate(g, &[y], &Partial(q))[0]).collect();
+    let dx: Vec<NodeId> = qsyms
+        .iter()
+        .map(|&q| differentiate(g, &[x], &Partial(q))[0])
+        .collect();
+    let dy: Vec<NodeId> = qsyms
+        .iter()
+        .map(|&q| differentiate(g, &[y], &Partial(q))[0])
+        .collect();
     let j2a: Mat6x3 = [
         [dx[0], dx[1], dx[2]],
         [dy[0], dy[1], dy[2]],
@@ -247,7 +289,16 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         let lds = mx::scale(g, ld, s);
         let trans = mx::sub(g, v, lds);
         let u = mx::scale(g, il, trans);
-        legs.push(Leg { r, l, il, s, wxr, ld, trans, u });
+        legs.push(Leg {
+            r,
+            l,
+            il,
+            s,
+            wxr,
+            ld,
+            trans,
+            u,
+        });
     }
 
     // Exact time derivatives of intermediates (kinematic identities):
@@ -261,7 +312,10 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         }
         known.push((leg.l, leg.ld));
     }
-    let mut seed = TimeDerivative { pairs: seed.pairs, known };
+    let mut seed = TimeDerivative {
+        pairs: seed.pairs,
+        known,
+    };
     // a_B: x = a_1x - r_1x and y = a_2y - r_2y, so d/dt V_B = (-d/dt (w_B x r_1)_x,
     // -d/dt (w_B x r_2)_y, zdd); the same terms appear in the accelerations of b_1, b_2.
     let d1 = dt3(g, legs[0].wxr, &seed);
@@ -278,7 +332,16 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let mut g_f = [zero; 3];
     let mut g_n = [zero; 3];
     for (i, leg) in legs.iter().enumerate() {
-        let Leg { r, l, il, s, ld, trans, u, .. } = *leg;
+        let Leg {
+            r,
+            l,
+            il,
+            s,
+            ld,
+            trans,
+            u,
+            ..
+        } = *leg;
         // w_i = s_i x u_i (u_i is orthogonal to s_i), so e_i = s_i x du_i/dt.
         let ldd = differentiate(g, &[ld], &seed)[0];
         // du/dt = d/dt (trans / l) = (d trans/dt - u ld) / l, given as a known derivative so
@@ -355,15 +418,34 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let ch = mx::mat_vec(g, &cof, h);
     let force = mx::scale(g, ninv, ch);
 
-    Chain { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja, known: seed.known }
+    Chain {
+        force,
+        leg_len,
+        leg_rate,
+        leg_acc,
+        x,
+        y,
+        xd: v_b[0],
+        yd: v_b[1],
+        det_ja,
+        known: seed.known,
+    }
 }
 
 fn input(name: &str, symbols: Vec<SymId>, labels: &[&str]) -> Input {
-    Input { name: name.into(), symbols, labels: labels.iter().map(|s| s.to_string()).collect() }
+    Input {
+        name: name.into(),
+        symbols,
+        labels: labels.iter().map(|s| s.to_string()).collect(),
+    }
 }
 
 fn output(name: &str, nodes: Vec<NodeId>, labels: &[&str]) -> Output {
-    Output { name: name.into(), nodes, labels: labels.iter().map(|s| s.to_string()).collect() }
+    Output {
+        name: name.into(),
+        nodes,
+        labels: labels.iter().map(|s| s.to_string()).collect(),
+    }
 }
 
 /// The inverse-dynamics kernel: `(p[45], s[9]) -> out[17]`, after the passes.
@@ -385,14 +467,16 @@ pub fn inverse_kernel_built() -> Kernel {
     out.extend(c.leg_rate);
     out.extend(c.leg_acc);
     out.extend([c.x, c.y, c.xd, c.yd, c.det_ja]);
-    let k = Kernel {
+    Kernel {
         name: "inverse".into(),
         doc: "Inverse dynamics: actuator forces and leg kinematics of one state.".into(),
         graph: g,
-        inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
+        inputs: vec![
+            input("p", ps, &PARAM_NAMES),
+            input("s", st.ids.to_vec(), &STATE_NAMES),
+        ],
         outputs: vec![output("out", out, &INVERSE_OUT_NAMES)],
-    };
-    k
+    }
 }
 
 /// The forward-dynamics kernel: `(p[45], q[3], qd[3], force[3]) -> out[20]`:
@@ -426,7 +510,11 @@ pub fn forward_kernel_built() -> Kernel {
     let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
     roots.extend(c.force);
     let sub = substitute(&mut g, &roots, &at_rest);
-    let m: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
+    let m: Mat3 = [
+        [sub[0], sub[1], sub[2]],
+        [sub[3], sub[4], sub[5]],
+        [sub[6], sub[7], sub[8]],
+    ];
     let h = [sub[9], sub[10], sub[11]];
     let f_in = fsyms.map(|s| g.sym_node(s));
     let rhs = mx::sub(&mut g, f_in, h);
@@ -438,7 +526,7 @@ pub fn forward_kernel_built() -> Kernel {
     out.extend(h);
     out.extend(c.leg_len);
     out.extend([c.det_ja, det_m]);
-    let k = Kernel {
+    Kernel {
         name: "forward".into(),
         doc: "Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0).".into(),
         graph: g,
@@ -449,8 +537,7 @@ pub fn forward_kernel_built() -> Kernel {
             input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
         ],
         outputs: vec![output("out", out, &FORWARD_OUT_NAMES)],
-    };
-    k
+    }
 }
 
 fn qdd_free(st: &StateSyms, from: usize) -> Vec<SymId> {

@@ -12,7 +12,12 @@ use crate::diff::{differentiate, Partial, TimeDerivative};
 
 /// Parses `text` into `g`; the error names the position and what was expected.
 pub fn parse(g: &mut Graph, text: &str) -> Result<NodeId, String> {
-    let mut p = Parser { g, s: text.as_bytes(), i: 0, text };
+    let mut p = Parser {
+        g,
+        s: text.as_bytes(),
+        i: 0,
+        text,
+    };
     let e = p.expr()?;
     p.ws();
     if p.i != p.s.len() {
@@ -25,11 +30,18 @@ pub fn parse(g: &mut Graph, text: &str) -> Result<NodeId, String> {
 pub fn time_seed(g: &mut Graph) -> TimeDerivative {
     let mut pairs = Vec::new();
     for q in ["z", "beta", "gamma"] {
-        let (a, b, c) = (g.sym_id(q), g.sym_id(&format!("{q}d")), g.sym_id(&format!("{q}dd")));
+        let (a, b, c) = (
+            g.sym_id(q),
+            g.sym_id(&format!("{q}d")),
+            g.sym_id(&format!("{q}dd")),
+        );
         pairs.push((a, b));
         pairs.push((b, c));
     }
-    TimeDerivative { pairs, known: Vec::new() }
+    TimeDerivative {
+        pairs,
+        known: Vec::new(),
+    }
 }
 
 struct Parser<'a> {
@@ -63,18 +75,24 @@ impl Parser<'_> {
     fn name(&mut self) -> Option<String> {
         self.ws();
         let start = self.i;
-        while self.i < self.s.len() && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_') {
+        while self.i < self.s.len()
+            && (self.s[self.i].is_ascii_alphanumeric() || self.s[self.i] == b'_')
+        {
             self.i += 1;
         }
-        (self.i > start && !self.s[start].is_ascii_digit()).then(|| self.text[start..self.i].to_string()).or_else(|| {
-            self.i = start;
-            None
-        })
+        (self.i > start && !self.s[start].is_ascii_digit())
+            .then(|| self.text[start..self.i].to_string())
+            .or_else(|| {
+                self.i = start;
+                None
+            })
     }
 
     fn expr(&mut self) -> Result<NodeId, String> {
         if self.eat("d/d") {
-            let var = self.name().ok_or_else(|| self.err("a variable after d/d"))?;
+            let var = self
+                .name()
+                .ok_or_else(|| self.err("a variable after d/d"))?;
             let e = self.expr()?;
             let d = if var == "t" {
                 let seed = time_seed(self.g);
@@ -130,7 +148,9 @@ impl Parser<'_> {
             while self.i < self.s.len() && self.s[self.i].is_ascii_digit() {
                 self.i += 1;
             }
-            let n: i32 = self.text[start..self.i].parse().map_err(|_| self.err("an integer exponent"))?;
+            let n: i32 = self.text[start..self.i]
+                .parse()
+                .map_err(|_| self.err("an integer exponent"))?;
             return Ok(self.g.powi(a, n));
         }
         Ok(a)
@@ -150,10 +170,14 @@ impl Parser<'_> {
             self.i += 1;
         }
         if self.i > start {
-            let v: f64 = self.text[start..self.i].parse().map_err(|_| self.err("a number"))?;
+            let v: f64 = self.text[start..self.i]
+                .parse()
+                .map_err(|_| self.err("a number"))?;
             return Ok(self.g.c(v));
         }
-        let name = self.name().ok_or_else(|| self.err("a number, a name or `(`"))?;
+        let name = self
+            .name()
+            .ok_or_else(|| self.err("a number, a name or `(`"))?;
         if matches!(name.as_str(), "sin" | "cos" | "sqrt") {
             if !self.eat("(") {
                 return Err(self.err("`(` after a function name"));

@@ -34,17 +34,29 @@ impl fmt::Display for VerifyError {
 /// 5. **Symbols** refer to an entry of the symbol table, and the symbol table's index
 ///    agrees with it.
 pub fn verify_graph(g: &Graph) -> Result<(), VerifyError> {
-    let err = |node: usize, message: String| Err(VerifyError { node: Some(node), message });
+    let err = |node: usize, message: String| {
+        Err(VerifyError {
+            node: Some(node),
+            message,
+        })
+    };
     if g.index.len() != g.nodes.len() {
         return Err(VerifyError {
             node: None,
-            message: format!("interning table has {} entries for {} nodes", g.index.len(), g.nodes.len()),
+            message: format!(
+                "interning table has {} entries for {} nodes",
+                g.index.len(),
+                g.nodes.len()
+            ),
         });
     }
     for (i, node) in g.nodes.iter().enumerate() {
         for c in node.children() {
             if c.index() >= i {
-                return err(i, format!("operand {} is not before the node ({node:?})", c.index()));
+                return err(
+                    i,
+                    format!("operand {} is not before the node ({node:?})", c.index()),
+                );
             }
         }
         if g.index.get(node) != Some(&NodeId(i as u32)) {
@@ -77,13 +89,18 @@ pub fn verify_graph(g: &Graph) -> Result<(), VerifyError> {
             let nan = vec![f64::NAN; g.symbols.len()];
             let v = g.eval(&[NodeId(i as u32)], &nan)[0];
             if v.is_finite() {
-                return err(i, format!("operation on constants only ({node:?}) was not folded"));
+                return err(
+                    i,
+                    format!("operation on constants only ({node:?}) was not folded"),
+                );
             }
         }
         let trivial = match *node {
             Node::Add(a, b) => is_c(a) == Some(0.0) || is_c(b) == Some(0.0) || a == b,
             Node::Sub(a, b) => is_c(b) == Some(0.0) || a == b,
-            Node::Mul(a, b) => [a, b].iter().any(|&x| matches!(is_c(x), Some(v) if v == 0.0 || v == 1.0)),
+            Node::Mul(a, b) => [a, b]
+                .iter()
+                .any(|&x| matches!(is_c(x), Some(v) if v == 0.0 || v == 1.0)),
             Node::Neg(a) => matches!(g.node(a), Node::Neg(_)),
             Node::Powi(_, n) => n == 0 || n == 1,
             _ => false,
@@ -103,26 +120,50 @@ pub fn verify_graph(g: &Graph) -> Result<(), VerifyError> {
 /// 8. after [`Kernel::remove_dead_nodes`] (`compacted = true`) every node is live.
 pub fn verify_kernel(k: &Kernel, compacted: bool) -> Result<(), VerifyError> {
     verify_graph(&k.graph)?;
-    let fail = |message: String| Err(VerifyError { node: None, message });
+    let fail = |message: String| {
+        Err(VerifyError {
+            node: None,
+            message,
+        })
+    };
     for o in &k.outputs {
         if let Some(n) = o.nodes.iter().find(|n| n.index() >= k.graph.len()) {
-            return fail(format!("output {} refers to missing node {}", o.name, n.index()));
+            return fail(format!(
+                "output {} refers to missing node {}",
+                o.name,
+                n.index()
+            ));
         }
     }
     for input in &k.inputs {
-        if let Some(s) = input.symbols.iter().find(|s| s.index() >= k.graph.symbols.len()) {
-            return fail(format!("input {} refers to missing symbol {}", input.name, s.index()));
+        if let Some(s) = input
+            .symbols
+            .iter()
+            .find(|s| s.index() >= k.graph.symbols.len())
+        {
+            return fail(format!(
+                "input {} refers to missing symbol {}",
+                input.name,
+                s.index()
+            ));
         }
     }
     let live = live_nodes(&k.graph, &k.output_nodes());
     for (i, node) in k.graph.nodes.iter().enumerate() {
         if let (true, Node::Sym(s)) = (live[i], node) {
             if k.locate_symbol(*s).is_none() {
-                return fail(format!("{} kernel reads symbol {} that no input provides", k.name, k.graph.symbol_name(*s)));
+                return fail(format!(
+                    "{} kernel reads symbol {} that no input provides",
+                    k.name,
+                    k.graph.symbol_name(*s)
+                ));
             }
         }
         if compacted && !live[i] {
-            return Err(VerifyError { node: Some(i), message: "dead node after dead-node removal".into() });
+            return Err(VerifyError {
+                node: Some(i),
+                message: "dead node after dead-node removal".into(),
+            });
         }
     }
     Ok(())
@@ -136,27 +177,45 @@ pub fn verify_kernel(k: &Kernel, compacted: bool) -> Result<(), VerifyError> {
 /// 11. every constant and every load is of a live node, each once.
 pub fn verify_schedule(k: &Kernel, s: &Schedule) -> Result<(), VerifyError> {
     let live = live_nodes(&k.graph, &k.output_nodes());
-    let fail = |node: usize, message: String| Err(VerifyError { node: Some(node), message });
+    let fail = |node: usize, message: String| {
+        Err(VerifyError {
+            node: Some(node),
+            message,
+        })
+    };
     let mut defined = vec![false; k.graph.len()];
     for &(id, _) in &s.constants {
         if !matches!(k.graph.node(id), Node::Const(_)) || defined[id.index()] || !live[id.index()] {
-            return fail(id.index(), "constant entry is not a live, unique constant node".into());
+            return fail(
+                id.index(),
+                "constant entry is not a live, unique constant node".into(),
+            );
         }
         defined[id.index()] = true;
     }
     for &(id, _) in &s.loads {
         if !matches!(k.graph.node(id), Node::Sym(_)) || defined[id.index()] || !live[id.index()] {
-            return fail(id.index(), "load entry is not a live, unique symbol node".into());
+            return fail(
+                id.index(),
+                "load entry is not a live, unique symbol node".into(),
+            );
         }
         defined[id.index()] = true;
     }
     for &id in &s.statements {
         let node = k.graph.node(id);
-        if matches!(node, Node::Const(_) | Node::Sym(_)) || defined[id.index()] || !live[id.index()] {
-            return fail(id.index(), "statement is not a live operation scheduled once".into());
+        if matches!(node, Node::Const(_) | Node::Sym(_)) || defined[id.index()] || !live[id.index()]
+        {
+            return fail(
+                id.index(),
+                "statement is not a live operation scheduled once".into(),
+            );
         }
         if let Some(c) = node.children().find(|c| !defined[c.index()]) {
-            return fail(id.index(), format!("operand {} is used before it is defined", c.index()));
+            return fail(
+                id.index(),
+                format!("operand {} is used before it is defined", c.index()),
+            );
         }
         defined[id.index()] = true;
     }
@@ -211,13 +270,19 @@ mod tests {
         let b = g.c(3.0);
         let n = Node::Mul(a, b);
         g.intern(n);
-        assert!(verify_graph(&g).unwrap_err().message.contains("constants only"));
+        assert!(verify_graph(&g)
+            .unwrap_err()
+            .message
+            .contains("constants only"));
         // x * 1 left in place.
         let mut g = small();
         let one = g.c(1.0);
         let x = NodeId(0);
         g.intern(Node::Mul(x, one));
-        assert!(verify_graph(&g).unwrap_err().message.contains("unsimplified"));
+        assert!(verify_graph(&g)
+            .unwrap_err()
+            .message
+            .contains("unsimplified"));
         // -0.0 constant.
         let mut g = small();
         g.intern(Node::Const((-0.0f64).to_bits()));

@@ -40,7 +40,8 @@ pub fn render(target: Target, kernels: &[Kernel], dir: &str) -> Vec<(&'static st
         }
         Target::Rust => {
             let mut r = String::new();
-            rust::write_file(kernels, rust::Math::Std, dir, &mut r).expect("writing to a String cannot fail");
+            rust::write_file(kernels, rust::Math::Std, dir, &mut r)
+                .expect("writing to a String cannot fail");
             files.push((rust::FILE_NAME, r));
         }
     }
@@ -49,14 +50,32 @@ pub fn render(target: Target, kernels: &[Kernel], dir: &str) -> Vec<(&'static st
 
 /// Writes `contents` to `path` atomically.
 pub fn write_atomic(path: &Path, contents: &str) -> Result<(), String> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let file_name = path.file_name().ok_or_else(|| format!("{}: not a file path", path.display()))?;
-    let tmp = dir.join(format!(".{}.tmp{}", file_name.to_string_lossy(), std::process::id()));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| format!("{}: not a file path", path.display()))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        file_name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = (|| {
-        let mut f = fs::File::create(&tmp).map_err(|e| format!("{}: cannot create: {e}", tmp.display()))?;
-        f.write_all(contents.as_bytes()).map_err(|e| format!("{}: cannot write: {e}", tmp.display()))?;
-        f.sync_all().map_err(|e| format!("{}: cannot sync: {e}", tmp.display()))?;
-        fs::rename(&tmp, path).map_err(|e| format!("{}: cannot rename to {}: {e}", tmp.display(), path.display()))
+        let mut f =
+            fs::File::create(&tmp).map_err(|e| format!("{}: cannot create: {e}", tmp.display()))?;
+        f.write_all(contents.as_bytes())
+            .map_err(|e| format!("{}: cannot write: {e}", tmp.display()))?;
+        f.sync_all()
+            .map_err(|e| format!("{}: cannot sync: {e}", tmp.display()))?;
+        fs::rename(&tmp, path).map_err(|e| {
+            format!(
+                "{}: cannot rename to {}: {e}",
+                tmp.display(),
+                path.display()
+            )
+        })
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
@@ -66,7 +85,8 @@ pub fn write_atomic(path: &Path, contents: &str) -> Result<(), String> {
 
 /// Emits `target` into `dir` (created if missing); returns the paths written.
 pub fn emit_to_dir(target: Target, kernels: &[Kernel], dir: &Path) -> Result<Vec<PathBuf>, String> {
-    fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create the output folder: {e}", dir.display()))?;
+    fs::create_dir_all(dir)
+        .map_err(|e| format!("{}: cannot create the output folder: {e}", dir.display()))?;
     let shown = dir.to_string_lossy();
     let mut written = Vec::new();
     for (name, contents) in render(target, kernels, &shown) {

@@ -77,15 +77,28 @@ fn check(input: &str, expected: &str) -> Result<(), String> {
     let b = parse(&mut g, expected)?;
     verify_graph(&g).map_err(|e| format!("{input}: verifier: {e}"))?;
     if a != b {
-        return Err(format!("{input:?} gave {:?}, expected {:?}", g.display(a), g.display(b)));
+        return Err(format!(
+            "{input:?} gave {:?}, expected {:?}",
+            g.display(a),
+            g.display(b)
+        ));
     }
     Ok(())
 }
 
 #[test]
 fn all_cases() {
-    let failures: Vec<String> = CASES.iter().filter_map(|(i, e)| check(i, e).err()).collect();
-    assert!(failures.is_empty(), "{} of {} cases failed:\n{}", failures.len(), CASES.len(), failures.join("\n"));
+    let failures: Vec<String> = CASES
+        .iter()
+        .filter_map(|(i, e)| check(i, e).err())
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        CASES.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]

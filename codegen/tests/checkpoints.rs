@@ -20,13 +20,22 @@ fn inverse(s: &State) -> Vec<f64> {
 fn paper_forces_at_three_times() {
     let cases = [
         (0.0, [8603.855443215, 4696.157586098, 4696.157586098]),
-        (std::f64::consts::FRAC_PI_2, [8498.678683949, 2470.346309658, 7152.317121138]),
+        (
+            std::f64::consts::FRAC_PI_2,
+            [8498.678683949, 2470.346309658, 7152.317121138],
+        ),
         (2.0, [8473.619479031, 2291.498561751, 7397.340424732]),
     ];
     for (t, f) in cases {
         let out = inverse(&paper_state(t));
         for i in 0..3 {
-            assert!(rel_close(out[i], f[i], 1e-9), "t = {t}: F{} = {} expected {}", i + 1, out[i], f[i]);
+            assert!(
+                rel_close(out[i], f[i], 1e-9),
+                "t = {t}: F{} = {} expected {}",
+                i + 1,
+                out[i],
+                f[i]
+            );
         }
     }
 }
@@ -40,8 +49,16 @@ fn paper_kinematics_at_t0_and_static_pose() {
     assert!(out[12].abs() < 1e-8, "x = {}", out[12]);
     assert!((out[13] - 0.07724583).abs() < 1e-8, "y = {}", out[13]);
     let out = inverse(&State::nominal());
-    for (i, f) in [8525.551092122, 4777.652493743, 4777.652493743].iter().enumerate() {
-        assert!(rel_close(out[i], *f, 1e-9), "static F{} = {}", i + 1, out[i]);
+    for (i, f) in [8525.551092122, 4777.652493743, 4777.652493743]
+        .iter()
+        .enumerate()
+    {
+        assert!(
+            rel_close(out[i], *f, 1e-9),
+            "static F{} = {}",
+            i + 1,
+            out[i]
+        );
     }
 }
 
@@ -59,7 +76,13 @@ fn paper_mass_matrix_at_t0() {
     for i in 0..3 {
         for j in 0..3 {
             let got = out[3 + 3 * i + j];
-            assert!((got - m[i][j]).abs() <= 1e-9 * 8357.2, "M{}{} = {got} expected {}", i + 1, j + 1, m[i][j]);
+            assert!(
+                (got - m[i][j]).abs() <= 1e-9 * 8357.2,
+                "M{}{} = {got} expected {}",
+                i + 1,
+                j + 1,
+                m[i][j]
+            );
         }
     }
 }
@@ -75,5 +98,8 @@ fn kernels_pass_the_verifier() {
 fn layouts_match_the_model_crate() {
     assert_eq!(rps3_codegen::model::PARAM_NAMES, rps3_model::PARAM_NAMES);
     assert_eq!(rps3_codegen::model::STATE_NAMES, rps3_model::STATE_NAMES);
-    assert_eq!(rps3_codegen::model::INVERSE_OUT_NAMES.len(), rps3_model::N_INVERSE_OUT);
+    assert_eq!(
+        rps3_codegen::model::INVERSE_OUT_NAMES.len(),
+        rps3_model::N_INVERSE_OUT
+    );
 }

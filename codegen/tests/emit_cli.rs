@@ -22,11 +22,14 @@ fn tmp_dir(name: &str) -> std::path::PathBuf {
 #[test]
 fn emit_c_writes_header_and_source_atomically() {
     let dir = tmp_dir("c");
-    let cli = Cli::try_parse_from(["emit", "c", "--out", dir.to_str().unwrap(), "--stats"]).unwrap();
+    let cli =
+        Cli::try_parse_from(["emit", "c", "--out", dir.to_str().unwrap(), "--stats"]).unwrap();
     emit::run(&cli.emit).unwrap();
     let names: Vec<String> = {
-        let mut v: Vec<String> =
-            std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        let mut v: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
         v.sort();
         v
     };
@@ -34,8 +37,13 @@ fn emit_c_writes_header_and_source_atomically() {
     assert_eq!(names, ["rps3_kernels.c", "rps3_kernels.h"]);
     let src = std::fs::read_to_string(dir.join("rps3_kernels.c")).unwrap();
     let first = src.lines().next().unwrap();
-    assert!(first.contains("emit c --out") && first.contains("do not edit"), "{first}");
-    assert!(src.contains("void rps3_kernel_inverse(const double p[45], const double s[9], double out[17])"));
+    assert!(
+        first.contains("emit c --out") && first.contains("do not edit"),
+        "{first}"
+    );
+    assert!(src.contains(
+        "void rps3_kernel_inverse(const double p[45], const double s[9], double out[17])"
+    ));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -10,14 +10,23 @@ use rps3_codegen::Node;
 fn strip_comments(src: &str) -> String {
     let mut text = src.to_string();
     while let Some(a) = text.find("/*") {
-        let b = text[a..].find("*/").map(|b| a + b + 2).unwrap_or(text.len());
+        let b = text[a..]
+            .find("*/")
+            .map(|b| a + b + 2)
+            .unwrap_or(text.len());
         text.replace_range(a..b, "");
     }
-    text.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n")
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 fn idents(src: &str) -> Vec<String> {
-    src.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')).filter(|s| !s.is_empty()).map(String::from).collect()
+    src.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
 }
 
 #[test]
@@ -27,21 +36,33 @@ fn rust_is_flat_and_no_std_with_libm() {
     write_items(&kernels, Math::Libm, &mut src).unwrap();
     let code = strip_comments(&src);
     let words = idents(&code);
-    for banned in ["for", "if", "while", "loop", "match", "else", "Vec", "Box", "String", "unwrap", "expect", "panic", "unsafe", "std", "alloc", "return"] {
-        assert!(!words.iter().any(|w| w == banned), "emitted Rust uses `{banned}`");
+    for banned in [
+        "for", "if", "while", "loop", "match", "else", "Vec", "Box", "String", "unwrap", "expect",
+        "panic", "unsafe", "std", "alloc", "return",
+    ] {
+        assert!(
+            !words.iter().any(|w| w == banned),
+            "emitted Rust uses `{banned}`"
+        );
     }
     let fns = words.iter().filter(|w| *w == "fn").count();
     assert_eq!(fns, kernels.len());
     // One `let` per scheduled statement and per constant.
     let lets = words.iter().filter(|w| *w == "let").count();
-    let expected: usize = kernels.iter().map(|k| {
-        let s = k.schedule();
-        s.statements.len() + s.constants.len()
-    }).sum();
+    let expected: usize = kernels
+        .iter()
+        .map(|k| {
+            let s = k.schedule();
+            s.statements.len() + s.constants.len()
+        })
+        .sum();
     assert_eq!(lets, expected);
     // The only calls are the three math functions, through the chosen path.
     for w in ["sin", "cos", "sqrt"] {
-        assert!(code.contains(&format!("::libm::{w}(")), "{w} goes through ::libm");
+        assert!(
+            code.contains(&format!("::libm::{w}(")),
+            "{w} goes through ::libm"
+        );
     }
 }
 
@@ -55,10 +76,20 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
     for text in [&src, &hdr] {
         assert!(text.lines().next().unwrap().contains("do not edit"));
         let includes: Vec<&str> = text.lines().filter(|l| l.starts_with("#include")).collect();
-        assert!(includes.iter().all(|l| *l == "#include <math.h>" || *l == "#include \"rps3_kernels.h\""), "{includes:?}");
+        assert!(
+            includes
+                .iter()
+                .all(|l| *l == "#include <math.h>" || *l == "#include \"rps3_kernels.h\""),
+            "{includes:?}"
+        );
         let words = idents(&strip_comments(text));
-        for banned in ["malloc", "free", "static", "for", "if", "while", "goto", "printf"] {
-            assert!(!words.iter().any(|w| w == banned), "emitted C uses `{banned}`");
+        for banned in [
+            "malloc", "free", "static", "for", "if", "while", "goto", "printf",
+        ] {
+            assert!(
+                !words.iter().any(|w| w == banned),
+                "emitted C uses `{banned}`"
+            );
         }
     }
     // Every exported symbol is prefixed.
@@ -69,12 +100,24 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
     // back to the very same f64.
     for (k, body) in kernels.iter().zip(src.split("\nvoid ").skip(1)) {
         let mut seen = std::collections::HashSet::new();
-        for line in body.lines().map(str::trim).filter(|l| l.starts_with("const double k")) {
+        for line in body
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.starts_with("const double k"))
+        {
             let v = line.split(" = ").nth(1).unwrap().trim_end_matches(';');
-            assert!(seen.insert(v.to_string()), "{}: constant {v} printed twice", k.name);
+            assert!(
+                seen.insert(v.to_string()),
+                "{}: constant {v} printed twice",
+                k.name
+            );
             let parsed: f64 = v.parse().unwrap();
             let bits = parsed.to_bits();
-            assert!(k.graph.nodes().iter().any(|n| *n == Node::Const(bits)), "{}: {v} does not round-trip", k.name);
+            assert!(
+                k.graph.nodes().contains(&Node::Const(bits)),
+                "{}: {v} does not round-trip",
+                k.name
+            );
         }
         assert_eq!(seen.len(), k.schedule().constants.len());
     }

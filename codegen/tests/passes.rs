@@ -10,7 +10,9 @@ fn random_inputs(seed: u64, n: usize) -> Vec<f64> {
     let mut x = seed;
     (0..n)
         .map(|_| {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
         })
         .collect()
@@ -38,24 +40,42 @@ fn values(g: &Graph, seed: u64) -> Vec<f64> {
 
 #[test]
 fn passes_keep_the_invariants_and_the_values() {
-    for (built, name) in [(model::inverse_kernel_built(), "inverse"), (model::forward_kernel_built(), "forward")] {
+    for (built, name) in [
+        (model::inverse_kernel_built(), "inverse"),
+        (model::forward_kernel_built(), "forward"),
+    ] {
         verify_kernel(&built, false).unwrap_or_else(|e| panic!("{name} as built: {e}"));
         let mut k = built.clone();
         k.remove_dead_nodes();
         verify_kernel(&k, true).unwrap_or_else(|e| panic!("{name} after dead-node removal: {e}"));
-        assert!(k.graph.len() < built.graph.len(), "{name}: dead nodes were removed");
-        assert_eq!(k.op_counts(), built.op_counts(), "{name}: counts are of live nodes");
+        assert!(
+            k.graph.len() < built.graph.len(),
+            "{name}: dead nodes were removed"
+        );
+        assert_eq!(
+            k.op_counts(),
+            built.op_counts(),
+            "{name}: counts are of live nodes"
+        );
         let sched = k.schedule();
         verify_schedule(&k, &sched).unwrap_or_else(|e| panic!("{name} schedule: {e}"));
         for seed in 0..5 {
-            let ins: Vec<Vec<f64>> = k.inputs.iter().map(|i| {
-                let v = values(&k.graph, seed);
-                i.symbols.iter().map(|s| v[s.index()]).collect()
-            }).collect();
+            let ins: Vec<Vec<f64>> = k
+                .inputs
+                .iter()
+                .map(|i| {
+                    let v = values(&k.graph, seed);
+                    i.symbols.iter().map(|s| v[s.index()]).collect()
+                })
+                .collect();
             let ins: Vec<&[f64]> = ins.iter().map(|v| v.as_slice()).collect();
             let a = built.eval(&ins);
             let b = k.eval(&ins);
-            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}: dead-node removal changed a value");
+            assert_eq!(
+                format!("{a:?}"),
+                format!("{b:?}"),
+                "{name}: dead-node removal changed a value"
+            );
         }
     }
 }
@@ -66,7 +86,11 @@ fn inverse_kernel_meets_the_operation_budget() {
     let c = k.op_counts();
     // Issue 3: at most 1,200 operations after CSE (the peer needs 2,474).
     assert!(c.total() <= 1200, "inverse kernel: {c}");
-    assert_eq!((c.divs, c.sqrts, c.trig), (4, 3, 4), "one division per leg and one for det JA: {c}");
+    assert_eq!(
+        (c.divs, c.sqrts, c.trig),
+        (4, 3, 4),
+        "one division per leg and one for det JA: {c}"
+    );
 }
 
 #[test]
@@ -76,7 +100,11 @@ fn known_time_derivatives_equal_the_plain_rules() {
     let st = state_symbols(&mut g);
     let chain = build_chain(&mut g, &ps, &st);
     let plain = time_seed(&st);
-    assert!(chain.known.len() >= 3 * 7 + 3, "{} known derivatives", chain.known.len());
+    assert!(
+        chain.known.len() >= 3 * 7 + 3,
+        "{} known derivatives",
+        chain.known.len()
+    );
     let nodes: Vec<_> = chain.known.iter().map(|(n, _)| *n).collect();
     let by_rules = differentiate(&mut g, &nodes, &plain);
     let known: Vec<_> = chain.known.iter().map(|(_, d)| *d).collect();
@@ -87,7 +115,10 @@ fn known_time_derivatives_equal_the_plain_rules() {
         let b = g.eval(&known, &v);
         for (k, (x, y)) in a.iter().zip(&b).enumerate() {
             let scale = x.abs().max(1e-3);
-            assert!((x - y).abs() <= 1e-12 * scale, "known derivative {k} (seed {seed}): rules {x:e}, known {y:e}");
+            assert!(
+                (x - y).abs() <= 1e-12 * scale,
+                "known derivative {k} (seed {seed}): rules {x:e}, known {y:e}"
+            );
         }
     }
 }

@@ -24,8 +24,8 @@ rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
 
 /// Names of the inverse kernel's outputs, for the error messages.
 pub const INVERSE_OUT_NAMES: [&str; 17] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y", "xd",
-    "yd", "detJA",
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y",
+    "xd", "yd", "detJA",
 ];
 
 /// Layout of the forward kernel's `out[20]`: qdd, M (row-major), h, leg lengths, det JA, det M.
@@ -49,8 +49,12 @@ pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
     a[13..16].copy_from_slice(&f.platform.external_force);
     a[16..19].copy_from_slice(&f.platform.external_torque);
     for (k, part) in [&f.cylinder, &f.piston].into_iter().enumerate() {
-        a[19 + 4 * k..23 + 4 * k]
-            .copy_from_slice(&[part.mass, part.com, part.inertia_transverse, part.inertia_axial]);
+        a[19 + 4 * k..23 + 4 * k].copy_from_slice(&[
+            part.mass,
+            part.com,
+            part.inertia_transverse,
+            part.inertia_axial,
+        ]);
     }
     // A validated parameter set has exactly three legs.
     for (i, leg) in f.legs.iter().take(3).enumerate() {
@@ -125,11 +129,17 @@ pub fn forward_dynamics(
     let f = forward_raw(p, q, qd, force);
     check_finite(force, &FORCE_NAMES)?;
     check_mass_and_bias(q, qd, &f)?;
+    // Written so that a NaN determinant is singular too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(f.det_m.abs() > 0.0) {
         return Err(EvalError::SingularMass { det_m: f.det_m });
     }
     check_output(&f.qdd, &STATE_NAMES[6..9])?;
-    Ok(ForwardOutput { qdd: f.qdd, mass_matrix: f.m, bias: f.h })
+    Ok(ForwardOutput {
+        qdd: f.qdd,
+        mass_matrix: f.m,
+        bias: f.h,
+    })
 }
 
 fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {

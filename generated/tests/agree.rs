@@ -29,26 +29,61 @@ fn inverse_agrees_with_reference_on_10000_random_states_and_params() {
 fn forward_and_mass_matrix_agree_with_reference() {
     let mut r = Rng::new(2);
     for case in 0..2_000 {
-        let p = if case % 2 == 0 { Params::paper() } else { random_params(&mut r) };
+        let p = if case % 2 == 0 {
+            Params::paper()
+        } else {
+            random_params(&mut r)
+        };
         let s = random_state(&mut r);
-        let force = [r.uniform(5e3, 12e3), r.uniform(1e3, 9e3), r.uniform(1e3, 9e3)];
+        let force = [
+            r.uniform(5e3, 12e3),
+            r.uniform(1e3, 9e3),
+            r.uniform(1e3, 9e3),
+        ];
         let want = rps3_reference::forward_dynamics(&p, &s.q, &s.qd, &force).unwrap();
         let got = rps3_generated::forward_dynamics(&p, &s.q, &s.qd, &force).unwrap();
-        let m_scale = want.mass_matrix.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+        let m_scale = want
+            .mass_matrix
+            .iter()
+            .flatten()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
         for i in 0..3 {
             for j in 0..3 {
-                assert_close(got.mass_matrix[i][j], want.mass_matrix[i][j], REL, m_scale, &format!("case {case}: M{}{}", i + 1, j + 1));
+                assert_close(
+                    got.mass_matrix[i][j],
+                    want.mass_matrix[i][j],
+                    REL,
+                    m_scale,
+                    &format!("case {case}: M{}{}", i + 1, j + 1),
+                );
             }
         }
         let h_scale = want.bias.iter().map(|v| v.abs()).fold(0.0, f64::max);
         let a_scale = want.qdd.iter().map(|v| v.abs()).fold(1e-3, f64::max);
         for i in 0..3 {
-            assert_close(got.bias[i], want.bias[i], REL, h_scale, &format!("case {case}: h{}", i + 1));
+            assert_close(
+                got.bias[i],
+                want.bias[i],
+                REL,
+                h_scale,
+                &format!("case {case}: h{}", i + 1),
+            );
             // qdd = M^-1 (F - h) amplifies the rounding of F - h by cond(M).
-            assert_close(got.qdd[i], want.qdd[i], 1e-8, a_scale, &format!("case {case}: qdd{}", i + 1));
+            assert_close(
+                got.qdd[i],
+                want.qdd[i],
+                1e-8,
+                a_scale,
+                &format!("case {case}: qdd{}", i + 1),
+            );
         }
         let (m, h) = rps3_generated::mass_and_bias(&p, &s.q, &s.qd).unwrap();
-        assert_eq!((m, h), (got.mass_matrix, got.bias), "case {case}: mass_and_bias is the forward kernel's M, h");
+        assert_eq!(
+            (m, h),
+            (got.mass_matrix, got.bias),
+            "case {case}: mass_and_bias is the forward kernel's M, h"
+        );
     }
 }
 
@@ -56,13 +91,23 @@ fn forward_and_mass_matrix_agree_with_reference() {
 fn forward_of_inverse_recovers_qdd() {
     let mut r = Rng::new(3);
     for case in 0..2_000 {
-        let p = if case % 2 == 0 { Params::paper() } else { random_params(&mut r) };
+        let p = if case % 2 == 0 {
+            Params::paper()
+        } else {
+            random_params(&mut r)
+        };
         let s = random_state(&mut r);
         let f = rps3_generated::inverse_dynamics(&p, &s).unwrap().force;
         let back = rps3_generated::forward_dynamics(&p, &s.q, &s.qd, &f).unwrap();
         let scale = s.qdd.iter().map(|v| v.abs()).fold(0.0, f64::max);
         for i in 0..3 {
-            assert_close(back.qdd[i], s.qdd[i], 1e-9, scale, &format!("case {case}: qdd{}", i + 1));
+            assert_close(
+                back.qdd[i],
+                s.qdd[i],
+                1e-9,
+                scale,
+                &format!("case {case}: qdd{}", i + 1),
+            );
         }
     }
 }
@@ -72,25 +117,57 @@ fn model_checkpoints() {
     let p = Params::paper();
     let cases = [
         (0.0, [8603.855443215, 4696.157586098, 4696.157586098]),
-        (std::f64::consts::FRAC_PI_2, [8498.678683949, 2470.346309658, 7152.317121138]),
+        (
+            std::f64::consts::FRAC_PI_2,
+            [8498.678683949, 2470.346309658, 7152.317121138],
+        ),
         (2.0, [8473.619479031, 2291.498561751, 7397.340424732]),
     ];
     for (t, f) in cases {
         let out = rps3_generated::inverse_dynamics(&p, &paper_state(t)).unwrap();
+        #[allow(clippy::needless_range_loop)]
         for i in 0..3 {
             // The table has 9 decimals.
-            assert_close(out.force[i], f[i], 1e-12, 1.0, &format!("t = {t}: F{}", i + 1));
-            assert!((out.force[i] - f[i]).abs() < 2e-9 * 1e4, "t = {t}: F{}", i + 1);
+            assert_close(
+                out.force[i],
+                f[i],
+                1e-12,
+                1.0,
+                &format!("t = {t}: F{}", i + 1),
+            );
+            assert!(
+                (out.force[i] - f[i]).abs() < 2e-9 * 1e4,
+                "t = {t}: F{}",
+                i + 1
+            );
         }
     }
     let out = rps3_generated::inverse_dynamics(&p, &paper_state(0.0)).unwrap();
     for (i, l) in [0.36869987, 0.49172594, 0.49172594].iter().enumerate() {
-        assert!((out.leg_len[i] - l).abs() < 5e-9, "L{} = {}", i + 1, out.leg_len[i]);
+        assert!(
+            (out.leg_len[i] - l).abs() < 5e-9,
+            "L{} = {}",
+            i + 1,
+            out.leg_len[i]
+        );
     }
-    assert!(out.x.abs() < 5e-9 && (out.y - 0.07724583).abs() < 5e-9, "(x, y) = ({}, {})", out.x, out.y);
+    assert!(
+        out.x.abs() < 5e-9 && (out.y - 0.07724583).abs() < 5e-9,
+        "(x, y) = ({}, {})",
+        out.x,
+        out.y
+    );
     let out = rps3_generated::inverse_dynamics(&p, &State::nominal()).unwrap();
-    for (i, f) in [8525.551092122, 4777.652493743, 4777.652493743].iter().enumerate() {
-        assert!((out.force[i] - f).abs() < 1e-6, "static F{} = {}", i + 1, out.force[i]);
+    for (i, f) in [8525.551092122, 4777.652493743, 4777.652493743]
+        .iter()
+        .enumerate()
+    {
+        assert!(
+            (out.force[i] - f).abs() < 1e-6,
+            "static F{} = {}",
+            i + 1,
+            out.force[i]
+        );
     }
     let s = paper_state(0.0);
     let (m, _) = rps3_generated::mass_and_bias(&p, &s.q, &s.qd).unwrap();
@@ -101,7 +178,14 @@ fn model_checkpoints() {
     ];
     for i in 0..3 {
         for j in 0..3 {
-            assert!((m[i][j] - want[i][j]).abs() < 1e-6, "M{}{} = {} expected {}", i + 1, j + 1, m[i][j], want[i][j]);
+            assert!(
+                (m[i][j] - want[i][j]).abs() < 1e-6,
+                "M{}{} = {} expected {}",
+                i + 1,
+                j + 1,
+                m[i][j],
+                want[i][j]
+            );
         }
     }
 }
@@ -110,7 +194,12 @@ fn model_checkpoints() {
 fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
     let rows = lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
@@ -131,11 +220,26 @@ fn h2_fixtures() {
     for (row, e) in states.iter().zip(&expected) {
         let s = State::from_array(&row[1..10].try_into().unwrap());
         let out = rps3_generated::inverse_dynamics(&p, &s).unwrap();
-        let got = [out.force[0], out.force[1], out.force[2], out.leg_len[0], out.leg_len[1], out.leg_len[2], out.x, out.y];
+        let got = [
+            out.force[0],
+            out.force[1],
+            out.force[2],
+            out.leg_len[0],
+            out.leg_len[1],
+            out.leg_len[2],
+            out.x,
+            out.y,
+        ];
         let fscale = e[1..4].iter().map(|v| v.abs()).fold(0.0, f64::max);
         for (k, name) in eh[1..].iter().enumerate() {
             let scale = if k < 3 { fscale } else { 1.0 };
-            assert_close(got[k], e[k + 1], 1e-9, scale, &format!("h2 t = {}: {name}", row[0]));
+            assert_close(
+                got[k],
+                e[k + 1],
+                1e-9,
+                scale,
+                &format!("h2 t = {}: {name}", row[0]),
+            );
         }
     }
 }
@@ -155,7 +259,11 @@ fn same_verdict(p: &Params, s: &State, case: &str) {
     let got = rps3_generated::inverse_dynamics(p, s);
     match (&got, &want) {
         (Ok(g), Ok(w)) => assert_inverse_close(&g.to_array(), &w.to_array(), 1e-9, case),
-        (Err(g), Err(w)) => assert_eq!(std::mem::discriminant(g), std::mem::discriminant(w), "{case}: {g} vs {w}"),
+        (Err(g), Err(w)) => assert_eq!(
+            std::mem::discriminant(g),
+            std::mem::discriminant(w),
+            "{case}: {g} vs {w}"
+        ),
         _ => panic!("{case}: generated {got:?}, reference {want:?}"),
     }
     let force = [8e3, 4e3, 4e3];
@@ -163,7 +271,11 @@ fn same_verdict(p: &Params, s: &State, case: &str) {
     let got = rps3_generated::forward_dynamics(p, &s.q, &s.qd, &force);
     match (&got, &want) {
         (Ok(_), Ok(_)) => {}
-        (Err(g), Err(w)) => assert_eq!(std::mem::discriminant(g), std::mem::discriminant(w), "{case}: {g} vs {w}"),
+        (Err(g), Err(w)) => assert_eq!(
+            std::mem::discriminant(g),
+            std::mem::discriminant(w),
+            "{case}: {g} vs {w}"
+        ),
         _ => panic!("{case} (forward): generated {got:?}, reference {want:?}"),
     }
 }
@@ -179,7 +291,10 @@ fn errors_match_the_reference() {
             let got = rps3_generated::inverse_dynamics(&p, &s).unwrap_err();
             let want = rps3_reference::inverse_dynamics(&p, &s).unwrap_err();
             match (got, want) {
-                (EvalError::NonFiniteInput { name: g, .. }, EvalError::NonFiniteInput { name: w, .. }) => assert_eq!(g, w),
+                (
+                    EvalError::NonFiniteInput { name: g, .. },
+                    EvalError::NonFiniteInput { name: w, .. },
+                ) => assert_eq!(g, w),
                 other => panic!("state[{k}] = {bad}: {other:?}"),
             }
         }
@@ -191,7 +306,10 @@ fn errors_match_the_reference() {
         let got = rps3_generated::forward_dynamics(&p, &s.q, &s.qd, &f).unwrap_err();
         let want = rps3_reference::forward_dynamics(&p, &s.q, &s.qd, &f).unwrap_err();
         match (got, want) {
-            (EvalError::NonFiniteInput { name: g, .. }, EvalError::NonFiniteInput { name: w, .. }) => assert_eq!(g, w),
+            (
+                EvalError::NonFiniteInput { name: g, .. },
+                EvalError::NonFiniteInput { name: w, .. },
+            ) => assert_eq!(g, w),
             other => panic!("F{} = NaN: {other:?}", k + 1),
         }
     }
@@ -199,15 +317,19 @@ fn errors_match_the_reference() {
     let odd = [
         [0.0, 0.0, 0.0],
         [-1.336, 0.0, 0.0],
-        [0.516, 1.5707963267948966, 0.0],
-        [0.516, 0.0, 1.5707963267948966],
+        [0.516, std::f64::consts::FRAC_PI_2, 0.0],
+        [0.516, 0.0, std::f64::consts::FRAC_PI_2],
         [0.516, 3.0, -3.0],
         [5.0, 0.5, 0.5],
         [1e6, 0.0, 0.0],
         [0.516, 1e6, 0.0],
     ];
     for (n, q) in odd.iter().enumerate() {
-        let s = State { q: *q, qd: [0.1, 0.2, -0.1], qdd: [0.5, -0.5, 0.2] };
+        let s = State {
+            q: *q,
+            qd: [0.1, 0.2, -0.1],
+            qdd: [0.5, -0.5, 0.2],
+        };
         same_verdict(&p, &s, &format!("odd pose {n} {q:?}"));
     }
 }

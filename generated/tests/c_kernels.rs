@@ -34,7 +34,9 @@ fn build(cpp: bool) -> cc::Build {
 
 /// Runs a compiler command; the panic message carries the compiler's diagnostics.
 fn run(mut cmd: Command, what: &str) {
-    let out = cmd.output().unwrap_or_else(|e| panic!("{what}: cannot run the compiler: {e}"));
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: cannot run the compiler: {e}"));
     assert!(
         out.status.success(),
         "{what} failed:\n{}{}",
@@ -47,7 +49,8 @@ fn run(mut cmd: Command, what: &str) {
 fn driver() -> &'static Path {
     static EXE: OnceLock<PathBuf> = OnceLock::new();
     EXE.get_or_init(|| {
-        let exe = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rps3_c_driver_{}", std::process::id()));
+        let exe = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("rps3_c_driver_{}", std::process::id()));
         let mut cmd = build(false).get_compiler().to_command();
         cmd.args(STRICT)
             .arg("-I")
@@ -57,7 +60,10 @@ fn driver() -> &'static Path {
             .arg("-o")
             .arg(&exe)
             .arg("-lm");
-        run(cmd, "compiling the C kernels and driver with -std=c99 -pedantic -Wall -Wextra -Werror");
+        run(
+            cmd,
+            "compiling the C kernels and driver with -std=c99 -pedantic -Wall -Wextra -Werror",
+        );
         exe
     })
 }
@@ -96,25 +102,50 @@ fn run_driver(input: &str) -> Vec<Vec<f64>> {
 #[test]
 fn c_compiles_strictly_as_c99_and_as_cpp() {
     let _ = driver();
-    let obj = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rps3_kernels_cpp_{}.o", std::process::id()));
+    let obj = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("rps3_kernels_cpp_{}.o", std::process::id()));
     let mut cmd = build(true).get_compiler().to_command();
-    cmd.args(["-x", "c++", "-std=c++11", "-pedantic", "-Wall", "-Wextra", "-Werror", "-c"])
-        .arg("-I")
-        .arg(c_dir())
-        .arg(c_dir().join("rps3_kernels.c"))
-        .arg("-o")
-        .arg(&obj);
-    run(cmd, "compiling the C kernels as C++ (-std=c++11 -pedantic -Wall -Wextra -Werror)");
+    cmd.args([
+        "-x",
+        "c++",
+        "-std=c++11",
+        "-pedantic",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-c",
+    ])
+    .arg("-I")
+    .arg(c_dir())
+    .arg(c_dir().join("rps3_kernels.c"))
+    .arg("-o")
+    .arg(&obj);
+    run(
+        cmd,
+        "compiling the C kernels as C++ (-std=c++11 -pedantic -Wall -Wextra -Werror)",
+    );
     // The header alone, as C++ (extern "C" block).
-    let hdr = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rps3_hdr_{}.cpp", std::process::id()));
-    std::fs::write(&hdr, "#include \"rps3_kernels.h\"\nint main() { double o[17] = {0}; (void)o; return 0; }\n").unwrap();
+    let hdr =
+        Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("rps3_hdr_{}.cpp", std::process::id()));
+    std::fs::write(
+        &hdr,
+        "#include \"rps3_kernels.h\"\nint main() { double o[17] = {0}; (void)o; return 0; }\n",
+    )
+    .unwrap();
     let mut cmd = build(true).get_compiler().to_command();
-    cmd.args(["-std=c++11", "-pedantic", "-Wall", "-Wextra", "-Werror", "-c"])
-        .arg("-I")
-        .arg(c_dir())
-        .arg(&hdr)
-        .arg("-o")
-        .arg(obj.with_extension("hdr.o"));
+    cmd.args([
+        "-std=c++11",
+        "-pedantic",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-c",
+    ])
+    .arg("-I")
+    .arg(c_dir())
+    .arg(&hdr)
+    .arg("-o")
+    .arg(obj.with_extension("hdr.o"));
     run(cmd, "compiling the header as C++");
 }
 
@@ -125,14 +156,21 @@ fn c_inverse_agrees_with_reference_and_rust_on_10000_states() {
     for _ in 0..19 {
         params.push(random_params(&mut r));
     }
-    let cases: Vec<(usize, State)> = (0..10_000).map(|i| (i % params.len(), random_state(&mut r))).collect();
+    let cases: Vec<(usize, State)> = (0..10_000)
+        .map(|i| (i % params.len(), random_state(&mut r)))
+        .collect();
     let flat: Vec<[f64; 45]> = params.iter().map(|p| p.to_array()).collect();
-    let input: String = cases.iter().map(|(k, s)| fmt_line('I', &[&flat[*k], &s.to_array()])).collect();
+    let input: String = cases
+        .iter()
+        .map(|(k, s)| fmt_line('I', &[&flat[*k], &s.to_array()]))
+        .collect();
     let outs = run_driver(&input);
     assert_eq!(outs.len(), cases.len());
     for (n, ((k, s), c_out)) in cases.iter().zip(&outs).enumerate() {
         let c_out: [f64; 17] = c_out.as_slice().try_into().unwrap();
-        let want = rps3_reference::inverse_dynamics(&params[*k], s).unwrap().to_array();
+        let want = rps3_reference::inverse_dynamics(&params[*k], s)
+            .unwrap()
+            .to_array();
         assert_inverse_close(&c_out, &want, 1e-10, &format!("C case {n}"));
         let mut rust = [0.0; 17];
         rps3_generated::inverse_kernel(&flat[*k], &s.to_array(), &mut rust);
@@ -149,7 +187,11 @@ fn c_forward_agrees_with_reference_and_round_trips() {
     let mut lines = String::new();
     let mut cases = Vec::new();
     for i in 0..1_000 {
-        let p = if i % 2 == 0 { Params::paper() } else { random_params(&mut r) };
+        let p = if i % 2 == 0 {
+            Params::paper()
+        } else {
+            random_params(&mut r)
+        };
         let s = random_state(&mut r);
         let f = rps3_reference::inverse_dynamics(&p, &s).unwrap().force;
         lines.push_str(&fmt_line('F', &[&p.to_array(), &s.q, &s.qd, &f]));
@@ -158,15 +200,38 @@ fn c_forward_agrees_with_reference_and_round_trips() {
     let outs = run_driver(&lines);
     for (n, ((p, s, f), o)) in cases.iter().zip(&outs).enumerate() {
         let want = rps3_reference::forward_dynamics(p, &s.q, &s.qd, f).unwrap();
-        let m_scale = want.mass_matrix.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+        let m_scale = want
+            .mass_matrix
+            .iter()
+            .flatten()
+            .map(|v| v.abs())
+            .fold(0.0, f64::max);
         for i in 0..3 {
             for j in 0..3 {
-                assert_close(o[3 + 3 * i + j], want.mass_matrix[i][j], 1e-10, m_scale, &format!("C case {n}: M{}{}", i + 1, j + 1));
+                assert_close(
+                    o[3 + 3 * i + j],
+                    want.mass_matrix[i][j],
+                    1e-10,
+                    m_scale,
+                    &format!("C case {n}: M{}{}", i + 1, j + 1),
+                );
             }
             let h_scale = want.bias.iter().map(|v| v.abs()).fold(0.0, f64::max);
-            assert_close(o[12 + i], want.bias[i], 1e-10, h_scale, &format!("C case {n}: h{}", i + 1));
+            assert_close(
+                o[12 + i],
+                want.bias[i],
+                1e-10,
+                h_scale,
+                &format!("C case {n}: h{}", i + 1),
+            );
             let scale = s.qdd.iter().map(|v| v.abs()).fold(0.0, f64::max);
-            assert_close(o[i], s.qdd[i], 1e-9, scale, &format!("C case {n}: round trip qdd{}", i + 1));
+            assert_close(
+                o[i],
+                s.qdd[i],
+                1e-9,
+                scale,
+                &format!("C case {n}: round trip qdd{}", i + 1),
+            );
         }
     }
 }
@@ -174,27 +239,55 @@ fn c_forward_agrees_with_reference_and_round_trips() {
 #[test]
 fn c_model_checkpoints() {
     let p = Params::paper().to_array();
-    let states = [paper_state(0.0), paper_state(std::f64::consts::FRAC_PI_2), paper_state(2.0), State::nominal()];
+    let states = [
+        paper_state(0.0),
+        paper_state(std::f64::consts::FRAC_PI_2),
+        paper_state(2.0),
+        State::nominal(),
+    ];
     let want = [
         [8603.855443215, 4696.157586098, 4696.157586098],
         [8498.678683949, 2470.346309658, 7152.317121138],
         [8473.619479031, 2291.498561751, 7397.340424732],
         [8525.551092122, 4777.652493743, 4777.652493743],
     ];
-    let mut input: String = states.iter().map(|s| fmt_line('I', &[&p, &s.to_array()])).collect();
+    let mut input: String = states
+        .iter()
+        .map(|s| fmt_line('I', &[&p, &s.to_array()]))
+        .collect();
     let s0 = paper_state(0.0);
     input.push_str(&fmt_line('F', &[&p, &s0.q, &s0.qd, &[0.0; 3]]));
     let outs = run_driver(&input);
     for (k, w) in want.iter().enumerate() {
         for i in 0..3 {
-            assert!((outs[k][i] - w[i]).abs() < 1e-6, "C state {k}: F{} = {} expected {}", i + 1, outs[k][i], w[i]);
+            assert!(
+                (outs[k][i] - w[i]).abs() < 1e-6,
+                "C state {k}: F{} = {} expected {}",
+                i + 1,
+                outs[k][i],
+                w[i]
+            );
         }
     }
     for (i, l) in [0.36869987, 0.49172594, 0.49172594].iter().enumerate() {
         assert!((outs[0][3 + i] - l).abs() < 5e-9, "C L{}", i + 1);
     }
-    let m = [874.358083712, 0.0, -880.717133258, 480.047706725, 8357.200523449, 440.165063124, 480.047706725, -8357.200523449, 440.165063124];
+    let m = [
+        874.358083712,
+        0.0,
+        -880.717133258,
+        480.047706725,
+        8357.200523449,
+        440.165063124,
+        480.047706725,
+        -8357.200523449,
+        440.165063124,
+    ];
     for (k, v) in m.iter().enumerate() {
-        assert!((outs[4][3 + k] - v).abs() < 1e-6, "C M[{k}] = {} expected {v}", outs[4][3 + k]);
+        assert!(
+            (outs[4][3 + k] - v).abs() < 1e-6,
+            "C M[{k}] = {} expected {v}",
+            outs[4][3 + k]
+        );
     }
 }

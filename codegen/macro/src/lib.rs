@@ -84,11 +84,17 @@ impl Parse for Arg {
                     if !KERNEL_NAMES.contains(&s.as_str()) {
                         return Err(syn::Error::new(
                             n.span(),
-                            format!("unknown kernel `{s}`: expected one of {}", KERNEL_NAMES.join(", ")),
+                            format!(
+                                "unknown kernel `{s}`: expected one of {}",
+                                KERNEL_NAMES.join(", ")
+                            ),
                         ));
                     }
                     if out.contains(&s) {
-                        return Err(syn::Error::new(n.span(), format!("kernel `{s}` is listed twice")));
+                        return Err(syn::Error::new(
+                            n.span(),
+                            format!("kernel `{s}` is listed twice"),
+                        ));
                     }
                     out.push(s);
                 }
@@ -126,18 +132,28 @@ impl Parse for Args {
         }
         Ok(Args {
             math: math.unwrap_or(Math::Std),
-            kernels: kernels.unwrap_or_else(|| KERNEL_NAMES.iter().map(|s| s.to_string()).collect()),
+            kernels: kernels
+                .unwrap_or_else(|| KERNEL_NAMES.iter().map(|s| s.to_string()).collect()),
         })
     }
 }
 
 fn expand(args: Args) -> syn::Result<proc_macro2::TokenStream> {
-    let kernels: Vec<_> =
-        model::all_kernels().into_iter().filter(|k| args.kernels.contains(&k.name)).collect();
+    let kernels: Vec<_> = model::all_kernels()
+        .into_iter()
+        .filter(|k| args.kernels.contains(&k.name))
+        .collect();
     let mut src = String::new();
-    write_items(&kernels, args.math, &mut src)
-        .map_err(|_| syn::Error::new(proc_macro2::Span::call_site(), "rps3-codegen: formatting failed"))?;
+    write_items(&kernels, args.math, &mut src).map_err(|_| {
+        syn::Error::new(
+            proc_macro2::Span::call_site(),
+            "rps3-codegen: formatting failed",
+        )
+    })?;
     src.parse::<proc_macro2::TokenStream>().map_err(|e| {
-        syn::Error::new(proc_macro2::Span::call_site(), format!("rps3-codegen emitted invalid Rust: {e}"))
+        syn::Error::new(
+            proc_macro2::Span::call_site(),
+            format!("rps3-codegen emitted invalid Rust: {e}"),
+        )
     })
 }

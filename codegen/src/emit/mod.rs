@@ -38,10 +38,15 @@ pub(crate) fn name(k: &Kernel, id: NodeId, const_names: &[Option<usize>]) -> Str
         // top stays live across the whole kernel and is spilled (measured: about 250 fewer
         // instructions per inverse evaluation with gcc -O3).
         Node::Sym(s) => {
-            let (a, i) = k.locate_symbol(s).expect("verified: every symbol has an input");
+            let (a, i) = k
+                .locate_symbol(s)
+                .expect("verified: every symbol has an input");
             format!("{}[{}]", k.inputs[a].name, i)
         }
-        Node::Const(_) => format!("k{}", const_names[id.index()].expect("constants are declared")),
+        Node::Const(_) => format!(
+            "k{}",
+            const_names[id.index()].expect("constants are declared")
+        ),
         _ => format!("t{}", id.index()),
     }
 }
@@ -89,7 +94,12 @@ pub(crate) fn write_body(
     }
     for o in &k.outputs {
         for (i, &id) in o.nodes.iter().enumerate() {
-            writeln!(out, "{ind}{} /* {} */", store(&o.name, i, &nm(id)), o.labels[i])?;
+            writeln!(
+                out,
+                "{ind}{} /* {} */",
+                store(&o.name, i, &nm(id)),
+                o.labels[i]
+            )?;
         }
     }
     Ok(())

@@ -29,9 +29,21 @@ impl Rng {
 /// velocities and accelerations.
 pub fn random_state(r: &mut Rng) -> State {
     State {
-        q: [r.uniform(0.45, 0.58), r.uniform(-0.06, 0.06), r.uniform(-0.06, 0.06)],
-        qd: [r.uniform(-0.2, 0.2), r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3)],
-        qdd: [r.uniform(-1.0, 1.0), r.uniform(-1.0, 1.0), r.uniform(-1.0, 1.0)],
+        q: [
+            r.uniform(0.45, 0.58),
+            r.uniform(-0.06, 0.06),
+            r.uniform(-0.06, 0.06),
+        ],
+        qd: [
+            r.uniform(-0.2, 0.2),
+            r.uniform(-0.3, 0.3),
+            r.uniform(-0.3, 0.3),
+        ],
+        qdd: [
+            r.uniform(-1.0, 1.0),
+            r.uniform(-1.0, 1.0),
+            r.uniform(-1.0, 1.0),
+        ],
     }
 }
 
@@ -51,11 +63,11 @@ pub fn random_params(r: &mut Rng) -> Params {
         a[7] = a[5];
         a[10] = a[6];
         a[11] = a[9];
-        for k in 13..16 {
-            a[k] = r.uniform(-500.0, 500.0);
+        for v in &mut a[13..16] {
+            *v = r.uniform(-500.0, 500.0);
         }
-        for k in 16..19 {
-            a[k] = r.uniform(-50.0, 50.0);
+        for v in &mut a[16..19] {
+            *v = r.uniform(-50.0, 50.0);
         }
         // Leg 1 keeps x: its base and platform point may differ slightly.
         a[27] = r.uniform(-0.02, 0.02);
@@ -85,8 +97,15 @@ pub fn assert_close(got: f64, want: f64, rel: f64, scale: f64, what: &str) {
 /// of the group each output belongs to (forces, lengths, rates, accelerations, x/y,
 /// xd/yd, det JA), so that a component near zero is compared relative to its group.
 pub fn inverse_scales(want: &[f64; 17]) -> [f64; 17] {
-    let groups: [&[usize]; 7] =
-        [&[0, 1, 2], &[3, 4, 5], &[6, 7, 8], &[9, 10, 11], &[12, 13], &[14, 15], &[16]];
+    let groups: [&[usize]; 7] = [
+        &[0, 1, 2],
+        &[3, 4, 5],
+        &[6, 7, 8],
+        &[9, 10, 11],
+        &[12, 13],
+        &[14, 15],
+        &[16],
+    ];
     let mut s = [0.0; 17];
     for g in groups {
         let m = g.iter().map(|&i| want[i].abs()).fold(0.0, f64::max);
@@ -103,11 +122,20 @@ pub const INVERSE_NAMES: [&str; 17] = rps3_generated::INVERSE_OUT_NAMES;
 pub fn assert_inverse_close(got: &[f64; 17], want: &[f64; 17], rel: f64, case: &str) {
     let scales = inverse_scales(want);
     for i in 0..17 {
-        assert_close(got[i], want[i], rel, scales[i], &format!("{case}: {}", INVERSE_NAMES[i]));
+        assert_close(
+            got[i],
+            want[i],
+            rel,
+            scales[i],
+            &format!("{case}: {}", INVERSE_NAMES[i]),
+        );
     }
 }
 
 /// Workspace root (fixtures live in tests/fixtures).
 pub fn workspace_root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
