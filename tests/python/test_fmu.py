@@ -140,11 +140,17 @@ def test_inverse_defaults_reproduce_the_golden_paper_trajectory(fmu_dist):
     golden = load_csv(GOLDEN / "paper_trajectory.csv")
     t_end = float(golden["t"][-1])
     # Everything from the FMU: parameters, trajectory = 1, and the DefaultExperiment
-    # (0 .. 20 s by 0.01 s, the grid of `rpsgen solve --paper`).
+    # (0 .. 20 s; FMPy samples at most 1000 steps, so every second golden row).
     res = simulate_fmu(str(fmu_dist["inverse"]))
+    dt = float(golden["t"][1] - golden["t"][0])
+    rows = np.rint(res["time"] / dt).astype(int)
+    assert res["time"][-1] == pytest.approx(t_end) and len(res) > 500
+    np.testing.assert_allclose(res["time"], golden["t"][rows], rtol=0, atol=1e-9)
+    worst = assert_matches(res, golden, INVERSE_OUTPUTS, slice(None), rows, "paper trajectory")
+    # And on the golden file's own grid, every row.
+    res = simulate_fmu(str(fmu_dist["inverse"]), output_interval=dt)
     assert len(res) == len(golden["t"])
-    np.testing.assert_allclose(res["time"], golden["t"], rtol=0, atol=1e-9)
-    worst = assert_matches(res, golden, INVERSE_OUTPUTS, slice(None), slice(None), "paper trajectory")
+    worst = max(worst, assert_matches(res, golden, INVERSE_OUTPUTS, slice(None), slice(None), "paper trajectory, 0.01 s"))
     print(f"inverse FMU vs golden paper trajectory ({len(res)} rows, 0..{t_end} s): max rel. diff {worst:.3e}")
 
 
