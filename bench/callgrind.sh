@@ -5,7 +5,8 @@
 #   bash bench/callgrind.sh [N]          (N evaluations per run, default 20000)
 #
 # Rows: the generated C kernel (generated/c), the CasADi peer (target/peer, from
-# bench/peer/generate.sh; skipped with the reason when absent), the generated Rust kernel.
+# bench/peer/generate.sh; skipped with the reason when absent), the generated Rust kernel,
+# rps3_generated's safe API and the reference solver (bench/examples/callgrind_rust.rs).
 # The C kernels are compiled in their own translation unit with the flags the `cc` crate
 # uses for the criterion rows (-O3 ...), so they are not inlined into the driver loop.
 # callgrind counts only inside the kernel function (--toggle-collect), callees included
@@ -42,8 +43,10 @@ build() {
 
 # count EXE FUNCTION ARG N -> "inclusive self" instructions collected inside FUNCTION.
 count() {
-    local exe=$1 fn=$2 arg=$3 runs=$4 file="$out/callgrind.$(basename "$1").$3.$4.out"
-    valgrind --tool=callgrind --toggle-collect="$fn" --callgrind-out-file="$file" "$exe" "$arg" "$runs" >/dev/null 2>"$file.log"
+    local exe=$1 fn=$2 arg=$3 runs=$4 file="$out/callgrind.$(basename "${1// /-}").$3.$4.out"
+    # $exe may carry leading arguments (the Rust driver's row), hence unquoted.
+    # shellcheck disable=SC2086
+    valgrind --tool=callgrind --toggle-collect="$fn" --callgrind-out-file="$file" $exe "$arg" "$runs" >/dev/null 2>"$file.log"
     local total self
     total=$(awk '!done && /^(summary|totals):/ { print $2; done = 1 }' "$file")
     self=$(callgrind_annotate --inclusive=no --threshold=100 "$file" 2>/dev/null \
@@ -74,7 +77,11 @@ if [ -f "$peer/casadi_peer.c" ]; then
 else
     echo "casadi_c: missing: $peer/casadi_peer.c does not exist (run bash bench/peer/generate.sh)"
 fi
-row generated_rust_kernel "$target/release/examples/callgrind_rust" '*eval_inverse*' inverse
-row generated_rust_kernel "$target/release/examples/callgrind_rust" '*eval_forward*' forward
+rust="$target/release/examples/callgrind_rust"
+for k in inverse forward; do
+    row generated_rust_kernel "$rust kernel" "*eval_kernel_$k*" "$k"
+    row generated_rust "$rust api" "*eval_api_$k*" "$k"
+    row reference "$rust reference" "*eval_reference_$k*" "$k"
+done
 mv "$out/instructions.tsv.tmp" "$out/instructions.tsv"
 echo "(N = $n; $("$cc" --version | head -1); $(valgrind --version))"

@@ -1,57 +1,74 @@
-//! The Rust row of bench/callgrind.sh: calls the generated Rust kernel N times on the
-//! benchmark states through non-inlined wrappers, which callgrind counts with
-//! `--toggle-collect=*eval_inverse*` / `*eval_forward*`.
+//! The Rust rows of bench/callgrind.sh: calls one engine N times on the benchmark states
+//! through a non-inlined wrapper, `eval_<row>_<kernel>`, which callgrind counts with
+//! `--toggle-collect=*eval_<row>_<kernel>*`.
 //!
-//! `callgrind_rust inverse|forward N`
+//! `callgrind_rust kernel|api|reference inverse|forward N`
+//! (kernel: the raw generated kernel; api: rps3_generated's checked API; reference: rps3_reference)
 
 use std::hint::black_box;
 use std::process::exit;
 
 use rps3_bench::inputs::{states, FORCE, N_STATES};
-use rps3_model::Params;
+use rps3_model::{Params, State};
 
 #[inline(never)]
-fn eval_inverse(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
-    rps3_generated::inverse_kernel(p, s, out);
+fn eval_kernel_inverse(p: &[f64; 45], s: &State) -> f64 {
+    let mut out = [0.0; 17];
+    rps3_generated::inverse_kernel(p, &s.to_array(), &mut out);
+    // Every output is observed, or the inlined kernel would lose the unused ones.
+    black_box(&out)[0]
 }
 
 #[inline(never)]
-fn eval_forward(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], f: &[f64; 3], out: &mut [f64; 20]) {
-    rps3_generated::forward_kernel(p, q, qd, f, out);
+fn eval_kernel_forward(p: &[f64; 45], s: &State) -> f64 {
+    let mut out = [0.0; 20];
+    rps3_generated::forward_kernel(p, &s.q, &s.qd, &FORCE, &mut out);
+    black_box(&out)[0]
+}
+
+#[inline(never)]
+fn eval_api_inverse(p: &Params, s: &State) -> f64 {
+    black_box(rps3_generated::inverse_dynamics(p, s)).map_or(f64::NAN, |o| o.force[0])
+}
+
+#[inline(never)]
+fn eval_api_forward(p: &Params, s: &State) -> f64 {
+    black_box(rps3_generated::forward_dynamics(p, &s.q, &s.qd, &FORCE)).map_or(f64::NAN, |o| o.qdd[0])
+}
+
+#[inline(never)]
+fn eval_reference_inverse(p: &Params, s: &State) -> f64 {
+    black_box(rps3_reference::inverse_dynamics(p, s)).map_or(f64::NAN, |o| o.force[0])
+}
+
+#[inline(never)]
+fn eval_reference_forward(p: &Params, s: &State) -> f64 {
+    black_box(rps3_reference::forward_dynamics(p, &s.q, &s.qd, &FORCE)).map_or(f64::NAN, |o| o.qdd[0])
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = || -> ! {
-        eprintln!("usage: callgrind_rust inverse|forward N");
+        eprintln!("usage: callgrind_rust kernel|api|reference inverse|forward N");
         exit(2)
     };
-    let n: usize = match args.get(2).map(|s| s.parse()) {
-        Some(Ok(n)) => n,
+    if args.len() != 4 {
+        usage();
+    }
+    let n: usize = args[3].parse().unwrap_or_else(|_| usage());
+    let params = Params::paper();
+    let flat = params.to_array();
+    let st = states();
+    let eval: Box<dyn Fn(&State) -> f64> = match (args[1].as_str(), args[2].as_str()) {
+        ("kernel", "inverse") => Box::new(|s| eval_kernel_inverse(black_box(&flat), s)),
+        ("kernel", "forward") => Box::new(|s| eval_kernel_forward(black_box(&flat), s)),
+        ("api", "inverse") => Box::new(|s| eval_api_inverse(black_box(&params), s)),
+        ("api", "forward") => Box::new(|s| eval_api_forward(black_box(&params), s)),
+        ("reference", "inverse") => Box::new(|s| eval_reference_inverse(black_box(&params), s)),
+        ("reference", "forward") => Box::new(|s| eval_reference_forward(black_box(&params), s)),
         _ => usage(),
     };
-    let p = Params::paper().to_array();
-    let st: Vec<[f64; 9]> = states().iter().map(|s| s.to_array()).collect();
-    let mut sum = 0.0;
-    match args[1].as_str() {
-        "inverse" => {
-            let mut out = [0.0; 17];
-            for k in 0..n {
-                eval_inverse(black_box(&p), black_box(&st[k % N_STATES]), &mut out);
-                sum += out[0];
-            }
-        }
-        "forward" => {
-            let mut out = [0.0; 20];
-            for k in 0..n {
-                let s = &st[k % N_STATES];
-                let (q, qd) = ([s[0], s[1], s[2]], [s[3], s[4], s[5]]);
-                eval_forward(black_box(&p), &q, &qd, black_box(&FORCE), &mut out);
-                sum += out[0];
-            }
-        }
-        _ => usage(),
-    }
+    let sum: f64 = (0..n).map(|k| eval(black_box(&st[k % N_STATES]))).sum();
     // Printing the sum keeps the calls observable.
     println!("{sum:e}");
 }

@@ -1,0 +1,98 @@
+"""Prints the table of docs/benchmarks.md from one bench run: criterion medians
+($TARGET/criterion/<group>/<row>/new/estimates.json) and callgrind counts
+($TARGET/callgrind/instructions.tsv). Usage: table.py TARGET_DIR (bench/run.sh calls it)."""
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+ROWS = [
+    ("reference", "reference solver (rps3-reference)"),
+    ("generated_rust", "generated Rust, safe API (rps3-generated)"),
+    ("generated_rust_kernel", "generated Rust, raw kernel"),
+    ("generated_c_kernel", "generated C kernel (cc -O3)"),
+    ("casadi_c", "CasADi 3.8 SX + CSE, C (cc -O3)"),
+]
+GROUPS = [("inverse", "inverse_dynamics"), ("forward", "forward_dynamics")]
+
+
+def median_ns(target, group, row):
+    path = os.path.join(target, "criterion", group, row, "new", "estimates.json")
+    try:
+        with open(path) as f:
+            return json.load(f)["median"]["point_estimate"]
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def instructions(target):
+    counts = {}
+    path = os.path.join(target, "callgrind", "instructions.tsv")
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                row, kernel, per, self_ = line.rstrip("\n").split("\t")
+                counts[(row, kernel)] = (int(per), int(self_))
+    return counts
+
+
+def fmt_ns(x):
+    return "—" if x is None else (f"{x:,.0f}" if x >= 100 else f"{x:.1f}")
+
+
+def ratio(a, b):
+    return "—" if a is None or b is None else f"{a / b:.2f}x"
+
+
+def machine():
+    cpu = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    cc = subprocess.run(["cc", "--version"], capture_output=True, text=True).stdout.splitlines()[:1]
+    rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
+    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; {rustc}; {cc[0] if cc else 'cc ?'}"
+
+
+def main():
+    target = sys.argv[1]
+    counts = instructions(target)
+    print(f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {machine()}; "
+          f"load average at the end {os.getloadavg()[0]:.1f}.")
+    print()
+    for kernel, group in GROUPS:
+        ref = median_ns(target, group, "reference")
+        peer = median_ns(target, group, "casadi_c")
+        peer_ir = counts.get(("casadi_c", kernel), (None, None))[0]
+        ref_ir = counts.get(("reference", kernel), (None, None))[0]
+        print(f"**{group}** (one evaluation; speed-up = how many times faster)")
+        print()
+        print("| row | ns/eval (median) | speed-up vs reference | speed-up vs CasADi "
+              "| instructions/eval | instructions / CasADi's | instructions / reference's |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        for row, label in ROWS:
+            ns = median_ns(target, group, row)
+            ir = counts.get((row, kernel))
+            if ir is None:
+                ir_s = "—"
+            elif ir[1] > 100:
+                # A kernel: its own code, the rest is libm's sin and cos.
+                ir_s = f"{ir[0]:,} (own code {ir[1]:,})"
+            else:
+                ir_s = f"{ir[0]:,}"
+            ir_peer = "—" if ir is None or peer_ir is None else f"{ir[0] / peer_ir:.2f}"
+            ir_ref = "—" if ir is None or ref_ir is None else f"{ir[0] / ref_ir:.3f}"
+            print(f"| {label} | {fmt_ns(ns)} | {ratio(ref, ns)} | {ratio(peer, ns)} | {ir_s} | {ir_peer} | {ir_ref} |")
+        print()
+
+
+if __name__ == "__main__":
+    main()
