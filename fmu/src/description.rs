@@ -214,3 +214,53 @@ pub fn documentation(kind: FmuKind, params: &Params) -> String {
     let _ = writeln!(h, "</table>\n</body></html>");
     h
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variables::Causality;
+
+    fn h2() -> Params {
+        Params::parse(include_str!("../../params/h2.toml"), rps3_model::Format::Toml, "h2.toml").unwrap()
+    }
+
+    #[test]
+    fn the_guid_is_a_hash_of_the_description() {
+        let p = Params::paper();
+        let (inv, fwd) = (guid(FmuKind::Inverse, &p), guid(FmuKind::Forward, &p));
+        assert_ne!(inv, fwd);
+        assert_ne!(inv, guid(FmuKind::Inverse, &h2()), "other start values, other GUID");
+        assert_eq!(inv, guid(FmuKind::Inverse, &Params::paper()), "deterministic");
+        let xml = model_description(FmuKind::Inverse, &p);
+        assert!(xml.contains(&format!(r#"guid="{inv}""#)) && !xml.contains(GUID_PLACEHOLDER));
+    }
+
+    #[test]
+    fn variables_are_unique_and_parameters_carry_the_file_values() {
+        for kind in FmuKind::ALL {
+            let vars = table(kind, &h2());
+            let mut names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), vars.len(), "{kind:?}: duplicate names");
+            let flat = h2().to_array();
+            for v in &vars {
+                if let Role::Model(i) = v.role {
+                    assert_eq!(v.name, rps3_model::PARAM_NAMES[i]);
+                    assert_eq!(v.start, Some(flat[i]));
+                }
+                assert_eq!(v.start.is_some(), v.causality != Causality::Output, "{}", v.name);
+            }
+        }
+    }
+
+    #[test]
+    fn forward_force_inputs_start_at_the_forces_that_hold_the_start_state() {
+        let p = Params::paper();
+        let vars = table(FmuKind::Forward, &p);
+        let f: Vec<f64> = (1..=3).map(|i| vars.iter().find(|v| v.name == format!("F{i}")).unwrap().start.unwrap()).collect();
+        let s = crate::variables::default_start_state();
+        let qdd = crate::model::accel(&p, &[s[0], s[1], s[2]], &[s[3], s[4], s[5]], &[f[0], f[1], f[2]]).unwrap();
+        assert!(qdd.iter().all(|a| a.abs() < 1e-9), "{qdd:?}");
+    }
+}

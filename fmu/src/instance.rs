@@ -253,7 +253,7 @@ impl Instance {
             return Err(format!("fmi2SetupExperiment: startTime = {start}: expected a finite time"));
         }
         if let Some(stop) = stop {
-            if !(stop >= start) {
+            if stop.is_nan() || stop < start {
                 return Err(format!("fmi2SetupExperiment: stopTime = {stop}: expected a time >= startTime = {start}"));
             }
         }

@@ -3,6 +3,8 @@
 //! function checks this first.
 
 /// The states of an instance. `StepInProgress` is never entered: steps are synchronous.
+// The variant names are the standard's state names (InitializationMode included).
+#[allow(clippy::enum_variant_names)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Mode {

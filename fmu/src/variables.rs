@@ -201,8 +201,8 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             }
             v.push(real("integrator_step", Causality::Parameter, "s", "largest RK4 step inside fmi2DoStep (the last one is shortened to land on the communication point)".into(), Some(DEFAULT_INTEGRATOR_STEP), Role::IntegratorStep));
             let hold = crate::model::holding_forces(params, &start);
-            for i in 0..3 {
-                v.push(real(format!("F{}", i + 1), Causality::Input, "N", format!("actuator force of leg {} along the leg, positive extends it", i + 1), Some(hold[i]), Role::Force(i)));
+            for (i, f) in hold.into_iter().enumerate() {
+                v.push(real(format!("F{}", i + 1), Causality::Input, "N", format!("actuator force of leg {} along the leg, positive extends it", i + 1), Some(f), Role::Force(i)));
             }
             for i in 0..9 {
                 v.push(real(STATE_NAMES[i], Causality::Output, Q_UNITS[i], state_description(i), None, Role::Out(Output::State(i))));
