@@ -166,13 +166,24 @@ pub unsafe extern "C" fn fmi2Instantiate(
         }
         let Some(guid) = string(fmu_guid) else { return fail("fmuGUID is NULL".into()) };
         let resources = string(fmu_resource_location);
-        let (params, source) = match crate::resources::load_params(resources.as_deref()) {
+        let res = match crate::resources::load(resources.as_deref()) {
             Ok(found) => found,
             Err(e) => return fail(e),
         };
-        let Some(kind) = crate::FmuKind::ALL.into_iter().find(|k| crate::guid(*k, &params) == guid) else {
-            let known: Vec<String> = crate::FmuKind::ALL.iter().map(|k| format!("{} {}", k.model_identifier(), crate::guid(*k, &params))).collect();
-            return fail(format!("fmuGUID {guid} is not one of this binary's models with the parameters of {source} ({})", known.join(", ")));
+        let (params, source) = (res.params, res.source);
+        let kind = match res.model {
+            // The archive records the model it was written for and the GUID of its description.
+            Some((kind, recorded)) if recorded == guid => kind,
+            Some((kind, recorded)) => {
+                return fail(format!("fmuGUID {guid} does not match the GUID {recorded} that this {} archive was written with", kind.model_identifier()))
+            }
+            None => match crate::FmuKind::ALL.into_iter().find(|k| crate::guid(*k, &params) == guid) {
+                Some(kind) => kind,
+                None => {
+                    let known: Vec<String> = crate::FmuKind::ALL.iter().map(|k| format!("{} {}", k.model_identifier(), crate::guid(*k, &params))).collect();
+                    return fail(format!("fmuGUID {guid} is not one of this binary's models with the parameters of {source} ({})", known.join(", ")));
+                }
+            },
         };
         let inst = Instance::new(kind, &params, CString::new(name).ok()?, callbacks, logging_on != FMI2_FALSE);
         inst.log.call(|| format!("fmi2Instantiate: {} with parameters from {source}", kind.model_identifier()));

@@ -3,8 +3,10 @@
 //! `fmi2DoStep`).
 //!
 //! One shared library (this crate's cdylib) serves both models; `fmi2Instantiate` tells
-//! them apart by the GUID, which is a hash of the model description. The rlib side offers
-//! the packager: [`write_fmu`] builds an archive around the shared library.
+//! them apart by the GUID, which is a hash of the model description (recorded in the
+//! archive's `resources/model.txt`, next to the parameters in `resources/params.toml`).
+//! The rlib side offers the packager: [`write_fmu`] builds an archive around the shared
+//! library.
 //!
 //! Code map: `fmi2` (the C types), `variables` (the one table of variables), `description`
 //! (XML, GUID, HTML from that table), `model` (dynamics and RK4), `instance` (values and
@@ -32,7 +34,7 @@ pub mod variables;
 
 pub use description::{documentation, guid, model_description, LOG_CATEGORIES};
 pub use package::write_fmu;
-pub use resources::PARAMS_FILE;
+pub use resources::{MODEL_FILE, PARAMS_FILE};
 
 /// The two models the shared library implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -1,5 +1,5 @@
 //! Writing an `.fmu` archive: `modelDescription.xml`, `binaries/linux64/<id>.so`,
-//! `documentation/index.html` and `resources/params.toml`.
+//! `documentation/index.html`, `resources/params.toml` and `resources/model.txt`.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -8,9 +8,9 @@ use rps3_model::Params;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
 
-use crate::resources::PARAMS_FILE;
+use crate::resources::{model_record, MODEL_FILE, PARAMS_FILE};
 use crate::variables::table;
-use crate::{documentation, model_description, FmuKind};
+use crate::{documentation, guid, model_description, FmuKind};
 
 /// Writes the FMU of `kind` to `out`, with `shared_lib` (the cdylib of this crate) as its
 /// binary and the start values from `params`.
@@ -49,6 +49,7 @@ fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, path: &Path) -> io:
         (format!("binaries/linux64/{id}.so"), lib.to_vec(), binary),
         ("documentation/index.html".into(), documentation(kind, params).into_bytes(), text),
         (format!("resources/{PARAMS_FILE}"), params.get().to_toml_string().into_bytes(), text),
+        (format!("resources/{MODEL_FILE}"), model_record(kind, &guid(kind, params)).into_bytes(), text),
     ];
     for (name, bytes, options) in entries {
         zip.start_file(name, options).map_err(io::Error::other)?;

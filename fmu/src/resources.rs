@@ -1,15 +1,50 @@
 //! The FMU's `resources/` folder: the parameter file the archive was built with.
 //!
 //! One shared library serves every parameter set: `write_fmu` stores the parameters as
-//! `resources/params.toml`, and `fmi2Instantiate` reads them back from the resource
-//! location the importer passes (a `file:` URI), then checks the GUID against them.
+//! `resources/params.toml` and the model's identity as `resources/model.txt`
+//! (`<modelIdentifier> <guid>`), and `fmi2Instantiate` reads both back from the resource
+//! location the importer passes (a `file:` URI).
+//!
+//! The GUID is recorded rather than recomputed at instantiation because the description
+//! holds computed start values (the holding forces), which another machine's libm could
+//! round differently by an ulp; the archive's own record cannot disagree with itself.
 
 use std::path::PathBuf;
 
 use rps3_model::{Format, Params};
 
+use crate::FmuKind;
+
 /// File name of the parameters inside `resources/`.
 pub const PARAMS_FILE: &str = "params.toml";
+/// File name of the model's identity inside `resources/`.
+pub const MODEL_FILE: &str = "model.txt";
+
+/// What an instance learns from its resource location.
+pub struct Resources {
+    pub params: Params,
+    /// Where the parameters came from, for messages.
+    pub source: String,
+    /// The model and GUID the archive was written for, when it says so.
+    pub model: Option<(FmuKind, String)>,
+}
+
+/// The text of `resources/model.txt`.
+pub fn model_record(kind: FmuKind, guid: &str) -> String {
+    format!("{} {guid}\n", kind.model_identifier())
+}
+
+fn parse_model_record(text: &str, shown: &str) -> Result<(FmuKind, String), String> {
+    let mut words = text.split_whitespace();
+    let (Some(id), Some(guid), None) = (words.next(), words.next(), words.next()) else {
+        return Err(format!("{shown}: expected one line \"<modelIdentifier> <guid>\""));
+    };
+    let kind = FmuKind::ALL
+        .into_iter()
+        .find(|k| k.model_identifier() == id)
+        .ok_or_else(|| format!("{shown}: unknown modelIdentifier {id:?} (expected RPS3InverseDynamics or RPS3ForwardDynamics)"))?;
+    Ok((kind, guid.to_string()))
+}
 
 /// The path of a `file:` URI (`file:///p`, `file://localhost/p`, `file:/p`), percent-decoded.
 pub fn path_of_uri(uri: &str) -> Result<PathBuf, String> {
@@ -41,18 +76,28 @@ pub fn path_of_uri(uri: &str) -> Result<PathBuf, String> {
 
 /// The parameters for an instance and where they came from: `resources/params.toml` when
 /// the importer gives a resource location that has it, otherwise the embedded paper robot.
-pub fn load_params(location: Option<&str>) -> Result<(Params, String), String> {
+pub fn load(location: Option<&str>) -> Result<Resources, String> {
+    let paper = |why: String| Resources { params: Params::paper(), source: format!("the embedded paper robot ({why})"), model: None };
     let Some(uri) = location.filter(|l| !l.is_empty()) else {
-        return Ok((Params::paper(), "the embedded paper robot (no fmuResourceLocation)".into()));
+        return Ok(paper("no fmuResourceLocation".into()));
     };
-    let file = path_of_uri(uri)?.join(PARAMS_FILE);
+    let dir = path_of_uri(uri)?;
+    let file = dir.join(PARAMS_FILE);
     if !file.is_file() {
-        return Ok((Params::paper(), format!("the embedded paper robot ({} not found)", file.display())));
+        return Ok(paper(format!("{} not found", file.display())));
     }
     let shown = file.display().to_string();
     let text = std::fs::read_to_string(&file).map_err(|e| format!("{shown}: cannot read: {e}"))?;
     let params = Params::parse(&text, Format::Toml, &shown).map_err(|e| e.to_string())?;
-    Ok((params, shown))
+    let record = dir.join(MODEL_FILE);
+    let model = if record.is_file() {
+        let shown = record.display().to_string();
+        let text = std::fs::read_to_string(&record).map_err(|e| format!("{shown}: cannot read: {e}"))?;
+        Some(parse_model_record(&text, &shown)?)
+    } else {
+        None
+    };
+    Ok(Resources { params, source: shown, model })
 }
 
 #[cfg(test)]
@@ -71,6 +116,14 @@ mod tests {
         }
         assert!(path_of_uri("http://example/x").unwrap_err().contains("expected a file: URI"));
         assert!(path_of_uri("file:///x%zz").unwrap_err().contains("malformed percent escape"));
+    }
+
+    #[test]
+    fn model_records_round_trip_and_bad_ones_are_named() {
+        let text = model_record(FmuKind::Forward, "{abc}");
+        assert_eq!(parse_model_record(&text, "m").unwrap(), (FmuKind::Forward, "{abc}".to_string()));
+        assert!(parse_model_record("RPS3Other {x}", "m").unwrap_err().contains("unknown modelIdentifier \"RPS3Other\""));
+        assert!(parse_model_record("", "m.txt").unwrap_err().starts_with("m.txt: expected one line"));
     }
 
     #[test]

@@ -430,6 +430,17 @@ fn parameters_come_from_the_resources_folder() {
     i.init();
     assert_eq!(i.get(&["platform.mass"]), vec![2100.0]);
     assert_close(&i.get(&INVERSE_OUTPUTS), &reference(&h2, &paper_state(0.0)), 1e-12, "h2 at t = 0");
+    // With the archive's record of model and GUID, that record decides.
+    let recorded = rps3_fmu::guid(Forward, &h2);
+    std::fs::write(dir.join(rps3_fmu::MODEL_FILE), format!("RPS3ForwardDynamics {recorded}\n")).unwrap();
+    let f = Inst::with(Forward, &recorded, Some(&uri), false).unwrap();
+    f.init();
+    assert_eq!(f.get(&["platform.mass"]), vec![2100.0]);
+    let refused = Inst::with(Inverse, &rps3_fmu::guid(Inverse, &h2), Some(&uri), false).err().unwrap();
+    assert!(refused.contains("logStatusError", &format!("does not match the GUID {recorded} that this RPS3ForwardDynamics archive was written with")), "{}", refused.dump());
+    std::fs::write(dir.join(rps3_fmu::MODEL_FILE), "garbage").unwrap();
+    let refused = Inst::with(Forward, &recorded, Some(&uri), false).err().unwrap();
+    assert!(refused.contains("logStatusError", "model.txt: expected one line"), "{}", refused.dump());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

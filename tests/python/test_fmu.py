@@ -263,13 +263,15 @@ def test_archive_layout_and_documentation(fmu_dist, kind, model):
     with zipfile.ZipFile(fmu_dist[kind]) as z:
         names = set(z.namelist())
         assert names == {"modelDescription.xml", f"binaries/linux64/{model}.so", "documentation/index.html",
-                         "resources/params.toml"}, names
+                         "resources/params.toml", "resources/model.txt"}, names
         doc = html.unescape(z.read("documentation/index.html").decode())
+        record = z.read("resources/model.txt").decode().split()
     md = read_model_description(fmu_dist[kind])
     assert md.coSimulation.modelIdentifier == model and md.modelExchange is None
     assert md.generationTool.startswith("rpsgen ")
     assert re.fullmatch(r"\{[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}\}", md.guid)
     assert md.guid in doc
+    assert record == [model, md.guid]
     assert md.defaultExperiment.startTime == "0.0" or float(md.defaultExperiment.startTime) == 0.0
     for v in md.modelVariables:
         assert f"<td>{v.name}</td>" in doc, f"{v.name} missing from documentation/index.html"

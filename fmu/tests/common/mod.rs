@@ -14,22 +14,33 @@ use rps3_fmu::FmuKind;
 pub type C = *mut c_void;
 pub type St = Fmi2Status;
 
-/// The shared library, brought up to date first: cargo builds only the rlib of this crate
-/// for its integration tests, so the cdylib is built explicitly.
+/// The shared library under test: $RPS3_FMU_LIB when set (a runner that has just built
+/// it), otherwise built here with `cargo build -p rps3-fmu --lib`.
+///
+/// Cargo builds only the rlib of this crate for its integration tests, so the cdylib is
+/// built explicitly, into a target folder of its own (`<target>/rps3-fmu-cdylib`): built
+/// in the same folder it would replace the rlib that the doctests link against next.
 pub fn library_path() -> PathBuf {
     static PATH: OnceLock<PathBuf> = OnceLock::new();
     PATH.get_or_init(|| {
+        if let Some(given) = std::env::var_os("RPS3_FMU_LIB") {
+            let lib = PathBuf::from(given);
+            assert!(lib.is_file(), "RPS3_FMU_LIB={} is not a file", lib.display());
+            return lib;
+        }
         let exe = std::env::current_exe().expect("test executable path");
-        // target/<profile>/deps/<test> -> target/<profile>
-        let dir = exe.parent().and_then(|p| p.parent()).expect("target folder").to_path_buf();
+        // <target>/<profile>/deps/<test>
+        let profile_dir = exe.parent().and_then(|p| p.parent()).expect("target folder");
+        let release = profile_dir.file_name().is_some_and(|n| n == "release");
+        let target = profile_dir.parent().expect("target root").join("rps3-fmu-cdylib");
         let mut cmd = std::process::Command::new(env!("CARGO"));
-        cmd.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR"));
-        if dir.file_name().is_some_and(|n| n == "release") {
+        cmd.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR")).env("CARGO_TARGET_DIR", &target);
+        if release {
             cmd.arg("--release");
         }
         let status = cmd.status().expect("run cargo build for the cdylib");
         assert!(status.success(), "cargo build -p rps3-fmu --lib failed");
-        let lib = dir.join("librps3_fmu.so");
+        let lib = target.join(if release { "release" } else { "debug" }).join("librps3_fmu.so");
         assert!(lib.is_file(), "{} was not built", lib.display());
         lib
     })
