@@ -64,15 +64,25 @@ pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
     a
 }
 
+/// Whether every value is finite, without early exits (the common case is all finite;
+/// only then is the slower, naming check skipped).
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
+}
+
 /// Inverse dynamics of one state: the actuator forces and the leg kinematics.
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
     let sa = s.to_array();
     let mut out = [0.0; 17];
     inverse_kernel(&flat_params(p), &sa, &mut out);
-    check_finite(&sa, &STATE_NAMES)?;
+    if !all_finite(&sa) {
+        check_finite(&sa, &STATE_NAMES)?;
+    }
     let o = InverseOutput::from_array(&out);
     check_pose(o.det_ja, &o.leg_len)?;
-    check_output(&out, &INVERSE_OUT_NAMES)?;
+    if !all_finite(&out) {
+        check_output(&out, &INVERSE_OUT_NAMES)?;
+    }
     Ok(o)
 }
 

@@ -291,3 +291,40 @@ fn c_model_checkpoints() {
         );
     }
 }
+
+#[test]
+fn c_h2_fixtures() {
+    let root = workspace_root().join("tests/fixtures");
+    let p = Params::load(root.join("h2.toml")).unwrap().to_array();
+    let read = |name: &str| -> Vec<Vec<f64>> {
+        let text = std::fs::read_to_string(root.join(name)).unwrap();
+        text.lines()
+            .skip(1)
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+            .collect()
+    };
+    let states = read("h2_states.csv");
+    let expected = read("h2_expected.csv");
+    assert!(states.len() >= 40 && states.len() == expected.len());
+    let input: String = states
+        .iter()
+        .map(|row| fmt_line('I', &[&p, &row[1..10]]))
+        .collect();
+    let outs = run_driver(&input);
+    for ((row, e), o) in states.iter().zip(&expected).zip(&outs) {
+        // Columns t, F1..F3, L1..L3, x, y; kernel outputs F 0..3, L 3..6, x 12, y 13.
+        let got = [o[0], o[1], o[2], o[3], o[4], o[5], o[12], o[13]];
+        let fscale = e[1..4].iter().map(|v| v.abs()).fold(0.0, f64::max);
+        for k in 0..8 {
+            let scale = if k < 3 { fscale } else { 1.0 };
+            assert_close(
+                got[k],
+                e[k + 1],
+                1e-9,
+                scale,
+                &format!("C h2 t = {}: column {}", row[0], k + 1),
+            );
+        }
+    }
+}
