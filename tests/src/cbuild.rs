@@ -192,8 +192,13 @@ pub fn work_dir(name: &str) -> Result<PathBuf, String> {
 }
 
 /// Runs a built program; returns its standard output, or an error with both outputs.
+///
+/// `cargo test` puts `<target>/debug/deps` on `LD_LIBRARY_PATH`, and that directory holds
+/// the debug `librps3.so` that rps3-tests links as a dependency; the loader searches
+/// `LD_LIBRARY_PATH` before the program's run path, so the variable is removed: a program
+/// linked against the release library must run against it.
 pub fn run(program: &Path, args: &[&Path]) -> Result<String, String> {
-    let out = Command::new(program)
+    let out = command(program)
         .args(args)
         .output()
         .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
@@ -207,4 +212,14 @@ pub fn run(program: &Path, args: &[&Path]) -> Result<String, String> {
         ));
     }
     Ok(stdout)
+}
+
+/// A command for a built C program, with the library search path of `cargo test` removed
+/// (see [`run`]).
+pub fn command(program: &Path) -> Command {
+    let mut cmd = Command::new(program);
+    cmd.env_remove("LD_LIBRARY_PATH")
+        .env_remove("DYLD_LIBRARY_PATH")
+        .env_remove("DYLD_FALLBACK_LIBRARY_PATH");
+    cmd
 }

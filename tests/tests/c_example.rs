@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use rps3_tests::cbuild::{ffi_artifacts, run, work_dir, CProgram, Link, STRICT_C_FLAGS};
+use rps3_tests::cbuild::{command, ffi_artifacts, run, work_dir, CProgram, Link, STRICT_C_FLAGS};
 
 fn example_c() -> PathBuf {
     rps3_tests::repo_root()
@@ -58,7 +58,7 @@ fn example_runs_against_both_libraries() {
 
         // A missing file: exit status 1, and the message names the file and the status.
         let missing = dir.join("missing.toml");
-        let out = Command::new(&exe).arg(&missing).output().unwrap();
+        let out = command(&exe).arg(&missing).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{stderr}");
         assert!(
