@@ -32,30 +32,44 @@ fn row(cfg: &str, env_missing: &str, name: &str, source: PathBuf, missing_reason
 }
 
 fn main() {
-    let manifest = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
-    let root = manifest.parent().expect("bench/ is inside the workspace").to_path_buf();
+    let manifest =
+        PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
+    let root = manifest
+        .parent()
+        .expect("bench/ is inside the workspace")
+        .to_path_buf();
 
     // RPS3_KERNEL_C_DIR times another emission of the C kernel (e.g. `rpsgen emit c --out
     // DIR` of a modified generator) against the same rows.
     println!("cargo:rerun-if-env-changed=RPS3_KERNEL_C_DIR");
-    let kernel_dir = env::var_os("RPS3_KERNEL_C_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("generated/c"));
+    let kernel_dir = env::var_os("RPS3_KERNEL_C_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("generated/c"));
     let kernel = kernel_dir.join("rps3_kernels.c");
     row(
         "rps3_c_kernel",
         "RPS3_C_KERNEL_MISSING",
         "rps3_kernels",
         kernel.clone(),
-        format!("{} does not exist (run `cargo run -p rpsgen -- emit c --out generated/c`)", kernel.display()),
+        format!(
+            "{} does not exist (run `cargo run -p rpsgen -- emit c --out generated/c`)",
+            kernel.display()
+        ),
     );
 
     println!("cargo:rerun-if-env-changed=RPS3_PEER_DIR");
-    let peer_dir = env::var_os("RPS3_PEER_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target/peer"));
+    let peer_dir = env::var_os("RPS3_PEER_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target/peer"));
     let peer = peer_dir.join("casadi_peer.c");
     row(
         "rps3_casadi_peer",
         "RPS3_CASADI_PEER_MISSING",
         "casadi_peer",
         peer.clone(),
-        format!("{} does not exist (run `bash bench/peer/generate.sh`, which needs python3 and PyPI)", peer.display()),
+        format!(
+            "{} does not exist (run `bash bench/peer/generate.sh`, which needs python3 and PyPI)",
+            peer.display()
+        ),
     );
 }

@@ -6,6 +6,7 @@
 # 1. bench/peer/generate.sh makes the CasADi peer (needs python3 and PyPI; if it fails the
 #    CasADi row is reported missing and the rest still runs);
 # 2. cargo bench -p rps3-bench: criterion, every row checked against the reference first;
+#    then the interleaved run (benches/interleaved.rs): ratios robust to a noisy machine;
 # 3. bench/callgrind.sh: instructions per evaluation;
 # 4. bench/table.py: the markdown table (printed, and written to $TARGET/bench-table.md).
 set -euo pipefail
@@ -16,6 +17,7 @@ cd "$root"
 bash bench/peer/generate.sh || echo "warning: CasADi peer not generated; its row will be missing" >&2
 cargo bench -p rps3-bench --bench engines 2>&1 | tee "$target/bench-criterion.log" \
     | grep -E '^(checked|missing|error)|time:|^(inverse|forward)_dynamics/'
+cargo bench -p rps3-bench --bench interleaved 2>&1 | tee "$target/bench-interleaved.log" | grep -vE '^\s*(Compiling|Finished|Running)'
 bash bench/callgrind.sh
 python3 bench/table.py "$target" | tee "$target/bench-table.md.tmp"
 mv "$target/bench-table.md.tmp" "$target/bench-table.md"

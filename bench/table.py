@@ -1,6 +1,6 @@
-"""Prints the table of docs/benchmarks.md from one bench run: criterion medians
-($TARGET/criterion/<group>/<row>/new/estimates.json) and callgrind counts
-($TARGET/callgrind/instructions.tsv). Usage: table.py TARGET_DIR (bench/run.sh calls it)."""
+"""Prints the tables of docs/benchmarks.md from one bench run: criterion medians
+($TARGET/criterion/<group>/<row>/new/estimates.json), the interleaved run
+($TARGET/interleaved.tsv) and callgrind counts ($TARGET/callgrind/instructions.tsv). Usage: table.py TARGET_DIR (bench/run.sh calls it)."""
 
 import json
 import os
@@ -62,36 +62,61 @@ def machine():
     return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}; {rustc}; {cc[0] if cc else 'cc ?'}"
 
 
+def interleaved(target):
+    rows = {}
+    path = os.path.join(target, "interleaved.tsv")
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                group, row, ns, vs_ref, vs_peer = line.rstrip("\n").split("\t")
+                num = lambda x: None if x == "-" else float(x)
+                rows[(group, row)] = (float(ns), num(vs_ref), num(vs_peer))
+    return rows
+
+
+def x(v):
+    return "—" if v is None else f"{v:.2f}x"
+
+
 def main():
     target = sys.argv[1]
     counts = instructions(target)
+    inter = interleaved(target)
     print(f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {machine()}; "
           f"load average at the end {os.getloadavg()[0]:.1f}.")
     print()
+    print("Time per evaluation (speed-up = how many times faster than the reference / the CasADi peer):")
+    print()
+    print("| group | row | criterion median ns | vs reference | vs CasADi "
+          "| interleaved median ns | vs reference | vs CasADi |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
     for kernel, group in GROUPS:
         ref = median_ns(target, group, "reference")
         peer = median_ns(target, group, "casadi_c")
-        peer_ir = counts.get(("casadi_c", kernel), (None, None))[0]
-        ref_ir = counts.get(("reference", kernel), (None, None))[0]
-        print(f"**{group}** (one evaluation; speed-up = how many times faster)")
-        print()
-        print("| row | ns/eval (median) | speed-up vs reference | speed-up vs CasADi "
-              "| instructions/eval | instructions / CasADi's | instructions / reference's |")
-        print("|---|---:|---:|---:|---:|---:|---:|")
         for row, label in ROWS:
             ns = median_ns(target, group, row)
+            i_ns, i_ref, i_peer = inter.get((group, row), (None, None, None))
+            print(f"| {kernel} | {label} | {fmt_ns(ns)} | {ratio(ref, ns)} | {ratio(peer, ns)} "
+                  f"| {fmt_ns(i_ns)} | {x(i_ref)} | {x(i_peer)} |")
+    print()
+    print("Instructions per evaluation (callgrind; in parentheses the kernel's own code, the rest is libm's sin/cos):")
+    print()
+    print("| group | row | instructions/eval | / CasADi's | / reference's |")
+    print("|---|---|---:|---:|---:|")
+    for kernel, group in GROUPS:
+        peer_ir = counts.get(("casadi_c", kernel), (None, None))[0]
+        ref_ir = counts.get(("reference", kernel), (None, None))[0]
+        for row, label in ROWS:
             ir = counts.get((row, kernel))
             if ir is None:
                 ir_s = "—"
             elif ir[1] > 100:
-                # A kernel: its own code, the rest is libm's sin and cos.
-                ir_s = f"{ir[0]:,} (own code {ir[1]:,})"
+                ir_s = f"{ir[0]:,} ({ir[1]:,})"
             else:
                 ir_s = f"{ir[0]:,}"
             ir_peer = "—" if ir is None or peer_ir is None else f"{ir[0] / peer_ir:.2f}"
             ir_ref = "—" if ir is None or ref_ir is None else f"{ir[0] / ref_ir:.3f}"
-            print(f"| {label} | {fmt_ns(ns)} | {ratio(ref, ns)} | {ratio(peer, ns)} | {ir_s} | {ir_peer} | {ir_ref} |")
-        print()
+            print(f"| {kernel} | {label} | {ir_s} | {ir_peer} | {ir_ref} |")
 
 
 if __name__ == "__main__":

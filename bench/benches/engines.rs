@@ -105,7 +105,10 @@ fn check_rows() {
             }),
         );
     }
-    for (row, why) in [("generated_c_kernel", GENERATED_C_MISSING), ("casadi_c", CASADI_MISSING)] {
+    for (row, why) in [
+        ("generated_c_kernel", GENERATED_C_MISSING),
+        ("casadi_c", CASADI_MISSING),
+    ] {
         if let Some(why) = why {
             eprintln!("missing row {row}: {why}");
         }
@@ -129,16 +132,30 @@ fn inverse(c: &mut Criterion) {
     let mut g = c.benchmark_group("inverse_dynamics");
     g.bench_function("reference", |b| {
         let mut i = 0;
-        b.iter(|| black_box(rps3_reference::inverse_dynamics(black_box(&p), black_box(&states[next(&mut i)]))))
+        b.iter(|| {
+            black_box(rps3_reference::inverse_dynamics(
+                black_box(&p),
+                black_box(&states[next(&mut i)]),
+            ))
+        })
     });
     g.bench_function("generated_rust", |b| {
         let mut i = 0;
-        b.iter(|| black_box(rps3_generated::inverse_dynamics(black_box(&p), black_box(&states[next(&mut i)]))))
+        b.iter(|| {
+            black_box(rps3_generated::inverse_dynamics(
+                black_box(&p),
+                black_box(&states[next(&mut i)]),
+            ))
+        })
     });
     g.bench_function("generated_rust_kernel", |b| {
         let (mut i, mut out) = (0, [0.0; 17]);
         b.iter(|| {
-            rps3_generated::inverse_kernel(black_box(&pa), black_box(&flat[next(&mut i)]), &mut out);
+            rps3_generated::inverse_kernel(
+                black_box(&pa),
+                black_box(&flat[next(&mut i)]),
+                &mut out,
+            );
             black_box(&out);
         })
     });
@@ -146,7 +163,11 @@ fn inverse(c: &mut Criterion) {
     g.bench_function("generated_c_kernel", |b| {
         let (mut i, mut out) = (0, [0.0; 17]);
         b.iter(|| {
-            rps3_bench::c_rows::generated_c::inverse(black_box(&pa), black_box(&flat[next(&mut i)]), &mut out);
+            rps3_bench::c_rows::generated_c::inverse(
+                black_box(&pa),
+                black_box(&flat[next(&mut i)]),
+                &mut out,
+            );
             black_box(&out);
         })
     });
@@ -170,21 +191,37 @@ fn forward(c: &mut Criterion) {
         let mut i = 0;
         b.iter(|| {
             let s = &states[next(&mut i)];
-            black_box(rps3_reference::forward_dynamics(black_box(&p), &s.q, &s.qd, black_box(&FORCE)))
+            black_box(rps3_reference::forward_dynamics(
+                black_box(&p),
+                &s.q,
+                &s.qd,
+                black_box(&FORCE),
+            ))
         })
     });
     g.bench_function("generated_rust", |b| {
         let mut i = 0;
         b.iter(|| {
             let s = &states[next(&mut i)];
-            black_box(rps3_generated::forward_dynamics(black_box(&p), &s.q, &s.qd, black_box(&FORCE)))
+            black_box(rps3_generated::forward_dynamics(
+                black_box(&p),
+                &s.q,
+                &s.qd,
+                black_box(&FORCE),
+            ))
         })
     });
     g.bench_function("generated_rust_kernel", |b| {
         let (mut i, mut out) = (0, [0.0; 20]);
         b.iter(|| {
             let s = &states[next(&mut i)];
-            rps3_generated::forward_kernel(black_box(&pa), &s.q, &s.qd, black_box(&FORCE), &mut out);
+            rps3_generated::forward_kernel(
+                black_box(&pa),
+                &s.q,
+                &s.qd,
+                black_box(&FORCE),
+                &mut out,
+            );
             black_box(&out);
         })
     });
@@ -193,7 +230,13 @@ fn forward(c: &mut Criterion) {
         let (mut i, mut out) = (0, [0.0; 20]);
         b.iter(|| {
             let s = &states[next(&mut i)];
-            rps3_bench::c_rows::generated_c::forward(black_box(&pa), &s.q, &s.qd, black_box(&FORCE), &mut out);
+            rps3_bench::c_rows::generated_c::forward(
+                black_box(&pa),
+                &s.q,
+                &s.qd,
+                black_box(&FORCE),
+                &mut out,
+            );
             black_box(&out);
         })
     });

@@ -33,7 +33,8 @@ fn eval_api_inverse(p: &Params, s: &State) -> f64 {
 
 #[inline(never)]
 fn eval_api_forward(p: &Params, s: &State) -> f64 {
-    black_box(rps3_generated::forward_dynamics(p, &s.q, &s.qd, &FORCE)).map_or(f64::NAN, |o| o.qdd[0])
+    black_box(rps3_generated::forward_dynamics(p, &s.q, &s.qd, &FORCE))
+        .map_or(f64::NAN, |o| o.qdd[0])
 }
 
 #[inline(never)]
@@ -43,7 +44,8 @@ fn eval_reference_inverse(p: &Params, s: &State) -> f64 {
 
 #[inline(never)]
 fn eval_reference_forward(p: &Params, s: &State) -> f64 {
-    black_box(rps3_reference::forward_dynamics(p, &s.q, &s.qd, &FORCE)).map_or(f64::NAN, |o| o.qdd[0])
+    black_box(rps3_reference::forward_dynamics(p, &s.q, &s.qd, &FORCE))
+        .map_or(f64::NAN, |o| o.qdd[0])
 }
 
 fn main() {

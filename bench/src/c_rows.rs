@@ -23,7 +23,13 @@ const fn nonempty(s: &'static str) -> Option<&'static str> {
 pub mod generated_c {
     extern "C" {
         fn rps3_kernel_inverse(p: *const f64, s: *const f64, out: *mut f64);
-        fn rps3_kernel_forward(p: *const f64, q: *const f64, qd: *const f64, force: *const f64, out: *mut f64);
+        fn rps3_kernel_forward(
+            p: *const f64,
+            q: *const f64,
+            qd: *const f64,
+            force: *const f64,
+            out: *mut f64,
+        );
     }
 
     /// `rps3_kernel_inverse(p[45], s[9], out[17])`.
@@ -36,9 +42,23 @@ pub mod generated_c {
 
     /// `rps3_kernel_forward(p[45], q[3], qd[3], force[3], out[20])`.
     #[inline]
-    pub fn forward(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
+    pub fn forward(
+        p: &[f64; 45],
+        q: &[f64; 3],
+        qd: &[f64; 3],
+        force: &[f64; 3],
+        out: &mut [f64; 20],
+    ) {
         // SAFETY: as above: 45, 3, 3, 3 doubles read, 20 written, no pointer kept.
-        unsafe { rps3_kernel_forward(p.as_ptr(), q.as_ptr(), qd.as_ptr(), force.as_ptr(), out.as_mut_ptr()) }
+        unsafe {
+            rps3_kernel_forward(
+                p.as_ptr(),
+                q.as_ptr(),
+                qd.as_ptr(),
+                force.as_ptr(),
+                out.as_mut_ptr(),
+            )
+        }
     }
 }
 
@@ -48,20 +68,49 @@ pub mod generated_c {
 #[cfg(rps3_casadi_peer)]
 pub mod casadi {
     type CasadiInt = std::os::raw::c_longlong;
-    type Eval = unsafe extern "C" fn(*const *const f64, *const *mut f64, *mut CasadiInt, *mut f64, i32) -> i32;
-    type Work = unsafe extern "C" fn(*mut CasadiInt, *mut CasadiInt, *mut CasadiInt, *mut CasadiInt) -> i32;
+    type Eval = unsafe extern "C" fn(
+        *const *const f64,
+        *const *mut f64,
+        *mut CasadiInt,
+        *mut f64,
+        i32,
+    ) -> i32;
+    type Work =
+        unsafe extern "C" fn(*mut CasadiInt, *mut CasadiInt, *mut CasadiInt, *mut CasadiInt) -> i32;
     type Count = unsafe extern "C" fn() -> CasadiInt;
     type Sparsity = unsafe extern "C" fn(CasadiInt) -> *const CasadiInt;
 
     extern "C" {
-        fn casadi_inverse(arg: *const *const f64, res: *const *mut f64, iw: *mut CasadiInt, w: *mut f64, mem: i32) -> i32;
-        fn casadi_inverse_work(a: *mut CasadiInt, r: *mut CasadiInt, iw: *mut CasadiInt, w: *mut CasadiInt) -> i32;
+        fn casadi_inverse(
+            arg: *const *const f64,
+            res: *const *mut f64,
+            iw: *mut CasadiInt,
+            w: *mut f64,
+            mem: i32,
+        ) -> i32;
+        fn casadi_inverse_work(
+            a: *mut CasadiInt,
+            r: *mut CasadiInt,
+            iw: *mut CasadiInt,
+            w: *mut CasadiInt,
+        ) -> i32;
         fn casadi_inverse_n_in() -> CasadiInt;
         fn casadi_inverse_n_out() -> CasadiInt;
         fn casadi_inverse_sparsity_in(i: CasadiInt) -> *const CasadiInt;
         fn casadi_inverse_sparsity_out(i: CasadiInt) -> *const CasadiInt;
-        fn casadi_forward(arg: *const *const f64, res: *const *mut f64, iw: *mut CasadiInt, w: *mut f64, mem: i32) -> i32;
-        fn casadi_forward_work(a: *mut CasadiInt, r: *mut CasadiInt, iw: *mut CasadiInt, w: *mut CasadiInt) -> i32;
+        fn casadi_forward(
+            arg: *const *const f64,
+            res: *const *mut f64,
+            iw: *mut CasadiInt,
+            w: *mut f64,
+            mem: i32,
+        ) -> i32;
+        fn casadi_forward_work(
+            a: *mut CasadiInt,
+            r: *mut CasadiInt,
+            iw: *mut CasadiInt,
+            w: *mut CasadiInt,
+        ) -> i32;
         fn casadi_forward_n_in() -> CasadiInt;
         fn casadi_forward_n_out() -> CasadiInt;
         fn casadi_forward_sparsity_in(i: CasadiInt) -> *const CasadiInt;
@@ -86,18 +135,28 @@ pub mod casadi {
         w: Vec<f64>,
     }
 
+    /// The entry points CasADi generates for one function `name`.
+    struct Interface {
+        name: &'static str,
+        eval: Eval,
+        work: Work,
+        n_in: Count,
+        n_out: Count,
+        sp_in: Sparsity,
+        sp_out: Sparsity,
+    }
+
     impl Function {
-        fn new(
-            name: &str,
-            eval: Eval,
-            work: Work,
-            n_in: Count,
-            n_out: Count,
-            sp_in: Sparsity,
-            sp_out: Sparsity,
-            ins: &[usize],
-            outs: &[usize],
-        ) -> Result<Function, InterfaceError> {
+        fn new(f: Interface, ins: &[usize], outs: &[usize]) -> Result<Function, InterfaceError> {
+            let Interface {
+                name,
+                eval,
+                work,
+                n_in,
+                n_out,
+                sp_in,
+                sp_out,
+            } = f;
             let (mut a, mut r, mut iw, mut w) = (0, 0, 0, 0);
             // SAFETY: the CasADi interface functions take no pointer but the four out-params
             // (valid locals) and return static sparsity patterns, read only within their
@@ -123,15 +182,29 @@ pub mod casadi {
                 }
             }
             if a as usize > ins.len() || r as usize > outs.len() {
-                return Err(InterfaceError(format!("{name} needs {a} argument and {r} result pointers")));
+                return Err(InterfaceError(format!(
+                    "{name} needs {a} argument and {r} result pointers"
+                )));
             }
-            Ok(Function { eval, iw: vec![0; iw as usize], w: vec![0.0; w as usize] })
+            Ok(Function {
+                eval,
+                iw: vec![0; iw as usize],
+                w: vec![0.0; w as usize],
+            })
         }
 
         fn call(&mut self, args: &[*const f64], res: &[*mut f64]) {
             // SAFETY: `new` checked that the function takes exactly these many vectors, each
             // dense of the length our callers pass, and that iw/w have the sizes it asked for.
-            let status = unsafe { (self.eval)(args.as_ptr(), res.as_ptr(), self.iw.as_mut_ptr(), self.w.as_mut_ptr(), 0) };
+            let status = unsafe {
+                (self.eval)(
+                    args.as_ptr(),
+                    res.as_ptr(),
+                    self.iw.as_mut_ptr(),
+                    self.w.as_mut_ptr(),
+                    0,
+                )
+            };
             debug_assert_eq!(status, 0, "a CasADi SX function has no failure path");
         }
     }
@@ -141,7 +214,13 @@ pub mod casadi {
     /// # Safety
     /// `sp` must be a CasADi compact sparsity pattern: `nrow, ncol, 1` when dense, else
     /// `nrow, ncol, colind[ncol+1] (colind[0] = 0), row[nnz]`.
-    unsafe fn dense_column(name: &str, what: &str, k: usize, sp: *const CasadiInt, n: usize) -> Result<(), InterfaceError> {
+    unsafe fn dense_column(
+        name: &str,
+        what: &str,
+        k: usize,
+        sp: *const CasadiInt,
+        n: usize,
+    ) -> Result<(), InterfaceError> {
         let (nrow, ncol, flag) = (*sp, *sp.add(1), *sp.add(2));
         let nnz = match (ncol, flag) {
             (_, 1) => nrow * ncol,
@@ -167,24 +246,28 @@ pub mod casadi {
         pub fn new() -> Result<Peer, InterfaceError> {
             Ok(Peer {
                 inverse: Function::new(
-                    "casadi_inverse",
-                    casadi_inverse,
-                    casadi_inverse_work,
-                    casadi_inverse_n_in,
-                    casadi_inverse_n_out,
-                    casadi_inverse_sparsity_in,
-                    casadi_inverse_sparsity_out,
+                    Interface {
+                        name: "casadi_inverse",
+                        eval: casadi_inverse,
+                        work: casadi_inverse_work,
+                        n_in: casadi_inverse_n_in,
+                        n_out: casadi_inverse_n_out,
+                        sp_in: casadi_inverse_sparsity_in,
+                        sp_out: casadi_inverse_sparsity_out,
+                    },
                     &[45, 9],
                     &[17],
                 )?,
                 forward: Function::new(
-                    "casadi_forward",
-                    casadi_forward,
-                    casadi_forward_work,
-                    casadi_forward_n_in,
-                    casadi_forward_n_out,
-                    casadi_forward_sparsity_in,
-                    casadi_forward_sparsity_out,
+                    Interface {
+                        name: "casadi_forward",
+                        eval: casadi_forward,
+                        work: casadi_forward_work,
+                        n_in: casadi_forward_n_in,
+                        n_out: casadi_forward_n_out,
+                        sp_in: casadi_forward_sparsity_in,
+                        sp_out: casadi_forward_sparsity_out,
+                    },
                     &[45, 3, 3, 3],
                     &[20],
                 )?,
@@ -194,13 +277,24 @@ pub mod casadi {
         /// `casadi_inverse(p[45], s[9]) -> out[17]`, the layout of the generated inverse kernel.
         #[inline]
         pub fn inverse(&mut self, p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
-            self.inverse.call(&[p.as_ptr(), s.as_ptr()], &[out.as_mut_ptr()]);
+            self.inverse
+                .call(&[p.as_ptr(), s.as_ptr()], &[out.as_mut_ptr()]);
         }
 
         /// `casadi_forward(p[45], q[3], qd[3], force[3]) -> out[20]`, the layout of the generated forward kernel.
         #[inline]
-        pub fn forward(&mut self, p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
-            self.forward.call(&[p.as_ptr(), q.as_ptr(), qd.as_ptr(), force.as_ptr()], &[out.as_mut_ptr()]);
+        pub fn forward(
+            &mut self,
+            p: &[f64; 45],
+            q: &[f64; 3],
+            qd: &[f64; 3],
+            force: &[f64; 3],
+            out: &mut [f64; 20],
+        ) {
+            self.forward.call(
+                &[p.as_ptr(), q.as_ptr(), qd.as_ptr(), force.as_ptr()],
+                &[out.as_mut_ptr()],
+            );
         }
     }
 }

@@ -20,16 +20,26 @@ pub const REL_TOL: f64 = 1e-10;
 pub const N_FORWARD_OUT: usize = 20;
 
 const INVERSE_LABELS: [&str; N_INVERSE_OUT] = [
-    "F1", "F2", "F3", "l1", "l2", "l3", "ld1", "ld2", "ld3", "ldd1", "ldd2", "ldd3", "x", "y", "xd", "yd", "detJA",
+    "F1", "F2", "F3", "l1", "l2", "l3", "ld1", "ld2", "ld3", "ldd1", "ldd2", "ldd3", "x", "y",
+    "xd", "yd", "detJA",
 ];
 /// Output ranges of one quantity each (the scale of the relative error).
-const INVERSE_GROUPS: [(usize, usize); 7] = [(0, 3), (3, 6), (6, 9), (9, 12), (12, 14), (14, 16), (16, 17)];
+const INVERSE_GROUPS: [(usize, usize); 7] = [
+    (0, 3),
+    (3, 6),
+    (6, 9),
+    (9, 12),
+    (12, 14),
+    (14, 16),
+    (16, 17),
+];
 
 const FORWARD_LABELS: [&str; N_FORWARD_OUT] = [
-    "zdd", "betadd", "gammadd", "M11", "M12", "M13", "M21", "M22", "M23", "M31", "M32", "M33", "h1", "h2", "h3",
-    "l1", "l2", "l3", "detJA", "detM",
+    "zdd", "betadd", "gammadd", "M11", "M12", "M13", "M21", "M22", "M23", "M31", "M32", "M33",
+    "h1", "h2", "h3", "l1", "l2", "l3", "detJA", "detM",
 ];
-const FORWARD_GROUPS: [(usize, usize); 6] = [(0, 3), (3, 12), (12, 15), (15, 18), (18, 19), (19, 20)];
+const FORWARD_GROUPS: [(usize, usize); 6] =
+    [(0, 3), (3, 12), (12, 15), (15, 18), (18, 19), (19, 20)];
 
 /// A row that does not compute the reference's numbers.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,28 +86,50 @@ pub struct Case {
 pub fn cases() -> Result<Vec<Case>, CheckError> {
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures");
     let h2 = fixtures.join("h2.toml");
-    let params = Params::load(&h2).map_err(|e| CheckError::Fixture { path: h2.clone(), message: e.to_string() })?;
+    let params = Params::load(&h2).map_err(|e| CheckError::Fixture {
+        path: h2.clone(),
+        message: e.to_string(),
+    })?;
     Ok(vec![
-        Case { name: "paper".into(), params: Params::paper(), states: crate::inputs::states() },
-        Case { name: "h2".into(), params, states: read_states(&fixtures.join("h2_states.csv"))? },
+        Case {
+            name: "paper".into(),
+            params: Params::paper(),
+            states: crate::inputs::states(),
+        },
+        Case {
+            name: "h2".into(),
+            params,
+            states: read_states(&fixtures.join("h2_states.csv"))?,
+        },
     ])
 }
 
 /// Reads `t,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd` rows.
 fn read_states(path: &Path) -> Result<Vec<State>, CheckError> {
-    let fail = |message: String| CheckError::Fixture { path: path.to_path_buf(), message };
+    let fail = |message: String| CheckError::Fixture {
+        path: path.to_path_buf(),
+        message,
+    };
     let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
     let mut states = Vec::new();
-    for (n, line) in text.lines().enumerate().skip(1).filter(|(_, l)| !l.trim().is_empty()) {
+    for (n, line) in text
+        .lines()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
         let v: Vec<f64> = line
             .split(',')
             .map(|f| f.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|e| fail(format!("line {}: {e}", n + 1)))?;
-        let a: [f64; 9] = v
-            .get(1..)
-            .and_then(|s| s.try_into().ok())
-            .ok_or_else(|| fail(format!("line {}: expected 10 columns, found {}", n + 1, v.len())))?;
+        let a: [f64; 9] = v.get(1..).and_then(|s| s.try_into().ok()).ok_or_else(|| {
+            fail(format!(
+                "line {}: expected 10 columns, found {}",
+                n + 1,
+                v.len()
+            ))
+        })?;
         states.push(State::from_array(&a));
     }
     if states.is_empty() {
@@ -116,11 +148,12 @@ fn compare(
 ) -> Result<f64, CheckError> {
     let mut worst: f64 = 0.0;
     for &(a, b) in groups {
-        let scale = expected[a..b].iter().fold(f64::MIN_POSITIVE, |m, x| m.max(x.abs()));
+        let scale = expected[a..b]
+            .iter()
+            .fold(f64::MIN_POSITIVE, |m, x| m.max(x.abs()));
         for i in a..b {
             let rel_err = (got[i] - expected[i]).abs() / scale;
-            // `!(x <= tol)` also catches NaN.
-            if !(rel_err <= REL_TOL) {
+            if rel_err.is_nan() || rel_err > REL_TOL {
                 return Err(CheckError::Mismatch {
                     row: row.into(),
                     case: case.into(),
@@ -148,22 +181,41 @@ pub fn check_inverse(
         for (k, s) in c.states.iter().enumerate() {
             let case = format!("{} state {k}", c.name);
             let expected = rps3_reference::inverse_dynamics(&c.params, s)
-                .map_err(|e| CheckError::Reference { case: case.clone(), message: e.to_string() })?
+                .map_err(|e| CheckError::Reference {
+                    case: case.clone(),
+                    message: e.to_string(),
+                })?
                 .to_array();
             let got = f(&p, &s.to_array());
-            worst = worst.max(compare(row, &case, &INVERSE_LABELS, &INVERSE_GROUPS, &got, &expected)?);
+            worst = worst.max(compare(
+                row,
+                &case,
+                &INVERSE_LABELS,
+                &INVERSE_GROUPS,
+                &got,
+                &expected,
+            )?);
         }
     }
     Ok(worst)
 }
 
 /// The reference's forward outputs in the kernels' layout.
-fn forward_reference(p: &Params, s: &State, force: &[f64; 3]) -> Result<[f64; N_FORWARD_OUT], String> {
+fn forward_reference(
+    p: &Params,
+    s: &State,
+    force: &[f64; 3],
+) -> Result<[f64; N_FORWARD_OUT], String> {
     let fwd = rps3_reference::forward_dynamics(p, &s.q, &s.qd, force).map_err(|e| e.to_string())?;
-    let at_rest = State { q: s.q, qd: s.qd, qdd: [0.0; 3] };
+    let at_rest = State {
+        q: s.q,
+        qd: s.qd,
+        qdd: [0.0; 3],
+    };
     let inv = rps3_reference::inverse_dynamics(p, &at_rest).map_err(|e| e.to_string())?;
     let m = fwd.mass_matrix;
-    let det_m = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+    let det_m = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
     let mut out = [0.0; N_FORWARD_OUT];
     out[0..3].copy_from_slice(&fwd.qdd);
@@ -188,11 +240,23 @@ pub fn check_forward(
         let p = c.params.to_array();
         for (k, s) in c.states.iter().enumerate() {
             let case = format!("{} state {k}", c.name);
-            let reject = |message: String| CheckError::Reference { case: case.clone(), message };
-            let force = rps3_reference::inverse_dynamics(&c.params, s).map_err(|e| reject(e.to_string()))?.force;
+            let reject = |message: String| CheckError::Reference {
+                case: case.clone(),
+                message,
+            };
+            let force = rps3_reference::inverse_dynamics(&c.params, s)
+                .map_err(|e| reject(e.to_string()))?
+                .force;
             let expected = forward_reference(&c.params, s, &force).map_err(reject)?;
             let got = f(&p, &s.q, &s.qd, &force);
-            worst = worst.max(compare(row, &case, &FORWARD_LABELS, &FORWARD_GROUPS, &got, &expected)?);
+            worst = worst.max(compare(
+                row,
+                &case,
+                &FORWARD_LABELS,
+                &FORWARD_GROUPS,
+                &got,
+                &expected,
+            )?);
         }
     }
     Ok(worst)

@@ -9,13 +9,17 @@ fn check_detects_a_wrong_row() {
     let cases = cases().unwrap();
     let err = check_inverse("perturbed reference", &cases, |p, s| {
         let params = rps3_model::Params::from_array(p).unwrap();
-        let mut out = rps3_reference::inverse_dynamics(&params, &rps3_model::State::from_array(s)).unwrap().to_array();
+        let mut out = rps3_reference::inverse_dynamics(&params, &rps3_model::State::from_array(s))
+            .unwrap()
+            .to_array();
         out[1] *= 1.0 + 10.0 * REL_TOL;
         out
     })
     .unwrap_err();
     match err {
-        CheckError::Mismatch { output, rel_err, .. } => {
+        CheckError::Mismatch {
+            output, rel_err, ..
+        } => {
             assert_eq!(output, "F2");
             assert!(rel_err > REL_TOL && rel_err < 20.0 * REL_TOL, "{rel_err}");
         }
@@ -83,7 +87,10 @@ fn missing_rows_say_why() {
         match missing {
             Some(why) => {
                 assert!(!compiled, "{row}: compiled but reported missing");
-                assert!(why.contains("does not exist") && why.contains("run `"), "{row}: {why}");
+                assert!(
+                    why.contains("does not exist") && why.contains("run `"),
+                    "{row}: {why}"
+                );
                 eprintln!("{row} row not built: {why}");
             }
             None => assert!(compiled, "{row}: neither compiled nor reported missing"),

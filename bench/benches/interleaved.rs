@@ -1,0 +1,276 @@
+//! Speed ratios that survive a noisy machine: every row is timed in short batches, the rows
+//! taking turns (in a rotating order) for many rounds, so a burst of load from elsewhere
+//! hits all rows alike. Reports, per row, the median ns/eval over the rounds and the median
+//! over the rounds of its speed-up against the reference and against the CasADi peer (each
+//! ratio taken within one round). Complements engines.rs (criterion times each row in one
+//! block of seconds, so its ratios drift with the load); same rows, states and checks.
+//!
+//! `cargo bench -p rps3-bench --bench interleaved`; writes $TARGET/interleaved.tsv.
+
+use std::hint::black_box;
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use rps3_bench::check::{self, check_forward, check_inverse};
+use rps3_bench::inputs::{states, FORCE, N_STATES};
+use rps3_model::{Params, State};
+
+/// Rounds of the rotation (odd, so the median is one round's value).
+const ROUNDS: usize = 101;
+/// Target duration of one batch: long against the timer, short against load bursts.
+const BATCH: Duration = Duration::from_micros(400);
+
+type Batch<'a> = Box<dyn FnMut(u64) -> Duration + 'a>;
+
+/// A row: a monomorphic loop of `n` evaluations around `eval(state index)`.
+fn row<'a>(mut eval: impl FnMut(usize) + 'a) -> Batch<'a> {
+    Box::new(move |n| {
+        let start = Instant::now();
+        let mut i = 0;
+        for _ in 0..n {
+            i = (i + 1) & (N_STATES - 1);
+            eval(i);
+        }
+        start.elapsed()
+    })
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+struct Row<'a> {
+    group: &'static str,
+    name: &'static str,
+    batch: Batch<'a>,
+    n: u64,
+    ns: Vec<f64>,
+}
+
+fn main() {
+    // Like engines.rs: no row is timed before it computes the reference's numbers.
+    let cases = check::cases().unwrap_or_else(|e| fail(&e.to_string()));
+    let p = Params::paper();
+    let pa = &p.to_array();
+    let st: &[State] = &states();
+    let flat: &[[f64; 9]] = &st.iter().map(|s| s.to_array()).collect::<Vec<_>>();
+    let mut rows: Vec<Row> = Vec::new();
+    let mut add = |group, name, batch| {
+        rows.push(Row {
+            group,
+            name,
+            batch,
+            n: 1,
+            ns: Vec::with_capacity(ROUNDS),
+        })
+    };
+
+    add(
+        "inverse_dynamics",
+        "reference",
+        row(|i| {
+            black_box(rps3_reference::inverse_dynamics(black_box(&p), &st[i]).ok());
+        }),
+    );
+    add(
+        "inverse_dynamics",
+        "generated_rust",
+        row(|i| {
+            black_box(rps3_generated::inverse_dynamics(black_box(&p), &st[i]).ok());
+        }),
+    );
+    add(
+        "inverse_dynamics",
+        "generated_rust_kernel",
+        row(|i| {
+            let mut out = [0.0; 17];
+            rps3_generated::inverse_kernel(black_box(pa), &flat[i], &mut out);
+            black_box(&out);
+        }),
+    );
+    add(
+        "forward_dynamics",
+        "reference",
+        row(|i| {
+            black_box(
+                rps3_reference::forward_dynamics(black_box(&p), &st[i].q, &st[i].qd, &FORCE).ok(),
+            );
+        }),
+    );
+    add(
+        "forward_dynamics",
+        "generated_rust",
+        row(|i| {
+            black_box(
+                rps3_generated::forward_dynamics(black_box(&p), &st[i].q, &st[i].qd, &FORCE).ok(),
+            );
+        }),
+    );
+    add(
+        "forward_dynamics",
+        "generated_rust_kernel",
+        row(|i| {
+            let mut out = [0.0; 20];
+            rps3_generated::forward_kernel(black_box(pa), &st[i].q, &st[i].qd, &FORCE, &mut out);
+            black_box(&out);
+        }),
+    );
+    #[cfg(rps3_c_kernel)]
+    {
+        use rps3_bench::c_rows::generated_c;
+        for (what, r) in [
+            (
+                "inverse",
+                check_inverse("generated_c_kernel", &cases, |p, s| {
+                    let mut out = [0.0; 17];
+                    generated_c::inverse(p, s, &mut out);
+                    out
+                }),
+            ),
+            (
+                "forward",
+                check_forward("generated_c_kernel", &cases, |p, q, qd, f| {
+                    let mut out = [0.0; 20];
+                    generated_c::forward(p, q, qd, f, &mut out);
+                    out
+                }),
+            ),
+        ] {
+            r.unwrap_or_else(|e| fail(&format!("{what}: {e}")));
+        }
+        add(
+            "inverse_dynamics",
+            "generated_c_kernel",
+            row(|i| {
+                let mut out = [0.0; 17];
+                generated_c::inverse(black_box(pa), &flat[i], &mut out);
+                black_box(&out);
+            }),
+        );
+        add(
+            "forward_dynamics",
+            "generated_c_kernel",
+            row(|i| {
+                let mut out = [0.0; 20];
+                generated_c::forward(black_box(pa), &st[i].q, &st[i].qd, &FORCE, &mut out);
+                black_box(&out);
+            }),
+        );
+    }
+    #[cfg(rps3_casadi_peer)]
+    {
+        use rps3_bench::c_rows::casadi::Peer;
+        let new_peer = || Peer::new().unwrap_or_else(|e| fail(&e.to_string()));
+        let mut peer = new_peer();
+        check_inverse("casadi_c", &cases, |p, s| {
+            let mut out = [0.0; 17];
+            peer.inverse(p, s, &mut out);
+            out
+        })
+        .unwrap_or_else(|e| fail(&e.to_string()));
+        check_forward("casadi_c", &cases, |p, q, qd, f| {
+            let mut out = [0.0; 20];
+            peer.forward(p, q, qd, f, &mut out);
+            out
+        })
+        .unwrap_or_else(|e| fail(&e.to_string()));
+        let mut pi = new_peer();
+        add(
+            "inverse_dynamics",
+            "casadi_c",
+            row(move |i| {
+                let mut out = [0.0; 17];
+                pi.inverse(black_box(pa), &flat[i], &mut out);
+                black_box(&out);
+            }),
+        );
+        let mut pf = new_peer();
+        add(
+            "forward_dynamics",
+            "casadi_c",
+            row(move |i| {
+                let mut out = [0.0; 20];
+                pf.forward(black_box(pa), &st[i].q, &st[i].qd, &FORCE, &mut out);
+                black_box(&out);
+            }),
+        );
+    }
+    for (row, why) in [
+        (
+            "generated_c_kernel",
+            rps3_bench::c_rows::GENERATED_C_MISSING,
+        ),
+        ("casadi_c", rps3_bench::c_rows::CASADI_MISSING),
+    ] {
+        if let Some(why) = why {
+            eprintln!("missing row {row}: {why}");
+        }
+    }
+
+    // Calibrate: the batch size that takes about BATCH (after a warm-up).
+    for r in &mut rows {
+        (r.batch)(1000);
+        let t = (r.batch)(1000);
+        r.n = ((BATCH.as_secs_f64() / (t.as_secs_f64() / 1000.0)) as u64).max(10);
+    }
+    let k = rows.len();
+    for round in 0..ROUNDS {
+        for j in 0..k {
+            let r = &mut rows[(round + j) % k];
+            let t = (r.batch)(r.n);
+            r.ns.push(t.as_secs_f64() * 1e9 / r.n as f64);
+        }
+    }
+
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target"));
+    let mut tsv = String::new();
+    println!(
+        "{ROUNDS} interleaved rounds of ~{} us batches per row",
+        BATCH.as_micros()
+    );
+    for r in &rows {
+        let ratio_to = |other: &str| -> Option<f64> {
+            let o = rows
+                .iter()
+                .find(|x| x.group == r.group && x.name == other)?;
+            let mut v: Vec<f64> = o.ns.iter().zip(&r.ns).map(|(a, b)| a / b).collect();
+            Some(median(&mut v))
+        };
+        let vs_ref = ratio_to("reference");
+        let vs_peer = ratio_to("casadi_c");
+        let med = median(&mut r.ns.clone());
+        let fmt = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.2}"));
+        println!(
+            "{}/{:<22} median {:>8.1} ns/eval  speed-up vs reference {:>6}x  vs CasADi {:>5}x",
+            r.group,
+            r.name,
+            med,
+            fmt(vs_ref),
+            fmt(vs_peer)
+        );
+        tsv.push_str(&format!(
+            "{}\t{}\t{med}\t{}\t{}\n",
+            r.group,
+            r.name,
+            fmt(vs_ref),
+            fmt(vs_peer)
+        ));
+    }
+    let path = target.join("interleaved.tsv");
+    let tmp = target.join("interleaved.tsv.tmp");
+    let written = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(tsv.as_bytes()))
+        .and_then(|_| std::fs::rename(&tmp, &path));
+    if let Err(e) = written {
+        fail(&format!("{}: {e}", path.display()));
+    }
+}
+
+fn fail(msg: &str) -> ! {
+    eprintln!("error: {msg}; not timing a row that computes different numbers");
+    std::process::exit(2)
+}
