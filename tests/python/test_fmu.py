@@ -48,6 +48,8 @@ CLOSED_LOOP_TOL = 1e-4
 CLOSED_LOOP_DT = 0.001
 #: FMPy's own master holds the inputs over each step (zero-order hold: an error of half a
 #: step in the force timing), so over 1 s it stays within this bound (measured 6.7e-5).
+#: (Its set_input_derivatives=True cannot be used here: FMPy 0.3.32 allocates the
+#: derivative buffer for exactly 9 continuous inputs, and this FMU has 3.)
 CLOSED_LOOP_ZOH_T_END = 1.0
 CLOSED_LOOP_ZOH_TOL = 2e-4
 CLOSED_LOOP_T_END = 5.0
