@@ -1,7 +1,8 @@
 """Shared fixtures of the FMU tests (test_fmu*.py).
 
 The FMUs come from $RPS3_DIST (the distribution folder `cargo xtask dist` writes, holding
-RPS3InverseDynamics.fmu and RPS3ForwardDynamics.fmu). Without $RPS3_DIST they are built
+fmu/RPS3InverseDynamics.fmu and fmu/RPS3ForwardDynamics.fmu; a folder with the two FMUs
+directly inside is accepted too). Without $RPS3_DIST they are built
 into a temporary folder with `cargo run --release -p rps3-fmu --example package`, so that
 `pytest tests/python` also works on its own. A $RPS3_DIST without the FMUs is a failure.
 
@@ -33,6 +34,8 @@ def fmu_dist(tmp_path_factory) -> dict:
     dist = os.environ.get("RPS3_DIST")
     if dist:
         folder = Path(dist)
+        if (folder / "fmu").is_dir():
+            folder = folder / "fmu"
     else:
         folder = tmp_path_factory.mktemp("dist")
         subprocess.run(
