@@ -4,7 +4,7 @@
 //! construction, simplification while building), [`diff`] takes exact derivatives on the
 //! graph, [`kernel`] removes dead nodes, counts operations and schedules statements,
 //! [`verify`] checks the invariants, and [`emit`] prints C99 or Rust through one
-//! `fmt::Write` sink. Only [`write`] touches the file system.
+//! `fmt::Write` sink. Only [`write`](mod@write) touches the file system.
 
 pub mod dag;
 pub mod diff;
