@@ -8,7 +8,8 @@
 # 2. cargo bench -p rps3-bench: criterion, every row checked against the reference first;
 #    then the interleaved run (benches/interleaved.rs): ratios robust to a noisy machine;
 # 3. bench/callgrind.sh: instructions per evaluation;
-# 4. bench/table.py: the markdown table (printed, and written to $TARGET/bench-table.md).
+# 4. bench/solve_throughput.sh: `rpsgen solve` rows/s and peak memory on 1e5 and 1e6 rows;
+# 5. bench/table.py: the markdown tables (printed, and written to $TARGET/bench-table.md).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 target="${CARGO_TARGET_DIR:-$root/target}"
@@ -19,5 +20,6 @@ cargo bench -p rps3-bench --bench engines 2>&1 | tee "$target/bench-criterion.lo
     | grep -E '^(checked|missing|error)|time:|^(inverse|forward)_dynamics/'
 cargo bench -p rps3-bench --bench interleaved 2>&1 | tee "$target/bench-interleaved.log" | grep -vE '^\s*(Compiling|Finished|Running)'
 bash bench/callgrind.sh
+bash bench/solve_throughput.sh
 python3 bench/table.py "$target" | tee "$target/bench-table.md.tmp"
 mv "$target/bench-table.md.tmp" "$target/bench-table.md"

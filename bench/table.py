@@ -117,6 +117,17 @@ def main():
             ir_peer = "—" if ir is None or peer_ir is None else f"{ir[0] / peer_ir:.2f}"
             ir_ref = "—" if ir is None or ref_ir is None else f"{ir[0] / ref_ir:.3f}"
             print(f"| {kernel} | {label} | {ir_s} | {ir_peer} | {ir_ref} |")
+    solve = os.path.join(target, "solve", "throughput.tsv")
+    if os.path.exists(solve):
+        print()
+        print("`rpsgen solve` end to end (/usr/bin/time -v; output CSV written to a file):")
+        print()
+        print("| input | rows | wall s | rows/s | max RSS kB |")
+        print("|---|---:|---:|---:|---:|")
+        with open(solve) as f:
+            for line in f:
+                name, rows, wall, rate, rss = line.rstrip("\n").split("\t")
+                print(f"| {name} | {int(rows):,} | {wall} | {int(rate):,} | {int(rss):,} |")
 
 
 if __name__ == "__main__":
