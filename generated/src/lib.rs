@@ -20,7 +20,10 @@ use rps3_model::{
     STATE_NAMES,
 };
 
+#[cfg(not(feature = "libm"))]
 rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
+#[cfg(feature = "libm")]
+rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward]);
 
 /// Names of the inverse kernel's outputs, for the error messages.
 pub const INVERSE_OUT_NAMES: [&str; 17] = [
