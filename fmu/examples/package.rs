@@ -32,7 +32,11 @@ fn run() -> Result<(), String> {
             "--out" => out = Some(PathBuf::from(value()?)),
             "--params" => params = Params::load(value()?).map_err(|e| e.to_string())?,
             "--lib" => lib = Some(PathBuf::from(value()?)),
-            other => return Err(format!("unknown argument {other:?} (expected --out DIR, --params FILE, --lib PATH)")),
+            other => {
+                return Err(format!(
+                    "unknown argument {other:?} (expected --out DIR, --params FILE, --lib PATH)"
+                ))
+            }
         }
     }
     let out = out.ok_or("--out DIR is required")?;
@@ -41,13 +45,18 @@ fn run() -> Result<(), String> {
         None => {
             let exe = std::env::current_exe().map_err(|e| e.to_string())?;
             // target/<profile>/examples/package -> target/<profile>/librps3_fmu.so
-            let dir = exe.parent().and_then(|p| p.parent()).ok_or("cannot locate the target folder")?;
+            let dir = exe
+                .parent()
+                .and_then(|p| p.parent())
+                .ok_or("cannot locate the target folder")?;
             let mut build = std::process::Command::new(env!("CARGO"));
             build.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"]);
             if dir.file_name().is_some_and(|n| n == "release") {
                 build.arg("--release");
             }
-            let status = build.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+            let status = build
+                .status()
+                .map_err(|e| format!("cannot run cargo: {e}"))?;
             if !status.success() {
                 return Err("cargo build -p rps3-fmu --lib failed".into());
             }

@@ -19,7 +19,10 @@ use crate::state_machine::{self as sm, Call, Mode};
 use crate::variables::VarType;
 
 fn panic_message(p: &(dyn Any + Send)) -> String {
-    p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned()).unwrap_or_else(|| "unknown panic".into())
+    p.downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| p.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
 }
 
 /// The instance behind `c`, or `None` for NULL or a pointer that is not a live instance.
@@ -32,10 +35,16 @@ unsafe fn instance<'a>(c: Fmi2Component) -> Option<&'a mut Instance> {
 }
 
 /// The common frame of every function that takes an instance.
-fn run(c: Fmi2Component, call: Call, body: impl FnOnce(&mut Instance) -> Fallible<Fmi2Status>) -> Fmi2Status {
+fn run(
+    c: Fmi2Component,
+    call: Call,
+    body: impl FnOnce(&mut Instance) -> Fallible<Fmi2Status>,
+) -> Fmi2Status {
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: the importer passes what fmi2Instantiate returned (FMI 2.0, 2.1.5).
-        let Some(inst) = (unsafe { instance(c) }) else { return Fmi2Status::Error };
+        let Some(inst) = (unsafe { instance(c) }) else {
+            return Fmi2Status::Error;
+        };
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             if !call.allows(inst.mode) {
                 return Err(format!(
@@ -53,7 +62,11 @@ fn run(c: Fmi2Component, call: Call, body: impl FnOnce(&mut Instance) -> Fallibl
         let message = match outcome {
             Ok(Ok(status)) => return status,
             Ok(Err(message)) => message,
-            Err(panic) => format!("{}: internal error (please report): {}", call.name, panic_message(&*panic)),
+            Err(panic) => format!(
+                "{}: internal error (please report): {}",
+                call.name,
+                panic_message(&*panic)
+            ),
         };
         inst.log.error(&message);
         if inst.mode != Mode::Fatal {
@@ -124,15 +137,27 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 /// # Safety
 /// FMI 2.0: `categories` holds `n_categories` strings.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, logging_on: Fmi2Boolean, n_categories: usize, categories: *const Fmi2String) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: Fmi2Component,
+    logging_on: Fmi2Boolean,
+    n_categories: usize,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
     run(c, sm::SET_DEBUG_LOGGING, |inst| {
         let ptrs = slice(categories, n_categories, "fmi2SetDebugLogging: categories")?;
         let mut names = Vec::with_capacity(ptrs.len());
         for (i, p) in ptrs.iter().enumerate() {
-            names.push(string(*p).ok_or_else(|| format!("fmi2SetDebugLogging: categories[{i}] is NULL"))?);
+            names.push(
+                string(*p)
+                    .ok_or_else(|| format!("fmi2SetDebugLogging: categories[{i}] is NULL"))?,
+            );
         }
-        inst.log.configure(logging_on != FMI2_FALSE, &names).map_err(|e| format!("fmi2SetDebugLogging: {e}"))?;
-        inst.log.call(|| format!("fmi2SetDebugLogging(loggingOn = {logging_on}, categories = {names:?})"));
+        inst.log
+            .configure(logging_on != FMI2_FALSE, &names)
+            .map_err(|e| format!("fmi2SetDebugLogging: {e}"))?;
+        inst.log.call(|| {
+            format!("fmi2SetDebugLogging(loggingOn = {logging_on}, categories = {names:?})")
+        });
         Ok(Fmi2Status::Ok)
     })
 }
@@ -154,17 +179,31 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let callbacks = *functions.as_ref()?;
         callbacks.logger?;
         let name = string(instance_name);
-        let log = Logger::new(callbacks, CString::new(name.clone().unwrap_or_default()).ok()?, true);
+        let log = Logger::new(
+            callbacks,
+            CString::new(name.clone().unwrap_or_default()).ok()?,
+            true,
+        );
         let fail = |m: String| {
             log.error(&format!("fmi2Instantiate: {m}"));
             None
         };
-        let Some(name) = name else { return fail("instanceName is NULL".into()) };
+        let Some(name) = name else {
+            return fail("instanceName is NULL".into());
+        };
         if fmu_type != FMI2_CO_SIMULATION {
-            let what = if fmu_type == FMI2_MODEL_EXCHANGE { "model exchange".to_string() } else { format!("fmuType {fmu_type}") };
-            return fail(format!("{what} is not supported: this FMU is co-simulation only (fmi2CoSimulation = 1)"));
+            let what = if fmu_type == FMI2_MODEL_EXCHANGE {
+                "model exchange".to_string()
+            } else {
+                format!("fmuType {fmu_type}")
+            };
+            return fail(format!(
+                "{what} is not supported: this FMU is co-simulation only (fmi2CoSimulation = 1)"
+            ));
         }
-        let Some(guid) = string(fmu_guid) else { return fail("fmuGUID is NULL".into()) };
+        let Some(guid) = string(fmu_guid) else {
+            return fail("fmuGUID is NULL".into());
+        };
         let resources = string(fmu_resource_location);
         let res = match crate::resources::load(resources.as_deref()) {
             Ok(found) => found,
@@ -185,8 +224,19 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 }
             },
         };
-        let inst = Instance::new(kind, &params, CString::new(name).ok()?, callbacks, logging_on != FMI2_FALSE);
-        inst.log.call(|| format!("fmi2Instantiate: {} with parameters from {source}", kind.model_identifier()));
+        let inst = Instance::new(
+            kind,
+            &params,
+            CString::new(name).ok()?,
+            callbacks,
+            logging_on != FMI2_FALSE,
+        );
+        inst.log.call(|| {
+            format!(
+                "fmi2Instantiate: {} with parameters from {source}",
+                kind.model_identifier()
+            )
+        });
         Some(Box::into_raw(Box::new(inst)) as Fmi2Component)
     }));
     made.ok().flatten().unwrap_or(std::ptr::null_mut())
@@ -215,10 +265,18 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
 /// # Safety
 /// `c` is NULL or a live instance.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, _tolerance_defined: Fmi2Boolean, _tolerance: Fmi2Real, start_time: Fmi2Real, stop_time_defined: Fmi2Boolean, stop_time: Fmi2Real) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: Fmi2Component,
+    _tolerance_defined: Fmi2Boolean,
+    _tolerance: Fmi2Real,
+    start_time: Fmi2Real,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: Fmi2Real,
+) -> Fmi2Status {
     run(c, sm::SETUP_EXPERIMENT, |inst| {
         let stop = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
-        inst.log.call(|| format!("fmi2SetupExperiment(startTime = {start_time}, stopTime = {stop:?})"));
+        inst.log
+            .call(|| format!("fmi2SetupExperiment(startTime = {start_time}, stopTime = {stop:?})"));
         inst.setup_experiment(start_time, stop)?;
         Ok(Fmi2Status::Ok)
     })
@@ -241,7 +299,8 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2St
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
     run(c, sm::EXIT_INITIALIZATION_MODE, |inst| {
         inst.log.call(|| "fmi2ExitInitializationMode".into());
-        inst.exit_initialization().map_err(|e| format!("fmi2ExitInitializationMode: {e}"))?;
+        inst.exit_initialization()
+            .map_err(|e| format!("fmi2ExitInitializationMode: {e}"))?;
         Ok(Fmi2Status::Ok)
     })
 }
@@ -271,12 +330,18 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Real) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Real,
+) -> Fmi2Status {
     run(c, sm::GET_REAL, |inst| {
         let vrs = slice(vr, nvr, "fmi2GetReal: vr")?;
         let values = slice_mut(value, nvr, "fmi2GetReal: value")?;
         inst.get_values(vrs, values, VarType::Real, "fmi2GetReal")?;
-        inst.log.call(|| format!("fmi2GetReal(vr = {vrs:?}) -> {values:?}"));
+        inst.log
+            .call(|| format!("fmi2GetReal(vr = {vrs:?}) -> {values:?}"));
         Ok(Fmi2Status::Ok)
     })
 }
@@ -284,7 +349,12 @@ pub unsafe extern "C" fn fmi2GetReal(c: Fmi2Component, vr: *const Fmi2ValueRefer
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Integer) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
     run(c, sm::GET_INTEGER, |inst| {
         let vrs = slice(vr, nvr, "fmi2GetInteger: vr")?;
         let values = slice_mut(value, nvr, "fmi2GetInteger: value")?;
@@ -293,7 +363,8 @@ pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueRe
         for (o, v) in values.iter_mut().zip(&tmp) {
             *o = *v as Fmi2Integer;
         }
-        inst.log.call(|| format!("fmi2GetInteger(vr = {vrs:?}) -> {values:?}"));
+        inst.log
+            .call(|| format!("fmi2GetInteger(vr = {vrs:?}) -> {values:?}"));
         Ok(Fmi2Status::Ok)
     })
 }
@@ -301,14 +372,21 @@ pub unsafe extern "C" fn fmi2GetInteger(c: Fmi2Component, vr: *const Fmi2ValueRe
 fn no_variables_of(func: &str, ty: &str, vrs: &[u32]) -> Fallible<Fmi2Status> {
     match vrs.first() {
         None => Ok(Fmi2Status::Ok),
-        Some(vr) => Err(format!("{func}: unknown value reference {vr}: this FMU has no {ty} variables")),
+        Some(vr) => Err(format!(
+            "{func}: unknown value reference {vr}: this FMU has no {ty} variables"
+        )),
     }
 }
 
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Boolean) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
     run(c, sm::GET_BOOLEAN, |_| {
         let vrs = slice(vr, nvr, "fmi2GetBoolean: vr")?;
         slice_mut(value, nvr, "fmi2GetBoolean: value")?;
@@ -319,7 +397,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: Fmi2Component, vr: *const Fmi2ValueRe
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2String) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
     run(c, sm::GET_STRING, |_| {
         let vrs = slice(vr, nvr, "fmi2GetString: vr")?;
         slice_mut(value, nvr, "fmi2GetString: value")?;
@@ -330,11 +413,17 @@ pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueRef
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Real) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Real,
+) -> Fmi2Status {
     run(c, sm::SET_REAL, |inst| {
         let vrs = slice(vr, nvr, "fmi2SetReal: vr")?;
         let values = slice(value, nvr, "fmi2SetReal: value")?;
-        inst.log.call(|| format!("fmi2SetReal(vr = {vrs:?}, value = {values:?})"));
+        inst.log
+            .call(|| format!("fmi2SetReal(vr = {vrs:?}, value = {values:?})"));
         inst.set_values(vrs, values, VarType::Real, "fmi2SetReal")?;
         Ok(Fmi2Status::Ok)
     })
@@ -343,11 +432,17 @@ pub unsafe extern "C" fn fmi2SetReal(c: Fmi2Component, vr: *const Fmi2ValueRefer
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Integer) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Integer,
+) -> Fmi2Status {
     run(c, sm::SET_INTEGER, |inst| {
         let vrs = slice(vr, nvr, "fmi2SetInteger: vr")?;
         let values = slice(value, nvr, "fmi2SetInteger: value")?;
-        inst.log.call(|| format!("fmi2SetInteger(vr = {vrs:?}, value = {values:?})"));
+        inst.log
+            .call(|| format!("fmi2SetInteger(vr = {vrs:?}, value = {values:?})"));
         let as_f64: Vec<f64> = values.iter().map(|v| *v as f64).collect();
         inst.set_values(vrs, &as_f64, VarType::Integer, "fmi2SetInteger")?;
         Ok(Fmi2Status::Ok)
@@ -357,7 +452,12 @@ pub unsafe extern "C" fn fmi2SetInteger(c: Fmi2Component, vr: *const Fmi2ValueRe
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Boolean) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2Boolean,
+) -> Fmi2Status {
     run(c, sm::SET_BOOLEAN, |_| {
         let vrs = slice(vr, nvr, "fmi2SetBoolean: vr")?;
         slice(value, nvr, "fmi2SetBoolean: value")?;
@@ -368,7 +468,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: Fmi2Component, vr: *const Fmi2ValueRe
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2String) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const Fmi2String,
+) -> Fmi2Status {
     run(c, sm::SET_STRING, |_| {
         let vrs = slice(vr, nvr, "fmi2SetString: vr")?;
         slice(value, nvr, "fmi2SetString: value")?;
@@ -399,7 +504,9 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
     run(c, sm::SET_FMU_STATE, |inst| {
         inst.log.call(|| "fmi2SetFMUstate".into());
-        snapshot(state, "fmi2SetFMUstate")?.clone().restore_into(inst)?;
+        snapshot(state, "fmi2SetFMUstate")?
+            .clone()
+            .restore_into(inst)?;
         Ok(Fmi2Status::Ok)
     })
 }
@@ -407,7 +514,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) 
 /// # Safety
 /// `state` points to NULL or to a state of this FMU; it is NULL afterwards.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: Fmi2Component,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
     run(c, sm::FREE_FMU_STATE, |inst| {
         inst.log.call(|| "fmi2FreeFMUstate".into());
         let slot = out(state, "fmi2FreeFMUstate: FMUstate")?;
@@ -424,7 +534,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuS
 /// # Safety
 /// `state` is NULL or a state of this FMU; `size` is NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    size: *mut usize,
+) -> Fmi2Status {
     run(c, sm::SERIALIZED_FMU_STATE_SIZE, |_| {
         let snap = snapshot(state, "fmi2SerializedFMUstateSize")?;
         *out(size, "fmi2SerializedFMUstateSize: size")? = snap.serialized_size();
@@ -435,13 +549,22 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi
 /// # Safety
 /// `serialized` holds `size` writable bytes.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuState, serialized: *mut Fmi2Byte, size: usize) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    state: Fmi2FmuState,
+    serialized: *mut Fmi2Byte,
+    size: usize,
+) -> Fmi2Status {
     run(c, sm::SERIALIZE_FMU_STATE, |_| {
         let bytes = snapshot(state, "fmi2SerializeFMUstate")?.to_bytes();
         if size < bytes.len() {
             return Err(format!("fmi2SerializeFMUstate: the buffer has {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)", bytes.len()));
         }
-        let buf = slice_mut(serialized as *mut u8, size, "fmi2SerializeFMUstate: serializedState")?;
+        let buf = slice_mut(
+            serialized as *mut u8,
+            size,
+            "fmi2SerializeFMUstate: serializedState",
+        )?;
         buf[..bytes.len()].copy_from_slice(&bytes);
         Ok(Fmi2Status::Ok)
     })
@@ -450,12 +573,25 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuS
 /// # Safety
 /// `serialized` holds `size` readable bytes; `state` points to NULL or a state of this FMU.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, serialized: *const Fmi2Byte, size: usize, state: *mut Fmi2FmuState) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    serialized: *const Fmi2Byte,
+    size: usize,
+    state: *mut Fmi2FmuState,
+) -> Fmi2Status {
     run(c, sm::DESERIALIZE_FMU_STATE, |inst| {
-        let bytes = slice(serialized as *const u8, size, "fmi2DeSerializeFMUstate: serializedState")?;
+        let bytes = slice(
+            serialized as *const u8,
+            size,
+            "fmi2DeSerializeFMUstate: serializedState",
+        )?;
         let snap = Snapshot::from_bytes(bytes, inst.kind)?;
         if snap.data.values.len() != inst.table.len() {
-            return Err(format!("fmi2DeSerializeFMUstate: the state has {} values, expected {}", snap.data.values.len(), inst.table.len()));
+            return Err(format!(
+                "fmi2DeSerializeFMUstate: the state has {} values, expected {}",
+                snap.data.values.len(),
+                inst.table.len()
+            ));
         }
         let slot = out(state, "fmi2DeSerializeFMUstate: FMUstate")?;
         if slot.is_null() {
@@ -479,18 +615,33 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const Fmi2Real,
     _dv_unknown: *mut Fmi2Real,
 ) -> Fmi2Status {
-    run(c, sm::GET_DIRECTIONAL_DERIVATIVE, |_| Err("fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative = false)".into()))
+    run(c, sm::GET_DIRECTIONAL_DERIVATIVE, |_| {
+        Err(
+            "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative = false)"
+                .into(),
+        )
+    })
 }
 
 /// # Safety
 /// FMI 2.0: arrays hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, order: *const Fmi2Integer, value: *const Fmi2Real) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    order: *const Fmi2Integer,
+    value: *const Fmi2Real,
+) -> Fmi2Status {
     run(c, sm::SET_REAL_INPUT_DERIVATIVES, |inst| {
         let vrs = slice(vr, nvr, "fmi2SetRealInputDerivatives: vr")?;
         let orders = slice(order, nvr, "fmi2SetRealInputDerivatives: order")?;
         let values = slice(value, nvr, "fmi2SetRealInputDerivatives: value")?;
-        inst.log.call(|| format!("fmi2SetRealInputDerivatives(vr = {vrs:?}, order = {orders:?}, value = {values:?})"));
+        inst.log.call(|| {
+            format!(
+                "fmi2SetRealInputDerivatives(vr = {vrs:?}, order = {orders:?}, value = {values:?})"
+            )
+        });
         inst.set_input_derivatives(vrs, orders, values)?;
         Ok(Fmi2Status::Ok)
     })
@@ -499,14 +650,27 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *cons
 /// # Safety
 /// `c` is NULL or a live instance.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *mut Fmi2Real) -> Fmi2Status {
-    run(c, sm::GET_REAL_OUTPUT_DERIVATIVES, |_| Err("fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder = 0)".into()))
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Fmi2Component,
+    _vr: *const Fmi2ValueReference,
+    _nvr: usize,
+    _order: *const Fmi2Integer,
+    _value: *mut Fmi2Real,
+) -> Fmi2Status {
+    run(c, sm::GET_REAL_OUTPUT_DERIVATIVES, |_| {
+        Err("fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder = 0)".into())
+    })
 }
 
 /// # Safety
 /// `c` is NULL or a live instance.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, current_communication_point: Fmi2Real, communication_step_size: Fmi2Real, _no_set_fmu_state_prior: Fmi2Boolean) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2DoStep(
+    c: Fmi2Component,
+    current_communication_point: Fmi2Real,
+    communication_step_size: Fmi2Real,
+    _no_set_fmu_state_prior: Fmi2Boolean,
+) -> Fmi2Status {
     run(c, sm::DO_STEP, |inst| {
         inst.log.call(|| format!("fmi2DoStep(currentCommunicationPoint = {current_communication_point}, communicationStepSize = {communication_step_size})"));
         inst.do_step(current_communication_point, communication_step_size)?;
@@ -518,7 +682,9 @@ pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, current_communication_poin
 /// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
-    run(c, sm::CANCEL_STEP, |_| Err("fmi2CancelStep: no asynchronous step to cancel".into()))
+    run(c, sm::CANCEL_STEP, |_| {
+        Err("fmi2CancelStep: no asynchronous step to cancel".into())
+    })
 }
 
 fn status_kind_name(kind: c_int) -> String {
@@ -534,7 +700,11 @@ fn status_kind_name(kind: c_int) -> String {
 /// # Safety
 /// `value` is NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Status) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
     run(c, sm::GET_STATUS, |_| {
         let v = out(value, "fmi2GetStatus: value")?;
         match kind {
@@ -552,7 +722,11 @@ pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mu
 /// # Safety
 /// `value` is NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Real) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Real,
+) -> Fmi2Status {
     run(c, sm::GET_REAL_STATUS, |inst| {
         let v = out(value, "fmi2GetRealStatus: value")?;
         match kind {
@@ -560,7 +734,10 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value:
                 *v = inst.data.time;
                 Ok(Fmi2Status::Ok)
             }
-            k => Err(format!("fmi2GetRealStatus: {} has no Real value (only fmi2LastSuccessfulTime)", status_kind_name(k))),
+            k => Err(format!(
+                "fmi2GetRealStatus: {} has no Real value (only fmi2LastSuccessfulTime)",
+                status_kind_name(k)
+            )),
         }
     })
 }
@@ -568,17 +745,28 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value:
 /// # Safety
 /// `value` is NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Integer) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Integer,
+) -> Fmi2Status {
     run(c, sm::GET_INTEGER_STATUS, |_| {
         out(value, "fmi2GetIntegerStatus: value")?;
-        Err(format!("fmi2GetIntegerStatus: {} has no Integer value (FMI 2.0 defines none)", status_kind_name(kind)))
+        Err(format!(
+            "fmi2GetIntegerStatus: {} has no Integer value (FMI 2.0 defines none)",
+            status_kind_name(kind)
+        ))
     })
 }
 
 /// # Safety
 /// `value` is NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
     run(c, sm::GET_BOOLEAN_STATUS, |_| {
         let v = out(value, "fmi2GetBooleanStatus: value")?;
         match kind {
@@ -587,7 +775,10 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, val
                 *v = FMI2_FALSE;
                 Ok(Fmi2Status::Ok)
             }
-            k => Err(format!("fmi2GetBooleanStatus: {} has no Boolean value (only fmi2Terminated)", status_kind_name(k))),
+            k => Err(format!(
+                "fmi2GetBooleanStatus: {} has no Boolean value (only fmi2Terminated)",
+                status_kind_name(k)
+            )),
         }
     })
 }
@@ -595,9 +786,16 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, val
 /// # Safety
 /// `value` is NULL or writable.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2String) -> Fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
     run(c, sm::GET_STRING_STATUS, |_| {
         out(value, "fmi2GetStringStatus: value")?;
-        Err(format!("fmi2GetStringStatus: {} is not available (no asynchronous steps)", status_kind_name(kind)))
+        Err(format!(
+            "fmi2GetStringStatus: {} is not available (no asynchronous steps)",
+            status_kind_name(kind)
+        ))
     })
 }

@@ -61,6 +61,7 @@ pub struct Fmi2CallbackFunctions {
     pub logger: Fmi2CallbackLogger,
     pub allocate_memory: Option<unsafe extern "C" fn(n: usize, size: usize) -> *mut c_void>,
     pub free_memory: Option<unsafe extern "C" fn(obj: *mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(env: Fmi2ComponentEnvironment, status: Fmi2Status)>,
+    pub step_finished:
+        Option<unsafe extern "C" fn(env: Fmi2ComponentEnvironment, status: Fmi2Status)>,
     pub component_environment: Fmi2ComponentEnvironment,
 }

@@ -46,7 +46,13 @@ pub struct Instance {
 }
 
 impl Instance {
-    pub fn new(kind: FmuKind, params: &Params, name: CString, callbacks: Fmi2CallbackFunctions, logging_on: bool) -> Instance {
+    pub fn new(
+        kind: FmuKind,
+        params: &Params,
+        name: CString,
+        callbacks: Fmi2CallbackFunctions,
+        logging_on: bool,
+    ) -> Instance {
         let table = table(kind, params);
         let values: Vec<f64> = table.iter().map(|v| v.start.unwrap_or(f64::NAN)).collect();
         let data = ModelData {
@@ -77,7 +83,10 @@ impl Instance {
     }
 
     fn vr_of(&self, role: Role) -> usize {
-        self.table.iter().position(|v| v.role == role).expect("the table has every role of its kind")
+        self.table
+            .iter()
+            .position(|v| v.role == role)
+            .expect("the table has every role of its kind")
     }
 
     fn value(&self, role: Role) -> f64 {
@@ -93,14 +102,21 @@ impl Instance {
 
     fn variable(&self, vr: u32) -> Fallible<&Variable> {
         self.table.get(vr as usize).ok_or_else(|| {
-            format!("unknown value reference {vr}: {} has value references 0 to {}", self.kind.model_identifier(), self.table.len() - 1)
+            format!(
+                "unknown value reference {vr}: {} has value references 0 to {}",
+                self.kind.model_identifier(),
+                self.table.len() - 1
+            )
         })
     }
 
     fn typed(&self, vr: u32, ty: VarType, func: &str) -> Fallible<&Variable> {
         let v = self.variable(vr)?;
         if v.var_type != ty {
-            return Err(format!("{func}: value reference {vr} ({}) is a {:?} variable, not {ty:?}", v.name, v.var_type));
+            return Err(format!(
+                "{func}: value reference {vr} ({}) is a {:?} variable, not {ty:?}",
+                v.name, v.var_type
+            ));
         }
         Ok(v)
     }
@@ -114,7 +130,10 @@ impl Instance {
             }
         }
         Params::from_array(&flat).map_err(|e| {
-            let lines: Vec<String> = e.0.iter().map(|p| format!("{} = {}: expected {}", p.key, p.value, p.expected)).collect();
+            let lines: Vec<String> =
+                e.0.iter()
+                    .map(|p| format!("{} = {}: expected {}", p.key, p.value, p.expected))
+                    .collect();
             format!("invalid parameters: {}", lines.join("; "))
         })
     }
@@ -125,10 +144,12 @@ impl Instance {
         for (vr, v) in self.table.iter().enumerate() {
             let x = self.data.values[vr];
             match v.role {
-                Role::IntegratorStep if !(x > 0.0 && x.is_finite()) => {
-                    problems.push(format!("integrator_step = {x}: expected a finite step > 0 s"))
+                Role::IntegratorStep if !(x > 0.0 && x.is_finite()) => problems.push(format!(
+                    "integrator_step = {x}: expected a finite step > 0 s"
+                )),
+                Role::Trajectory if x != 0.0 && x != 1.0 => {
+                    problems.push(format!("trajectory = {x}: expected 0 or 1"))
                 }
-                Role::Trajectory if x != 0.0 && x != 1.0 => problems.push(format!("trajectory = {x}: expected 0 or 1")),
                 _ => {}
             }
         }
@@ -155,7 +176,10 @@ impl Instance {
             _ => {}
         }
         if !value.is_finite() {
-            return Err(format!("{func}: {} = {value}: expected a finite number", v.name));
+            return Err(format!(
+                "{func}: {} = {value}: expected a finite number",
+                v.name
+            ));
         }
         if v.role == Role::Trajectory && value != 0.0 && value != 1.0 {
             return Err(format!("{func}: trajectory = {value}: expected 0 (motion from the inputs) or 1 (built-in paper trajectory)"));
@@ -163,20 +187,40 @@ impl Instance {
         Ok(vr as usize)
     }
 
-    pub fn set_values(&mut self, vrs: &[u32], values: &[f64], ty: VarType, func: &str) -> Fallible<()> {
-        let slots = vrs.iter().zip(values).map(|(&vr, &x)| self.check_set(vr, x, ty, func)).collect::<Fallible<Vec<usize>>>()?;
+    pub fn set_values(
+        &mut self,
+        vrs: &[u32],
+        values: &[f64],
+        ty: VarType,
+        func: &str,
+    ) -> Fallible<()> {
+        let slots = vrs
+            .iter()
+            .zip(values)
+            .map(|(&vr, &x)| self.check_set(vr, x, ty, func))
+            .collect::<Fallible<Vec<usize>>>()?;
         for (slot, &x) in slots.into_iter().zip(values) {
             self.data.values[slot] = x;
         }
         Ok(())
     }
 
-    pub fn get_values(&self, vrs: &[u32], out: &mut [f64], ty: VarType, func: &str) -> Fallible<()> {
+    pub fn get_values(
+        &self,
+        vrs: &[u32],
+        out: &mut [f64],
+        ty: VarType,
+        func: &str,
+    ) -> Fallible<()> {
         let mut vars = Vec::with_capacity(vrs.len());
         for &vr in vrs {
             vars.push((vr as usize, self.typed(vr, ty, func)?));
         }
-        let outputs = if vars.iter().any(|(_, v)| v.causality == Causality::Output) { Some(self.outputs()?) } else { None };
+        let outputs = if vars.iter().any(|(_, v)| v.causality == Causality::Output) {
+            Some(self.outputs()?)
+        } else {
+            None
+        };
         for (o, (vr, v)) in out.iter_mut().zip(vars) {
             *o = match (v.role, &outputs) {
                 (Role::Out(which), Some(values)) => values[output_slot(which)],
@@ -216,16 +260,24 @@ impl Instance {
         let (s, out) = match self.kind {
             FmuKind::Inverse => {
                 let s = self.inverse_state();
-                let out = model::inverse(&params, &s).map_err(|e| format!("t = {t} s: cannot evaluate the motion {:?}: {e}", s.to_array()))?;
+                let out = model::inverse(&params, &s).map_err(|e| {
+                    format!(
+                        "t = {t} s: cannot evaluate the motion {:?}: {e}",
+                        s.to_array()
+                    )
+                })?;
                 (s, out)
             }
             FmuKind::Forward => {
                 let x = self.forward_state();
                 let (q, qd) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
                 let f = self.forces();
-                let qdd = model::accel(&params, &q, &qd, &f).map_err(|e| format!("t = {t} s: forward dynamics at (q, qd) = {x:?}, F = {f:?}: {e}"))?;
+                let qdd = model::accel(&params, &q, &qd, &f).map_err(|e| {
+                    format!("t = {t} s: forward dynamics at (q, qd) = {x:?}, F = {f:?}: {e}")
+                })?;
                 let s = State { q, qd, qdd };
-                let out = model::inverse(&params, &s).map_err(|e| format!("t = {t} s: state (q, qd) = {x:?}: {e}"))?;
+                let out = model::inverse(&params, &s)
+                    .map_err(|e| format!("t = {t} s: state (q, qd) = {x:?}: {e}"))?;
                 (s, out)
             }
         };
@@ -243,14 +295,18 @@ impl Instance {
             };
         }
         if let Some(bad) = slots.iter().position(|v| !v.is_finite()) {
-            return Err(format!("t = {t} s: output slot {bad} is not finite; the state is out of range"));
+            return Err(format!(
+                "t = {t} s: output slot {bad} is not finite; the state is out of range"
+            ));
         }
         Ok(slots)
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fallible<()> {
         if !start.is_finite() {
-            return Err(format!("fmi2SetupExperiment: startTime = {start}: expected a finite time"));
+            return Err(format!(
+                "fmi2SetupExperiment: startTime = {start}: expected a finite time"
+            ));
         }
         if let Some(stop) = stop {
             if stop.is_nan() || stop < start {
@@ -276,8 +332,14 @@ impl Instance {
         let x = self.start_state();
         if self.kind == FmuKind::Forward {
             let p = self.params()?;
-            let s = State { q: [x[0], x[1], x[2]], qd: [x[3], x[4], x[5]], qdd: [0.0; 3] };
-            model::inverse(&p, &s).map_err(|e| format!("the start state (z_start .. gammad_start) = {x:?} is refused: {e}"))?;
+            let s = State {
+                q: [x[0], x[1], x[2]],
+                qd: [x[3], x[4], x[5]],
+                qdd: [0.0; 3],
+            };
+            model::inverse(&p, &s).map_err(|e| {
+                format!("the start state (z_start .. gammad_start) = {x:?} is refused: {e}")
+            })?;
         }
         self.data.x = x;
         self.mode = Mode::StepComplete;
@@ -287,7 +349,12 @@ impl Instance {
         Ok(())
     }
 
-    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Fallible<()> {
+    pub fn set_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Fallible<()> {
         const F: &str = "fmi2SetRealInputDerivatives";
         if self.kind == FmuKind::Inverse {
             return Err(format!("{F}: not supported by {} (canInterpolateInputs = false): its outputs depend on the inputs at the communication point only", self.kind.model_identifier()));
@@ -299,10 +366,16 @@ impl Instance {
                 return Err(format!("{F}: {} (value reference {vr}) is not an input; derivatives can be set for F1, F2, F3 only", v.name));
             };
             if !(1..=2).contains(&order) {
-                return Err(format!("{F}: order {order} for {}: expected 1 or 2", v.name));
+                return Err(format!(
+                    "{F}: order {order} for {}: expected 1 or 2",
+                    v.name
+                ));
             }
             if !value.is_finite() {
-                return Err(format!("{F}: derivative of order {order} of {} = {value}: expected a finite number", v.name));
+                return Err(format!(
+                    "{F}: derivative of order {order} of {} = {value}: expected a finite number",
+                    v.name
+                ));
             }
             slots.push((order as usize - 1, i, value));
         }
@@ -320,25 +393,51 @@ impl Instance {
             return Err(format!("{F}: currentCommunicationPoint = {tc} s does not match the FMU's time {t} s (tolerance {tol:e} s)"));
         }
         if !(h > 0.0 && h.is_finite()) {
-            return Err(format!("{F}: communicationStepSize = {h} s: expected a finite step > 0"));
+            return Err(format!(
+                "{F}: communicationStepSize = {h} s: expected a finite step > 0"
+            ));
         }
         if let Some(stop) = self.data.stop_time {
             if tc + h > stop + tol {
-                return Err(format!("{F}: the step from {tc} s by {h} s ends after the stop time {stop} s"));
+                return Err(format!(
+                    "{F}: the step from {tc} s by {h} s ends after the stop time {stop} s"
+                ));
             }
         }
         if self.kind == FmuKind::Forward {
             let p = self.params()?;
             let max_step = self.value(Role::IntegratorStep);
-            let signal = ForceSignal { t0: tc, value: self.forces(), derivs: self.data.input_derivs };
-            let x = model::rk4(&p, &self.data.x, tc, h, max_step, &signal)
-                .map_err(|e| format!("{F}: the step from {tc} s by {h} s failed at t = {} s: {}", e.t, e.error))?;
+            let signal = ForceSignal {
+                t0: tc,
+                value: self.forces(),
+                derivs: self.data.input_derivs,
+            };
+            let x = model::rk4(&p, &self.data.x, tc, h, max_step, &signal).map_err(|e| {
+                format!(
+                    "{F}: the step from {tc} s by {h} s failed at t = {} s: {}",
+                    e.t, e.error
+                )
+            })?;
             if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-                return Err(format!("{F}: the state became non-finite ({} = {}) in the step from {tc} s", rps3_model::STATE_NAMES[i], x[i]));
+                return Err(format!(
+                    "{F}: the state became non-finite ({} = {}) in the step from {tc} s",
+                    rps3_model::STATE_NAMES[i],
+                    x[i]
+                ));
             }
-            let s = State { q: [x[0], x[1], x[2]], qd: [x[3], x[4], x[5]], qdd: [0.0; 3] };
-            let out = model::inverse(&p, &s).map_err(|e| format!("{F}: the state {x:?} reached at t = {} s is refused: {e}", tc + h))?;
-            check_pose(out.det_ja, &out.leg_len).map_err(|e| format!("{F}: at t = {} s: {e}", tc + h))?;
+            let s = State {
+                q: [x[0], x[1], x[2]],
+                qd: [x[3], x[4], x[5]],
+                qdd: [0.0; 3],
+            };
+            let out = model::inverse(&p, &s).map_err(|e| {
+                format!(
+                    "{F}: the state {x:?} reached at t = {} s is refused: {e}",
+                    tc + h
+                )
+            })?;
+            check_pose(out.det_ja, &out.leg_len)
+                .map_err(|e| format!("{F}: at t = {} s: {e}", tc + h))?;
             self.data.x = x;
             self.data.input_derivs = [[0.0; 3]; 2];
         }
@@ -349,12 +448,27 @@ impl Instance {
 
 /// Every output kind, each with its own slot in [`Instance::outputs`].
 const ALL_OUTPUTS: [Output; 21] = [
-    Output::Force(0), Output::Force(1), Output::Force(2),
-    Output::LegLen(0), Output::LegLen(1), Output::LegLen(2),
-    Output::LegRate(0), Output::LegRate(1), Output::LegRate(2),
-    Output::X, Output::Y, Output::DetJa,
-    Output::State(0), Output::State(1), Output::State(2), Output::State(3), Output::State(4),
-    Output::State(5), Output::State(6), Output::State(7), Output::State(8),
+    Output::Force(0),
+    Output::Force(1),
+    Output::Force(2),
+    Output::LegLen(0),
+    Output::LegLen(1),
+    Output::LegLen(2),
+    Output::LegRate(0),
+    Output::LegRate(1),
+    Output::LegRate(2),
+    Output::X,
+    Output::Y,
+    Output::DetJa,
+    Output::State(0),
+    Output::State(1),
+    Output::State(2),
+    Output::State(3),
+    Output::State(4),
+    Output::State(5),
+    Output::State(6),
+    Output::State(7),
+    Output::State(8),
 ];
 pub const N_OUTPUT_SLOTS: usize = ALL_OUTPUTS.len();
 

@@ -25,11 +25,16 @@ pub struct Logger {
 }
 
 impl Logger {
-    pub fn new(callbacks: Fmi2CallbackFunctions, instance_name: CString, logging_on: bool) -> Logger {
+    pub fn new(
+        callbacks: Fmi2CallbackFunctions,
+        instance_name: CString,
+        logging_on: bool,
+    ) -> Logger {
         Logger {
             callbacks,
             instance_name,
-            category_names: LOG_CATEGORIES.map(|(n, _)| CString::new(n).expect("category names have no NUL")),
+            category_names: LOG_CATEGORIES
+                .map(|(n, _)| CString::new(n).expect("category names have no NUL")),
             logging_on,
             enabled: [true; 2],
         }
@@ -44,7 +49,10 @@ impl Logger {
                 Some(i) => enabled[i] = true,
                 None => {
                     let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(format!("unknown log category {c:?} (known: {})", known.join(", ")));
+                    return Err(format!(
+                        "unknown log category {c:?} (known: {})",
+                        known.join(", ")
+                    ));
                 }
             }
         }
@@ -63,7 +71,9 @@ impl Logger {
         if !self.wants(category) {
             return;
         }
-        let Some(logger) = self.callbacks.logger else { return };
+        let Some(logger) = self.callbacks.logger else {
+            return;
+        };
         let text = CString::new(message.replace('\0', "\\0")).expect("NULs were replaced");
         const FORMAT: &[u8] = b"%s\0";
         // SAFETY: the importer's logger is a printf-like variadic function; it gets valid

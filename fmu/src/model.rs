@@ -13,7 +13,12 @@ pub fn inverse(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
 }
 
 /// `qdd` for the forces `force` at `(q, qd)`.
-pub fn accel(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<[f64; 3], EvalError> {
+pub fn accel(
+    p: &Params,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    force: &[f64; 3],
+) -> Result<[f64; 3], EvalError> {
     Ok(engine::forward_dynamics(p, q, qd, force)?.qdd)
 }
 
@@ -21,13 +26,23 @@ pub fn accel(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Resul
 /// start state cannot be evaluated (the description then carries no usable start value
 /// and the FMU refuses the start state with a logged reason at initialization).
 pub fn holding_forces(p: &Params, start: &[f64; 6]) -> [f64; 3] {
-    let s = State { q: [start[0], start[1], start[2]], qd: [start[3], start[4], start[5]], qdd: [0.0; 3] };
+    let s = State {
+        q: [start[0], start[1], start[2]],
+        qd: [start[3], start[4], start[5]],
+        qdd: [0.0; 3],
+    };
     inverse(p, &s).map(|o| o.force).unwrap_or([f64::NAN; 3])
 }
 
 /// The built-in trajectory of the inverse FMU.
 pub fn paper(z0: f64, beta_amplitude: f64, gamma_amplitude: f64, omega: f64, t: f64) -> State {
-    PaperTrajectory { z0, beta_amplitude, gamma_amplitude, omega }.state(t)
+    PaperTrajectory {
+        z0,
+        beta_amplitude,
+        gamma_amplitude,
+        omega,
+    }
+    .state(t)
 }
 
 /// Actuator forces as a function of time within one communication step:
@@ -43,7 +58,9 @@ pub struct ForceSignal {
 impl ForceSignal {
     pub fn at(&self, t: f64) -> [f64; 3] {
         let dt = t - self.t0;
-        std::array::from_fn(|i| self.value[i] + self.derivs[0][i] * dt + 0.5 * self.derivs[1][i] * dt * dt)
+        std::array::from_fn(|i| {
+            self.value[i] + self.derivs[0][i] * dt + 0.5 * self.derivs[1][i] * dt * dt
+        })
     }
 }
 
@@ -73,15 +90,30 @@ fn axpy(x: &X, a: f64, k: &X) -> X {
 ///
 /// A sub-step remainder below 1e-9 `max_step` is merged into the previous sub-step instead
 /// of producing a degenerate step of a few ulps.
-pub fn rk4(p: &Params, x0: &X, t0: f64, h: f64, max_step: f64, force: &ForceSignal) -> Result<X, StepError> {
+pub fn rk4(
+    p: &Params,
+    x0: &X,
+    t0: f64,
+    h: f64,
+    max_step: f64,
+    force: &ForceSignal,
+) -> Result<X, StepError> {
     let t_end = t0 + h;
     let n_full = (h / max_step * (1.0 + 1e-12)).floor() as u64;
     let rem = h - n_full as f64 * max_step;
-    let n = if rem > 1e-9 * max_step || n_full == 0 { n_full + 1 } else { n_full };
+    let n = if rem > 1e-9 * max_step || n_full == 0 {
+        n_full + 1
+    } else {
+        n_full
+    };
     let mut x = *x0;
     let mut t = t0;
     for k in 1..=n {
-        let t_next = if k == n { t_end } else { t0 + k as f64 * max_step };
+        let t_next = if k == n {
+            t_end
+        } else {
+            t0 + k as f64 * max_step
+        };
         let dt = t_next - t;
         let err = |error| StepError { t, error };
         let k1 = rhs(p, &x, &force.at(t)).map_err(err)?;
@@ -104,10 +136,19 @@ mod tests {
         let p = Params::paper();
         let x0 = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0];
         let f = holding_forces(&p, &x0);
-        let sig = ForceSignal { t0: 0.0, value: f, derivs: [[0.0; 3]; 2] };
+        let sig = ForceSignal {
+            t0: 0.0,
+            value: f,
+            derivs: [[0.0; 3]; 2],
+        };
         let x = rk4(&p, &x0, 0.0, 0.5, 1e-3, &sig).unwrap();
         for i in 0..6 {
-            assert!((x[i] - x0[i]).abs() < 1e-12, "x[{i}] = {} drifted from {}", x[i], x0[i]);
+            assert!(
+                (x[i] - x0[i]).abs() < 1e-12,
+                "x[{i}] = {} drifted from {}",
+                x[i],
+                x0[i]
+            );
         }
     }
 
@@ -118,13 +159,22 @@ mod tests {
         let p = Params::paper();
         let x0 = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0];
         let f = holding_forces(&p, &x0);
-        let sig = ForceSignal { t0: 0.0, value: [f[0] + 50.0, f[1], f[2]], derivs: [[0.0; 3]; 2] };
+        let sig = ForceSignal {
+            t0: 0.0,
+            value: [f[0] + 50.0, f[1], f[2]],
+            derivs: [[0.0; 3]; 2],
+        };
         let one = rk4(&p, &x0, 0.0, 0.0025, 1e-3, &sig).unwrap();
         // 0.0025 = 2 full sub-steps + a shortened one of 0.0005.
         let a = rk4(&p, &x0, 0.0, 0.002, 1e-3, &sig).unwrap();
         let b = rk4(&p, &a, 0.002, 0.0005, 1e-3, &sig).unwrap();
         for i in 0..6 {
-            assert!((one[i] - b[i]).abs() <= 1e-15 * (1.0 + one[i].abs()), "component {i}: {} vs {}", one[i], b[i]);
+            assert!(
+                (one[i] - b[i]).abs() <= 1e-15 * (1.0 + one[i].abs()),
+                "component {i}: {} vs {}",
+                one[i],
+                b[i]
+            );
         }
         assert!(one[0] > x0[0], "a pushing force must lift the platform");
     }

@@ -18,19 +18,39 @@ use crate::{documentation, guid, model_description, FmuKind};
 /// The archive is written to a temporary file in the folder of `out` and renamed into
 /// place, so `out` is either the old file or the complete new one, never half written.
 pub fn write_fmu(kind: FmuKind, shared_lib: &Path, params: &Params, out: &Path) -> io::Result<()> {
-    if let Some(v) = table(kind, params).iter().find(|v| v.start.is_some_and(|s| !s.is_finite())) {
+    if let Some(v) = table(kind, params)
+        .iter()
+        .find(|v| v.start.is_some_and(|s| !s.is_finite()))
+    {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,
             format!("{}: the start value of {} is not finite: the default start state cannot be evaluated with these parameters", out.display(), v.name),
         ));
     }
-    let lib = std::fs::read(shared_lib).map_err(|e| io::Error::new(e.kind(), format!("{}: cannot read the shared library: {e}", shared_lib.display())))?;
+    let lib = std::fs::read(shared_lib).map_err(|e| {
+        io::Error::new(
+            e.kind(),
+            format!(
+                "{}: cannot read the shared library: {e}",
+                shared_lib.display()
+            ),
+        )
+    })?;
     let dir = match out.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
     };
-    let name = out.file_name().ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, format!("{}: not a file name", out.display())))?;
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    let name = out.file_name().ok_or_else(|| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("{}: not a file name", out.display()),
+        )
+    })?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
     let result = write_archive(kind, &lib, params, &tmp).and_then(|()| std::fs::rename(&tmp, out));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -41,15 +61,35 @@ pub fn write_fmu(kind: FmuKind, shared_lib: &Path, params: &Params, out: &Path) 
 fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, path: &Path) -> io::Result<()> {
     let file = std::fs::File::create(path)?;
     let mut zip = ZipWriter::new(io::BufWriter::new(file));
-    let text = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o644);
-    let binary = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated).unix_permissions(0o755);
+    let text = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let binary = SimpleFileOptions::default()
+        .compression_method(CompressionMethod::Deflated)
+        .unix_permissions(0o755);
     let id = kind.model_identifier();
     let entries: Vec<(String, Vec<u8>, SimpleFileOptions)> = vec![
-        ("modelDescription.xml".into(), model_description(kind, params).into_bytes(), text),
+        (
+            "modelDescription.xml".into(),
+            model_description(kind, params).into_bytes(),
+            text,
+        ),
         (format!("binaries/linux64/{id}.so"), lib.to_vec(), binary),
-        ("documentation/index.html".into(), documentation(kind, params).into_bytes(), text),
-        (format!("resources/{PARAMS_FILE}"), params.get().to_toml_string().into_bytes(), text),
-        (format!("resources/{MODEL_FILE}"), model_record(kind, &guid(kind, params)).into_bytes(), text),
+        (
+            "documentation/index.html".into(),
+            documentation(kind, params).into_bytes(),
+            text,
+        ),
+        (
+            format!("resources/{PARAMS_FILE}"),
+            params.get().to_toml_string().into_bytes(),
+            text,
+        ),
+        (
+            format!("resources/{MODEL_FILE}"),
+            model_record(kind, &guid(kind, params)).into_bytes(),
+            text,
+        ),
     ];
     for (name, bytes, options) in entries {
         zip.start_file(name, options).map_err(io::Error::other)?;

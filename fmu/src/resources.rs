@@ -37,7 +37,9 @@ pub fn model_record(kind: FmuKind, guid: &str) -> String {
 fn parse_model_record(text: &str, shown: &str) -> Result<(FmuKind, String), String> {
     let mut words = text.split_whitespace();
     let (Some(id), Some(guid), None) = (words.next(), words.next(), words.next()) else {
-        return Err(format!("{shown}: expected one line \"<modelIdentifier> <guid>\""));
+        return Err(format!(
+            "{shown}: expected one line \"<modelIdentifier> <guid>\""
+        ));
     };
     let kind = FmuKind::ALL
         .into_iter()
@@ -59,9 +61,13 @@ pub fn path_of_uri(uri: &str) -> Result<PathBuf, String> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = rest.get(i + 1..i + 3).and_then(|h| u8::from_str_radix(h, 16).ok());
+            let hex = rest
+                .get(i + 1..i + 3)
+                .and_then(|h| u8::from_str_radix(h, 16).ok());
             let Some(b) = hex else {
-                return Err(format!("fmuResourceLocation {uri:?}: malformed percent escape at byte {i}"));
+                return Err(format!(
+                    "fmuResourceLocation {uri:?}: malformed percent escape at byte {i}"
+                ));
             };
             out.push(b);
             i += 3;
@@ -70,14 +76,19 @@ pub fn path_of_uri(uri: &str) -> Result<PathBuf, String> {
             i += 1;
         }
     }
-    let text = String::from_utf8(out).map_err(|_| format!("fmuResourceLocation {uri:?}: not UTF-8 after decoding"))?;
+    let text = String::from_utf8(out)
+        .map_err(|_| format!("fmuResourceLocation {uri:?}: not UTF-8 after decoding"))?;
     Ok(PathBuf::from(text))
 }
 
 /// The parameters for an instance and where they came from: `resources/params.toml` when
 /// the importer gives a resource location that has it, otherwise the embedded paper robot.
 pub fn load(location: Option<&str>) -> Result<Resources, String> {
-    let paper = |why: String| Resources { params: Params::paper(), source: format!("the embedded paper robot ({why})"), model: None };
+    let paper = |why: String| Resources {
+        params: Params::paper(),
+        source: format!("the embedded paper robot ({why})"),
+        model: None,
+    };
     let Some(uri) = location.filter(|l| !l.is_empty()) else {
         return Ok(paper("no fmuResourceLocation".into()));
     };
@@ -92,12 +103,17 @@ pub fn load(location: Option<&str>) -> Result<Resources, String> {
     let record = dir.join(MODEL_FILE);
     let model = if record.is_file() {
         let shown = record.display().to_string();
-        let text = std::fs::read_to_string(&record).map_err(|e| format!("{shown}: cannot read: {e}"))?;
+        let text =
+            std::fs::read_to_string(&record).map_err(|e| format!("{shown}: cannot read: {e}"))?;
         Some(parse_model_record(&text, &shown)?)
     } else {
         None
     };
-    Ok(Resources { params, source: shown, model })
+    Ok(Resources {
+        params,
+        source: shown,
+        model,
+    })
 }
 
 #[cfg(test)]
@@ -114,16 +130,27 @@ mod tests {
         for (uri, path) in cases {
             assert_eq!(path_of_uri(uri).unwrap(), PathBuf::from(path), "{uri}");
         }
-        assert!(path_of_uri("http://example/x").unwrap_err().contains("expected a file: URI"));
-        assert!(path_of_uri("file:///x%zz").unwrap_err().contains("malformed percent escape"));
+        assert!(path_of_uri("http://example/x")
+            .unwrap_err()
+            .contains("expected a file: URI"));
+        assert!(path_of_uri("file:///x%zz")
+            .unwrap_err()
+            .contains("malformed percent escape"));
     }
 
     #[test]
     fn model_records_round_trip_and_bad_ones_are_named() {
         let text = model_record(FmuKind::Forward, "{abc}");
-        assert_eq!(parse_model_record(&text, "m").unwrap(), (FmuKind::Forward, "{abc}".to_string()));
-        assert!(parse_model_record("RPS3Other {x}", "m").unwrap_err().contains("unknown modelIdentifier \"RPS3Other\""));
-        assert!(parse_model_record("", "m.txt").unwrap_err().starts_with("m.txt: expected one line"));
+        assert_eq!(
+            parse_model_record(&text, "m").unwrap(),
+            (FmuKind::Forward, "{abc}".to_string())
+        );
+        assert!(parse_model_record("RPS3Other {x}", "m")
+            .unwrap_err()
+            .contains("unknown modelIdentifier \"RPS3Other\""));
+        assert!(parse_model_record("", "m.txt")
+            .unwrap_err()
+            .starts_with("m.txt: expected one line"));
     }
 
     #[test]
@@ -133,7 +160,12 @@ mod tests {
             let back = Params::parse(&p.get().to_toml_string(), Format::Toml, "resource").unwrap();
             let (a, b) = (p.to_array(), back.to_array());
             for i in 0..a.len() {
-                assert_eq!(a[i].to_bits(), b[i].to_bits(), "{}", rps3_model::PARAM_NAMES[i]);
+                assert_eq!(
+                    a[i].to_bits(),
+                    b[i].to_bits(),
+                    "{}",
+                    rps3_model::PARAM_NAMES[i]
+                );
             }
         }
     }

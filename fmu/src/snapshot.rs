@@ -26,7 +26,12 @@ pub struct Snapshot {
 
 impl Snapshot {
     pub fn of(inst: &Instance) -> Snapshot {
-        Snapshot { magic: SNAPSHOT_MAGIC, kind: inst.kind, mode: inst.mode, data: inst.data.clone() }
+        Snapshot {
+            magic: SNAPSHOT_MAGIC,
+            kind: inst.kind,
+            mode: inst.mode,
+            data: inst.data.clone(),
+        }
     }
 
     pub fn restore_into(&self, inst: &mut Instance) -> Fallible<()> {
@@ -38,7 +43,11 @@ impl Snapshot {
             ));
         }
         if self.data.values.len() != inst.table.len() {
-            return Err(format!("fmi2SetFMUstate: the state has {} values, expected {}", self.data.values.len(), inst.table.len()));
+            return Err(format!(
+                "fmi2SetFMUstate: the state has {} values, expected {}",
+                self.data.values.len(),
+                inst.table.len()
+            ));
         }
         inst.data = self.data.clone();
         inst.mode = self.mode;
@@ -72,7 +81,10 @@ impl Snapshot {
     pub fn from_bytes(b: &[u8], expected_kind: FmuKind) -> Fallible<Snapshot> {
         const F: &str = "fmi2DeSerializeFMUstate";
         if b.len() < HEADER || b[..8] != BYTES_MAGIC {
-            return Err(format!("{F}: the {} bytes are not a serialized rps3-fmu state (format 1)", b.len()));
+            return Err(format!(
+                "{F}: the {} bytes are not a serialized rps3-fmu state (format 1)",
+                b.len()
+            ));
         }
         let kind = match b[8] {
             0 => FmuKind::Inverse,
@@ -80,23 +92,42 @@ impl Snapshot {
             k => return Err(format!("{F}: unknown model kind {k}")),
         };
         if kind != expected_kind {
-            return Err(format!("{F}: the state belongs to {}, this instance is {}", kind.model_identifier(), expected_kind.model_identifier()));
+            return Err(format!(
+                "{F}: the state belongs to {}, this instance is {}",
+                kind.model_identifier(),
+                expected_kind.model_identifier()
+            ));
         }
-        let mode = Mode::from_u8(b[9]).ok_or_else(|| format!("{F}: unknown instance state {}", b[9]))?;
+        let mode =
+            Mode::from_u8(b[9]).ok_or_else(|| format!("{F}: unknown instance state {}", b[9]))?;
         let n = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
         let size = HEADER + 8 * (FIXED_F64 + n);
         if b.len() != size {
-            return Err(format!("{F}: {} bytes given, the header announces {size}", b.len()));
+            return Err(format!(
+                "{F}: {} bytes given, the header announces {size}",
+                b.len()
+            ));
         }
-        let f: Vec<f64> = b[HEADER..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+        let f: Vec<f64> = b[HEADER..]
+            .chunks_exact(8)
+            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+            .collect();
         let data = ModelData {
             time: f[0],
             start_time: f[1],
             stop_time: (b[10] != 0).then_some(f[2]),
             x: std::array::from_fn(|i| f[3 + i]),
-            input_derivs: [std::array::from_fn(|i| f[9 + i]), std::array::from_fn(|i| f[12 + i])],
+            input_derivs: [
+                std::array::from_fn(|i| f[9 + i]),
+                std::array::from_fn(|i| f[12 + i]),
+            ],
             values: f[FIXED_F64..].to_vec(),
         };
-        Ok(Snapshot { magic: SNAPSHOT_MAGIC, kind, mode, data })
+        Ok(Snapshot {
+            magic: SNAPSHOT_MAGIC,
+            kind,
+            mode,
+            data,
+        })
     }
 }

@@ -79,7 +79,11 @@ impl Call {
 
     /// The allowed states, for the "illegal call sequence" message.
     pub fn allowed_names(self) -> Vec<&'static str> {
-        Mode::ALL.iter().filter(|m| self.allows(**m)).map(|m| m.name()).collect()
+        Mode::ALL
+            .iter()
+            .filter(|m| self.allows(**m))
+            .map(|m| m.name())
+            .collect()
     }
 }
 

@@ -5,7 +5,7 @@
 //! Value references are the positions in the table (0-based), and the table order is the
 //! order of `ModelVariables` in the XML (whose 1-based indices `ModelStructure` uses).
 
-use rps3_model::{Params, PaperTrajectory, State, N_PARAMS, PARAM_NAMES, STATE_NAMES};
+use rps3_model::{PaperTrajectory, Params, State, N_PARAMS, PARAM_NAMES, STATE_NAMES};
 
 use crate::FmuKind;
 
@@ -96,18 +96,23 @@ fn param_doc(name: &str) -> (&'static str, String) {
     let (unit, what) = match head {
         "gravity" => ("m/s2", "gravity in frame A"),
         "platform.mass" => ("kg", "platform mass m_B"),
-        "platform.inertia" => ("kg.m2", "platform inertia I_B about its centre of mass, in frame B"),
+        "platform.inertia" => (
+            "kg.m2",
+            "platform inertia I_B about its centre of mass, in frame B",
+        ),
         "platform.external_force" => ("N", "external force F_W on the platform, in frame B"),
         "platform.external_torque" => ("N.m", "external torque N_W on the platform, in frame B"),
         "cylinder.mass" | "piston.mass" => ("kg", "mass of one leg part"),
         "cylinder.com_from_base" => ("m", "cylinder centre of mass from the revolute joint (h_c)"),
         "piston.com_from_tip" => ("m", "piston centre of mass from the spherical joint (h_p)"),
-        "cylinder.inertia_transverse" | "piston.inertia_transverse" => {
-            ("kg.m2", "transverse inertia of one leg part about its centre of mass")
-        }
-        "cylinder.inertia_axial" | "piston.inertia_axial" => {
-            ("kg.m2", "axial inertia of one leg part about its centre of mass")
-        }
+        "cylinder.inertia_transverse" | "piston.inertia_transverse" => (
+            "kg.m2",
+            "transverse inertia of one leg part about its centre of mass",
+        ),
+        "cylinder.inertia_axial" | "piston.inertia_axial" => (
+            "kg.m2",
+            "axial inertia of one leg part about its centre of mass",
+        ),
         _ if name.contains(".base[") => ("m", "revolute joint a_i of the leg, in frame A"),
         _ if name.contains(".platform[") => ("m", "spherical joint b_i of the leg, in frame B"),
         _ => ("1", "model parameter"),
@@ -115,16 +120,37 @@ fn param_doc(name: &str) -> (&'static str, String) {
     (unit, format!("{what} (parameter file key {name})"))
 }
 
-const Q_UNITS: [&str; 9] = ["m", "rad", "rad", "m/s", "rad/s", "rad/s", "m/s2", "rad/s2", "rad/s2"];
-const Q_WHAT: [&str; 3] = ["platform height z", "platform tilt beta (about y)", "platform tilt gamma (about x)"];
+const Q_UNITS: [&str; 9] = [
+    "m", "rad", "rad", "m/s", "rad/s", "rad/s", "m/s2", "rad/s2", "rad/s2",
+];
+const Q_WHAT: [&str; 3] = [
+    "platform height z",
+    "platform tilt beta (about y)",
+    "platform tilt gamma (about x)",
+];
 const Q_ORDER: [&str; 3] = ["", "rate of ", "acceleration of "];
 
 fn state_description(i: usize) -> String {
     format!("{}{}", Q_ORDER[i / 3], Q_WHAT[i % 3])
 }
 
-fn real(name: impl Into<String>, causality: Causality, unit: &'static str, description: String, start: Option<f64>, role: Role) -> Variable {
-    Variable { name: name.into(), var_type: VarType::Real, causality, unit: Some(unit), description, start, role }
+fn real(
+    name: impl Into<String>,
+    causality: Causality,
+    unit: &'static str,
+    description: String,
+    start: Option<f64>,
+    role: Role,
+) -> Variable {
+    Variable {
+        name: name.into(),
+        var_type: VarType::Real,
+        causality,
+        unit: Some(unit),
+        description,
+        start,
+        role,
+    }
 }
 
 fn param_vars(params: &Params) -> Vec<Variable> {
@@ -132,21 +158,66 @@ fn param_vars(params: &Params) -> Vec<Variable> {
     (0..N_PARAMS)
         .map(|i| {
             let (unit, description) = param_doc(PARAM_NAMES[i]);
-            real(PARAM_NAMES[i], Causality::Parameter, unit, description, Some(values[i]), Role::Model(i))
+            real(
+                PARAM_NAMES[i],
+                Causality::Parameter,
+                unit,
+                description,
+                Some(values[i]),
+                Role::Model(i),
+            )
         })
         .collect()
 }
 
 fn leg_outputs(v: &mut Vec<Variable>) {
     for i in 0..3 {
-        v.push(real(format!("L{}", i + 1), Causality::Output, "m", format!("length of leg {}, joint centre to joint centre", i + 1), None, Role::Out(Output::LegLen(i))));
+        v.push(real(
+            format!("L{}", i + 1),
+            Causality::Output,
+            "m",
+            format!("length of leg {}, joint centre to joint centre", i + 1),
+            None,
+            Role::Out(Output::LegLen(i)),
+        ));
     }
     for i in 0..3 {
-        v.push(real(format!("Ld{}", i + 1), Causality::Output, "m/s", format!("rate of change of the length of leg {}", i + 1), None, Role::Out(Output::LegRate(i))));
+        v.push(real(
+            format!("Ld{}", i + 1),
+            Causality::Output,
+            "m/s",
+            format!("rate of change of the length of leg {}", i + 1),
+            None,
+            Role::Out(Output::LegRate(i)),
+        ));
     }
-    v.push(real("x", Causality::Output, "m", "platform position x (follows from z, beta, gamma)".into(), None, Role::Out(Output::X)));
-    v.push(real("y", Causality::Output, "m", "platform position y (follows from z, beta, gamma)".into(), None, Role::Out(Output::Y)));
-    v.push(real("detJA", Causality::Output, "m2", format!("det JA; |det JA| < {:e} m2 is a singular pose (an error)", rps3_model::DET_JA_MIN), None, Role::Out(Output::DetJa)));
+    v.push(real(
+        "x",
+        Causality::Output,
+        "m",
+        "platform position x (follows from z, beta, gamma)".into(),
+        None,
+        Role::Out(Output::X),
+    ));
+    v.push(real(
+        "y",
+        Causality::Output,
+        "m",
+        "platform position y (follows from z, beta, gamma)".into(),
+        None,
+        Role::Out(Output::Y),
+    ));
+    v.push(real(
+        "detJA",
+        Causality::Output,
+        "m2",
+        format!(
+            "det JA; |det JA| < {:e} m2 is a singular pose (an error)",
+            rps3_model::DET_JA_MIN
+        ),
+        None,
+        Role::Out(Output::DetJa),
+    ));
 }
 
 /// Forward FMU defaults: the start state is the paper trajectory at t = 0.
@@ -178,34 +249,97 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             let d = PaperTrajectory::default();
             let paper = [
                 ("paper.z0", "m", "built-in trajectory: z = z0", d.z0),
-                ("paper.beta_amplitude", "rad", "built-in trajectory: beta = beta_amplitude sin(omega t)", d.beta_amplitude),
-                ("paper.gamma_amplitude", "rad", "built-in trajectory: gamma = gamma_amplitude cos(omega t)", d.gamma_amplitude),
-                ("paper.omega", "rad/s", "built-in trajectory: angular frequency omega", d.omega),
+                (
+                    "paper.beta_amplitude",
+                    "rad",
+                    "built-in trajectory: beta = beta_amplitude sin(omega t)",
+                    d.beta_amplitude,
+                ),
+                (
+                    "paper.gamma_amplitude",
+                    "rad",
+                    "built-in trajectory: gamma = gamma_amplitude cos(omega t)",
+                    d.gamma_amplitude,
+                ),
+                (
+                    "paper.omega",
+                    "rad/s",
+                    "built-in trajectory: angular frequency omega",
+                    d.omega,
+                ),
             ];
             for (i, (name, unit, what, start)) in paper.into_iter().enumerate() {
-                v.push(real(name, Causality::Parameter, unit, what.into(), Some(start), Role::Paper(i)));
+                v.push(real(
+                    name,
+                    Causality::Parameter,
+                    unit,
+                    what.into(),
+                    Some(start),
+                    Role::Paper(i),
+                ));
             }
             let nominal = State::nominal().to_array();
             for i in 0..9 {
-                v.push(real(STATE_NAMES[i], Causality::Input, Q_UNITS[i], format!("{} (used when trajectory = 0)", state_description(i)), Some(nominal[i]), Role::Motion(i)));
+                v.push(real(
+                    STATE_NAMES[i],
+                    Causality::Input,
+                    Q_UNITS[i],
+                    format!("{} (used when trajectory = 0)", state_description(i)),
+                    Some(nominal[i]),
+                    Role::Motion(i),
+                ));
             }
             for i in 0..3 {
-                v.push(real(format!("F{}", i + 1), Causality::Output, "N", format!("actuator force of leg {} along the leg, positive extends it", i + 1), None, Role::Out(Output::Force(i))));
+                v.push(real(
+                    format!("F{}", i + 1),
+                    Causality::Output,
+                    "N",
+                    format!(
+                        "actuator force of leg {} along the leg, positive extends it",
+                        i + 1
+                    ),
+                    None,
+                    Role::Out(Output::Force(i)),
+                ));
             }
             leg_outputs(&mut v);
         }
         FmuKind::Forward => {
             let start = default_start_state();
             for i in 0..6 {
-                v.push(real(format!("{}_start", STATE_NAMES[i]), Causality::Parameter, Q_UNITS[i], format!("start value of the {}", state_description(i)), Some(start[i]), Role::StartState(i)));
+                v.push(real(
+                    format!("{}_start", STATE_NAMES[i]),
+                    Causality::Parameter,
+                    Q_UNITS[i],
+                    format!("start value of the {}", state_description(i)),
+                    Some(start[i]),
+                    Role::StartState(i),
+                ));
             }
             v.push(real("integrator_step", Causality::Parameter, "s", "largest RK4 step inside fmi2DoStep (the last one is shortened to land on the communication point)".into(), Some(DEFAULT_INTEGRATOR_STEP), Role::IntegratorStep));
             let hold = crate::model::holding_forces(params, &start);
             for (i, f) in hold.into_iter().enumerate() {
-                v.push(real(format!("F{}", i + 1), Causality::Input, "N", format!("actuator force of leg {} along the leg, positive extends it", i + 1), Some(f), Role::Force(i)));
+                v.push(real(
+                    format!("F{}", i + 1),
+                    Causality::Input,
+                    "N",
+                    format!(
+                        "actuator force of leg {} along the leg, positive extends it",
+                        i + 1
+                    ),
+                    Some(f),
+                    Role::Force(i),
+                ));
             }
             for i in 0..9 {
-                v.push(real(STATE_NAMES[i], Causality::Output, Q_UNITS[i], state_description(i), None, Role::Out(Output::State(i))));
+                v.push(real(
+                    STATE_NAMES[i],
+                    Causality::Output,
+                    Q_UNITS[i],
+                    state_description(i),
+                    None,
+                    Role::Out(Output::State(i)),
+                ));
             }
             leg_outputs(&mut v);
         }
@@ -216,7 +350,12 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
 /// Value references of the inputs an output depends on directly (its `dependencies`).
 pub fn output_dependencies(kind: FmuKind, table: &[Variable], out: Output) -> Vec<usize> {
     let inputs = |pred: &dyn Fn(Role) -> bool| -> Vec<usize> {
-        table.iter().enumerate().filter(|(_, v)| pred(v.role)).map(|(i, _)| i).collect()
+        table
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| pred(v.role))
+            .map(|(i, _)| i)
+            .collect()
     };
     match kind {
         FmuKind::Inverse => {

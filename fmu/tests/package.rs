@@ -37,16 +37,39 @@ fn the_archive_holds_description_binary_documentation_and_resources() {
     let names: Vec<&str> = e.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(
         names,
-        ["modelDescription.xml", "binaries/linux64/RPS3ForwardDynamics.so", "documentation/index.html", "resources/params.toml", "resources/model.txt"]
+        [
+            "modelDescription.xml",
+            "binaries/linux64/RPS3ForwardDynamics.so",
+            "documentation/index.html",
+            "resources/params.toml",
+            "resources/model.txt"
+        ]
     );
-    assert_eq!(e[0].1, model_description(FmuKind::Forward, &h2).into_bytes());
+    assert_eq!(
+        e[0].1,
+        model_description(FmuKind::Forward, &h2).into_bytes()
+    );
     assert_eq!(e[1].1, b"\x7fELF not really");
     let g = guid(FmuKind::Forward, &h2);
-    assert_eq!(String::from_utf8(e[4].1.clone()).unwrap(), format!("RPS3ForwardDynamics {g}\n"));
-    let params = Params::parse(std::str::from_utf8(&e[3].1).unwrap(), rps3_model::Format::Toml, "resources").unwrap();
-    assert_eq!(params.to_array().map(f64::to_bits), h2.to_array().map(f64::to_bits));
+    assert_eq!(
+        String::from_utf8(e[4].1.clone()).unwrap(),
+        format!("RPS3ForwardDynamics {g}\n")
+    );
+    let params = Params::parse(
+        std::str::from_utf8(&e[3].1).unwrap(),
+        rps3_model::Format::Toml,
+        "resources",
+    )
+    .unwrap();
+    assert_eq!(
+        params.to_array().map(f64::to_bits),
+        h2.to_array().map(f64::to_bits)
+    );
     // Only the archive is left in the folder: no temporary file.
-    let mut left: Vec<String> = std::fs::read_dir(&dir).unwrap().map(|d| d.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|d| d.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     left.sort();
     assert_eq!(left, ["RPS3ForwardDynamics.fmu", "fake.so"]);
     std::fs::remove_dir_all(&dir).unwrap();
@@ -57,8 +80,18 @@ fn a_failed_write_keeps_the_old_archive_and_leaves_no_temporary_file() {
     let dir = scratch("atomic");
     let out = dir.join("RPS3InverseDynamics.fmu");
     std::fs::write(&out, b"the previous archive").unwrap();
-    let err = write_fmu(FmuKind::Inverse, &dir.join("missing.so"), &Params::paper(), &out).unwrap_err();
-    assert!(err.to_string().contains("missing.so: cannot read the shared library"), "{err}");
+    let err = write_fmu(
+        FmuKind::Inverse,
+        &dir.join("missing.so"),
+        &Params::paper(),
+        &out,
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("missing.so: cannot read the shared library"),
+        "{err}"
+    );
     assert_eq!(std::fs::read(&out).unwrap(), b"the previous archive");
     let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert_eq!(left.len(), 1);

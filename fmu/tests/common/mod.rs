@@ -25,22 +25,36 @@ pub fn library_path() -> PathBuf {
     PATH.get_or_init(|| {
         if let Some(given) = std::env::var_os("RPS3_FMU_LIB") {
             let lib = PathBuf::from(given);
-            assert!(lib.is_file(), "RPS3_FMU_LIB={} is not a file", lib.display());
+            assert!(
+                lib.is_file(),
+                "RPS3_FMU_LIB={} is not a file",
+                lib.display()
+            );
             return lib;
         }
         let exe = std::env::current_exe().expect("test executable path");
         // <target>/<profile>/deps/<test>
-        let profile_dir = exe.parent().and_then(|p| p.parent()).expect("target folder");
+        let profile_dir = exe
+            .parent()
+            .and_then(|p| p.parent())
+            .expect("target folder");
         let release = profile_dir.file_name().is_some_and(|n| n == "release");
-        let target = profile_dir.parent().expect("target root").join("rps3-fmu-cdylib");
+        let target = profile_dir
+            .parent()
+            .expect("target root")
+            .join("rps3-fmu-cdylib");
         let mut cmd = std::process::Command::new(env!("CARGO"));
-        cmd.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"]).current_dir(env!("CARGO_MANIFEST_DIR")).env("CARGO_TARGET_DIR", &target);
+        cmd.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .env("CARGO_TARGET_DIR", &target);
         if release {
             cmd.arg("--release");
         }
         let status = cmd.status().expect("run cargo build for the cdylib");
         assert!(status.success(), "cargo build -p rps3-fmu --lib failed");
-        let lib = target.join(if release { "release" } else { "debug" }).join("librps3_fmu.so");
+        let lib = target
+            .join(if release { "release" } else { "debug" })
+            .join("librps3_fmu.so");
         assert!(lib.is_file(), "{} was not built", lib.display());
         lib
     })
@@ -53,10 +67,19 @@ pub struct Log(pub Mutex<Vec<(c_int, String, String)>>);
 
 impl Log {
     pub fn contains(&self, category: &str, needle: &str) -> bool {
-        self.0.lock().unwrap().iter().any(|(_, c, m)| c == category && m.contains(needle))
+        self.0
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|(_, c, m)| c == category && m.contains(needle))
     }
     pub fn count(&self, category: &str) -> usize {
-        self.0.lock().unwrap().iter().filter(|(_, c, _)| c == category).count()
+        self.0
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(_, c, _)| c == category)
+            .count()
     }
     pub fn clear(&self) {
         self.0.lock().unwrap().clear();
@@ -70,20 +93,38 @@ impl Log {
 /// format "%s" and one string argument, so this non-variadic function with that argument
 /// receives exactly what a printf-like logger would (on the x86-64 and AArch64 Linux ABIs
 /// a variadic call passes these pointer arguments like a fixed-argument call).
-unsafe extern "C" fn record(env: *mut c_void, _name: *const c_char, status: c_int, category: *const c_char, format: *const c_char, arg: *const c_char) {
+unsafe extern "C" fn record(
+    env: *mut c_void,
+    _name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    arg: *const c_char,
+) {
     let log = &*(env as *const Log);
     let format = CStr::from_ptr(format).to_string_lossy();
-    assert_eq!(format, "%s", "the FMU must pass its message as the argument of \"%s\"");
+    assert_eq!(
+        format, "%s",
+        "the FMU must pass its message as the argument of \"%s\""
+    );
     let category = CStr::from_ptr(category).to_string_lossy().into_owned();
     let message = CStr::from_ptr(arg).to_string_lossy().into_owned();
     log.0.lock().unwrap().push((status, category, message));
 }
 
 pub fn callbacks(log: &Log) -> Fmi2CallbackFunctions {
-    type Fixed = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, *const c_char);
+    type Fixed = unsafe extern "C" fn(
+        *mut c_void,
+        *const c_char,
+        c_int,
+        *const c_char,
+        *const c_char,
+        *const c_char,
+    );
     let fixed: Fixed = record;
     // SAFETY: see `record`; the tests run on x86-64 / AArch64 Linux, where FMUs are built.
-    let logger: Fmi2CallbackLogger = unsafe { std::mem::transmute::<Option<Fixed>, Fmi2CallbackLogger>(Some(fixed)) };
+    let logger: Fmi2CallbackLogger =
+        unsafe { std::mem::transmute::<Option<Fixed>, Fmi2CallbackLogger>(Some(fixed)) };
     Fmi2CallbackFunctions {
         logger,
         allocate_memory: None,
@@ -177,17 +218,36 @@ unsafe impl Send for Inst {}
 
 impl Inst {
     pub fn new(kind: FmuKind) -> Inst {
-        Inst::with(kind, &rps3_fmu::guid(kind, &rps3_model::Params::paper()), None, false).expect("instantiate")
+        Inst::with(
+            kind,
+            &rps3_fmu::guid(kind, &rps3_model::Params::paper()),
+            None,
+            false,
+        )
+        .expect("instantiate")
     }
 
-    pub fn with(kind: FmuKind, guid: &str, resources: Option<&str>, logging_on: bool) -> Result<Inst, Box<Log>> {
+    pub fn with(
+        kind: FmuKind,
+        guid: &str,
+        resources: Option<&str>,
+        logging_on: bool,
+    ) -> Result<Inst, Box<Log>> {
         let log = Box::new(Log::default());
         let cb = callbacks(&log);
         let name = CString::new(format!("test-{kind:?}")).unwrap();
         let guid = CString::new(guid).unwrap();
         let res = resources.map(|r| CString::new(r).unwrap());
         let c = unsafe {
-            (api().instantiate)(name.as_ptr(), 1, guid.as_ptr(), res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()), &cb, 0, logging_on as c_int)
+            (api().instantiate)(
+                name.as_ptr(),
+                1,
+                guid.as_ptr(),
+                res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+                &cb,
+                0,
+                logging_on as c_int,
+            )
         };
         if c.is_null() {
             Err(log)
@@ -203,7 +263,10 @@ impl Inst {
     /// Instantiated -> StepComplete at t = 0.
     pub fn init(&self) {
         unsafe {
-            assert_eq!((api().setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0), St::Ok);
+            assert_eq!(
+                (api().setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0),
+                St::Ok
+            );
             assert_eq!((api().enter_init)(self.c), St::Ok);
             assert_eq!((api().exit_init)(self.c), St::Ok, "{}", self.log.dump());
         }
@@ -235,6 +298,9 @@ impl Drop for Inst {
 
 /// Every output of the forward FMU.
 pub const FORWARD_OUTPUTS: [&str; 18] = [
-    "z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA",
+    "z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd", "L1", "L2", "L3",
+    "Ld1", "Ld2", "Ld3", "x", "y", "detJA",
 ];
-pub const INVERSE_OUTPUTS: [&str; 12] = ["F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"];
+pub const INVERSE_OUTPUTS: [&str; 12] = [
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA",
+];
