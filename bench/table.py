@@ -117,6 +117,24 @@ def main():
             ir_peer = "—" if ir is None or peer_ir is None else f"{ir[0] / peer_ir:.2f}"
             ir_ref = "—" if ir is None or ref_ir is None else f"{ir[0] / ref_ir:.3f}"
             print(f"| {kernel} | {label} | {ir_s} | {ir_peer} | {ir_ref} |")
+    batch_rows = [("scalar_kernel", "scalar loop, raw generated Rust kernel"),
+                  ("scalar_api", "scalar loop, rps3_generated::inverse_dynamics"),
+                  ("c_abi_batch", "C ABI rps3_inverse_dynamics_batch")]
+    sizes = [1024, 65536]
+    if any(median_ns(target, "inverse_batch", f"{r}/{n}") for r, _ in batch_rows for n in sizes):
+        print()
+        print("Batch inverse dynamics (criterion median per batch / batch size; speed-up over the scalar kernel loop):")
+        print()
+        print("| row | " + " | ".join(f"ns/state, n = {n:,} | speed-up" for n in sizes) + " |")
+        print("|---|" + "---:|---:|" * len(sizes))
+        for row, label in batch_rows:
+            cells = []
+            for n in sizes:
+                t = median_ns(target, "inverse_batch", f"{row}/{n}")
+                base = median_ns(target, "inverse_batch", f"scalar_kernel/{n}")
+                cells.append(fmt_ns(None if t is None else t / n))
+                cells.append(ratio(base, t))
+            print(f"| {label} | " + " | ".join(cells) + " |")
     solve = os.path.join(target, "solve", "throughput.tsv")
     if os.path.exists(solve):
         print()

@@ -4,6 +4,7 @@
 //!
 //! `cargo bench -p rps3-bench`; the CasADi row needs `bash bench/peer/generate.sh` first.
 
+pub mod abi_rows;
 pub mod c_rows;
 pub mod check;
 pub mod inputs;
