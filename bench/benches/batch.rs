@@ -33,14 +33,12 @@ fn check(p: &Params, states: &[State], forces: &[[f64; 3]]) {
             .force
             .iter()
             .fold(f64::MIN_POSITIVE, |m, x| m.max(x.abs()));
-        for i in 0..3 {
-            let rel = (f[i] - r.force[i]).abs() / scale;
+        for (i, (&got, &want)) in f.iter().zip(&r.force).enumerate() {
+            let rel = (got - want).abs() / scale;
             if rel.is_nan() || rel > REL_TOL {
                 eprintln!(
-                    "error: batch state {k}: F{} = {:e}, reference {:e}; not timing it",
-                    i + 1,
-                    f[i],
-                    r.force[i]
+                    "error: batch state {k}: F{} = {got:e}, reference {want:e}; not timing it",
+                    i + 1
                 );
                 exit(2)
             }
