@@ -31,7 +31,8 @@ for target_lang in c rust; do
     printf "emit_%s\t%s\n" "$target_lang" "$best" >> "$tmp/times.tsv"
     best=""
 done
-"$rpsgen" emit c --out "$tmp/c" --stats | sed 's/^/  /'
+"$rpsgen" emit c --out "$tmp/c" --stats | grep -v '^wrote' | tee "$target/emit_stats.txt.tmp"
+mv "$target/emit_stats.txt.tmp" "$target/emit_stats.txt"
 
 clean="$target/clean-generated"
 rm -rf "$clean"

@@ -16,6 +16,7 @@ ROWS = [
     ("generated_c_kernel", "generated C kernel (cc -O3)"),
     ("casadi_c", "CasADi 3.8 SX + CSE, C (cc -O3)"),
 ]
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GROUPS = [("inverse", "inverse_dynamics"), ("forward", "forward_dynamics")]
 
 
@@ -135,6 +136,30 @@ def main():
                 cells.append(fmt_ns(None if t is None else t / n))
                 cells.append(ratio(base, t))
             print(f"| {label} | " + " | ".join(cells) + " |")
+    print()
+    print("Operation counts after CSE:")
+    print()
+    peer_dir = os.environ.get("RPS3_PEER_DIR", os.path.join(ROOT, "target", "peer"))
+    for what, path in (("rpsgen emit c --stats", os.path.join(target, "emit_stats.txt")),
+                       ("bench/peer/generate.sh", os.path.join(peer_dir, "stats.txt"))):
+        if os.path.exists(path):
+            with open(path) as f:
+                for line in f:
+                    if line.strip():
+                        print(f"    [{what}] {line.rstrip()}")
+    times = os.path.join(target, "build_times.tsv")
+    if os.path.exists(times):
+        print()
+        print("Generator costs (bench/build_times.sh):")
+        print()
+        with open(times) as f:
+            for line in f:
+                parts = line.rstrip("\n").split("\t")
+                if parts[0].startswith("emit_"):
+                    print(f"- `rpsgen emit {parts[0][5:]}`: {float(parts[1]) * 1000:.0f} ms (best of 5, process start included)")
+                elif parts[0] == "clean_release_build":
+                    print(f"- release build of generated/ (rps3-generated and its dependencies) from clean: "
+                          f"{parts[1]} s (load average {parts[2]} when it started)")
     solve = os.path.join(target, "solve", "throughput.tsv")
     if os.path.exists(solve):
         print()
