@@ -8,7 +8,8 @@
  * Every function returns a status code (RPS3_OK = 0, else one of the RPS3_ERR_* codes;
  * rps3_status_string() describes it), checks its pointers first, writes its outputs only on
  * success, never lets an error escape as a crash, and uses no global mutable state: any
- * number of threads may call it at once, and it never allocates memory the caller must free.
+ * number of threads may call it at once. The evaluation functions (rps3_inverse_dynamics*,
+ * rps3_forward_dynamics) allocate no memory; nothing returned needs to be freed.
  *
  * Parameters: rps3_params is the parameter file as a plain struct. Get a valid one from
  * rps3_params_paper() or rps3_params_load(). After filling or editing fields by hand, call

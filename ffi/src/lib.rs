@@ -5,7 +5,8 @@
 //! Contract of every exported function: it runs behind a panic boundary (a panic becomes
 //! `RPS3_ERR_INTERNAL`), checks every pointer before doing any work, returns a status code,
 //! writes its outputs only on success, and touches no global mutable state, so any number of
-//! threads may call it at once.
+//! threads may call it at once. The evaluation functions run the generated kernels
+//! (`rps3_generated`) on the flat parameter array and allocate nothing (tests/no_alloc.rs).
 //!
 //! # Example (from Rust, through the same entry points C uses)
 //! ```
