@@ -1,7 +1,9 @@
 //! The pkg-config file of the distribution (`lib/pkgconfig/rps3.pc`).
 
-/// The contents of `rps3.pc` for a distribution installed under `prefix` (an absolute path;
-/// `include/rps3.h`, `lib/librps3.so` and `lib/librps3.a` below it).
+/// The contents of `rps3.pc` for a distribution installed under `prefix`, which holds
+/// `include/rps3.h`, `lib/librps3.so` and `lib/librps3.a`, with the file itself at
+/// `lib/pkgconfig/rps3.pc`. `prefix` is an absolute path, or `${pcfiledir}/../..` for a
+/// folder that may be moved (pkg-config and pkgconf resolve it relative to the file).
 ///
 /// `Libs.private` lists the system libraries that the Rust standard library inside
 /// `librps3.a` needs, so that `pkg-config --static --libs rps3` links the static library.
@@ -11,6 +13,8 @@
 /// let pc = rps3::pkg_config("/opt/rps3");
 /// assert!(pc.contains("prefix=/opt/rps3\n"));
 /// assert!(pc.contains("Libs: -L${libdir} -lrps3\n"));
+/// let relocatable = rps3::pkg_config("${pcfiledir}/../..");
+/// assert!(relocatable.starts_with("prefix=${pcfiledir}/../..\n"));
 /// ```
 pub fn pkg_config(prefix: &str) -> String {
     format!(

@@ -111,6 +111,7 @@ fn example_builds_through_pkg_config() {
         String::from_utf8(out.stdout).unwrap()
     };
     let cflags = pkg(&["--cflags"]);
+    assert!(cflags.contains("include"), "{cflags}");
     let libs = pkg(&["--libs"]);
     let static_libs = pkg(&["--static", "--libs"]);
     assert!(libs.contains("-lrps3"), "{libs}");
