@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole benchmark, side by side in one run, and the table of docs/benchmarks.md:
 #
-#   bash bench/run.sh
+#   bash bench/run.sh [--docs]     (--docs: also rewrite the results block of docs/benchmarks.md)
 #
 # 1. bench/peer/generate.sh makes the CasADi peer (needs python3 and PyPI; if it fails the
 #    CasADi row is reported missing and the rest still runs);
@@ -24,5 +24,7 @@ cargo bench -p rps3-bench --bench batch 2>&1 | tee "$target/bench-batch.log" \
     | grep -E '^(error)|time:|thrpt:|^inverse_batch/'
 bash bench/callgrind.sh
 bash bench/solve_throughput.sh
-python3 bench/table.py "$target" | tee "$target/bench-table.md.tmp"
+docs=()
+[ "${1:-}" = "--docs" ] && docs=(--docs docs/benchmarks.md)
+python3 bench/table.py "$target" "${docs[@]}" | tee "$target/bench-table.md.tmp"
 mv "$target/bench-table.md.tmp" "$target/bench-table.md"

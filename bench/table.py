@@ -1,6 +1,10 @@
 """Prints the tables of docs/benchmarks.md from one bench run: criterion medians
 ($TARGET/criterion/<group>/<row>/new/estimates.json), the interleaved run
-($TARGET/interleaved.tsv) and callgrind counts ($TARGET/callgrind/instructions.tsv). Usage: table.py TARGET_DIR (bench/run.sh calls it)."""
+($TARGET/interleaved.tsv), callgrind counts ($TARGET/callgrind/instructions.tsv), and
+the outputs of solve_throughput.sh and build_times.sh when present.
+
+Usage: table.py TARGET_DIR [--docs docs/benchmarks.md] (bench/run.sh calls it; with
+--docs it also rewrites the results block of that file)."""
 
 import json
 import os
@@ -79,8 +83,41 @@ def x(v):
     return "—" if v is None else f"{v:.2f}x"
 
 
+BEGIN = "<!-- results: bench/run.sh --docs rewrites this block -->"
+END = "<!-- end of results -->"
+
+
+def splice(doc, text):
+    """Replaces the results block of doc with text; writes a temporary file and renames it."""
+    with open(doc) as f:
+        old = f.read()
+    if BEGIN not in old or END not in old:
+        sys.exit(f"error: {doc}: no results block ({BEGIN} ... {END})")
+    head, rest = old.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    tmp = doc + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(head + BEGIN + "\n\n" + text.rstrip() + "\n\n" + END + tail)
+    os.replace(tmp, doc)
+
+
 def main():
-    target = sys.argv[1]
+    args = sys.argv[1:]
+    if len(args) not in (1, 3) or (len(args) == 3 and args[1] != "--docs"):
+        sys.exit("usage: table.py TARGET_DIR [--docs docs/benchmarks.md]")
+    if len(args) == 3:
+        import contextlib
+        import io
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            tables(args[0])
+        print(buf.getvalue(), end="")
+        splice(args[2], buf.getvalue())
+    else:
+        tables(args[0])
+
+
+def tables(target):
     counts = instructions(target)
     inter = interleaved(target)
     print(f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {machine()}; "
