@@ -1,6 +1,7 @@
-//! The C example of the README (examples/c/example.c): compiled with the strict flags against
+//! The C examples of the README: examples/c/example.c compiled with the strict flags against
 //! the shared and the static librps3, and through the pkg-config file of the distribution
-//! (`rps3::pkg_config`), then run; the forces it prints are MODEL.md's t = 0 checkpoint.
+//! (`rps3::pkg_config`); examples/c/kernel_example.c with the standalone generated kernel.
+//! Each is run; the forces they print are MODEL.md's t = 0 checkpoint.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -145,4 +146,25 @@ fn example_builds_through_pkg_config() {
         );
         check_output(&run(&exe, &[&paper_toml()]).unwrap_or_else(|e| panic!("{e}")));
     }
+}
+
+/// The README's second way: the standalone generated kernel compiled straight into the
+/// program (examples/c/kernel_example.c + generated/c/rps3_kernels.c, no library).
+#[test]
+fn kernel_example_runs_with_the_standalone_kernel() {
+    let generated = rps3_tests::repo_root().join("generated").join("c");
+    let dir = work_dir("kernel-example").unwrap_or_else(|e| panic!("{e}"));
+    let exe = CProgram {
+        sources: vec![
+            rps3_tests::repo_root().join("examples/c/kernel_example.c"),
+            generated.join("rps3_kernels.c"),
+        ],
+        include_dirs: vec![generated],
+        link: Link::None,
+        cplusplus: false,
+        output: dir.join("kernel_example"),
+    }
+    .build()
+    .unwrap_or_else(|e| panic!("{e}"));
+    check_output(&run(&exe, &[]).unwrap_or_else(|e| panic!("{e}")));
 }
