@@ -56,6 +56,8 @@ fn example_runs_against_both_libraries() {
         .build()
         .unwrap_or_else(|e| panic!("{e}"));
         check_output(&run(&exe, &[&paper_toml()]).unwrap_or_else(|e| panic!("{e}")));
+        // Without an argument: the built-in paper robot, the same forces.
+        check_output(&run(&exe, &[]).unwrap_or_else(|e| panic!("{e}")));
 
         // A missing file: exit status 1, and the message names the file and the status.
         let missing = dir.join("missing.toml");
