@@ -324,6 +324,47 @@ fn errors_match_the_reference() {
         [1e6, 0.0, 0.0],
         [0.516, 1e6, 0.0],
     ];
+    // Singular poses (det JA changes sign there; found by bisection on the kernel's det JA).
+    let singular = [
+        [0.06149482800096229, 0.0, 0.0],
+        [0.516, 0.0, 0.19005249477677827],
+        [0.516, 0.24444237353662057, 0.0],
+        [0.516, -0.8813526585453646, 0.0],
+    ];
+    for q in singular {
+        let s = State {
+            q,
+            qd: [0.1, 0.2, -0.1],
+            qdd: [0.5, -0.5, 0.2],
+        };
+        for (engine, r) in [
+            (
+                "generated",
+                rps3_generated::inverse_dynamics(&p, &s).map(|_| ()),
+            ),
+            (
+                "reference",
+                rps3_reference::inverse_dynamics(&p, &s).map(|_| ()),
+            ),
+            (
+                "generated forward",
+                rps3_generated::forward_dynamics(&p, &s.q, &s.qd, &[8e3, 4e3, 4e3]).map(|_| ()),
+            ),
+            (
+                "reference forward",
+                rps3_reference::forward_dynamics(&p, &s.q, &s.qd, &[8e3, 4e3, 4e3]).map(|_| ()),
+            ),
+            (
+                "generated mass_and_bias",
+                rps3_generated::mass_and_bias(&p, &s.q, &s.qd).map(|_| ()),
+            ),
+        ] {
+            assert!(
+                matches!(r, Err(EvalError::Singular { .. })),
+                "{engine} at {q:?}: {r:?}"
+            );
+        }
+    }
     for (n, q) in odd.iter().enumerate() {
         let s = State {
             q: *q,
