@@ -150,6 +150,13 @@ static double rel_err(double got, double want, double scale) {
     return ref > 0.0 ? fabs(got - want) / ref : fabs(got - want);
 }
 
+static void free_cases(case_set *cs) {
+    free(cs->states);
+    free(cs->want);
+    free(cs->serial);
+    free(cs->qdd_serial);
+}
+
 /* Every golden row through rps3_inverse_dynamics_full, _dynamics, _batch and forward. */
 static void check_golden(case_set *cs) {
     size_t r, first_failed = 12345;
@@ -700,6 +707,9 @@ int main(int argc, char **argv) {
     check_golden(&rnd_h2);
     check_threads(&traj, &rnd_h2);
     check_eval_errors(&paper);
+    free_cases(&traj);
+    free_cases(&rnd_paper);
+    free_cases(&rnd_h2);
 
     printf("harness: %ld checks, %ld failures\n", checks, failures);
     return failures == 0 ? 0 : 1;
