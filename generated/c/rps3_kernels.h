@@ -90,6 +90,9 @@ extern "C" {
  *   out[15] = yd
  *   out[16] = detJA
  */
+#define RPS3_KERNEL_INVERSE_P_LEN 45
+#define RPS3_KERNEL_INVERSE_S_LEN 9
+#define RPS3_KERNEL_INVERSE_OUT_LEN 17
 void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]);
 
 /* Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0).
@@ -173,6 +176,11 @@ void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]);
  *   out[18] = detJA
  *   out[19] = detM
  */
+#define RPS3_KERNEL_FORWARD_P_LEN 45
+#define RPS3_KERNEL_FORWARD_Q_LEN 3
+#define RPS3_KERNEL_FORWARD_QD_LEN 3
+#define RPS3_KERNEL_FORWARD_FORCE_LEN 3
+#define RPS3_KERNEL_FORWARD_OUT_LEN 20
 void rps3_kernel_forward(const double p[45], const double q[3], const double qd[3], const double force[3], double out[20]);
 
 #ifdef __cplusplus

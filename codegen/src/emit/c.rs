@@ -89,6 +89,15 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
             }
         }
         writeln!(out, " */")?;
+        for (name, len) in k
+            .inputs
+            .iter()
+            .map(|i| (&i.name, i.symbols.len()))
+            .chain(k.outputs.iter().map(|o| (&o.name, o.nodes.len())))
+        {
+            let macro_name = format!("RPS3_KERNEL_{}_{}_LEN", k.name, name).to_uppercase();
+            writeln!(out, "#define {macro_name} {len}")?;
+        }
         writeln!(out, "{};", signature(k))?;
     }
     writeln!(out)?;
