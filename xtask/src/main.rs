@@ -80,15 +80,14 @@ fn dist(out: &Path, params: Option<&Path>) -> Result<()> {
         Some(p) => rps3_model::Params::load(p).map_err(|e| e.to_string())?,
         None => rps3_model::Params::paper(),
     };
-    let _ = &robot;
-    run(cargo().args(["build", "--release", "-p", "rpsgen"]))?;
+    run(cargo().args(["build", "--release", "-p", "rpsgen", "-p", "rps3-ffi", "-p", "rps3-fmu"]))?;
     let name = out.file_name().ok_or(format!("{}: not a folder name", out.display()))?;
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     let staging = parent.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
     let _ = std::fs::remove_dir_all(&staging);
     std::fs::create_dir_all(&staging).map_err(|e| format!("{}: {e}", staging.display()))?;
-    let built = build_into(&staging, params);
+    let built = build_into(&staging, params, &robot);
     if let Err(e) = built {
         let _ = std::fs::remove_dir_all(&staging);
         return Err(e);
@@ -104,8 +103,19 @@ fn dist(out: &Path, params: Option<&Path>) -> Result<()> {
     Ok(())
 }
 
-fn build_into(dir: &Path, params: Option<&Path>) -> Result<()> {
-    let rpsgen = target_dir().join("release/rpsgen");
+/// The layout of the distribution folder (documented in README.md):
+///
+/// ```text
+/// bin/rpsgen                          the command
+/// forces/paper_trajectory.{csv,svg}   the paper trajectory solved for this robot
+/// include/rps3.h  lib/librps3.{so,a}  lib/pkgconfig/rps3.pc   the C ABI library
+/// c/rps3_kernels.{h,c}                the standalone C99 kernel
+/// fmu/RPS3InverseDynamics.fmu  fmu/RPS3ForwardDynamics.fmu
+/// params.toml                         the robot all of the above was built for
+/// ```
+fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> Result<()> {
+    let release = target_dir().join("release");
+    let rpsgen = release.join("rpsgen");
     let mut solve = Command::new(&rpsgen);
     solve.args(["solve", "--paper"]);
     if let Some(p) = params {
@@ -116,7 +126,35 @@ fn build_into(dir: &Path, params: Option<&Path>) -> Result<()> {
     solve.arg("--plot").arg(dir.join("forces/paper_trajectory.svg"));
     run(&mut solve)?;
     copy(&rpsgen, &dir.join("bin/rpsgen"))?;
+
+    let root = root();
+    copy(&root.join("ffi/include/rps3.h"), &dir.join("include/rps3.h"))?;
+    copy(&release.join("librps3.so"), &dir.join("lib/librps3.so"))?;
+    copy(&release.join("librps3.a"), &dir.join("lib/librps3.a"))?;
+    // ${pcfiledir} keeps the folder relocatable: pkg-config resolves it to lib/pkgconfig.
+    write(&dir.join("lib/pkgconfig/rps3.pc"), &rps3::pkg_config("${pcfiledir}/../.."))?;
+    for name in ["rps3_kernels.h", "rps3_kernels.c"] {
+        copy(&root.join("generated/c").join(name), &dir.join("c").join(name))?;
+    }
+
+    let fmu_lib = release.join("librps3_fmu.so");
+    std::fs::create_dir_all(dir.join("fmu")).map_err(|e| e.to_string())?;
+    for (kind, name) in [
+        (rps3_fmu::FmuKind::Inverse, "RPS3InverseDynamics.fmu"),
+        (rps3_fmu::FmuKind::Forward, "RPS3ForwardDynamics.fmu"),
+    ] {
+        let out = dir.join("fmu").join(name);
+        rps3_fmu::write_fmu(kind, &fmu_lib, robot, &out).map_err(|e| format!("{}: {e}", out.display()))?;
+    }
+    write(&dir.join("params.toml"), &robot.get().to_toml_string())?;
     Ok(())
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn test() -> Result<()> {
