@@ -23,6 +23,11 @@
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
+// The panic boundary catches unwinding panics; with panic = "abort" a bug would abort the host
+// process instead of returning RPS3_ERR_INTERNAL, so such a build is refused.
+#[cfg(panic = "abort")]
+compile_error!("librps3 must be built with panic = \"unwind\": its panic boundary relies on it");
+
 mod api;
 mod boundary;
 mod check;
