@@ -45,6 +45,9 @@ RTOL = 1e-9
 #: master with a tabulated signal would pass them). Tolerance on (z, beta, gamma), m and
 #: rad, over 5 s; measured 3.9e-7 with the reference kernels inside the FMU.
 CLOSED_LOOP_TOL = 1e-4
+#: The same for (zd, betad, gammad), m/s and rad/s: the unstable mode grows in the rates
+#: too (measured 1.1e-6).
+CLOSED_LOOP_RATE_TOL = 1e-4
 CLOSED_LOOP_DT = 0.001
 #: FMPy's own master holds the inputs over each step (zero-order hold: an error of half a
 #: step in the force timing), so over 1 s it stays within this bound (measured 6.7e-5).
@@ -200,6 +203,10 @@ def paper_q(t):
     return np.stack([np.full_like(t, 0.516), 0.03 * np.sin(t), 0.03 * np.cos(t)])
 
 
+def paper_qd(t):
+    return np.stack([np.zeros_like(t), 0.03 * np.cos(t), -0.03 * np.sin(t)])
+
+
 def test_forward_fmu_driven_by_the_reference_forces_recovers_the_trajectory(fmu_dist, rpsgen, tmp_path):
     forces = tmp_path / "forces.csv"
     subprocess.run([str(rpsgen), "solve", "--paper", "--t-end", repr(CLOSED_LOOP_T_END), "--dt", repr(CLOSED_LOOP_DT),
@@ -218,7 +225,7 @@ def test_forward_fmu_driven_by_the_reference_forces_recovers_the_trajectory(fmu_
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     force_vrs = [vr["F1"], vr["F2"], vr["F3"]]
-    q_vrs = [vr["z"], vr["beta"], vr["gamma"]]
+    q_vrs = [vr[n] for n in ("z", "beta", "gamma", "zd", "betad", "gammad")]
     q = [fmu.getReal(q_vrs)]
     for k in range(n):
         # The parabola through the samples j-1, j, j+1, with j = k inside the table.
@@ -233,12 +240,15 @@ def test_forward_fmu_driven_by_the_reference_forces_recovers_the_trajectory(fmu_
         q.append(fmu.getReal(q_vrs))
     fmu.terminate()
     fmu.freeInstance()
-    err = np.abs(np.array(q).T - paper_q(t))
+    x = np.array(q).T
+    err = np.abs(x[:3] - paper_q(t))
+    err_rate = np.abs(x[3:] - paper_qd(t))
     per_second = [f"{err[:, : int(round(s / h)) + 1].max():.2e}" for s in range(1, int(CLOSED_LOOP_T_END) + 1)]
     print(f"closed loop, reference forces every {h} s with input derivatives: max |error| over 5 s: "
           f"z {err[0].max():.3e} m, beta {err[1].max():.3e} rad, gamma {err[2].max():.3e} rad; "
-          f"up to t = 1, 2, .. s: {per_second}")
+          f"up to t = 1, 2, .. s: {per_second}; rates: max |error| {err_rate.max():.3e} m/s, rad/s")
     assert err.max() <= CLOSED_LOOP_TOL, f"closed loop drifted by {err.max():.3e} (tolerance {CLOSED_LOOP_TOL:g})"
+    assert err_rate.max() <= CLOSED_LOOP_RATE_TOL, f"rates drifted by {err_rate.max():.3e}"
 
 
 def test_forward_fmu_under_fmpys_master_with_a_force_input(fmu_dist, rpsgen, tmp_path):
