@@ -15,6 +15,7 @@
 //! ```
 
 mod layout;
+#[cfg(feature = "files")]
 mod load;
 mod output;
 mod params;
@@ -22,8 +23,9 @@ mod state;
 mod validate;
 
 pub use layout::{param_index, N_PARAMS, PARAM_NAMES};
-pub use load::{LoadError, Format};
+#[cfg(feature = "files")]
+pub use load::{Format, LoadError};
 pub use output::{check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, DET_JA_MIN, N_INVERSE_OUT};
-pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_TOML};
+pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_FLAT, PAPER_TOML};
 pub use state::{paper_state, PaperTrajectory, State, STATE_NAMES};
 pub use validate::{ParamError, ParamErrors};

@@ -1,7 +1,5 @@
 //! The parameter file (MODEL.md section 8) and the validated `Params` built from it.
 
-use serde::{Deserialize, Serialize};
-
 use crate::validate::{validate, ParamErrors};
 
 /// The paper's robot (MODEL.md section 8), as shipped in `params/paper.toml`.
@@ -9,8 +7,9 @@ pub const PAPER_TOML: &str = include_str!("../../params/paper.toml");
 
 /// The platform: mass, inertia about its centre of mass in frame B, and the external
 /// wrench (in B, applied at the centre of mass).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "files", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "files", serde(deny_unknown_fields))]
 pub struct Platform {
     pub mass: f64,
     pub inertia: [[f64; 3]; 3],
@@ -31,8 +30,9 @@ pub struct LegPart {
 }
 
 /// Leg attachment points: `base` = a_i in frame A, `platform` = b_i in frame B.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "files", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "files", serde(deny_unknown_fields))]
 pub struct LegGeometry {
     pub base: [f64; 3],
     pub platform: [f64; 3],
@@ -67,10 +67,10 @@ impl Params {
         Ok(Params(file))
     }
 
-    /// The paper's robot, the embedded default.
+    /// The paper's robot, the embedded default (the values of `params/paper.toml`; a test
+    /// checks that the two agree).
     pub fn paper() -> Params {
-        crate::load::parse_str(PAPER_TOML, crate::Format::Toml, "params/paper.toml")
-            .expect("the embedded paper parameters are valid")
+        Params::from_array(&PAPER_FLAT).expect("the embedded paper parameters are valid")
     }
 
     pub fn get(&self) -> &ParamFile {
@@ -92,6 +92,23 @@ impl Params {
     }
 }
 
+/// The paper's robot (MODEL.md section 8) in the flat layout of
+/// [`PARAM_NAMES`](crate::PARAM_NAMES); available without the `files` feature.
+#[rustfmt::skip]
+pub const PAPER_FLAT: [f64; crate::N_PARAMS] = [
+    0.0, 0.0, -9.81,
+    1821.55,
+    3760.0, 0.0, 0.0, 0.0, 840.0, -1070.0, 0.0, -1070.0, 3027.0,
+    0.0, 0.0, 0.0,
+    0.0, 0.0, 0.0,
+    5.32, 0.17, 0.048, 0.0028,
+    2.52, 0.141, 0.02, 0.0004,
+    0.0, -2.1, 1.336, 0.0, -2.1, 1.25,
+    -0.208, 2.135, 0.03, -0.208, 2.057, -0.056,
+    0.208, 2.135, 0.03, 0.208, 2.057, -0.056,
+];
+
+#[cfg(feature = "files")]
 impl ParamFile {
     /// The file in the TOML format of MODEL.md section 8.
     pub fn to_toml_string(&self) -> String {

@@ -3,8 +3,6 @@
 
 use std::fmt;
 
-use nalgebra::{Matrix3, SymmetricEigen};
-
 use crate::layout::{to_array, N_PARAMS, PARAM_NAMES};
 use crate::params::ParamFile;
 
@@ -143,10 +141,7 @@ fn platform_inertia(c: &mut Checker, i: &[[f64; 3]; 3]) {
     if !symmetric {
         return;
     }
-    let m = Matrix3::from_fn(|r, s| i[r][s]);
-    let eig = SymmetricEigen::new(m).eigenvalues;
-    let mut e = [eig[0], eig[1], eig[2]];
-    e.sort_by(f64::total_cmp);
+    let e = symmetric_eigenvalues(i);
     let shown = format!("{i:?} (principal moments {:?})", e);
     if e[0] <= 0.0 {
         c.fail("platform.inertia", shown, "a positive definite matrix");
@@ -176,6 +171,50 @@ fn geometry(c: &mut Checker, f: &ParamFile) {
                      must be mirror images, or the platform cannot keep alpha = 0)"
                 ),
             );
+        }
+    }
+}
+
+/// Eigenvalues of a symmetric 3x3 matrix, ascending (the closed form of O. K. Smith,
+/// "Eigenvalues of a symmetric 3x3 matrix", CACM 4(4), 1961). Only the upper triangle is read.
+pub(crate) fn symmetric_eigenvalues(a: &[[f64; 3]; 3]) -> [f64; 3] {
+    let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+    let d = [a[0][0] - q, a[1][1] - q, a[2][2] - q];
+    let p = ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + 2.0 * off) / 6.0).sqrt();
+    if p == 0.0 {
+        return [q; 3];
+    }
+    // B = (A - qI) / p; r = det(B) / 2 lies in [-1, 1] up to rounding.
+    let b = |r: usize, c: usize| if r == c { d[r] / p } else { a[r.min(c)][r.max(c)] / p };
+    let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(1, 2))
+        - b(0, 1) * (b(0, 1) * b(2, 2) - b(1, 2) * b(0, 2))
+        + b(0, 2) * (b(0, 1) * b(1, 2) - b(1, 1) * b(0, 2));
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let largest = q + 2.0 * p * phi.cos();
+    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    [smallest, 3.0 * q - largest - smallest, largest]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::symmetric_eigenvalues;
+
+    #[test]
+    fn eigenvalues_of_known_matrices() {
+        let cases: [([[f64; 3]; 3], [f64; 3]); 4] = [
+            ([[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 1.0]], [1.0, 2.0, 3.0]),
+            ([[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 5.0]], [5.0, 5.0, 5.0]),
+            // [[2,1,0],[1,2,0],[0,0,7]] has eigenvalues 1, 3, 7.
+            ([[2.0, 1.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 7.0]], [1.0, 3.0, 7.0]),
+            // [[2,-1,0],[-1,2,-1],[0,-1,2]]: 2 - sqrt 2, 2, 2 + sqrt 2.
+            ([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 2.0]], [2.0 - 2f64.sqrt(), 2.0, 2.0 + 2f64.sqrt()]),
+        ];
+        for (m, want) in cases {
+            let got = symmetric_eigenvalues(&m);
+            for k in 0..3 {
+                assert!((got[k] - want[k]).abs() <= 1e-13 * want[2], "{m:?}: {got:?} vs {want:?}");
+            }
         }
     }
 }

@@ -108,3 +108,10 @@ fn files_on_disk() {
     assert!(ext.contains("expected a .toml or .json"), "{ext}");
     let _: &ParamFile = Params::paper().get();
 }
+
+#[test]
+fn embedded_default_equals_the_shipped_file() {
+    let file = Params::parse(PAPER_TOML, Format::Toml, "params/paper.toml").unwrap();
+    assert_eq!(file, Params::paper());
+    assert_eq!(file.to_array(), rps3_model::PAPER_FLAT);
+}
