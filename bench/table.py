@@ -117,6 +117,99 @@ def main():
         tables(args[0])
 
 
+def emit_ops(target, kernel):
+    path = os.path.join(target, "emit_stats.txt")
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                parts = line.split()
+                if len(parts) > 2 and parts[0] == kernel and parts[2] == "ops":
+                    return int(parts[1])
+    return None
+
+
+def peer_ops(kernel):
+    path = os.path.join(os.environ.get("RPS3_PEER_DIR", os.path.join(ROOT, "target", "peer")), "stats.txt")
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                if line.startswith(f"casadi_{kernel}:"):
+                    return int(line.split()[1])
+    return None
+
+
+def tsv_rows(path):
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [line.rstrip("\n").split("\t") for line in f if line.strip()]
+
+
+def targets(target):
+    """One line per target of issue 7 section 3 and issue 3 section 6: measured, target, met."""
+    counts = instructions(target)
+    inter = interleaved(target)
+    lines = []
+
+    def add(what, measured, goal, ok):
+        verdict = "—" if ok is None else ("met" if ok else "**not met**")
+        lines.append(f"| {what} | {measured} | {goal} | {verdict} |")
+
+    def at_least(v, goal):
+        return None if v is None else v >= goal
+
+    def at_most(v, goal):
+        return None if v is None else v <= goal
+
+    for row, label in (("generated_c_kernel", "C"), ("generated_rust_kernel", "Rust")):
+        _, vs_ref, vs_peer = inter.get(("inverse_dynamics", row), (None, None, None))
+        add(f"inverse, generated {label} kernel: speed-up vs CasADi (interleaved)", x(vs_peer), ">= 3x",
+            at_least(vs_peer, 3.0))
+        add(f"inverse, generated {label} kernel: speed-up vs reference (interleaved)", x(vs_ref), ">= 20x",
+            at_least(vs_ref, 20.0))
+    for row, label in (("generated_c_kernel", "C"), ("generated_rust_kernel", "Rust")):
+        _, vs_ref, vs_peer = inter.get(("forward_dynamics", row), (None, None, None))
+        add(f"forward, generated {label} kernel: speed-up vs CasADi / vs reference (interleaved)",
+            f"{x(vs_peer)} / {x(vs_ref)}", "(no target)", None)
+    ir = counts.get(("generated_c_kernel", "inverse"))
+    add("inverse, C kernel instructions/eval (callgrind, libm included)",
+        "—" if ir is None else f"{ir[0]:,}", "<= 1,540", at_most(None if ir is None else ir[0], 1540))
+    ops = emit_ops(target, "inverse")
+    add("inverse kernel operations after CSE", "—" if ops is None else f"{ops:,}", "<= 1,200", at_most(ops, 1200))
+    pir = counts.get(("casadi_c", "inverse"))
+    pns = inter.get(("inverse_dynamics", "casadi_c"), (None,))[0]
+    pops = peer_ops("inverse")
+    add("CasADi peer, inverse: operations / instructions/eval / interleaved ns",
+        f"{'—' if pops is None else f'{pops:,}'} / {'—' if pir is None else f'{pir[0]:,}'} / {fmt_ns(pns)}",
+        "anchor ~2,474 / ~4,600 / ~370", None)
+    b_kernel = median_ns(target, "inverse_batch", "scalar_kernel/65536")
+    b_abi = median_ns(target, "inverse_batch", "c_abi_batch/65536")
+    b = None if b_kernel is None or b_abi is None else b_kernel / b_abi
+    add("batch (C ABI, 65,536 states) vs the scalar kernel's single-thread rate", x(b), ">= 4x", at_least(b, 4.0))
+    solve = {r[0]: r for r in tsv_rows(os.path.join(target, "solve", "throughput.tsv"))}
+    if "file-1000000" in solve:
+        rate = int(solve["file-1000000"][3])
+        add("`rpsgen solve`, 1,000,000-row file: rows/s end to end", f"{rate:,}", ">= 1,000,000", rate >= 1_000_000)
+    if "file-100000" in solve and "file-1000000" in solve:
+        small, big = int(solve["file-100000"][4]), int(solve["file-1000000"][4])
+        add("`rpsgen solve` peak memory, 1e5 vs 1e6 rows (max RSS kB)", f"{small:,} vs {big:,}",
+            "independent of rows", big <= 1.1 * small)
+    times = {r[0]: r for r in tsv_rows(os.path.join(target, "build_times.tsv"))}
+    if "emit_c" in times:
+        t = max(float(times["emit_c"][1]), float(times.get("emit_rust", times["emit_c"])[1]))
+        add("emitting all kernels (`rpsgen emit`, slower of c and rust)", f"{t * 1000:.0f} ms", "< 0.5 s", t < 0.5)
+    if "clean_release_build" in times:
+        t, load = float(times["clean_release_build"][1]), times["clean_release_build"][2]
+        add("release build of generated/ from clean", f"{t:.1f} s (load average {load})", "< 20 s", t < 20.0)
+    print()
+    print("Targets:")
+    print()
+    print("| target | measured | goal | |")
+    print("|---|---:|---:|---|")
+    for line in lines:
+        print(line)
+
+
 def tables(target):
     counts = instructions(target)
     inter = interleaved(target)
@@ -209,6 +302,7 @@ def tables(target):
                 name, rows, wall, rate, rss = line.rstrip("\n").split("\t")
                 print(f"| {name} | {int(rows):,} | {wall} | {int(rate):,} | {int(rss):,} |")
 
+    targets(target)
 
 if __name__ == "__main__":
     main()
