@@ -230,7 +230,7 @@ def tables(target):
             print(f"| {kernel} | {label} | {fmt_ns(ns)} | {ratio(ref, ns)} | {ratio(peer, ns)} "
                   f"| {fmt_ns(i_ns)} | {x(i_ref)} | {x(i_peer)} |")
     print()
-    print("Instructions per evaluation (callgrind; in parentheses the kernel's own code, the rest is libm's sin/cos):")
+    print("Instructions per evaluation (callgrind; in parentheses the kernel's own code, the rest is libm's sin/cos/sincos):")
     print()
     print("| group | row | instructions/eval | / CasADi's | / reference's |")
     print("|---|---|---:|---:|---:|")
