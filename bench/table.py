@@ -213,8 +213,12 @@ def targets(target):
 def tables(target):
     counts = instructions(target)
     inter = interleaved(target)
-    print(f"Measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} on {machine()}; "
-          f"load average at the end {os.getloadavg()[0]:.1f}.")
+    results = [os.path.join(target, "interleaved.tsv"), os.path.join(target, "callgrind", "instructions.tsv"),
+               os.path.join(target, "criterion", "inverse_dynamics", "reference", "new", "estimates.json")]
+    stamps = [os.path.getmtime(p) for p in results if os.path.exists(p)]
+    when = time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(max(stamps) if stamps else time.time()))
+    print(f"Measured {when} (last result written) on {machine()}; "
+          f"load average (1 min) when the tables were written {os.getloadavg()[0]:.1f}.")
     print()
     print("Time per evaluation (speed-up = how many times faster than the reference / the CasADi peer):")
     print()
