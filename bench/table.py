@@ -214,7 +214,8 @@ def tables(target):
     counts = instructions(target)
     inter = interleaved(target)
     results = [os.path.join(target, "interleaved.tsv"), os.path.join(target, "callgrind", "instructions.tsv"),
-               os.path.join(target, "criterion", "inverse_dynamics", "reference", "new", "estimates.json")]
+               os.path.join(target, "criterion", "inverse_dynamics", "reference", "new", "estimates.json"),
+               os.path.join(target, "solve", "throughput.tsv")]
     stamps = [os.path.getmtime(p) for p in results if os.path.exists(p)]
     when = time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(max(stamps) if stamps else time.time()))
     print(f"Measured {when} (last result written) on {machine()}; "
