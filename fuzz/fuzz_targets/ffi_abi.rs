@@ -1,0 +1,453 @@
+//! The C ABI of librps3 (crate rps3-ffi), called the way C calls it: raw pointers (NULL where
+//! the API promises to check), parameter structs with arbitrary (also NaN and infinite)
+//! fields, states near and far from the workspace, batches of random sizes over valid
+//! buffers, error buffers of random lengths, parameter files with random contents.
+//!
+//! What must hold, beyond "no panic" (libFuzzer's panic hook aborts even inside the library's
+//! catch_unwind, so a caught panic, RPS3_ERR_INTERNAL, is found too):
+//! - every status is one of the documented codes, never RPS3_ERR_INTERNAL;
+//! - the documented order of checks: a NULL pointer gives RPS3_ERR_NULL_POINTER, then a set
+//!   that rps3_params_validate refuses gives RPS3_ERR_INVALID_PARAMS, then a non-finite
+//!   input gives RPS3_ERR_NON_FINITE_INPUT;
+//! - outputs are written only on success (sentinels elsewhere stay as they were), and then
+//!   they are finite;
+//! - the batch writes exactly the rows before `*first_failed`, and its rows, the full output
+//!   and outputs written over their own inputs (aliasing) equal the single call bit for bit;
+//! - error messages are NUL-terminated inside the caller's buffer, "" on success;
+//! - rps3_params_load agrees with `Params::parse` on the same text.
+#![no_main]
+
+use std::ffi::{c_char, c_int, CStr};
+use std::ptr::{null, null_mut};
+use std::sync::OnceLock;
+
+use arbitrary::Arbitrary;
+use libfuzzer_sys::fuzz_target;
+use rps3::*;
+use rps3_fuzz::{paper_state, same_bits, values, Num};
+use rps3_model::{Format, Params, N_PARAMS};
+
+/// Bit pattern of the sentinel written into output buffers before a call.
+const SENTINEL: f64 = -7.777e77;
+const ERR_SENTINEL: c_char = 0x55;
+
+#[derive(Arbitrary, Debug)]
+enum ParamsSource {
+    Paper,
+    /// The paper's robot with some fields changed (by index into the flat layout).
+    Edited(Vec<(u8, Num)>),
+    /// Every field from the input.
+    Raw(Box<[f64; N_PARAMS]>),
+}
+
+#[derive(Arbitrary, Debug)]
+struct StateIn {
+    base: u8,
+    nums: [Num; 9],
+}
+
+impl StateIn {
+    fn array(&self) -> [f64; 9] {
+        values(&self.nums, &paper_state(self.base))
+    }
+}
+
+/// Which of a call's pointers are NULL (bit i: pointer argument i).
+#[derive(Arbitrary, Debug, Clone, Copy)]
+struct Nulls(u8);
+
+impl Nulls {
+    fn is(self, i: u32) -> bool {
+        // NULLs are rare, so that most calls reach the engine.
+        self.0 & 0x80 != 0 && self.0 & (1 << i) != 0
+    }
+}
+
+#[derive(Arbitrary, Debug)]
+enum Call {
+    Validate { null_p: bool, err_len: u16, null_err: bool },
+    Inverse { nulls: Nulls, state: StateIn, alias: bool },
+    Full { nulls: Nulls, state: StateIn },
+    Forward { nulls: Nulls, state: StateIn, force: [Num; 3], alias: bool },
+    Batch { rows: Vec<StateIn>, nulls: Nulls, oversize: Option<bool> },
+    Load { text: Vec<u8>, ext: u8, err_len: u16, null_out: bool },
+    StatusString(c_int),
+    Version,
+}
+
+#[derive(Arbitrary, Debug)]
+struct Input {
+    params: ParamsSource,
+    calls: Vec<Call>,
+}
+
+const CODES: [c_int; 11] = [
+    RPS3_OK,
+    RPS3_ERR_NULL_POINTER,
+    RPS3_ERR_NON_FINITE_INPUT,
+    RPS3_ERR_SINGULAR_POSE,
+    RPS3_ERR_INVALID_PARAMS,
+    RPS3_ERR_IO,
+    RPS3_ERR_INTERNAL,
+    RPS3_ERR_LEG_LENGTH,
+    RPS3_ERR_SINGULAR_MASS,
+    RPS3_ERR_NON_FINITE_OUTPUT,
+    RPS3_ERR_BAD_ARGUMENT,
+];
+
+fn check_status(status: c_int, what: &str) {
+    assert!(CODES.contains(&status), "{what}: undocumented status {status}");
+    assert_ne!(status, RPS3_ERR_INTERNAL, "{what}: internal error (a caught panic)");
+}
+
+fn paper_struct() -> &'static rps3_params {
+    static P: OnceLock<rps3_params> = OnceLock::new();
+    P.get_or_init(|| {
+        let mut p = rps3_params::default();
+        assert_eq!(unsafe { rps3_params_paper(&mut p) }, RPS3_OK);
+        assert_eq!(unsafe { rps3_params_paper(null_mut()) }, RPS3_ERR_NULL_POINTER);
+        p
+    })
+}
+
+fn build_params(src: &ParamsSource) -> rps3_params {
+    match src {
+        ParamsSource::Paper => *paper_struct(),
+        ParamsSource::Edited(edits) => {
+            let mut flat = paper_struct().to_array();
+            for (i, num) in edits {
+                let i = usize::from(*i) % N_PARAMS;
+                flat[i] = num.value(flat[i]);
+            }
+            rps3_params::from_array(&flat)
+        }
+        ParamsSource::Raw(flat) => rps3_params::from_array(flat),
+    }
+}
+
+/// The message in an error buffer of `len` bytes: NUL-terminated inside it.
+fn message(buf: &[c_char], len: usize) -> String {
+    let bytes: Vec<u8> = buf[..len].iter().map(|&c| c as u8).collect();
+    let end = bytes.iter().position(|&b| b == 0).unwrap_or_else(|| panic!("message not NUL-terminated in {len} bytes"));
+    assert!(buf[len..].iter().all(|&c| c == ERR_SENTINEL), "wrote past err_len = {len}");
+    String::from_utf8(bytes[..end].to_vec()).expect("messages are UTF-8 (cut at a character boundary)")
+}
+
+/// Calls with an error buffer: returns (status, message if a buffer was given).
+fn with_err_buf(err_len: u16, null_err: bool, call: impl FnOnce(*mut c_char, usize) -> c_int) -> (c_int, Option<String>) {
+    let len = usize::from(err_len % 600);
+    let mut buf = vec![ERR_SENTINEL; len + 8];
+    if null_err {
+        return (call(null_mut(), 0), None);
+    }
+    let status = call(buf.as_mut_ptr(), len);
+    (status, (len > 0).then(|| message(&buf, len)))
+}
+
+fn check_message(status: c_int, msg: Option<String>, err_len: u16, what: &str) {
+    let Some(msg) = msg else { return };
+    if status == RPS3_OK {
+        assert!(msg.is_empty(), "{what}: success with the message {msg:?}");
+    } else if err_len % 600 > 1 {
+        assert!(!msg.is_empty(), "{what}: status {status} without a message");
+    }
+}
+
+/// The status every evaluation must give before it looks at the motion, or None.
+fn expected_early(nulls: bool, valid: bool, inputs: &[f64]) -> Option<c_int> {
+    if nulls {
+        Some(RPS3_ERR_NULL_POINTER)
+    } else if !valid {
+        Some(RPS3_ERR_INVALID_PARAMS)
+    } else if inputs.iter().any(|v| !v.is_finite()) {
+        Some(RPS3_ERR_NON_FINITE_INPUT)
+    } else {
+        None
+    }
+}
+
+fn ptr_or_null<T>(null: bool, p: *const T) -> *const T {
+    if null { std::ptr::null() } else { p }
+}
+
+fn mut_or_null<T>(null: bool, p: *mut T) -> *mut T {
+    if null { std::ptr::null_mut() } else { p }
+}
+
+fn single_inverse(p: &rps3_params, s: &[f64; 9]) -> (c_int, [f64; 3]) {
+    let mut f = [SENTINEL; 3];
+    let status = unsafe { rps3_inverse_dynamics(p, s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr(), f.as_mut_ptr()) };
+    (status, f)
+}
+
+fn run_call(p: &rps3_params, valid: bool, call: &Call, scratch: &std::path::Path) {
+    match call {
+        Call::Validate { null_p, err_len, null_err } => {
+            let pp = ptr_or_null(*null_p, p);
+            let (status, msg) = with_err_buf(*err_len, *null_err, |e, n| unsafe { rps3_params_validate(pp, e, n) });
+            check_status(status, "rps3_params_validate");
+            let expected = if *null_p { RPS3_ERR_NULL_POINTER } else if valid { RPS3_OK } else { RPS3_ERR_INVALID_PARAMS };
+            assert_eq!(status, expected, "rps3_params_validate");
+            check_message(status, msg, *err_len, "rps3_params_validate");
+        }
+        Call::Inverse { nulls, state, alias } => {
+            let s = state.array();
+            let any_null = (0..5).any(|i| nulls.is(i));
+            let mut buf = s;
+            let mut f = [SENTINEL; 3];
+            // Aliasing: the forces are written over q (the API allows it).
+            let out = if *alias { buf.as_mut_ptr() } else { f.as_mut_ptr() };
+            let status = unsafe {
+                rps3_inverse_dynamics(
+                    ptr_or_null(nulls.is(0), p),
+                    ptr_or_null(nulls.is(1), buf.as_ptr()),
+                    ptr_or_null(nulls.is(2), buf[3..].as_ptr()),
+                    ptr_or_null(nulls.is(3), buf[6..].as_ptr()),
+                    mut_or_null(nulls.is(4), out),
+                )
+            };
+            check_status(status, "rps3_inverse_dynamics");
+            if let Some(e) = expected_early(any_null, valid, &s) {
+                assert_eq!(status, e, "rps3_inverse_dynamics");
+            }
+            let written: [f64; 3] = if *alias { [buf[0], buf[1], buf[2]] } else { f };
+            if status == RPS3_OK {
+                assert!(written.iter().all(|v| v.is_finite()), "rps3_inverse_dynamics: OK with {written:?}");
+                if *alias {
+                    let (st, plain) = single_inverse(p, &s);
+                    assert_eq!(st, RPS3_OK);
+                    assert!(same_bits(&plain, &written), "aliased output differs: {plain:?} vs {written:?}");
+                }
+                assert!(same_bits(&buf[3..], &s[3..]), "inputs changed");
+            } else {
+                assert!(same_bits(&buf, &s), "rps3_inverse_dynamics: inputs changed on failure");
+                assert!(same_bits(&f, &[SENTINEL; 3]), "rps3_inverse_dynamics: output written on failure {status}");
+            }
+        }
+        Call::Full { nulls, state } => {
+            let s = state.array();
+            let any_null = (0..5).any(|i| nulls.is(i));
+            let sentinel = rps3_output {
+                force: [SENTINEL; 3],
+                leg_len: [SENTINEL; 3],
+                leg_rate: [SENTINEL; 3],
+                leg_acc: [SENTINEL; 3],
+                x: SENTINEL,
+                y: SENTINEL,
+                xd: SENTINEL,
+                yd: SENTINEL,
+                det_ja: SENTINEL,
+            };
+            let mut out = sentinel;
+            let status = unsafe {
+                rps3_inverse_dynamics_full(
+                    ptr_or_null(nulls.is(0), p),
+                    ptr_or_null(nulls.is(1), s.as_ptr()),
+                    ptr_or_null(nulls.is(2), s[3..].as_ptr()),
+                    ptr_or_null(nulls.is(3), s[6..].as_ptr()),
+                    mut_or_null(nulls.is(4), &mut out),
+                )
+            };
+            check_status(status, "rps3_inverse_dynamics_full");
+            if let Some(e) = expected_early(any_null, valid, &s) {
+                assert_eq!(status, e, "rps3_inverse_dynamics_full");
+            }
+            let (single_status, single_f) = single_inverse(p, &s);
+            if !any_null {
+                assert_eq!(status, single_status, "full and plain inverse dynamics disagree on the status");
+            }
+            if status == RPS3_OK {
+                let v = [out.force, out.leg_len, out.leg_rate, out.leg_acc, [out.x, out.y, out.xd], [out.yd, out.det_ja, 0.0]];
+                assert!(v.as_flattened().iter().all(|x| x.is_finite()), "rps3_inverse_dynamics_full: OK with {out:?}");
+                assert!(out.det_ja.abs() >= rps3_model::DET_JA_MIN, "accepted a singular pose: {out:?}");
+                assert!(same_bits(&out.force, &single_f), "full force {:?} vs plain {single_f:?}", out.force);
+            } else {
+                assert_eq!(out, sentinel, "rps3_inverse_dynamics_full: output written on failure");
+            }
+        }
+        Call::Forward { nulls, state, force, alias } => {
+            let s = state.array();
+            let q = [s[0], s[1], s[2]];
+            let qd = [s[3], s[4], s[5]];
+            // Base forces: what holds the paper's robot up at the nominal pose, roughly.
+            let f = values(force, &[8600.0, 8600.0, 8600.0]);
+            let any_null = (0..5).any(|i| nulls.is(i));
+            let mut fbuf = f;
+            let mut qdd = [SENTINEL; 3];
+            let out = if *alias { fbuf.as_mut_ptr() } else { qdd.as_mut_ptr() };
+            let status = unsafe {
+                rps3_forward_dynamics(
+                    ptr_or_null(nulls.is(0), p),
+                    ptr_or_null(nulls.is(1), q.as_ptr()),
+                    ptr_or_null(nulls.is(2), qd.as_ptr()),
+                    ptr_or_null(nulls.is(3), fbuf.as_ptr()),
+                    mut_or_null(nulls.is(4), out),
+                )
+            };
+            check_status(status, "rps3_forward_dynamics");
+            let inputs: Vec<f64> = q.iter().chain(&qd).chain(&f).copied().collect();
+            if let Some(e) = expected_early(any_null, valid, &inputs) {
+                assert_eq!(status, e, "rps3_forward_dynamics");
+            }
+            let written = if *alias { fbuf } else { qdd };
+            if status == RPS3_OK {
+                assert!(written.iter().all(|v| v.is_finite()), "rps3_forward_dynamics: OK with {written:?}");
+                if *alias {
+                    let mut plain = [SENTINEL; 3];
+                    let st = unsafe { rps3_forward_dynamics(p, q.as_ptr(), qd.as_ptr(), f.as_ptr(), plain.as_mut_ptr()) };
+                    assert_eq!(st, RPS3_OK);
+                    assert!(same_bits(&plain, &written), "aliased forward output differs");
+                }
+            } else {
+                assert!(same_bits(&fbuf, &f), "rps3_forward_dynamics: input changed on failure");
+                assert!(same_bits(&qdd, &[SENTINEL; 3]), "rps3_forward_dynamics: output written on failure");
+            }
+        }
+        Call::Batch { rows, nulls, oversize } => {
+            let rows: Vec<[f64; 9]> = rows.iter().take(64).map(StateIn::array).collect();
+            let n = rows.len();
+            let states: Vec<f64> = rows.as_flattened().to_vec();
+            let mut forces = vec![SENTINEL; 3 * n.max(1)];
+            let mut first_failed = usize::MAX;
+            let (null_p, null_s, null_f, null_ff) = (nulls.is(0), nulls.is(1), nulls.is(2), nulls.is(3));
+            // A count whose 9n doubles cannot exist: refused before any pointer is read.
+            let count = match oversize {
+                Some(true) => usize::MAX,
+                Some(false) => isize::MAX as usize / 72 + 1,
+                None => n,
+            };
+            let states_ptr = if states.is_empty() { null() } else { states.as_ptr() };
+            let status = unsafe {
+                rps3_inverse_dynamics_batch(
+                    ptr_or_null(null_p, p),
+                    count,
+                    ptr_or_null(null_s, states_ptr),
+                    mut_or_null(null_f, forces.as_mut_ptr()),
+                    mut_or_null(null_ff, &mut first_failed),
+                )
+            };
+            check_status(status, "rps3_inverse_dynamics_batch");
+            if null_ff {
+                assert_eq!(first_failed, usize::MAX, "first_failed written through NULL?");
+            }
+            if null_p {
+                assert_eq!(status, RPS3_ERR_NULL_POINTER);
+            } else if count == 0 {
+                assert_eq!(status, RPS3_OK, "an empty batch succeeds");
+            } else if null_s || states_ptr.is_null() || null_f {
+                assert_eq!(status, RPS3_ERR_NULL_POINTER);
+            } else if oversize.is_some() {
+                assert_eq!(status, RPS3_ERR_BAD_ARGUMENT, "n = {count}");
+            } else if !valid {
+                assert_eq!(status, RPS3_ERR_INVALID_PARAMS);
+            }
+            if oversize.is_some() || null_p || null_s || null_f || (count > 0 && !valid) || states_ptr.is_null() {
+                assert!(same_bits(&forces, &vec![SENTINEL; forces.len()]), "batch wrote rows after an argument error");
+                if !null_ff {
+                    assert_eq!(first_failed, 0, "first_failed after an argument error");
+                }
+                return;
+            }
+            // Valid arguments: compare each row with the single call.
+            let done = if status == RPS3_OK { n } else { first_failed };
+            if !null_ff {
+                assert_eq!(first_failed, done.min(n), "first_failed");
+                assert!(status == RPS3_OK || first_failed < n);
+            }
+            for (i, row) in rows.iter().enumerate() {
+                let (st, f) = single_inverse(p, row);
+                let got = &forces[3 * i..3 * i + 3];
+                if null_ff && status != RPS3_OK {
+                    // Without first_failed, find the failing row by the single calls.
+                    if st != RPS3_OK {
+                        assert_eq!(st, status, "row {i}: batch status vs single call");
+                        assert!(same_bits(&forces[3 * i..], &vec![SENTINEL; forces.len() - 3 * i]));
+                        return;
+                    }
+                }
+                if i < done {
+                    assert_eq!(st, RPS3_OK, "row {i} before the failure fails alone");
+                    assert!(same_bits(got, &f), "row {i}: batch {got:?} vs single {f:?}");
+                } else if i == done && status != RPS3_OK {
+                    assert_eq!(st, status, "row {i}: batch status vs single call");
+                    assert!(same_bits(got, &[SENTINEL; 3]), "row {i} (failed) was written");
+                } else {
+                    assert!(same_bits(got, &[SENTINEL; 3]), "row {i} after the failure was written");
+                }
+            }
+            assert!(status == RPS3_OK || !null_ff, "the batch failed ({status}) but every row succeeds alone");
+        }
+        Call::Load { text, ext, err_len, null_out } => {
+            const EXT: [&str; 6] = ["toml", "json", "TOML", "Json", "txt", ""];
+            let ext = EXT[usize::from(*ext) % EXT.len()];
+            let path = scratch.join(format!("params.{ext}"));
+            std::fs::write(&path, text).expect("write the scratch parameter file");
+            let c_path = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("no NUL in the path");
+            let mut out = rps3_params::from_array(&[SENTINEL; N_PARAMS]);
+            let untouched = out;
+            let out_ptr = mut_or_null(*null_out, &mut out);
+            let (status, msg) =
+                with_err_buf(*err_len, false, |e, n| unsafe { rps3_params_load(c_path.as_ptr(), out_ptr, e, n) });
+            check_status(status, "rps3_params_load");
+            check_message(status, msg, *err_len, "rps3_params_load");
+            let format = match ext.to_ascii_lowercase().as_str() {
+                "toml" => Some(Format::Toml),
+                "json" => Some(Format::Json),
+                _ => None,
+            };
+            let expected = if *null_out {
+                Err(RPS3_ERR_NULL_POINTER)
+            } else {
+                match (format, std::str::from_utf8(text)) {
+                    (None, _) => Err(RPS3_ERR_BAD_ARGUMENT),
+                    // read_to_string refuses invalid UTF-8 as an I/O error.
+                    (Some(_), Err(_)) => Err(RPS3_ERR_IO),
+                    (Some(f), Ok(t)) => Params::parse(t, f, "fuzz").map_err(|_| RPS3_ERR_INVALID_PARAMS),
+                }
+            };
+            match expected {
+                Ok(parsed) => {
+                    assert_eq!(status, RPS3_OK, "rps3_params_load vs Params::parse");
+                    assert_eq!(out, rps3_params::from_params(&parsed));
+                }
+                Err(code) => {
+                    assert_eq!(status, code, "rps3_params_load");
+                    assert!(same_bits(&out.to_array(), &untouched.to_array()), "rps3_params_load wrote *out on failure");
+                }
+            }
+            // A NULL path is refused, and a missing file is an I/O error.
+            let mut p2 = rps3_params::default();
+            assert_eq!(unsafe { rps3_params_load(null(), &mut p2, null_mut(), 0) }, RPS3_ERR_NULL_POINTER);
+            let missing = std::ffi::CString::new(scratch.join("missing.toml").into_os_string().into_encoded_bytes()).unwrap();
+            assert_eq!(unsafe { rps3_params_load(missing.as_ptr(), &mut p2, null_mut(), 0) }, RPS3_ERR_IO);
+        }
+        Call::StatusString(code) => {
+            let s = rps3_status_string(*code);
+            assert!(!s.is_null());
+            let text = unsafe { CStr::from_ptr(s) }.to_str().expect("UTF-8");
+            assert!(!text.is_empty());
+            assert_eq!(CODES.contains(code), text != "unknown rps3 status code", "status {code}: {text}");
+        }
+        Call::Version => {
+            let v = unsafe { CStr::from_ptr(rps3_version()) }.to_str().expect("UTF-8");
+            assert_eq!(v.split('.').count(), 3, "version {v}");
+        }
+    }
+}
+
+fn scratch_dir() -> &'static std::path::Path {
+    static DIR: OnceLock<std::path::PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("rps3-fuzz-ffi-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("create the scratch directory");
+        dir
+    })
+}
+
+fuzz_target!(|input: Input| {
+    let p = build_params(&input.params);
+    let valid = Params::from_array(&p.to_array()).is_ok();
+    for call in input.calls.iter().take(32) {
+        run_call(&p, valid, call, scratch_dir());
+    }
+});

@@ -1,0 +1,905 @@
+//! Random sequences of FMI 2.0 co-simulation calls with random arguments, against the
+//! exported fmi2* functions of rps3-fmu (the same code as the FMUs' shared library), on two
+//! instances at once (one of each model by default), with valid callback structs.
+//!
+//! The target keeps its own model of the FMI 2.0 co-simulation state machine (the table of
+//! section 4.2.4 of the standard) and of each function's documented argument checks, and
+//! predicts for each call whether it must succeed or must fail. What must hold, beyond "no
+//! panic" (libFuzzer's panic hook aborts even inside the FMU's catch_unwind, so a caught
+//! panic is found too):
+//! - every status is fmi2OK or fmi2Error (the FMU has no asynchronous steps, no warnings);
+//! - a call that is illegal in the current state fails, and any failure moves the instance
+//!   to the Error state (Fatal stays Fatal); success moves it as the standard says;
+//! - every fmi2Error is reported through the logger (category "logStatusError"), every message is
+//!   passed as the argument of a "%s" format with the instance's name;
+//! - the predicted outcome (for calls whose outcome the arguments decide) is the real one;
+//! - fmi2GetReal values are finite, and reading twice without a change gives the same bits;
+//! - nothing leaks (LeakSanitizer): every instance and FMU state is freed at the end.
+#![no_main]
+#![feature(c_variadic)]
+
+use std::cell::{Cell, RefCell};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ptr::{null, null_mut};
+use std::sync::OnceLock;
+
+use arbitrary::Arbitrary;
+use libfuzzer_sys::fuzz_target;
+use rps3_fmu::exports::*;
+use rps3_fmu::fmi2::*;
+use rps3_fmu::variables::{table, Causality, Role, VarType, Variable};
+use rps3_fmu::FmuKind;
+use rps3_fuzz::{same_bits, Num};
+use rps3_model::{Format, Params};
+
+// ---------------------------------------------------------------------------------------
+// The standard's state machine, written out independently of the FMU's own table.
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Instantiated = 0,
+    Init = 1,
+    StepComplete = 2,
+    StepFailed = 3,
+    StepCanceled = 4,
+    Terminated = 5,
+    Error = 6,
+    Fatal = 7,
+}
+
+use Mode::*;
+
+impl Mode {
+    /// The byte 9 of a serialized state (see fmu/src/snapshot.rs).
+    fn from_byte(b: u8) -> Option<Mode> {
+        [Instantiated, Init, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal].get(usize::from(b)).copied()
+    }
+}
+
+const ALIVE: &[Mode] = &[Instantiated, Init, StepComplete, StepFailed, StepCanceled, Terminated, Error];
+const READABLE: &[Mode] = &[Init, StepComplete, StepFailed, StepCanceled, Terminated, Error];
+const SETTABLE: &[Mode] = &[Instantiated, Init, StepComplete];
+const STATUS_QUERY: &[Mode] = &[StepComplete, StepFailed, Terminated];
+
+// ---------------------------------------------------------------------------------------
+// Callbacks: a logger that records what it is given, per instance (its environment).
+
+#[derive(Default)]
+struct Sink {
+    name: CString,
+    errors: Cell<u32>,
+    messages: Cell<u32>,
+    last: RefCell<String>,
+}
+
+unsafe extern "C" fn logger(
+    env: Fmi2ComponentEnvironment,
+    instance_name: Fmi2String,
+    status: Fmi2Status,
+    category: Fmi2String,
+    message: Fmi2String,
+    mut args: ...
+) {
+    let sink = unsafe { &*(env as *const Sink) };
+    assert!(!instance_name.is_null() && !category.is_null() && !message.is_null());
+    let name = unsafe { CStr::from_ptr(instance_name) };
+    assert_eq!(name, sink.name.as_c_str(), "the logger got another instance's name");
+    assert_eq!(unsafe { CStr::from_ptr(message) }, c"%s", "messages must be passed through \"%s\"");
+    let text_ptr: *const c_char = unsafe { args.arg::<*const c_char>() };
+    assert!(!text_ptr.is_null());
+    let text = unsafe { CStr::from_ptr(text_ptr) }.to_str().expect("UTF-8 message").to_string();
+    let category = unsafe { CStr::from_ptr(category) }.to_str().expect("UTF-8 category");
+    assert!(
+        rps3_fmu::LOG_CATEGORIES.iter().any(|(n, _)| *n == category),
+        "category {category:?} is not declared in modelDescription.xml"
+    );
+    if status == Fmi2Status::Error {
+        let error_category = rps3_fmu::LOG_CATEGORIES[0].0;
+        assert_eq!(category, error_category, "an error logged under {category}: {text}");
+        sink.errors.set(sink.errors.get() + 1);
+    }
+    assert!(!text.is_empty(), "an empty log message");
+    sink.messages.set(sink.messages.get() + 1);
+    *sink.last.borrow_mut() = text;
+}
+
+extern "C" {
+    fn calloc(n: usize, size: usize) -> *mut c_void;
+    fn free(p: *mut c_void);
+}
+
+unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
+    unsafe { calloc(n, size) }
+}
+
+unsafe extern "C" fn release(p: *mut c_void) {
+    unsafe { free(p) }
+}
+
+unsafe extern "C" fn step_finished(_env: Fmi2ComponentEnvironment, _status: Fmi2Status) {
+    panic!("fmi2StepFinished called: the FMU has no asynchronous steps");
+}
+
+// ---------------------------------------------------------------------------------------
+// The fuzzed input.
+
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum Resources {
+    /// NULL: the embedded paper robot.
+    Null,
+    Empty,
+    /// A folder without params.toml: the paper robot.
+    Missing,
+    /// Not a file: URI.
+    Http,
+    /// A folder with params.toml = params/h2.toml (the GUID must be h2's).
+    H2,
+    /// A folder with a params.toml that is not valid.
+    Invalid,
+}
+
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum Guid {
+    /// The GUID of the chosen model with the parameters the resources give.
+    Right,
+    /// The paper robot's GUID whatever the resources.
+    Paper,
+    /// The h2 robot's GUID whatever the resources.
+    H2,
+    Garbage,
+    Null,
+}
+
+#[derive(Arbitrary, Debug, Clone, Copy)]
+struct Instantiate {
+    forward: bool,
+    guid: Guid,
+    resources: Resources,
+    /// 1 = co-simulation; anything else is refused.
+    fmu_type: u8,
+    null_name: bool,
+    null_functions: bool,
+    null_logger: bool,
+    logging_on: bool,
+}
+
+/// Value references: mostly valid ones, sometimes anything.
+#[derive(Arbitrary, Debug, Clone, Copy)]
+enum Vr {
+    Valid(u8),
+    Any(u32),
+}
+
+#[derive(Arbitrary, Debug, Clone)]
+struct Values {
+    vrs: Vec<Vr>,
+    nums: Vec<Num>,
+    null_vr: bool,
+    null_value: bool,
+}
+
+#[derive(Arbitrary, Debug, Clone)]
+enum Op {
+    Instantiate(Instantiate),
+    Free,
+    SetDebugLogging { on: bool, categories: Vec<u8>, null_list: bool },
+    SetupExperiment { start: Num, stop_defined: bool, stop: Num },
+    EnterInit,
+    ExitInit,
+    Terminate,
+    Reset,
+    GetReal(Values),
+    GetInteger(Values),
+    GetBoolean(Values),
+    GetString(Values),
+    SetReal(Values),
+    SetInteger { values: Values, ints: Vec<i32> },
+    SetBoolean(Values),
+    SetString(Values),
+    GetState { slot: u8, null_out: bool },
+    SetState { slot: u8 },
+    FreeState { slot: u8, null_out: bool },
+    Serialize { slot: u8, shrink: u8 },
+    Deserialize { slot: u8, bytes: SerialBytes, null_out: bool },
+    DirectionalDerivative,
+    SetInputDerivatives { values: Values, orders: Vec<i8> },
+    GetOutputDerivatives,
+    DoStep { at: Num, h: Num },
+    CancelStep,
+    GetStatus { kind: i8, null_value: bool, which: u8 },
+}
+
+/// Bytes handed to fmi2DeSerializeFMUstate.
+#[derive(Arbitrary, Debug, Clone)]
+enum SerialBytes {
+    /// What the last fmi2SerializeFMUstate of that slot produced, with some bytes changed.
+    Last { slot: u8, patches: Vec<(u16, u8)>, truncate: Option<u16> },
+    Raw(Vec<u8>),
+}
+
+#[derive(Arbitrary, Debug)]
+struct Input {
+    first: Instantiate,
+    second: Instantiate,
+    ops: Vec<(bool, Op)>,
+}
+
+// ---------------------------------------------------------------------------------------
+// The target's model of each instance.
+
+struct Inst {
+    c: Fmi2Component,
+    kind: FmuKind,
+    mode: Mode,
+    sink: Box<Sink>,
+    table: &'static [Variable],
+    /// Values read by fmi2GetReal since the last call that may change them.
+    last_read: Option<(Vec<u32>, Vec<f64>)>,
+    /// Restored from a state the fuzzer made up: its values may be anything (NaN times,
+    /// trajectory = 2), so the finiteness checks of read values do not apply.
+    tainted: bool,
+}
+
+const SLOTS: usize = 4;
+
+struct Slot {
+    state: Fmi2FmuState,
+    mode: Mode,
+    kind: FmuKind,
+    serialized: Vec<u8>,
+    tainted: bool,
+    serialized_tainted: bool,
+}
+
+struct World {
+    insts: [Option<Inst>; 2],
+    slots: [Slot; SLOTS],
+}
+
+fn tables() -> &'static [Vec<Variable>; 2] {
+    static T: OnceLock<[Vec<Variable>; 2]> = OnceLock::new();
+    T.get_or_init(|| {
+        let p = Params::paper();
+        [table(FmuKind::Inverse, &p), table(FmuKind::Forward, &p)]
+    })
+}
+
+fn kind_index(kind: FmuKind) -> usize {
+    match kind {
+        FmuKind::Inverse => 0,
+        FmuKind::Forward => 1,
+    }
+}
+
+/// The scratch resource folders, made once per process.
+fn resource_dirs() -> &'static (String, String, String) {
+    static D: OnceLock<(String, String, String)> = OnceLock::new();
+    D.get_or_init(|| {
+        let base = std::env::temp_dir().join(format!("rps3-fuzz-fmu-{}", std::process::id()));
+        let (h2, invalid, missing) = (base.join("h2"), base.join("invalid"), base.join("missing"));
+        for d in [&h2, &invalid, &missing] {
+            std::fs::create_dir_all(d).expect("create a scratch resource folder");
+        }
+        std::fs::write(h2.join(rps3_fmu::PARAMS_FILE), include_str!("../../params/h2.toml")).unwrap();
+        std::fs::write(invalid.join(rps3_fmu::PARAMS_FILE), "[platform]\nmass = -1\n").unwrap();
+        let uri = |p: &std::path::Path| format!("file://{}", p.display());
+        (uri(&h2), uri(&invalid), uri(&missing))
+    })
+}
+
+fn h2() -> &'static Params {
+    static P: OnceLock<Params> = OnceLock::new();
+    P.get_or_init(|| Params::parse(include_str!("../../params/h2.toml"), Format::Toml, "h2").unwrap())
+}
+
+fn callbacks(sink: &Sink, null_logger: bool) -> Fmi2CallbackFunctions {
+    Fmi2CallbackFunctions {
+        logger: if null_logger { None } else { Some(logger) },
+        allocate_memory: Some(allocate),
+        free_memory: Some(release),
+        step_finished: Some(step_finished),
+        component_environment: sink as *const Sink as *mut c_void,
+    }
+}
+
+fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
+    let kind = if spec.forward { FmuKind::Forward } else { FmuKind::Inverse };
+    let (h2_uri, invalid_uri, missing_uri) = resource_dirs();
+    let (location, params): (Option<&str>, Option<&Params>) = match spec.resources {
+        Resources::Null => (None, Some(paper())),
+        Resources::Empty => (Some(""), Some(paper())),
+        Resources::Missing => (Some(missing_uri), Some(paper())),
+        Resources::Http => (Some("http://example.com/resources"), None),
+        Resources::H2 => (Some(h2_uri), Some(h2())),
+        Resources::Invalid => (Some(invalid_uri), None),
+    };
+    let guid = match (spec.guid, params) {
+        (Guid::Right, Some(p)) => Some(guid(kind, p == h2())),
+        (Guid::Right, None) | (Guid::Paper, _) => Some(guid(kind, false)),
+        (Guid::H2, _) => Some(guid(kind, true)),
+        (Guid::Garbage, _) => Some("{not-a-guid}".to_string()),
+        (Guid::Null, _) => None,
+    };
+    let name = CString::new(format!("fuzz{which}")).unwrap();
+    // Without a name the FMU can only log with an empty one.
+    let logged_name = if spec.null_name { CString::default() } else { name.clone() };
+    let sink = Box::new(Sink { name: logged_name, ..Sink::default() });
+    let cb = callbacks(&sink, spec.null_logger);
+    let guid_c = guid.as_ref().map(|g| CString::new(g.as_str()).unwrap());
+    let loc_c = location.map(|l| CString::new(l).unwrap());
+    let fmu_type = c_int::from(spec.fmu_type % 3);
+    let c = unsafe {
+        fmi2Instantiate(
+            if spec.null_name { null() } else { name.as_ptr() },
+            fmu_type,
+            guid_c.as_ref().map_or(null(), |g| g.as_ptr()),
+            loc_c.as_ref().map_or(null(), |l| l.as_ptr()),
+            if spec.null_functions { null() } else { &cb },
+            FMI2_FALSE,
+            if spec.logging_on { FMI2_TRUE } else { FMI2_FALSE },
+        )
+    };
+    let guid_right = match (spec.guid, params) {
+        (Guid::Right, Some(_)) => true,
+        (Guid::Paper, Some(p)) => p == paper(),
+        (Guid::H2, Some(p)) => p == h2(),
+        _ => false,
+    };
+    let must_work = guid_right && params.is_some() && !spec.null_name && !spec.null_functions && !spec.null_logger && fmu_type == FMI2_CO_SIMULATION;
+    assert_eq!(!c.is_null(), must_work, "fmi2Instantiate({spec:?}): got {c:?}");
+    if c.is_null() {
+        if !spec.null_functions && !spec.null_logger {
+            assert!(sink.errors.get() > 0, "fmi2Instantiate failed without logging why ({spec:?})");
+        }
+        return None;
+    }
+    Some(Inst { c, kind, mode: Instantiated, sink, table: &tables()[kind_index(kind)], last_read: None, tainted: false })
+}
+
+/// The GUIDs of both models for the paper and the h2 robot (computed once: a GUID is a
+/// hash of the whole model description).
+fn guid(kind: FmuKind, of_h2: bool) -> String {
+    static G: OnceLock<[[String; 2]; 2]> = OnceLock::new();
+    let g = G.get_or_init(|| {
+        [FmuKind::Inverse, FmuKind::Forward].map(|k| [rps3_fmu::guid(k, paper()), rps3_fmu::guid(k, h2())])
+    });
+    g[kind_index(kind)][usize::from(of_h2)].clone()
+}
+
+fn paper() -> &'static Params {
+    static P: OnceLock<Params> = OnceLock::new();
+    P.get_or_init(Params::paper)
+}
+
+// ---------------------------------------------------------------------------------------
+// Running one call against one instance.
+
+/// `Some(true)`: the call must succeed; `Some(false)`: it must fail; `None`: either.
+type Expect = Option<bool>;
+
+fn allowed(mode: Mode, modes: &[Mode]) -> bool {
+    modes.contains(&mode)
+}
+
+/// Combines the state-machine rule with the argument rule.
+fn expect(mode: Mode, modes: &[Mode], args_ok: Expect) -> Expect {
+    if allowed(mode, modes) {
+        args_ok
+    } else {
+        Some(false)
+    }
+}
+
+fn vr_list(inst_table: &[Variable], v: &Values) -> Vec<u32> {
+    v.vrs
+        .iter()
+        .take(24)
+        .map(|vr| match vr {
+            Vr::Valid(k) => u32::from(*k) % (inst_table.len() as u32 + 2),
+            Vr::Any(x) => *x,
+        })
+        .collect()
+}
+
+fn var(table: &[Variable], vr: u32) -> Option<&Variable> {
+    table.get(vr as usize)
+}
+
+fn base_of(v: &Variable) -> f64 {
+    v.start.unwrap_or(1.0)
+}
+
+struct Arrays {
+    vrs: Vec<u32>,
+    vr_ptr: *const u32,
+    nulls_ok: bool,
+}
+
+fn arrays(table: &[Variable], v: &Values) -> Arrays {
+    let vrs = vr_list(table, v);
+    let n = vrs.len();
+    let vr_ptr = if v.null_vr { null() } else { vrs.as_ptr() };
+    // NULL arrays are fine exactly when no values are announced.
+    let nulls_ok = n == 0 || (!v.null_vr && !v.null_value);
+    Arrays { vrs, vr_ptr, nulls_ok }
+}
+
+fn run_op(w: &mut World, which: usize, op: &Op) {
+    // Instantiation does not need a live instance.
+    if let Op::Instantiate(spec) = op {
+        if let Some(old) = w.insts[which].take() {
+            free_instance(old);
+        }
+        w.insts[which] = instantiate(spec, which);
+        return;
+    }
+    if let Op::Free = op {
+        if let Some(inst) = w.insts[which].take() {
+            free_instance(inst);
+        }
+        return;
+    }
+    let Some(inst) = w.insts[which].as_mut() else {
+        // No instance: every call on NULL fails (and has nobody to log to).
+        let status = unsafe { fmi2EnterInitializationMode(null_mut()) };
+        assert_eq!(status, Fmi2Status::Error);
+        return;
+    };
+    let c = inst.c;
+    let mode = inst.mode;
+    let errors_before = inst.sink.errors.get();
+    let table = inst.table;
+    let mut changes_values = true;
+    let mut new_mode_on_ok = mode;
+    let (status, exp): (Fmi2Status, Expect) = match op {
+        Op::Instantiate(_) | Op::Free => unreachable!(),
+        Op::SetDebugLogging { on, categories, null_list } => {
+            changes_values = false;
+            let names: Vec<CString> = categories
+                .iter()
+                .take(4)
+                .map(|k| match usize::from(*k) % 3 {
+                    i @ (0 | 1) => CString::new(rps3_fmu::LOG_CATEGORIES[i].0).unwrap(),
+                    _ => CString::new("logBogus").unwrap(),
+                })
+                .collect();
+            let ptrs: Vec<*const c_char> = names.iter().map(|n| n.as_ptr()).collect();
+            let n = ptrs.len();
+            let list = if *null_list { null() } else { ptrs.as_ptr() };
+            let st = unsafe { fmi2SetDebugLogging(c, Fmi2Boolean::from(*on), n, list) };
+            let args_ok = (n == 0 || !null_list) && names.iter().all(|n| n.to_bytes() != b"logBogus");
+            (st, expect(mode, ALIVE, Some(args_ok)))
+        }
+        Op::SetupExperiment { start, stop_defined, stop } => {
+            let (t0, t1) = (start.value(0.0), stop.value(10.0));
+            let st = unsafe { fmi2SetupExperiment(c, FMI2_FALSE, 0.0, t0, Fmi2Boolean::from(*stop_defined), t1) };
+            let args_ok = t0.is_finite() && (!stop_defined || t1 >= t0);
+            (st, expect(mode, &[Instantiated], Some(args_ok)))
+        }
+        Op::EnterInit => {
+            new_mode_on_ok = Init;
+            (unsafe { fmi2EnterInitializationMode(c) }, expect(mode, &[Instantiated], Some(true)))
+        }
+        Op::ExitInit => {
+            new_mode_on_ok = StepComplete;
+            // Whether the set parameters and start state are usable is the model's business.
+            (unsafe { fmi2ExitInitializationMode(c) }, expect(mode, &[Init], None))
+        }
+        Op::Terminate => {
+            new_mode_on_ok = Terminated;
+            (unsafe { fmi2Terminate(c) }, expect(mode, &[StepComplete, StepFailed], Some(true)))
+        }
+        Op::Reset => {
+            new_mode_on_ok = Instantiated;
+            let st = unsafe { fmi2Reset(c) };
+            if st == Fmi2Status::Ok {
+                // Back to the values right after instantiation.
+                inst.tainted = false;
+            }
+            (st, expect(mode, ALIVE, Some(true)))
+        }
+        Op::GetReal(v) => {
+            changes_values = false;
+            let a = arrays(table, v);
+            let mut out = vec![f64::NAN; a.vrs.len()];
+            let out_ptr = if v.null_value { null_mut() } else { out.as_mut_ptr() };
+            let st = unsafe { fmi2GetReal(c, a.vr_ptr, a.vrs.len(), out_ptr) };
+            let vars: Option<Vec<&Variable>> = a.vrs.iter().map(|&vr| var(table, vr)).collect();
+            let typed = vars.as_ref().is_some_and(|vs| vs.iter().all(|v| v.var_type == VarType::Real));
+            let any_output = vars.as_ref().is_some_and(|vs| vs.iter().any(|v| v.causality == Causality::Output));
+            // Outputs need a state the model can evaluate; everything else is stored.
+            let args_ok = if !(a.nulls_ok && typed) { Some(false) } else if any_output { None } else { Some(true) };
+            if st == Fmi2Status::Ok {
+                assert!(inst.tainted || out.iter().all(|x| x.is_finite()), "fmi2GetReal({:?}) = {out:?}", a.vrs);
+                if let Some((vrs, vals)) = &inst.last_read {
+                    if *vrs == a.vrs {
+                        assert!(same_bits(vals, &out), "fmi2GetReal({vrs:?}) changed without a call in between: {vals:?} then {out:?}");
+                    }
+                }
+                inst.last_read = Some((a.vrs.clone(), out));
+            }
+            (st, expect(mode, READABLE, args_ok))
+        }
+        Op::GetInteger(v) => {
+            changes_values = false;
+            let a = arrays(table, v);
+            let mut out = vec![-1; a.vrs.len()];
+            let out_ptr = if v.null_value { null_mut() } else { out.as_mut_ptr() };
+            let st = unsafe { fmi2GetInteger(c, a.vr_ptr, a.vrs.len(), out_ptr) };
+            let typed = a.vrs.iter().all(|&vr| var(table, vr).is_some_and(|v| v.var_type == VarType::Integer));
+            if st == Fmi2Status::Ok {
+                assert!(inst.tainted || out.iter().all(|&x| x == 0 || x == 1), "trajectory is 0 or 1: {out:?}");
+            }
+            (st, expect(mode, READABLE, Some(a.nulls_ok && typed)))
+        }
+        Op::GetBoolean(v) | Op::GetString(v) => {
+            changes_values = false;
+            let a = arrays(table, v);
+            let n = a.vrs.len();
+            let st = if matches!(op, Op::GetBoolean(_)) {
+                let mut out = vec![0; n];
+                let p = if v.null_value { null_mut() } else { out.as_mut_ptr() };
+                unsafe { fmi2GetBoolean(c, a.vr_ptr, n, p) }
+            } else {
+                let mut out = vec![null(); n];
+                let p = if v.null_value { null_mut() } else { out.as_mut_ptr() };
+                unsafe { fmi2GetString(c, a.vr_ptr, n, p) }
+            };
+            // Neither FMU has Boolean or String variables.
+            (st, expect(mode, READABLE, Some(n == 0)))
+        }
+        Op::SetReal(v) => {
+            let a = arrays(table, v);
+            let values: Vec<f64> = a
+                .vrs
+                .iter()
+                .enumerate()
+                .map(|(i, &vr)| v.nums.get(i).copied().unwrap_or(Num::Base).value(var(table, vr).map_or(0.0, base_of)))
+                .collect();
+            let p = if v.null_value { null() } else { values.as_ptr() };
+            let st = unsafe { fmi2SetReal(c, a.vr_ptr, a.vrs.len(), p) };
+            let each_ok = a.vrs.iter().zip(&values).all(|(&vr, x)| {
+                var(table, vr).is_some_and(|v| {
+                    v.var_type == VarType::Real
+                        && v.causality != Causality::Output
+                        && (v.causality != Causality::Parameter || matches!(mode, Instantiated | Init))
+                        && x.is_finite()
+                })
+            });
+            (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
+        }
+        Op::SetInteger { values: v, ints } => {
+            let a = arrays(table, v);
+            let values: Vec<i32> = (0..a.vrs.len()).map(|i| ints.get(i).copied().unwrap_or(1)).collect();
+            let p = if v.null_value { null() } else { values.as_ptr() };
+            let st = unsafe { fmi2SetInteger(c, a.vr_ptr, a.vrs.len(), p) };
+            // The only Integer variable is the inverse FMU's `trajectory` parameter (0 or 1).
+            let each_ok = a.vrs.iter().zip(&values).all(|(&vr, &x)| {
+                var(table, vr).is_some_and(|v| v.var_type == VarType::Integer && matches!(mode, Instantiated | Init) && (x == 0 || x == 1))
+            });
+            (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
+        }
+        Op::SetBoolean(v) | Op::SetString(v) => {
+            let a = arrays(table, v);
+            let n = a.vrs.len();
+            let st = if matches!(op, Op::SetBoolean(_)) {
+                let vals = vec![FMI2_TRUE; n];
+                unsafe { fmi2SetBoolean(c, a.vr_ptr, n, if v.null_value { null() } else { vals.as_ptr() }) }
+            } else {
+                let s = c"x";
+                let vals = vec![s.as_ptr(); n];
+                unsafe { fmi2SetString(c, a.vr_ptr, n, if v.null_value { null() } else { vals.as_ptr() }) }
+            };
+            (st, expect(mode, SETTABLE, Some(n == 0)))
+        }
+        Op::GetState { slot, null_out } => {
+            changes_values = false;
+            let s = &mut w.slots[usize::from(*slot) % SLOTS];
+            let out: *mut Fmi2FmuState = if *null_out { null_mut() } else { &mut s.state };
+            let st = unsafe { fmi2GetFMUstate(c, out) };
+            if st == Fmi2Status::Ok {
+                s.mode = mode;
+                s.kind = inst.kind;
+                s.tainted = inst.tainted;
+            }
+            (st, expect(mode, ALIVE, Some(!null_out)))
+        }
+        Op::SetState { slot } => {
+            let s = &w.slots[usize::from(*slot) % SLOTS];
+            let st = unsafe { fmi2SetFMUstate(c, s.state) };
+            new_mode_on_ok = s.mode;
+            if st == Fmi2Status::Ok {
+                inst.tainted = s.tainted;
+            }
+            (st, expect(mode, ALIVE, Some(!s.state.is_null() && s.kind == inst.kind)))
+        }
+        Op::FreeState { slot, null_out } => {
+            changes_values = false;
+            let s = &mut w.slots[usize::from(*slot) % SLOTS];
+            let out: *mut Fmi2FmuState = if *null_out { null_mut() } else { &mut s.state };
+            let st = unsafe { fmi2FreeFMUstate(c, out) };
+            if st == Fmi2Status::Ok && !null_out {
+                assert!(s.state.is_null(), "fmi2FreeFMUstate leaves the pointer set");
+            }
+            (st, expect(mode, ALIVE, Some(!null_out)))
+        }
+        Op::Serialize { slot, shrink } => {
+            changes_values = false;
+            let s = &mut w.slots[usize::from(*slot) % SLOTS];
+            let mut size = usize::MAX;
+            let st = unsafe { fmi2SerializedFMUstateSize(c, s.state, &mut size) };
+            let exp_size = expect(mode, ALIVE, Some(!s.state.is_null()));
+            check(inst, mode, errors_before, st, exp_size, "fmi2SerializedFMUstateSize");
+            if st != Fmi2Status::Ok {
+                return finish(inst, mode, st, mode, true);
+            }
+            let given = size.saturating_sub(usize::from(*shrink % 4));
+            let mut buf = vec![0u8; given];
+            let st = unsafe { fmi2SerializeFMUstate(c, s.state, buf.as_mut_ptr() as *mut Fmi2Byte, given) };
+            if st == Fmi2Status::Ok {
+                s.serialized = buf;
+                s.serialized_tainted = s.tainted;
+            }
+            (st, expect(mode, ALIVE, Some(given == size)))
+        }
+        Op::Deserialize { slot, bytes, null_out } => {
+            changes_values = false;
+            let (bytes, tainted): (Vec<u8>, bool) = match bytes {
+                SerialBytes::Last { slot, patches, truncate } => {
+                    let from = &w.slots[usize::from(*slot) % SLOTS];
+                    let mut b = from.serialized.clone();
+                    for (at, v) in patches.iter().take(8) {
+                        if !b.is_empty() {
+                            let i = usize::from(*at) % b.len();
+                            b[i] = *v;
+                        }
+                    }
+                    if let Some(t) = truncate {
+                        b.truncate(usize::from(*t));
+                    }
+                    let tainted = from.serialized_tainted || b != from.serialized;
+                    (b, tainted)
+                }
+                SerialBytes::Raw(b) => (b.clone(), true),
+            };
+            let s = &mut w.slots[usize::from(*slot) % SLOTS];
+            let out: *mut Fmi2FmuState = if *null_out { null_mut() } else { &mut s.state };
+            let st = unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr() as *const Fmi2Byte, bytes.len(), out) };
+            if st == Fmi2Status::Ok {
+                let kind = if bytes[8] == 0 { FmuKind::Inverse } else { FmuKind::Forward };
+                assert_eq!(kind, inst.kind, "deserialized a state of the other model");
+                s.kind = kind;
+                s.mode = Mode::from_byte(bytes[9]).expect("a state with an unknown mode was accepted");
+                // A state may carry any values: fmi2GetReal is not expected to be finite
+                // after restoring one made up by the fuzzer.
+                s.serialized = bytes;
+                s.tainted = tainted;
+                s.serialized_tainted = tainted;
+            }
+            (st, expect(mode, ALIVE, if *null_out { Some(false) } else { None }))
+        }
+        Op::DirectionalDerivative => {
+            changes_values = false;
+            let st = unsafe { fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()) };
+            (st, Some(false))
+        }
+        Op::SetInputDerivatives { values: v, orders } => {
+            let a = arrays(table, v);
+            let n = a.vrs.len();
+            let ord: Vec<i32> = (0..n).map(|i| i32::from(orders.get(i).copied().unwrap_or(1))).collect();
+            let vals: Vec<f64> = (0..n).map(|i| v.nums.get(i).copied().unwrap_or(Num::Base).value(10.0)).collect();
+            let st = unsafe {
+                fmi2SetRealInputDerivatives(c, a.vr_ptr, n, if v.null_value { null() } else { ord.as_ptr() }, if v.null_value { null() } else { vals.as_ptr() })
+            };
+            let each_ok = a.vrs.iter().zip(&ord).zip(&vals).all(|((&vr, &o), x)| {
+                var(table, vr).is_some_and(|v| matches!(v.role, Role::Force(_))) && (1..=2).contains(&o) && x.is_finite()
+            });
+            let args_ok = inst.kind == FmuKind::Forward && a.nulls_ok && each_ok;
+            (st, expect(mode, SETTABLE, Some(args_ok)))
+        }
+        Op::GetOutputDerivatives => {
+            changes_values = false;
+            (unsafe { fmi2GetRealOutputDerivatives(c, null(), 0, null(), null_mut()) }, Some(false))
+        }
+        Op::CancelStep => {
+            changes_values = false;
+            (unsafe { fmi2CancelStep(c) }, Some(false))
+        }
+        Op::DoStep { at, h } => {
+            if mode != StepComplete {
+                let st = unsafe { fmi2DoStep(c, 0.0, 1e-3, FMI2_FALSE) };
+                (st, Some(false))
+            } else {
+                // Where the FMU is, and (forward FMU) its RK4 step, to bound the work of one
+                // step: at most 256 RK4 sub-steps per call, except for steps of 1e20 or more
+                // sub-steps, which the FMU must refuse at once (more than 2^64 sub-steps: an
+                // overflow of the sub-step count, not a long loop).
+                let mut time = f64::NAN;
+                let st = unsafe { fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut time) };
+                assert_eq!(st, Fmi2Status::Ok, "fmi2GetRealStatus(fmi2LastSuccessfulTime) in StepComplete");
+                let max_step = match inst.kind {
+                    FmuKind::Inverse => f64::INFINITY,
+                    FmuKind::Forward => {
+                        let vr = table.iter().position(|v| v.role == Role::IntegratorStep).unwrap() as u32;
+                        let mut x = f64::NAN;
+                        let st = unsafe { fmi2GetReal(c, &vr, 1, &mut x) };
+                        assert_eq!(st, Fmi2Status::Ok, "reading integrator_step in StepComplete");
+                        x
+                    }
+                };
+                let tc = at.value(time);
+                let mut step = h.value(1e-3);
+                if !(step.abs() <= 256.0 * max_step || step / max_step >= 1e20) {
+                    step = step.signum() * max_step;
+                }
+                let st = unsafe { fmi2DoStep(c, tc, step, FMI2_FALSE) };
+                let tol = 1e-9 * (1.0 + time.abs());
+                let bad_args = !tc.is_finite() || (tc - time).abs() > tol || !(step > 0.0 && step.is_finite());
+                (st, if bad_args { Some(false) } else { None })
+            }
+        }
+        Op::GetStatus { kind, null_value, which } => {
+            changes_values = false;
+            let k = c_int::from(*kind % 5);
+            let (st, ok) = match which % 5 {
+                0 => {
+                    let mut v = Fmi2Status::Pending;
+                    let p = if *null_value { null_mut() } else { &mut v };
+                    let st = unsafe { fmi2GetStatus(c, k, p) };
+                    if st == Fmi2Status::Ok {
+                        assert_eq!(v, Fmi2Status::Ok);
+                    }
+                    (st, k == FMI2_DO_STEP_STATUS)
+                }
+                1 => {
+                    let mut v = f64::NAN;
+                    let p = if *null_value { null_mut() } else { &mut v };
+                    let st = unsafe { fmi2GetRealStatus(c, k, p) };
+                    if st == Fmi2Status::Ok {
+                        assert!(inst.tainted || v.is_finite(), "fmi2LastSuccessfulTime = {v}");
+                    }
+                    (st, k == FMI2_LAST_SUCCESSFUL_TIME)
+                }
+                2 => {
+                    let mut v = 0;
+                    let p = if *null_value { null_mut() } else { &mut v };
+                    (unsafe { fmi2GetIntegerStatus(c, k, p) }, false)
+                }
+                3 => {
+                    let mut v = 7;
+                    let p = if *null_value { null_mut() } else { &mut v };
+                    let st = unsafe { fmi2GetBooleanStatus(c, k, p) };
+                    if st == Fmi2Status::Ok {
+                        assert_eq!(v, FMI2_FALSE);
+                    }
+                    (st, k == FMI2_TERMINATED)
+                }
+                _ => {
+                    let mut v = null();
+                    let p = if *null_value { null_mut() } else { &mut v };
+                    (unsafe { fmi2GetStringStatus(c, k, p) }, false)
+                }
+            };
+            (st, expect(mode, STATUS_QUERY, Some(ok && !null_value)))
+        }
+    };
+    check(inst, mode, errors_before, status, exp, op_name(op));
+    finish(inst, mode, status, new_mode_on_ok, changes_values);
+}
+
+fn op_name(op: &Op) -> &'static str {
+    match op {
+        Op::Instantiate(_) => "fmi2Instantiate",
+        Op::Free => "fmi2FreeInstance",
+        Op::SetDebugLogging { .. } => "fmi2SetDebugLogging",
+        Op::SetupExperiment { .. } => "fmi2SetupExperiment",
+        Op::EnterInit => "fmi2EnterInitializationMode",
+        Op::ExitInit => "fmi2ExitInitializationMode",
+        Op::Terminate => "fmi2Terminate",
+        Op::Reset => "fmi2Reset",
+        Op::GetReal(_) => "fmi2GetReal",
+        Op::GetInteger(_) => "fmi2GetInteger",
+        Op::GetBoolean(_) => "fmi2GetBoolean",
+        Op::GetString(_) => "fmi2GetString",
+        Op::SetReal(_) => "fmi2SetReal",
+        Op::SetInteger { .. } => "fmi2SetInteger",
+        Op::SetBoolean(_) => "fmi2SetBoolean",
+        Op::SetString(_) => "fmi2SetString",
+        Op::GetState { .. } => "fmi2GetFMUstate",
+        Op::SetState { .. } => "fmi2SetFMUstate",
+        Op::FreeState { .. } => "fmi2FreeFMUstate",
+        Op::Serialize { .. } => "fmi2SerializeFMUstate",
+        Op::Deserialize { .. } => "fmi2DeSerializeFMUstate",
+        Op::DirectionalDerivative => "fmi2GetDirectionalDerivative",
+        Op::SetInputDerivatives { .. } => "fmi2SetRealInputDerivatives",
+        Op::GetOutputDerivatives => "fmi2GetRealOutputDerivatives",
+        Op::DoStep { .. } => "fmi2DoStep",
+        Op::CancelStep => "fmi2CancelStep",
+        Op::GetStatus { .. } => "fmi2Get*Status",
+    }
+}
+
+fn check(inst: &Inst, mode: Mode, errors_before: u32, status: Fmi2Status, exp: Expect, what: &str) {
+    assert!(matches!(status, Fmi2Status::Ok | Fmi2Status::Error), "{what}: status {status:?}");
+    if let Some(ok) = exp {
+        assert_eq!(
+            status == Fmi2Status::Ok,
+            ok,
+            "{what} in state {mode:?} returned {status:?}, expected {}; last log message: {}",
+            if ok { "fmi2OK" } else { "fmi2Error" },
+            inst.sink.last.borrow()
+        );
+    }
+    if status == Fmi2Status::Error {
+        assert!(inst.sink.errors.get() > errors_before, "{what} failed without logging an error");
+    }
+}
+
+fn finish(inst: &mut Inst, mode: Mode, status: Fmi2Status, new_mode_on_ok: Mode, changes_values: bool) {
+    inst.mode = if status == Fmi2Status::Ok {
+        new_mode_on_ok
+    } else if mode == Fatal {
+        Fatal
+    } else {
+        Error
+    };
+    if changes_values || inst.mode != mode {
+        inst.last_read = None;
+    }
+}
+
+fn free_instance(inst: Inst) {
+    unsafe { fmi2FreeInstance(inst.c) };
+    drop(inst.sink);
+}
+
+/// Frees every FMU state through an instance that may still do it (a fresh one if needed),
+/// then the instances.
+fn cleanup(w: &mut World) {
+    let mut helper = None;
+    for s in &mut w.slots {
+        if s.state.is_null() {
+            continue;
+        }
+        let c = match w.insts.iter().flatten().find(|i| i.mode != Fatal) {
+            Some(i) => i.c,
+            None => {
+                let spec = Instantiate {
+                    forward: false,
+                    guid: Guid::Right,
+                    resources: Resources::Null,
+                    fmu_type: 1,
+                    null_name: false,
+                    null_functions: false,
+                    null_logger: false,
+                    logging_on: false,
+                };
+                helper.get_or_insert_with(|| instantiate(&spec, 9).expect("a plain instance")).c
+            }
+        };
+        let st = unsafe { fmi2FreeFMUstate(c, &mut s.state) };
+        assert_eq!(st, Fmi2Status::Ok, "freeing an FMU state at the end");
+        assert!(s.state.is_null());
+    }
+    for inst in w.insts.iter_mut().filter_map(Option::take).chain(helper) {
+        free_instance(inst);
+    }
+}
+
+fuzz_target!(|input: Input| {
+    let mut w = World {
+        insts: [instantiate(&input.first, 0), instantiate(&input.second, 1)],
+        slots: std::array::from_fn(|_| Slot {
+            state: null_mut(),
+            mode: Instantiated,
+            kind: FmuKind::Inverse,
+            serialized: Vec::new(),
+            tainted: false,
+            serialized_tainted: false,
+        }),
+    };
+    for (second, op) in input.ops.iter().take(64) {
+        run_op(&mut w, usize::from(*second), op);
+    }
+    cleanup(&mut w);
+});
