@@ -159,15 +159,19 @@ fn write(path: &Path, text: &str) -> Result<()> {
 
 fn test() -> Result<()> {
     let root = root();
-    run(cargo().args(["test", "--workspace", "--release"]))?;
+    // The distribution first: it builds the FMU cdylib, which the FMU's ABI tests load
+    // (cargo builds only the rlib for tests), and it is what the Python tests exercise.
     let dist_dir = target_dir().join("dist-test");
     dist(&dist_dir, None)?;
+    // The default members: the benchmarks (criterion, the CasADi peer) are not part of the tests.
+    run(cargo().args(["test", "--release"]).env("RPS3_FMU_LIB", target_dir().join("release/librps3_fmu.so")))?;
     let venv = root.join(".venv");
     let python = venv.join("bin/python");
     if !python.exists() {
         run(Command::new("python3").arg("-m").arg("venv").arg(&venv))?;
     }
-    run(Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+    run(Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
         .arg(root.join("tests/python/requirements.txt")))?;
     run(Command::new(&python)
         .args(["-m", "pytest", "-q", "tests/python"])
