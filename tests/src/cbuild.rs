@@ -45,10 +45,42 @@ fn shared_lib_name() -> &'static str {
     }
 }
 
-/// Builds librps3 once per test process; later calls return the same result.
+/// The librps3 to test: the distribution folder named by `RPS3_DIST` (as `cargo xtask test`
+/// builds it: `include/rps3.h`, `lib/librps3.{so,a}`), so that the shipped files themselves
+/// are tested; otherwise a nested release build, done once per test process.
 pub fn ffi_artifacts() -> Result<&'static FfiArtifacts, String> {
     static BUILT: OnceLock<Result<FfiArtifacts, String>> = OnceLock::new();
-    BUILT.get_or_init(build_ffi).as_ref().map_err(Clone::clone)
+    BUILT
+        .get_or_init(|| match std::env::var_os("RPS3_DIST") {
+            Some(dist) => dist_artifacts(Path::new(&dist)),
+            None => build_ffi(),
+        })
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
+fn dist_artifacts(dist: &Path) -> Result<FfiArtifacts, String> {
+    let lib_dir = dist.join("lib");
+    let artifacts = FfiArtifacts {
+        include_dir: dist.join("include"),
+        static_lib: lib_dir.join("librps3.a"),
+        shared_lib: lib_dir.join(shared_lib_name()),
+        lib_dir,
+    };
+    check_present(&artifacts, "RPS3_DIST")?;
+    Ok(artifacts)
+}
+
+fn check_present(a: &FfiArtifacts, origin: &str) -> Result<(), String> {
+    for f in [&a.static_lib, &a.shared_lib, &a.include_dir.join("rps3.h")] {
+        if !f.is_file() {
+            return Err(format!(
+                "{} is missing (librps3 from {origin})",
+                f.display()
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn build_ffi() -> Result<FfiArtifacts, String> {
