@@ -149,8 +149,9 @@ int rps3_params_paper(struct rps3_params *out);
 // Reads and validates a parameter file (TOML or JSON, chosen by the extension .toml or
 // .json) into `*out`.
 //
-// `err` (may be NULL when `err_len` is 0) receives a NUL-terminated message on failure, cut
-// to `err_len - 1` bytes; on success it receives "". The message names the file, and for
+// `err` receives a NUL-terminated message on failure, cut to `err_len - 1` bytes (at a UTF-8
+// character boundary); on success it receives "". With `err` NULL or `err_len` 0 nothing is
+// written there. The message names the file, and for
 // invalid contents every problem found: key path, value, what was expected.
 //
 // Returns RPS3_OK; RPS3_ERR_NULL_POINTER (`path` or `out` NULL); RPS3_ERR_IO (the file is
