@@ -51,6 +51,8 @@ const DOCUMENTED: [i32; 11] = [
 ];
 
 #[test]
+// `u64::is_multiple_of` needs Rust 1.87; the workspace's rust-version is 1.80.
+#[allow(clippy::manual_is_multiple_of)]
 fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
     let mut paper = rps3_params::default();
     assert_eq!(unsafe { rps3_params_paper(&mut paper) }, RPS3_OK);
