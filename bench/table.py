@@ -183,9 +183,10 @@ def targets(target):
         f"{'—' if pops is None else f'{pops:,}'} / {'—' if pir is None else f'{pir[0]:,}'} / {fmt_ns(pns)}",
         "anchor ~2,474 / ~4,600 / ~370", None)
     b_kernel = median_ns(target, "inverse_batch", "scalar_kernel/65536")
-    b_abi = median_ns(target, "inverse_batch", "c_abi_batch/65536")
-    b = None if b_kernel is None or b_abi is None else b_kernel / b_abi
-    add("batch (C ABI, 65,536 states) vs the scalar kernel's single-thread rate", x(b), ">= 4x", at_least(b, 4.0))
+    for row, label in (("rust_batch", "Rust batch API"), ("c_abi_batch", "C ABI batch")):
+        b_row = median_ns(target, "inverse_batch", f"{row}/65536")
+        b = None if b_kernel is None or b_row is None else b_kernel / b_row
+        add(f"{label}, 65,536 states: rate vs the scalar kernel's single-thread rate", x(b), ">= 4x", at_least(b, 4.0))
     solve = {r[0]: r for r in tsv_rows(os.path.join(target, "solve", "throughput.tsv"))}
     if "file-1000000" in solve:
         rate = int(solve["file-1000000"][3])
@@ -255,7 +256,9 @@ def tables(target):
             print(f"| {kernel} | {label} | {ir_s} | {ir_peer} | {ir_ref} |")
     batch_rows = [("scalar_kernel", "scalar loop, raw generated Rust kernel"),
                   ("scalar_api", "scalar loop, rps3_generated::inverse_dynamics"),
-                  ("c_abi_batch", "C ABI rps3_inverse_dynamics_batch")]
+                  ("c_abi_batch", "C ABI rps3_inverse_dynamics_batch"),
+                  ("rust_batch_1thread", "Rust batch API, one thread"),
+                  ("rust_batch", "Rust batch API, rayon (Parallel::Auto)")]
     sizes = [1024, 65536]
     if any(median_ns(target, "inverse_batch", f"{r}/{n}") for r, _ in batch_rows for n in sizes):
         print()
