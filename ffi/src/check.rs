@@ -3,8 +3,8 @@
 //!
 //! Why not the full validation on every call: it formats the key paths of its messages and
 //! computes the principal moments of the platform inertia; measured through the C ABI it
-//! costs about 3.5 us per call, ten times a whole evaluation of the generated kernel
-//! (0.3 to 0.4 us per state), and it allocates. A struct from rps3_params_paper / rps3_params_load is valid; what a
+//! costs 2 to 3.5 us per call, about ten times a whole inverse-dynamics evaluation with the
+//! generated kernel (0.25 to 0.3 us per call, this check included), and it allocates. A struct from rps3_params_paper / rps3_params_load is valid; what a
 //! caller may break by editing fields is caught here when it would make the result
 //! meaningless or engine-dependent (non-finite values, non-positive masses, negative
 //! offsets or inertias, an asymmetric platform inertia, legs 2 and 3 not mirror images).
