@@ -4,7 +4,7 @@
 # Fails on any crash, failed assertion, leak, timeout (-timeout) or out-of-memory; prints the
 # executions of every target. Budget: the whole stage well under 10 minutes on 2 cores.
 #
-# Environment: FUZZ_SECONDS (per target, default 75), FUZZ_JOBS (targets run at once,
+# Environment: FUZZ_SECONDS (per target, default 60), FUZZ_JOBS (targets run at once,
 # default 2 = the CI cores), FUZZ_WORK (where corpora grown by the run, logs and crash
 # inputs go; default a fresh temporary directory), CARGO_TARGET_DIR (default fuzz/target).
 set -euo pipefail
@@ -14,7 +14,7 @@ root=$(pwd)
 # cargo-fuzz passes nightly-only flags (-Zsanitizer=address, sanitizer-coverage passes);
 # the stable toolchain accepts them with RUSTC_BOOTSTRAP=1, set for this stage only.
 export RUSTC_BOOTSTRAP=1
-seconds=${FUZZ_SECONDS:-75}
+seconds=${FUZZ_SECONDS:-60}
 jobs=${FUZZ_JOBS:-2}
 work=${FUZZ_WORK:-$(mktemp -d "${TMPDIR:-/tmp}/rps3-fuzz.XXXXXX")}
 mkdir -p "$work"

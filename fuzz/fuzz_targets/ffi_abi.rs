@@ -6,9 +6,11 @@
 //! What must hold, beyond "no panic" (libFuzzer's panic hook aborts even inside the library's
 //! catch_unwind, so a caught panic, RPS3_ERR_INTERNAL, is found too):
 //! - every status is one of the documented codes, never RPS3_ERR_INTERNAL;
-//! - the documented order of checks: a NULL pointer gives RPS3_ERR_NULL_POINTER, then a set
-//!   that rps3_params_validate refuses gives RPS3_ERR_INVALID_PARAMS, then a non-finite
-//!   input gives RPS3_ERR_NON_FINITE_INPUT;
+//! - the documented order of checks: a NULL pointer gives RPS3_ERR_NULL_POINTER; then the
+//!   evaluation functions' cheap parameter check, which must refuse a non-finite field and
+//!   must never refuse a set that rps3_params_validate accepts (sets that only the full
+//!   validation refuses may go either way, as the header says); then a non-finite input
+//!   gives RPS3_ERR_NON_FINITE_INPUT;
 //! - outputs are written only on success (sentinels elsewhere stay as they were), and then
 //!   they are finite;
 //! - the batch writes exactly the rows before `*first_failed`, and its rows, the full output
@@ -153,16 +155,42 @@ fn check_message(status: c_int, msg: Option<String>, err_len: u16, what: &str) {
     }
 }
 
-/// The status every evaluation must give before it looks at the motion, or None.
-fn expected_early(nulls: bool, valid: bool, inputs: &[f64]) -> Option<c_int> {
-    if nulls {
-        Some(RPS3_ERR_NULL_POINTER)
-    } else if !valid {
-        Some(RPS3_ERR_INVALID_PARAMS)
-    } else if inputs.iter().any(|v| !v.is_finite()) {
-        Some(RPS3_ERR_NON_FINITE_INPUT)
+/// What the evaluation functions must do with a parameter set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Validity {
+    /// rps3_params_validate accepts it: never RPS3_ERR_INVALID_PARAMS.
+    Valid,
+    /// A non-finite field: always RPS3_ERR_INVALID_PARAMS.
+    Refused,
+    /// Refused by the full validation only: the cheap check may or may not refuse it.
+    Either,
+}
+
+fn validity(p: &rps3_params) -> Validity {
+    let flat = p.to_array();
+    if Params::from_array(&flat).is_ok() {
+        Validity::Valid
+    } else if flat.iter().any(|v| !v.is_finite()) {
+        Validity::Refused
     } else {
-        None
+        Validity::Either
+    }
+}
+
+/// The documented order of the checks before the engine looks at the motion.
+fn check_early(status: c_int, nulls: bool, v: Validity, inputs: &[f64], what: &str) {
+    let non_finite = inputs.iter().any(|x| !x.is_finite());
+    if nulls {
+        assert_eq!(status, RPS3_ERR_NULL_POINTER, "{what}");
+        return;
+    }
+    match v {
+        Validity::Refused => assert_eq!(status, RPS3_ERR_INVALID_PARAMS, "{what}: a non-finite parameter"),
+        Validity::Valid => assert_ne!(status, RPS3_ERR_INVALID_PARAMS, "{what}: refused a valid parameter set"),
+        Validity::Either => {}
+    }
+    if non_finite && status != RPS3_ERR_INVALID_PARAMS {
+        assert_eq!(status, RPS3_ERR_NON_FINITE_INPUT, "{what}: a non-finite input");
     }
 }
 
@@ -180,7 +208,8 @@ fn single_inverse(p: &rps3_params, s: &[f64; 9]) -> (c_int, [f64; 3]) {
     (status, f)
 }
 
-fn run_call(p: &rps3_params, valid: bool, call: &Call, scratch: &std::path::Path) {
+fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::path::Path) {
+    let valid = validity == Validity::Valid;
     match call {
         Call::Validate { null_p, err_len, null_err } => {
             let pp = ptr_or_null(*null_p, p);
@@ -207,9 +236,7 @@ fn run_call(p: &rps3_params, valid: bool, call: &Call, scratch: &std::path::Path
                 )
             };
             check_status(status, "rps3_inverse_dynamics");
-            if let Some(e) = expected_early(any_null, valid, &s) {
-                assert_eq!(status, e, "rps3_inverse_dynamics");
-            }
+            check_early(status, any_null, validity, &s, "rps3_inverse_dynamics");
             let written: [f64; 3] = if *alias { [buf[0], buf[1], buf[2]] } else { f };
             if status == RPS3_OK {
                 assert!(written.iter().all(|v| v.is_finite()), "rps3_inverse_dynamics: OK with {written:?}");
@@ -249,9 +276,7 @@ fn run_call(p: &rps3_params, valid: bool, call: &Call, scratch: &std::path::Path
                 )
             };
             check_status(status, "rps3_inverse_dynamics_full");
-            if let Some(e) = expected_early(any_null, valid, &s) {
-                assert_eq!(status, e, "rps3_inverse_dynamics_full");
-            }
+            check_early(status, any_null, validity, &s, "rps3_inverse_dynamics_full");
             let (single_status, single_f) = single_inverse(p, &s);
             if !any_null {
                 assert_eq!(status, single_status, "full and plain inverse dynamics disagree on the status");
@@ -286,9 +311,7 @@ fn run_call(p: &rps3_params, valid: bool, call: &Call, scratch: &std::path::Path
             };
             check_status(status, "rps3_forward_dynamics");
             let inputs: Vec<f64> = q.iter().chain(&qd).chain(&f).copied().collect();
-            if let Some(e) = expected_early(any_null, valid, &inputs) {
-                assert_eq!(status, e, "rps3_forward_dynamics");
-            }
+            check_early(status, any_null, validity, &inputs, "rps3_forward_dynamics");
             let written = if *alias { fbuf } else { qdd };
             if status == RPS3_OK {
                 assert!(written.iter().all(|v| v.is_finite()), "rps3_forward_dynamics: OK with {written:?}");
@@ -338,10 +361,14 @@ fn run_call(p: &rps3_params, valid: bool, call: &Call, scratch: &std::path::Path
                 assert_eq!(status, RPS3_ERR_NULL_POINTER);
             } else if oversize.is_some() {
                 assert_eq!(status, RPS3_ERR_BAD_ARGUMENT, "n = {count}");
-            } else if !valid {
-                assert_eq!(status, RPS3_ERR_INVALID_PARAMS);
+            } else if validity == Validity::Refused {
+                assert_eq!(status, RPS3_ERR_INVALID_PARAMS, "batch with a non-finite parameter");
+            } else if valid {
+                assert_ne!(status, RPS3_ERR_INVALID_PARAMS, "batch refused a valid parameter set");
             }
-            if oversize.is_some() || null_p || null_s || null_f || (count > 0 && !valid) || states_ptr.is_null() {
+            // The parameter set is checked once, before any row.
+            let params_refused = count > 0 && status == RPS3_ERR_INVALID_PARAMS;
+            if oversize.is_some() || null_p || null_s || null_f || params_refused || states_ptr.is_null() {
                 assert!(same_bits(&forces, &vec![SENTINEL; forces.len()]), "batch wrote rows after an argument error");
                 if !null_ff {
                     assert_eq!(first_failed, 0, "first_failed after an argument error");
@@ -446,8 +473,8 @@ fn scratch_dir() -> &'static std::path::Path {
 
 fuzz_target!(|input: Input| {
     let p = build_params(&input.params);
-    let valid = Params::from_array(&p.to_array()).is_ok();
+    let v = validity(&p);
     for call in input.calls.iter().take(32) {
-        run_call(&p, valid, call, scratch_dir());
+        run_call(&p, v, call, scratch_dir());
     }
 });

@@ -161,6 +161,31 @@ struct Instantiate {
     null_functions: bool,
     null_logger: bool,
     logging_on: bool,
+    /// Below 32: the fields above as they are (most combinations fail); otherwise a valid
+    /// instantiation with the chosen model, resources and logging, so that most inputs get
+    /// instances to call.
+    spoil: u8,
+}
+
+impl Instantiate {
+    fn effective(&self) -> Instantiate {
+        if self.spoil < 32 {
+            return *self;
+        }
+        let resources = match self.resources {
+            Resources::Http | Resources::Invalid => Resources::Null,
+            r => r,
+        };
+        Instantiate {
+            guid: Guid::Right,
+            resources,
+            fmu_type: 1,
+            null_name: false,
+            null_functions: false,
+            null_logger: false,
+            ..*self
+        }
+    }
 }
 
 /// Value references: mostly valid ones, sometimes anything.
@@ -303,6 +328,7 @@ fn callbacks(sink: &Sink, null_logger: bool) -> Fmi2CallbackFunctions {
 }
 
 fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
+    let spec = &spec.effective();
     let kind = if spec.forward { FmuKind::Forward } else { FmuKind::Inverse };
     let (h2_uri, invalid_uri, missing_uri) = resource_dirs();
     let (location, params): (Option<&str>, Option<&Params>) = match spec.resources {
@@ -873,6 +899,7 @@ fn cleanup(w: &mut World) {
                     null_functions: false,
                     null_logger: false,
                     logging_on: false,
+                    spoil: 255,
                 };
                 helper.get_or_insert_with(|| instantiate(&spec, 9).expect("a plain instance")).c
             }
