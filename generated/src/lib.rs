@@ -20,6 +20,8 @@ use rps3_model::{
     STATE_NAMES,
 };
 
+pub mod batch;
+
 #[cfg(not(feature = "libm"))]
 rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
 #[cfg(feature = "libm")]
@@ -75,18 +77,30 @@ fn all_finite(values: &[f64]) -> bool {
 
 /// Inverse dynamics of one state: the actuator forces and the leg kinematics.
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
-    let sa = s.to_array();
+    inverse_flat(&flat_params(p), &s.to_array())
+}
+
+/// [`inverse_dynamics`] on the flat layouts (`Params::to_array`, `State::to_array`), for
+/// callers that hold flat arrays (the batch functions, the C ABI). `p` must be the flat form
+/// of a validated parameter set; the state is checked as by `inverse_dynamics`.
+pub fn inverse_flat(p: &[f64; N_PARAMS], sa: &[f64; 9]) -> Result<InverseOutput, EvalError> {
     let mut out = [0.0; 17];
-    inverse_kernel(&flat_params(p), &sa, &mut out);
-    if !all_finite(&sa) {
-        check_finite(&sa, &STATE_NAMES)?;
+    inverse_kernel(p, sa, &mut out);
+    check_inverse(sa, &out)?;
+    Ok(InverseOutput::from_array(&out))
+}
+
+/// The checks of [`inverse_dynamics`] on a state and the kernel's output, in the
+/// reference's order: finite state, leg lengths, det JA, finite output.
+pub(crate) fn check_inverse(sa: &[f64; 9], out: &[f64; 17]) -> Result<(), EvalError> {
+    if !all_finite(sa) {
+        check_finite(sa, &STATE_NAMES)?;
     }
-    let o = InverseOutput::from_array(&out);
-    check_pose(o.det_ja, &o.leg_len)?;
-    if !all_finite(&out) {
-        check_output(&out, &INVERSE_OUT_NAMES)?;
+    check_pose(out[16], &[out[3], out[4], out[5]])?;
+    if !all_finite(out) {
+        check_output(out, &INVERSE_OUT_NAMES)?;
     }
-    Ok(o)
+    Ok(())
 }
 
 /// The forward kernel's output, unpacked.

@@ -26,6 +26,7 @@ use syn::parse::{Parse, ParseStream};
 use syn::punctuated::Punctuated;
 use syn::{bracketed, Ident, Token};
 
+use rps3_codegen::emit::lanes::write_lane_items;
 use rps3_codegen::emit::rust::{write_items, Math};
 use rps3_codegen::model;
 
@@ -35,6 +36,9 @@ use rps3_codegen::model;
 /// - `math = std | libm`: where sin, cos and sqrt come from (`libm` for `no_std`);
 ///   default `std`.
 /// - `kernels = [inverse, forward]`: which kernels; default all.
+/// - `lanes = L` (an integer literal, 2 to 16): instead of the scalar kernels, their lane
+///   forms `<name>_kernel_x<L>`, which evaluate `L` states at once (structure of arrays:
+///   the parameters are shared, every other array is `[[f64; L]; N]`), for batches.
 #[proc_macro]
 pub fn kernels(input: TokenStream) -> TokenStream {
     match syn::parse::<Args>(input).and_then(expand) {
@@ -46,12 +50,18 @@ pub fn kernels(input: TokenStream) -> TokenStream {
 struct Args {
     math: Math,
     kernels: Vec<String>,
+    lanes: Option<usize>,
 }
 
 enum Arg {
     Math(Ident, Math),
     Kernels(Ident, Vec<String>),
+    Lanes(Ident, usize),
 }
+
+/// The lane counts `lanes = L` accepts: at least two (one lane is the scalar kernel), at
+/// most 16 (wider arrays only add register pressure on any current machine).
+const LANES: std::ops::RangeInclusive<usize> = 2..=16;
 
 const KERNEL_NAMES: [&str; 2] = ["inverse", "forward"];
 
@@ -103,9 +113,24 @@ impl Parse for Arg {
                 }
                 Ok(Arg::Kernels(key, out))
             }
+            "lanes" => {
+                let v: syn::LitInt = input.parse()?;
+                let n = v.base10_parse::<usize>().ok().filter(|n| LANES.contains(n));
+                match n {
+                    Some(n) => Ok(Arg::Lanes(key, n)),
+                    None => Err(syn::Error::new(
+                        v.span(),
+                        format!(
+                            "invalid lane count `{v}`: expected an integer from {} to {}",
+                            LANES.start(),
+                            LANES.end()
+                        ),
+                    )),
+                }
+            }
             other => Err(syn::Error::new(
                 key.span(),
-                format!("unknown argument `{other}`: expected `math` or `kernels`"),
+                format!("unknown argument `{other}`: expected `math`, `kernels` or `lanes`"),
             )),
         }
     }
@@ -116,6 +141,7 @@ impl Parse for Args {
         let list = Punctuated::<Arg, Token![,]>::parse_terminated(input)?;
         let mut math: Option<Math> = None;
         let mut kernels: Option<Vec<String>> = None;
+        let mut lanes: Option<usize> = None;
         for arg in list {
             match arg {
                 Arg::Math(key, m) => {
@@ -128,12 +154,18 @@ impl Parse for Args {
                         return Err(syn::Error::new(key.span(), "`kernels` is given twice"));
                     }
                 }
+                Arg::Lanes(key, n) => {
+                    if lanes.replace(n).is_some() {
+                        return Err(syn::Error::new(key.span(), "`lanes` is given twice"));
+                    }
+                }
             }
         }
         Ok(Args {
             math: math.unwrap_or(Math::Std),
             kernels: kernels
                 .unwrap_or_else(|| KERNEL_NAMES.iter().map(|s| s.to_string()).collect()),
+            lanes,
         })
     }
 }
@@ -144,7 +176,11 @@ fn expand(args: Args) -> syn::Result<proc_macro2::TokenStream> {
         .filter(|k| args.kernels.contains(&k.name))
         .collect();
     let mut src = String::new();
-    write_items(&kernels, args.math, &mut src).map_err(|_| {
+    match args.lanes {
+        None => write_items(&kernels, args.math, &mut src),
+        Some(n) => write_lane_items(&kernels, args.math, n, &mut src),
+    }
+    .map_err(|_| {
         syn::Error::new(
             proc_macro2::Span::call_site(),
             "rps3-codegen: formatting failed",

@@ -6,6 +6,7 @@
 //! printed once, as a named local.
 
 pub mod c;
+pub mod lanes;
 pub mod rust;
 
 use std::fmt::{self, Write};

@@ -18,7 +18,7 @@ pub enum Math {
 }
 
 impl Math {
-    fn prefix(self) -> &'static str {
+    pub(crate) fn prefix(self) -> &'static str {
         match self {
             Math::Std => "::std::primitive::f64::",
             Math::Libm => "::libm::",

@@ -1,0 +1,3 @@
+rps3_codegen_macro::kernels!(kernels = [inverse], lanes = 1);
+
+fn main() {}

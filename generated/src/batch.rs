@@ -1,0 +1,384 @@
+//! Batch evaluation: inverse dynamics of many states with one parameter set.
+//!
+//! Why a separate path: one state at a time leaves both the SIMD width and the second core
+//! unused. Here the states go through the lane form of the generated kernel
+//! ([`inverse_kernel_x4`], [`LANES`] states per call, structure of arrays, which LLVM
+//! vectorises), and batches of at least [`PARALLEL_MIN_ROWS`] states are split over the
+//! rayon thread pool in blocks of [`BLOCK_ROWS`].
+//!
+//! The results are those of [`crate::inverse_dynamics`] bit for bit, and so are the errors:
+//! each group of [`LANES`] states is checked branch-free as a whole; a group with any failing
+//! state (rare) is evaluated again state by state through the scalar safe path, which names
+//! the first error exactly as the scalar API does. A last group of fewer than [`LANES`]
+//! states also takes the scalar path.
+//!
+//! On an error, the rows before the failed index hold their results. The failed row and the
+//! rows after it are not written by a sequential run ([`Parallel::Never`], or a batch below
+//! the threshold); a parallel run may have written some rows after it (each with its own,
+//! checked result) before the failure was found.
+//!
+//! # Example
+//! ```
+//! use rps3_generated::batch::{inverse_dynamics_batch, BatchError};
+//! use rps3_model::{paper_state, InverseOutput, Params, State};
+//! let p = Params::paper();
+//! let mut states: Vec<State> = (0..1000).map(|k| paper_state(k as f64 * 1e-2)).collect();
+//! let mut out = vec![InverseOutput::default(); states.len()];
+//! inverse_dynamics_batch(&p, &states, &mut out).unwrap();
+//! assert_eq!(out[7], rps3_generated::inverse_dynamics(&p, &states[7]).unwrap());
+//! states[500].qd[1] = f64::NAN;
+//! let err = inverse_dynamics_batch(&p, &states, &mut out).unwrap_err();
+//! assert_eq!(err.index(), Some(500));
+//! ```
+
+use std::fmt;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use rps3_model::{EvalError, InverseOutput, Params, State, DET_JA_MIN, N_PARAMS};
+
+use crate::{check_inverse, flat_params, inverse_flat};
+
+#[cfg(not(feature = "libm"))]
+rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);
+#[cfg(feature = "libm")]
+rps3_codegen_macro::kernels!(math = libm, kernels = [inverse], lanes = 4);
+
+/// States per call of the lane kernel: 4 f64 fill an AVX2 register (two SSE2 registers on
+/// the baseline x86-64 target). Measured on the baseline target (CPU time per state, one
+/// thread, `generated/examples/batch_rate.rs`): 2 lanes 91 ns, 4 lanes 78 ns, 8 lanes 78 to
+/// 87 ns, against 108 ns for the scalar kernel.
+pub const LANES: usize = 4;
+
+/// Batches of at least this many states are split over the rayon thread pool; smaller ones
+/// run on the calling thread. Why this value: measured on the 2-core development machine
+/// (`cargo bench -p rps3-bench --bench simd_batch`), where below it the cost of waking the
+/// pool (some microseconds) is not repaid.
+pub const PARALLEL_MIN_ROWS: usize = 2048;
+
+/// States per rayon task: large enough that scheduling costs little against some tens of
+/// microseconds of work, small enough that both cores stay busy to the end.
+pub const BLOCK_ROWS: usize = 1024;
+
+/// Values per state row in the flat layout (`State::to_array`).
+pub const STATE_LEN: usize = 9;
+/// Values per force row in the flat layout (F1, F2, F3).
+pub const FORCE_LEN: usize = 3;
+
+/// Whether a batch may use the rayon thread pool.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parallel {
+    /// On the calling thread only (the output is then never written past a failed row).
+    Never,
+    /// On the thread pool from [`PARALLEL_MIN_ROWS`] states on.
+    Auto,
+}
+
+/// Why a batch failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BatchError {
+    /// The output does not have one row per state (nothing was evaluated).
+    LengthMismatch { states: usize, outputs: usize },
+    /// A flat slice is not a whole number of rows (nothing was evaluated).
+    PartialRow {
+        name: &'static str,
+        len: usize,
+        row_len: usize,
+    },
+    /// `index` is the first state that fails, with the error of the scalar API.
+    Row { index: usize, error: EvalError },
+}
+
+impl BatchError {
+    /// The index of the first failed state, for a [`BatchError::Row`].
+    pub fn index(&self) -> Option<usize> {
+        match self {
+            BatchError::Row { index, .. } => Some(*index),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for BatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BatchError::LengthMismatch { states, outputs } => write!(
+                f,
+                "batch of {states} states but {outputs} output rows; expected one per state"
+            ),
+            BatchError::PartialRow { name, len, row_len } => write!(
+                f,
+                "`{name}` has {len} values, not a whole number of rows of {row_len}"
+            ),
+            BatchError::Row { index, error } => write!(f, "state {index}: {error}"),
+        }
+    }
+}
+
+impl std::error::Error for BatchError {}
+
+/// Inverse dynamics of every state of `states` into `out` (one row per state), on the thread
+/// pool for large batches ([`Parallel::Auto`]).
+pub fn inverse_dynamics_batch(
+    p: &Params,
+    states: &[State],
+    out: &mut [InverseOutput],
+) -> Result<(), BatchError> {
+    inverse_dynamics_batch_with(p, states, out, Parallel::Auto)
+}
+
+/// [`inverse_dynamics_batch`] with a choice of threading.
+pub fn inverse_dynamics_batch_with(
+    p: &Params,
+    states: &[State],
+    out: &mut [InverseOutput],
+    parallel: Parallel,
+) -> Result<(), BatchError> {
+    if states.len() != out.len() {
+        return Err(BatchError::LengthMismatch {
+            states: states.len(),
+            outputs: out.len(),
+        });
+    }
+    let flat = flat_params(p);
+    let n = states.len();
+    let block = |base: usize, s: &[State], o: &mut [InverseOutput]| eval_block(&flat, base, s, o);
+    if parallel == Parallel::Auto && n >= PARALLEL_MIN_ROWS {
+        run_parallel(
+            states
+                .par_chunks(BLOCK_ROWS)
+                .zip(out.par_chunks_mut(BLOCK_ROWS)),
+            block,
+        )
+    } else {
+        block(0, states, out)
+    }
+}
+
+/// The actuator forces of every state, on flat rows: `states` holds rows of
+/// [`STATE_LEN`] values (`State::to_array`), `forces` receives rows of [`FORCE_LEN`].
+/// `p` is the flat form of a validated parameter set (`Params::to_array`; the C ABI's
+/// checked struct). The states are checked exactly as by [`crate::inverse_dynamics`] (all 17
+/// outputs must be finite, not only the forces). For the C ABI's
+/// `rps3_inverse_dynamics_batch`.
+pub fn inverse_forces_flat(
+    p: &[f64; N_PARAMS],
+    states: &[f64],
+    forces: &mut [f64],
+    parallel: Parallel,
+) -> Result<(), BatchError> {
+    // `is_multiple_of` needs Rust 1.87; the workspace supports 1.80.
+    #[allow(clippy::manual_is_multiple_of)]
+    if states.len() % STATE_LEN != 0 {
+        return Err(BatchError::PartialRow {
+            name: "states",
+            len: states.len(),
+            row_len: STATE_LEN,
+        });
+    }
+    #[allow(clippy::manual_is_multiple_of)]
+    if forces.len() % FORCE_LEN != 0 {
+        return Err(BatchError::PartialRow {
+            name: "forces",
+            len: forces.len(),
+            row_len: FORCE_LEN,
+        });
+    }
+    let n = states.len() / STATE_LEN;
+    if forces.len() / FORCE_LEN != n {
+        return Err(BatchError::LengthMismatch {
+            states: n,
+            outputs: forces.len() / FORCE_LEN,
+        });
+    }
+    let block = |base: usize, s: &[f64], f: &mut [f64]| eval_block(p, base, s, f);
+    if parallel == Parallel::Auto && n >= PARALLEL_MIN_ROWS {
+        run_parallel(
+            states
+                .par_chunks(STATE_LEN * BLOCK_ROWS)
+                .zip(forces.par_chunks_mut(FORCE_LEN * BLOCK_ROWS)),
+            block,
+        )
+    } else {
+        block(0, states, forces)
+    }
+}
+
+/// Runs `block(base, states, out)` on every (states, out) block pair in parallel and
+/// returns the error of the lowest failed index. A block that starts after a failure already
+/// found is skipped: its rows cannot hold the first failure.
+fn run_parallel<I, S, O>(
+    blocks: I,
+    block: impl Fn(usize, S, O) -> Result<(), BatchError> + Sync + Send,
+) -> Result<(), BatchError>
+where
+    I: IndexedParallelIterator<Item = (S, O)>,
+{
+    let first = AtomicUsize::new(usize::MAX);
+    let failed = blocks
+        .enumerate()
+        .filter_map(|(b, (s, o))| {
+            let base = b * BLOCK_ROWS;
+            if first.load(Ordering::Relaxed) < base {
+                return None;
+            }
+            let r = block(base, s, o).err();
+            if let Some(e) = &r {
+                first.fetch_min(e.index().unwrap_or(base), Ordering::Relaxed);
+            }
+            r
+        })
+        .min_by_key(|e| e.index().unwrap_or(0));
+    failed.map_or(Ok(()), Err)
+}
+
+/// Where a block's states come from: rows of `State` or flat rows of 9 values.
+trait Source {
+    fn rows(&self) -> usize;
+    /// State `i` in the flat layout.
+    fn row(&self, i: usize) -> [f64; STATE_LEN];
+    /// States `i0..i0 + LANES` into lane form: `s[k][l]` is value `k` of state `i0 + l`.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // a transposition: both indices are needed
+    fn lanes(&self, i0: usize, s: &mut [[f64; LANES]; STATE_LEN]) {
+        for l in 0..LANES {
+            let r = self.row(i0 + l);
+            for k in 0..STATE_LEN {
+                s[k][l] = r[k];
+            }
+        }
+    }
+}
+
+impl Source for [State] {
+    fn rows(&self) -> usize {
+        self.len()
+    }
+    #[inline(always)]
+    fn row(&self, i: usize) -> [f64; STATE_LEN] {
+        let st = &self[i];
+        let (q, qd, qdd) = (st.q, st.qd, st.qdd);
+        [
+            q[0], q[1], q[2], qd[0], qd[1], qd[2], qdd[0], qdd[1], qdd[2],
+        ]
+    }
+}
+
+impl Source for [f64] {
+    fn rows(&self) -> usize {
+        self.len() / STATE_LEN
+    }
+    #[inline(always)]
+    fn row(&self, i: usize) -> [f64; STATE_LEN] {
+        let mut r = [0.0; STATE_LEN];
+        r.copy_from_slice(&self[STATE_LEN * i..STATE_LEN * (i + 1)]);
+        r
+    }
+}
+
+/// Where a block's results go: rows of `InverseOutput` or flat rows of 3 forces.
+trait Sink {
+    /// Row `i` from the flat kernel output `o`.
+    fn row(&mut self, i: usize, o: &[f64; 17]);
+    /// Row `i` from lane `l` of the lane kernel output `o`.
+    fn lane(&mut self, i: usize, o: &[[f64; LANES]; 17], l: usize);
+}
+
+impl Sink for [InverseOutput] {
+    #[inline(always)]
+    fn row(&mut self, i: usize, o: &[f64; 17]) {
+        self[i] = InverseOutput::from_array(o);
+    }
+    #[inline(always)]
+    fn lane(&mut self, i: usize, o: &[[f64; LANES]; 17], l: usize) {
+        let v = |k: usize| o[k][l];
+        self[i] = InverseOutput {
+            force: [v(0), v(1), v(2)],
+            leg_len: [v(3), v(4), v(5)],
+            leg_rate: [v(6), v(7), v(8)],
+            leg_acc: [v(9), v(10), v(11)],
+            x: v(12),
+            y: v(13),
+            xd: v(14),
+            yd: v(15),
+            det_ja: v(16),
+        };
+    }
+}
+
+impl Sink for [f64] {
+    #[inline(always)]
+    fn row(&mut self, i: usize, o: &[f64; 17]) {
+        self[FORCE_LEN * i..FORCE_LEN * (i + 1)].copy_from_slice(&o[..FORCE_LEN]);
+    }
+    #[inline(always)]
+    fn lane(&mut self, i: usize, o: &[[f64; LANES]; 17], l: usize) {
+        let f = &mut self[FORCE_LEN * i..FORCE_LEN * (i + 1)];
+        f[0] = o[0][l];
+        f[1] = o[1][l];
+        f[2] = o[2][l];
+    }
+}
+
+/// Evaluates all rows of `src` (reported as `base + i`) into `dst`, stopping at the first
+/// failed row (not written). Groups of [`LANES`] rows go through the lane kernel and one
+/// branch-free check; a group that fails it, and the last partial group, go row by row
+/// through the scalar checks.
+fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
+    p: &[f64; N_PARAMS],
+    base: usize,
+    src: &S,
+    dst: &mut D,
+) -> Result<(), BatchError> {
+    let n = src.rows();
+    let groups = n / LANES;
+    let mut s = [[0.0; LANES]; STATE_LEN];
+    let mut o = [[0.0; LANES]; 17];
+    for g in 0..groups {
+        let i0 = g * LANES;
+        src.lanes(i0, &mut s);
+        inverse_kernel_x4(p, &s, &mut o);
+        if all_pass(&s, &o) {
+            for l in 0..LANES {
+                dst.lane(i0 + l, &o, l);
+            }
+        } else {
+            for l in 0..LANES {
+                let sa = s.map(|v| v[l]);
+                let out = o.map(|v| v[l]);
+                check_inverse(&sa, &out).map_err(|error| BatchError::Row {
+                    index: base + i0 + l,
+                    error,
+                })?;
+                dst.row(i0 + l, &out);
+            }
+        }
+    }
+    for i in groups * LANES..n {
+        let out = inverse_flat(p, &src.row(i)).map_err(|error| BatchError::Row {
+            index: base + i,
+            error,
+        })?;
+        dst.row(i, &out.to_array());
+    }
+    Ok(())
+}
+
+/// Whether every lane passes the checks of the scalar API: finite state and output,
+/// positive leg lengths, `|det JA| >= DET_JA_MIN`. Without early exits, so that it
+/// vectorises; a NaN fails every comparison.
+#[inline(always)]
+fn all_pass(s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; 17]) -> bool {
+    let mut ok = true;
+    for v in s.iter().chain(o.iter()) {
+        for x in v {
+            ok &= x.is_finite();
+        }
+    }
+    #[allow(clippy::needless_range_loop)] // lane l of four outputs
+    for l in 0..LANES {
+        ok &= (o[3][l] > 0.0) & (o[4][l] > 0.0) & (o[5][l] > 0.0);
+        ok &= o[16][l].abs() >= DET_JA_MIN;
+    }
+    ok
+}

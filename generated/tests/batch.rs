@@ -1,0 +1,277 @@
+//! The batch functions against the scalar safe API: the same results bit for bit, the same
+//! first error at the right index, every size class (empty, below one lane group, partial
+//! last group, around the threading threshold and the block size), length errors.
+
+mod common;
+
+use common::*;
+use rps3_generated::batch::{
+    inverse_dynamics_batch, inverse_dynamics_batch_with, inverse_forces_flat, BatchError, Parallel,
+    BLOCK_ROWS, FORCE_LEN, LANES, PARALLEL_MIN_ROWS, STATE_LEN,
+};
+use rps3_generated::{flat_params, inverse_dynamics};
+use rps3_model::{EvalError, InverseOutput, Params, State};
+
+const BOTH: [Parallel; 2] = [Parallel::Never, Parallel::Auto];
+
+/// A value no evaluation produces, to see which rows a failed batch wrote.
+const SENTINEL: f64 = -1.234_567e300;
+
+fn sentinel_output() -> InverseOutput {
+    InverseOutput::from_array(&[SENTINEL; 17])
+}
+
+fn bits(o: &InverseOutput) -> [u64; 17] {
+    o.to_array().map(f64::to_bits)
+}
+
+fn states(r: &mut Rng, n: usize) -> Vec<State> {
+    (0..n).map(|_| random_state(r)).collect()
+}
+
+/// The paper's robot at its nearest singular pose (legs folded down): |det JA| ~ 0.
+fn singular_state() -> State {
+    State {
+        q: [0.086 - 0.416 * 0.101868 / 1.729312, 0.0, 0.0],
+        ..State::default()
+    }
+}
+
+/// Runs both batch forms with `par` and checks every row against the scalar API bit for bit.
+fn check_all(p: &Params, states: &[State], par: Parallel, case: &str) {
+    let mut out = vec![sentinel_output(); states.len()];
+    inverse_dynamics_batch_with(p, states, &mut out, par)
+        .unwrap_or_else(|e| panic!("{case}: batch failed: {e}"));
+    let flat: Vec<f64> = states.iter().flat_map(|s| s.to_array()).collect();
+    let mut forces = vec![SENTINEL; FORCE_LEN * states.len()];
+    inverse_forces_flat(&flat_params(p), &flat, &mut forces, par)
+        .unwrap_or_else(|e| panic!("{case}: flat batch failed: {e}"));
+    for (i, s) in states.iter().enumerate() {
+        let want = inverse_dynamics(p, s).unwrap_or_else(|e| panic!("{case}: state {i}: {e}"));
+        assert_eq!(bits(&out[i]), bits(&want), "{case}: state {i} ({par:?})");
+        let f = &forces[FORCE_LEN * i..FORCE_LEN * (i + 1)];
+        assert_eq!(
+            f.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            want.force.map(f64::to_bits).to_vec(),
+            "{case}: flat forces of state {i} ({par:?})"
+        );
+    }
+}
+
+#[test]
+fn batch_equals_scalar_bit_for_bit_on_random_states_and_params() {
+    let mut r = Rng::new(0xBA7C);
+    let paper = Params::paper();
+    check_all(&paper, &states(&mut r, 10_000), Parallel::Auto, "paper");
+    check_all(
+        &paper,
+        &states(&mut r, 3_001),
+        Parallel::Never,
+        "paper, 1 thread",
+    );
+    for k in 0..6 {
+        let p = random_params(&mut r);
+        let n = 2_000 + k;
+        for par in BOTH {
+            check_all(&p, &states(&mut r, n), par, &format!("random params {k}"));
+        }
+    }
+}
+
+#[test]
+fn every_size_class() {
+    let mut r = Rng::new(7);
+    let p = Params::paper();
+    let sizes = [
+        0,
+        1,
+        LANES - 1,
+        LANES,
+        LANES + 1,
+        1000,
+        PARALLEL_MIN_ROWS - 1,
+        PARALLEL_MIN_ROWS,
+        PARALLEL_MIN_ROWS + 1,
+        2 * BLOCK_ROWS + 3,
+    ];
+    for n in sizes {
+        let s = states(&mut r, n);
+        for par in BOTH {
+            check_all(&p, &s, par, &format!("size {n}"));
+        }
+    }
+}
+
+/// Puts `bad` at each index of `at` in a batch of `n` and checks the error: the lowest
+/// index, the scalar API's error for that state, the rows before it written; without
+/// threads the failed row and all after it are left as they were.
+fn check_failure(n: usize, at: &[usize], bad: State, what: &str) {
+    let mut r = Rng::new(n as u64 * 31 + at[0] as u64);
+    let p = Params::paper();
+    let mut s = states(&mut r, n);
+    for &i in at {
+        s[i] = bad;
+    }
+    let first = *at.iter().min().unwrap();
+    let want = inverse_dynamics(&p, &bad).expect_err("the bad state fails alone");
+    let flat: Vec<f64> = s.iter().flat_map(|x| x.to_array()).collect();
+    for par in BOTH {
+        let case = format!("{what} at {at:?} of {n} ({par:?})");
+        let mut out = vec![sentinel_output(); n];
+        let err = inverse_dynamics_batch_with(&p, &s, &mut out, par).expect_err(&case);
+        assert_eq!(
+            format!("{err:?}"),
+            format!(
+                "{:?}",
+                BatchError::Row {
+                    index: first,
+                    error: want
+                }
+            ),
+            "{case}"
+        );
+        assert_eq!(err.index(), Some(first), "{case}");
+        let mut forces = vec![SENTINEL; FORCE_LEN * n];
+        let ferr = inverse_forces_flat(&flat_params(&p), &flat, &mut forces, par).expect_err(&case);
+        assert_eq!(format!("{ferr:?}"), format!("{err:?}"), "{case}: flat");
+        for i in 0..first {
+            let w = inverse_dynamics(&p, &s[i]).unwrap();
+            assert_eq!(
+                bits(&out[i]),
+                bits(&w),
+                "{case}: row {i} before the failure"
+            );
+            assert_eq!(
+                forces[FORCE_LEN * i].to_bits(),
+                w.force[0].to_bits(),
+                "{case}"
+            );
+        }
+        assert_eq!(
+            bits(&out[first]),
+            bits(&sentinel_output()),
+            "{case}: failed row written"
+        );
+        if par == Parallel::Never {
+            for i in first..n {
+                assert_eq!(
+                    bits(&out[i]),
+                    bits(&sentinel_output()),
+                    "{case}: row {i} written"
+                );
+                assert_eq!(
+                    forces[FORCE_LEN * i],
+                    SENTINEL,
+                    "{case}: flat row {i} written"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn first_failed_index_nan_input() {
+    let mut bad = State::nominal();
+    bad.qd[1] = f64::NAN;
+    // In a lane group (4k + 2), in the partial last group, first and last rows.
+    check_failure(1000, &[502], bad, "NaN betad");
+    check_failure(1003, &[1001], bad, "NaN betad");
+    check_failure(10, &[0], bad, "NaN betad");
+    check_failure(9, &[8], bad, "NaN betad");
+    let mut inf = State::nominal();
+    inf.qdd[2] = f64::NEG_INFINITY;
+    check_failure(100, &[41], inf, "-inf gammadd");
+}
+
+#[test]
+fn first_failed_index_singular_and_non_finite_output() {
+    check_failure(1000, &[333], singular_state(), "singular pose");
+    let overflow = State {
+        q: [0.516, 0.0, 0.0],
+        qd: [0.0, 1e160, 0.0],
+        ..State::default()
+    };
+    assert!(matches!(
+        inverse_dynamics(&Params::paper(), &overflow),
+        Err(EvalError::NonFiniteOutput { .. })
+    ));
+    check_failure(1000, &[777], overflow, "overflowing velocity");
+}
+
+#[test]
+fn first_failed_index_across_parallel_blocks() {
+    let n = 5 * BLOCK_ROWS + 17;
+    assert!(
+        n >= PARALLEL_MIN_ROWS,
+        "the batch must take the parallel path"
+    );
+    let mut bad = State::nominal();
+    bad.q[0] = f64::NAN;
+    // Only in a late block; in an early and a late block (the early one is reported);
+    // several in one block.
+    check_failure(n, &[4 * BLOCK_ROWS + 5], bad, "NaN z");
+    check_failure(n, &[4 * BLOCK_ROWS + 1, BLOCK_ROWS + 2], bad, "NaN z");
+    check_failure(
+        n,
+        &[3 * BLOCK_ROWS + 9, 3 * BLOCK_ROWS + 3, 5 * BLOCK_ROWS + 16],
+        bad,
+        "NaN z",
+    );
+    check_failure(
+        PARALLEL_MIN_ROWS,
+        &[PARALLEL_MIN_ROWS - 1],
+        singular_state(),
+        "singular",
+    );
+}
+
+#[test]
+fn length_errors_write_nothing() {
+    let p = Params::paper();
+    let s = vec![State::nominal(); 5];
+    let mut out = vec![sentinel_output(); 4];
+    assert_eq!(
+        inverse_dynamics_batch(&p, &s, &mut out),
+        Err(BatchError::LengthMismatch {
+            states: 5,
+            outputs: 4
+        })
+    );
+    assert!(out.iter().all(|o| bits(o) == bits(&sentinel_output())));
+    let pa = flat_params(&p);
+    let flat: Vec<f64> = s.iter().flat_map(|x| x.to_array()).collect();
+    let mut forces = vec![SENTINEL; FORCE_LEN * 5];
+    assert_eq!(
+        inverse_forces_flat(&pa, &flat[..44], &mut forces, Parallel::Auto),
+        Err(BatchError::PartialRow {
+            name: "states",
+            len: 44,
+            row_len: STATE_LEN
+        })
+    );
+    assert_eq!(
+        inverse_forces_flat(&pa, &flat, &mut forces[..14], Parallel::Auto),
+        Err(BatchError::PartialRow {
+            name: "forces",
+            len: 14,
+            row_len: FORCE_LEN
+        })
+    );
+    assert_eq!(
+        inverse_forces_flat(&pa, &flat, &mut forces[..12], Parallel::Auto),
+        Err(BatchError::LengthMismatch {
+            states: 5,
+            outputs: 4
+        })
+    );
+    assert!(forces.iter().all(|&f| f == SENTINEL));
+    let e = BatchError::PartialRow {
+        name: "states",
+        len: 44,
+        row_len: STATE_LEN,
+    };
+    assert_eq!(
+        e.to_string(),
+        "`states` has 44 values, not a whole number of rows of 9"
+    );
+}
