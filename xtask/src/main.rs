@@ -3,6 +3,7 @@
 //! - `dist [--out DIR] [--params FILE]`: the main job. Builds everything a user takes away
 //!   into one folder (default `dist/`), atomically: built in a sibling temporary folder and
 //!   renamed over the old one only when every step succeeded.
+//! - `golden`: regenerates `tests/golden/` from the reference solver.
 //! - `test`: every test: `cargo test --workspace`, the distribution build, and the Python
 //!   tests (fmpy, MuJoCo) in a project-local virtual environment `.venv`.
 
@@ -16,7 +17,8 @@ fn main() -> ExitCode {
     let result = match args.first().map(String::as_str) {
         Some("dist") => parse_dist(&args[1..]).and_then(|(out, params)| dist(&out, params.as_deref())),
         Some("test") => test(),
-        _ => Err("usage: cargo xtask dist [--out DIR] [--params FILE] | cargo xtask test".into()),
+        Some("golden") => golden(),
+        _ => Err("usage: cargo xtask dist [--out DIR] [--params FILE] | cargo xtask test | cargo xtask golden".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -157,6 +159,14 @@ fn write(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// Regenerates tests/golden/ from the reference solver.
+fn golden() -> Result<()> {
+    let dir = rps3_tests::golden_dir();
+    rps3_tests::write_golden(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    eprintln!("xtask: golden files written to {}", dir.display());
+    Ok(())
+}
+
 fn test() -> Result<()> {
     let root = root();
     // The distribution first: it builds the FMU cdylib, which the FMU's ABI tests load
@@ -164,7 +174,12 @@ fn test() -> Result<()> {
     let dist_dir = target_dir().join("dist-test");
     dist(&dist_dir, None)?;
     // The default members: the benchmarks (criterion, the CasADi peer) are not part of the tests.
-    run(cargo().args(["test", "--release"]).env("RPS3_FMU_LIB", target_dir().join("release/librps3_fmu.so")))?;
+    // Both point the tests at what was just built: the FMU ABI tests at its cdylib, the C
+    // harness at the distribution's header and libraries (no second build of librps3).
+    run(cargo()
+        .args(["test", "--release"])
+        .env("RPS3_FMU_LIB", target_dir().join("release/librps3_fmu.so"))
+        .env("RPS3_DIST", &dist_dir))?;
     let venv = root.join(".venv");
     let python = venv.join("bin/python");
     if !python.exists() {
