@@ -6,7 +6,10 @@ use std::path::PathBuf;
 use rps3_model::{EvalError, InverseOutput, Params, State};
 
 use crate::atomic::AtomicFile;
-use crate::trajectory::{Origin, Source};
+use rayon::prelude::*;
+use rps3_generated::batch::{BatchError, Parallel};
+
+use crate::trajectory::{Origin, Row, Source};
 
 /// The output header; the first 13 columns are fixed by the CLI contract.
 pub const HEADER: &str = "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd";
@@ -58,13 +61,29 @@ impl Engine {
     }
 }
 
+/// Rows per chunk of the pipeline: large enough to amortise the hand-over between threads,
+/// small enough that memory stays constant (a few hundred kB per chunk in flight).
+const CHUNK_ROWS: usize = 4096;
+
+/// Rows formatted per task of the thread pool.
+const FORMAT_ROWS: usize = 1024;
+
+/// A parsed chunk, or the error that ended the input (after the rows before it).
+type Parsed = Result<Vec<Row>, String>;
+/// A formatted chunk: CSV bytes and the (t, F) points for the plot.
+type Formatted = Result<(Vec<u8>, Vec<(f64, [f64; 3])>), String>;
+
+/// Solves the trajectory in a three-stage pipeline, each stage on its own thread: parse
+/// (the reader), evaluate and format, write. Chunks travel through bounded channels, so
+/// memory does not grow with the number of rows; the first error in row order ends the run
+/// and the output file is then discarded.
 pub fn run(args: &SolveArgs) -> Result<(), String> {
     let engine = args.engine;
     let params = match &args.params {
         Some(path) => Params::load(path).map_err(|e| e.to_string())?,
         None => Params::paper(),
     };
-    let (mut source, name) = match &args.trajectory {
+    let (source, name) = match &args.trajectory {
         Some(path) => (Source::csv(path)?, path.display().to_string()),
         None => (Source::paper(args.t_end, args.dt)?, String::new()),
     };
@@ -82,37 +101,107 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
     };
     let out_name = args.output.as_ref().map_or("standard output".into(), |p| p.display().to_string());
     let write_err = |e: io::Error| format!("{out_name}: cannot write: {e}");
+    let want_plot = args.plot.is_some();
+    let mut plot = Vec::new();
 
-    let mut plot_t = Vec::new();
-    let mut plot_f = Vec::new();
-    let mut line = Vec::with_capacity(512);
     sink.write_all(HEADER.as_bytes()).and_then(|_| sink.write_all(b"\n")).map_err(write_err)?;
-    while let Some(row) = source.next_row() {
-        let row = row?;
-        let out = engine.eval(&params, &row.state).map_err(|e| match row.origin {
-            Origin::Line(n) => format!("{name}:{n}: {e}"),
-            Origin::PaperTime(t) => format!("paper trajectory at t = {t} s: {e}"),
-        })?;
-        line.clear();
-        format_row(&mut line, row.t, &out);
-        sink.write_all(&line).map_err(write_err)?;
-        if args.plot.is_some() {
-            plot_t.push(row.t);
-            plot_f.push(out.force);
+    std::thread::scope(|scope| -> Result<(), String> {
+        let (parsed_tx, parsed_rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
+        let (formatted_tx, formatted_rx) = std::sync::mpsc::sync_channel::<Formatted>(2);
+        scope.spawn(move || read_chunks(source, parsed_tx));
+        let (params, name) = (&params, &name);
+        scope.spawn(move || {
+            for chunk in parsed_rx {
+                let done = chunk.is_err();
+                let formatted = chunk.and_then(|rows| solve_chunk(engine, params, name, &rows, want_plot));
+                let failed = formatted.is_err();
+                if formatted_tx.send(formatted).is_err() || done || failed {
+                    break;
+                }
+            }
+        });
+        // Dropping the receiver on an error makes the other stages stop at their next send.
+        for chunk in formatted_rx {
+            let (bytes, points) = chunk?;
+            sink.write_all(&bytes).map_err(write_err)?;
+            plot.extend(points);
         }
-    }
+        Ok(())
+    })?;
     sink.flush().map_err(write_err)?;
     if let Some(f) = file {
         f.commit().map_err(write_err)?;
     }
-    if let Some(plot) = &args.plot {
+    if let Some(path) = &args.plot {
         let title = match &args.trajectory {
             Some(_) => format!("3-RPS driving forces along {name}"),
             None => "3-RPS driving forces, paper trajectory (Table 3)".to_string(),
         };
-        crate::plot::write(plot, &crate::plot::forces_svg(&title, &plot_t, &plot_f)?)?;
+        let (t, f): (Vec<f64>, Vec<[f64; 3]>) = plot.into_iter().unzip();
+        crate::plot::write(path, &crate::plot::forces_svg(&title, &t, &f)?)?;
     }
     Ok(())
+}
+
+/// The reader stage: parses rows into chunks until the end or the first error.
+fn read_chunks(mut source: Source, tx: std::sync::mpsc::SyncSender<Parsed>) {
+    let mut rows = Vec::with_capacity(CHUNK_ROWS);
+    while let Some(row) = source.next_row() {
+        match row {
+            Ok(row) => rows.push(row),
+            Err(e) => {
+                // The rows before the bad one go first, so that an earlier error wins.
+                let _ = tx.send(Ok(std::mem::take(&mut rows)));
+                let _ = tx.send(Err(e));
+                return;
+            }
+        }
+        if rows.len() == CHUNK_ROWS && tx.send(Ok(std::mem::replace(&mut rows, Vec::with_capacity(CHUNK_ROWS)))).is_err() {
+            return;
+        }
+    }
+    let _ = tx.send(Ok(rows));
+}
+
+/// The middle stage: evaluates a chunk (the generated engine in one batch) and formats it.
+fn solve_chunk(engine: Engine, p: &Params, name: &str, rows: &[Row], want_plot: bool) -> Formatted {
+    let origin = |row: &Row, e: EvalError| match row.origin {
+        Origin::Line(n) => format!("{name}:{n}: {e}"),
+        Origin::PaperTime(t) => format!("paper trajectory at t = {t} s: {e}"),
+    };
+    let mut outputs = vec![InverseOutput::default(); rows.len()];
+    match engine {
+        Engine::Generated => {
+            let states: Vec<State> = rows.iter().map(|r| r.state).collect();
+            // This stage already runs beside the reader, so the batch stays on this thread.
+            rps3_generated::batch::inverse_dynamics_batch_with(p, &states, &mut outputs, Parallel::Never)
+                .map_err(|e| match e {
+                    BatchError::Row { index, error } => origin(&rows[index], error),
+                    other => other.to_string(),
+                })?;
+        }
+        Engine::Reference => {
+            for (row, out) in rows.iter().zip(&mut outputs) {
+                *out = engine.eval(p, &row.state).map_err(|e| origin(row, e))?;
+            }
+        }
+    }
+    // Printing 18 floats a row is the most expensive step of the pipeline: it is split over
+    // the thread pool (the reader runs beside it), in order.
+    let pieces: Vec<Vec<u8>> = rows
+        .par_chunks(FORMAT_ROWS)
+        .zip(outputs.par_chunks(FORMAT_ROWS))
+        .map(|(rows, outputs)| {
+            let mut bytes = Vec::with_capacity(rows.len() * 360);
+            for (row, out) in rows.iter().zip(outputs) {
+                format_row(&mut bytes, row.t, out);
+            }
+            bytes
+        })
+        .collect();
+    let bytes = pieces.concat();
+    let points = if want_plot { rows.iter().zip(&outputs).map(|(r, o)| (r.t, o.force)).collect() } else { Vec::new() };
+    Ok((bytes, points))
 }
 
 /// One CSV row, floats in the shortest form that round-trips exactly.
