@@ -170,3 +170,32 @@ fn bad_files_and_arguments() {
     let (ok, _, err) = rpsgen(&["solve"]);
     assert!(!ok && err.contains("--trajectory") && err.contains("--paper"), "{err}");
 }
+
+/// Errors come in row order across the pipeline's chunks (4096 rows each): the earliest bad
+/// line is named, whether it is a malformed cell or a singular pose.
+#[test]
+fn first_error_in_row_order_across_chunks() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = paper_state(0.0).to_array().map(|v| v.to_string()).join(",");
+    let bad_pose = singular_state().to_array().map(|v| v.to_string()).join(",");
+    let mut rows: Vec<String> = (0..10_000).map(|_| format!("0.0,{good}")).collect();
+    rows[6_000] = format!("0.0,{bad_pose}"); // line 6002
+    rows[9_000] = "0.0,oops,0,0,0,0,0,0,0,0".into(); // line 9002
+    let traj = write(dir.path(), "long.csv", &format!("{TRAJ_HEADER}\n{}\n", rows.join("\n")));
+    let (ok, _, err) = rpsgen(&["solve", "--trajectory", &traj]);
+    assert!(!ok);
+    assert!(err.contains("long.csv:6002: singular pose"), "{err}");
+    rows[6_000] = format!("0.0,{good}");
+    rows[2_000] = "0.0,oops,0,0,0,0,0,0,0,0".into(); // line 2002, before the pose of line 9002
+    rows[9_000] = format!("0.0,{bad_pose}");
+    let traj = write(dir.path(), "long.csv", &format!("{TRAJ_HEADER}\n{}\n", rows.join("\n")));
+    let (ok, _, err) = rpsgen(&["solve", "--trajectory", &traj]);
+    assert!(!ok);
+    assert!(err.contains("long.csv:2002: column 2 (z): \"oops\" is not a number"), "{err}");
+    for engine in ["reference", "generated"] {
+        rows[2_000] = format!("0.0,{good}");
+        let traj = write(dir.path(), "long.csv", &format!("{TRAJ_HEADER}\n{}\n", rows.join("\n")));
+        let (ok, _, err) = rpsgen(&["solve", "--engine", engine, "--trajectory", &traj]);
+        assert!(!ok && err.contains("long.csv:9002: singular pose"), "{engine}: {err}");
+    }
+}
