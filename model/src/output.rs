@@ -5,11 +5,12 @@
 /// Why this value: the driving forces are `J̄^T W` with `J̄ = J2A JA^-1`, so they grow like
 /// `1/det JA`. Over the paper's workspace (z in 0.45..0.58 m, |beta|, |gamma| <= 0.06 rad)
 /// `|det JA|` stays between 1.25 and 1.81 m^2; the nearest singular pose of the paper's robot
-/// is at z = 0.061 m (legs folded down). At `|det JA| = 1e-6` the forces are amplified about
-/// 1e6 times over the nominal ones (some 1e10 N for this robot) and the rounding error of the
-/// chain (1e-16 relative, amplified by the condition number squared through the inverse)
-/// reaches 1e-4 relative: past that the numbers no longer describe a robot, so they are an
-/// error, not output.
+/// is at z = 0.0614 m (legs folded down). Walking toward it (`tests/tests/singular_walk.rs`)
+/// the largest force grows from 8.4e3 N to 7.2e9 N at `|det JA|` = 2.1e-6, while the reference
+/// and the generated kernels still agree to 1e-16: the arithmetic is sound down to the
+/// threshold, but the numbers have long stopped describing a hydraulic cylinder (a million
+/// times the platform's weight). Below 1e-6 the amplification passes 1e6 and keeps growing
+/// without bound as the pose approaches the singularity, so the result is an error, not output.
 pub const DET_JA_MIN: f64 = 1e-6;
 
 /// Number of values in [`InverseOutput::to_array`].
