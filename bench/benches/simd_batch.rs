@@ -4,7 +4,8 @@
 //! - `scalar_kernel`: a loop over the raw scalar kernel, one state at a time (the base rate);
 //! - `batch_1thread`: the lane kernel (4 states per call, SIMD), checks included, one thread;
 //! - `batch_rayon`: the same on the rayon pool (`Parallel::Auto`);
-//! - `flat_rayon`: the flat-slice variant behind the C ABI, on the pool.
+//! - `flat_rayon`: the flat-slice variant behind the C ABI, on the pool;
+//! - the group `forward_batch_simd`: the same rows for forward dynamics.
 //!
 //! The group `threshold` times 1-thread against rayon for sizes around
 //! `PARALLEL_MIN_ROWS`, which is how that constant was chosen.
@@ -18,9 +19,10 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rps3_generated::batch::{
-    inverse_dynamics_batch_with, inverse_forces_flat, Parallel, PARALLEL_MIN_ROWS,
+    forward_dynamics_batch, forward_dynamics_batch_with, inverse_dynamics_batch_with,
+    inverse_forces_flat, Parallel, PARALLEL_MIN_ROWS,
 };
-use rps3_model::{paper_state, InverseOutput, Params, State};
+use rps3_model::{paper_state, ForwardOutput, InverseOutput, Params, State};
 
 const N: usize = 100_000;
 
@@ -77,6 +79,41 @@ fn throughput(c: &mut Criterion) {
     g.bench_function(BenchmarkId::new("flat_rayon", N), |b| {
         b.iter(|| inverse_forces_flat(black_box(&pa), &flat, &mut forces, Parallel::Auto))
     });
+    g.finish();
+
+    // Forward dynamics: the forces that hold each state, through the scalar API and the batch.
+    let fs: Vec<[f64; 3]> = out.iter().map(|o| o.force).collect();
+    let mut fout = vec![ForwardOutput::default(); N];
+    forward_dynamics_batch(&p, &states, &fs, &mut fout).unwrap_or_else(|e| {
+        eprintln!("error: forward batch failed: {e}");
+        exit(2)
+    });
+    for (k, ((s, f), o)) in states.iter().zip(&fs).zip(&fout).enumerate() {
+        let want = rps3_generated::forward_dynamics(&p, &s.q, &s.qd, f).ok();
+        if want.as_ref() != Some(o) {
+            eprintln!("error: forward batch state {k} differs from the scalar API; not timing it");
+            exit(2)
+        }
+    }
+    let mut g = c.benchmark_group("forward_batch_simd");
+    g.throughput(Throughput::Elements(N as u64));
+    g.bench_function(BenchmarkId::new("scalar_kernel", N), |b| {
+        let mut o = [0.0; 20];
+        b.iter(|| {
+            for (s, f) in states.iter().zip(&fs) {
+                rps3_generated::forward_kernel(black_box(&pa), &s.q, &s.qd, f, &mut o);
+                black_box(&o);
+            }
+        })
+    });
+    for (name, par) in [
+        ("batch_1thread", Parallel::Never),
+        ("batch_rayon", Parallel::Auto),
+    ] {
+        g.bench_function(BenchmarkId::new(name, N), |b| {
+            b.iter(|| forward_dynamics_batch_with(black_box(&p), &states, &fs, &mut fout, par))
+        });
+    }
     g.finish();
 }
 

@@ -1,4 +1,5 @@
-//! Batch evaluation: inverse dynamics of many states with one parameter set.
+//! Batch evaluation: inverse (and, in [`forward_dynamics_batch`], forward) dynamics of many
+//! states with one parameter set.
 //!
 //! Why a separate path: one state at a time leaves both the SIMD width and the second core
 //! unused. Here the states go through the lane form of the generated kernel
@@ -38,6 +39,9 @@ use rayon::prelude::*;
 use rps3_model::{EvalError, InverseOutput, Params, State, DET_JA_MIN, N_PARAMS};
 
 use crate::{check_inverse, flat_params, inverse_flat};
+
+mod forward;
+pub use forward::{forward_dynamics_batch, forward_dynamics_batch_with};
 
 #[cfg(not(feature = "libm"))]
 rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);
@@ -85,6 +89,8 @@ pub enum BatchError {
         len: usize,
         row_len: usize,
     },
+    /// The forward batch has not one force row per state (nothing was evaluated).
+    ForceRows { states: usize, forces: usize },
     /// `index` is the first state that fails, with the error of the scalar API.
     Row { index: usize, error: EvalError },
 }
@@ -109,6 +115,10 @@ impl fmt::Display for BatchError {
             BatchError::PartialRow { name, len, row_len } => write!(
                 f,
                 "`{name}` has {len} values, not a whole number of rows of {row_len}"
+            ),
+            BatchError::ForceRows { states, forces } => write!(
+                f,
+                "batch of {states} states but {forces} force rows; expected one per state"
             ),
             BatchError::Row { index, error } => write!(f, "state {index}: {error}"),
         }

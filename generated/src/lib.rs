@@ -116,6 +116,10 @@ struct Forward {
 fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Forward {
     let mut o = [0.0; 20];
     forward_kernel(&flat_params(p), q, qd, force, &mut o);
+    unpack_forward(&o)
+}
+
+fn unpack_forward(o: &[f64; 20]) -> Forward {
     Forward {
         qdd: [o[0], o[1], o[2]],
         m: [[o[3], o[4], o[5]], [o[6], o[7], o[8]], [o[9], o[10], o[11]]],
@@ -153,7 +157,31 @@ pub fn forward_dynamics(
     qd: &[f64; 3],
     force: &[f64; 3],
 ) -> Result<ForwardOutput, EvalError> {
-    let f = forward_raw(p, q, qd, force);
+    forward_flat(&flat_params(p), q, qd, force)
+}
+
+/// [`forward_dynamics`] on the flat parameter layout (`Params::to_array`), for the batch
+/// functions. `p` must be the flat form of a validated parameter set.
+pub fn forward_flat(
+    p: &[f64; N_PARAMS],
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    force: &[f64; 3],
+) -> Result<ForwardOutput, EvalError> {
+    let mut o = [0.0; 20];
+    forward_kernel(p, q, qd, force, &mut o);
+    check_forward(q, qd, force, &o)
+}
+
+/// The checks of [`forward_dynamics`] on its inputs and the kernel's `out[20]`, in the
+/// reference's order.
+pub(crate) fn check_forward(
+    q: &[f64; 3],
+    qd: &[f64; 3],
+    force: &[f64; 3],
+    o: &[f64; 20],
+) -> Result<ForwardOutput, EvalError> {
+    let f = unpack_forward(o);
     check_finite(force, &FORCE_NAMES)?;
     check_mass_and_bias(q, qd, &f)?;
     // Written so that a NaN determinant is singular too.

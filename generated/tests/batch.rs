@@ -1,16 +1,18 @@
 //! The batch functions against the scalar safe API: the same results bit for bit, the same
 //! first error at the right index, every size class (empty, below one lane group, partial
-//! last group, around the threading threshold and the block size), length errors.
+//! last group, around the threading threshold and the block size), length errors; for
+//! inverse and forward dynamics.
 
 mod common;
 
 use common::*;
 use rps3_generated::batch::{
-    inverse_dynamics_batch, inverse_dynamics_batch_with, inverse_forces_flat, BatchError, Parallel,
-    BLOCK_ROWS, FORCE_LEN, LANES, PARALLEL_MIN_ROWS, STATE_LEN,
+    forward_dynamics_batch, forward_dynamics_batch_with, inverse_dynamics_batch,
+    inverse_dynamics_batch_with, inverse_forces_flat, BatchError, Parallel, BLOCK_ROWS, FORCE_LEN,
+    LANES, PARALLEL_MIN_ROWS, STATE_LEN,
 };
-use rps3_generated::{flat_params, inverse_dynamics};
-use rps3_model::{EvalError, InverseOutput, Params, State};
+use rps3_generated::{flat_params, forward_dynamics, inverse_dynamics};
+use rps3_model::{EvalError, ForwardOutput, InverseOutput, Params, State};
 
 const BOTH: [Parallel; 2] = [Parallel::Never, Parallel::Auto];
 
@@ -273,5 +275,115 @@ fn length_errors_write_nothing() {
     assert_eq!(
         e.to_string(),
         "`states` has 44 values, not a whole number of rows of 9"
+    );
+}
+
+fn forward_bits(o: &ForwardOutput) -> Vec<u64> {
+    o.qdd
+        .iter()
+        .chain(o.mass_matrix.as_flattened())
+        .chain(&o.bias)
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+/// Random states and forces near the ones that hold them (inverse dynamics, perturbed).
+fn forward_inputs(r: &mut Rng, p: &Params, n: usize) -> (Vec<State>, Vec<[f64; 3]>) {
+    let s = states(r, n);
+    let f = s
+        .iter()
+        .map(|x| {
+            let f = inverse_dynamics(p, x).unwrap().force;
+            f.map(|v| v * (1.0 + r.uniform(-0.1, 0.1)))
+        })
+        .collect();
+    (s, f)
+}
+
+#[test]
+fn forward_batch_equals_scalar_bit_for_bit() {
+    let mut r = Rng::new(0xF0);
+    let mut params = vec![Params::paper()];
+    params.extend((0..3).map(|_| random_params(&mut r)));
+    let sizes = [
+        0,
+        1,
+        3,
+        4,
+        5,
+        1000,
+        PARALLEL_MIN_ROWS - 1,
+        PARALLEL_MIN_ROWS + 1,
+        4003,
+    ];
+    for (k, p) in params.iter().enumerate() {
+        for n in sizes {
+            let (s, f) = forward_inputs(&mut r, p, n);
+            for par in BOTH {
+                let mut out = vec![ForwardOutput::default(); n];
+                forward_dynamics_batch_with(p, &s, &f, &mut out, par)
+                    .unwrap_or_else(|e| panic!("params {k}, size {n}: {e}"));
+                for i in 0..n {
+                    let want = forward_dynamics(p, &s[i].q, &s[i].qd, &f[i]).unwrap();
+                    assert_eq!(
+                        forward_bits(&out[i]),
+                        forward_bits(&want),
+                        "params {k}, size {n}, state {i} ({par:?})"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn forward_batch_first_failed_index_and_lengths() {
+    let mut r = Rng::new(0xF1);
+    let p = Params::paper();
+    for (n, at) in [
+        (1000, 501),
+        (1003, 1002),
+        (5 * BLOCK_ROWS, 3 * BLOCK_ROWS + 2),
+    ] {
+        for bad in ["nan force", "singular"] {
+            let (mut s, mut f) = forward_inputs(&mut r, &p, n);
+            if bad == "nan force" {
+                f[at][1] = f64::NAN;
+            } else {
+                s[at] = singular_state();
+            }
+            let want = forward_dynamics(&p, &s[at].q, &s[at].qd, &f[at]).unwrap_err();
+            for par in BOTH {
+                let mut out = vec![ForwardOutput::default(); n];
+                let err = forward_dynamics_batch_with(&p, &s, &f, &mut out, par).unwrap_err();
+                assert_eq!(
+                    format!("{err:?}"),
+                    format!(
+                        "{:?}",
+                        BatchError::Row {
+                            index: at,
+                            error: want
+                        }
+                    ),
+                    "{bad} at {at} of {n} ({par:?})"
+                );
+            }
+        }
+    }
+    let s = vec![State::nominal(); 3];
+    let mut out = vec![ForwardOutput::default(); 3];
+    assert_eq!(
+        forward_dynamics_batch(&p, &s, &[[0.0; 3]; 2], &mut out),
+        Err(BatchError::ForceRows {
+            states: 3,
+            forces: 2
+        })
+    );
+    assert_eq!(
+        forward_dynamics_batch(&p, &s, &[[0.0; 3]; 3], &mut out[..1]),
+        Err(BatchError::LengthMismatch {
+            states: 3,
+            outputs: 1
+        })
     );
 }
