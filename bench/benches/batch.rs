@@ -3,7 +3,9 @@
 //!
 //! - `scalar_kernel`: a loop over the raw generated Rust kernel, one state at a time;
 //! - `scalar_api`: a loop over rps3_generated::inverse_dynamics (checks each output);
-//! - `c_abi_batch`: rps3_inverse_dynamics_batch, the C ABI's batch function.
+//! - `c_abi_batch`: rps3_inverse_dynamics_batch, the C ABI's batch function;
+//! - `rust_batch_1thread`: rps3_generated::batch on one thread (the lane kernel);
+//! - `rust_batch`: the same with rayon above its threshold (Parallel::Auto).
 //!
 //! The batch is checked against the reference (1e-10 relative) before it is timed.
 //! `cargo bench -p rps3-bench --bench batch`.
@@ -14,7 +16,8 @@ use std::process::exit;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rps3_bench::abi_rows::{abi_params, inverse_batch};
 use rps3_bench::check::REL_TOL;
-use rps3_model::{paper_state, Params, State};
+use rps3_generated::batch::{inverse_dynamics_batch_with, Parallel};
+use rps3_model::{paper_state, InverseOutput, Params, State};
 
 /// Batch sizes: one that fits in L1/L2, one above any threading threshold.
 const SIZES: [usize; 2] = [1024, 65536];
@@ -81,6 +84,40 @@ fn batch(c: &mut Criterion) {
         });
         g.bench_with_input(BenchmarkId::new("c_abi_batch", n), &flat, |b, flat| {
             b.iter(|| black_box(inverse_batch(black_box(&abi), flat, &mut forces)))
+        });
+        let mut outs = vec![InverseOutput::default(); n];
+        for parallel in [Parallel::Never, Parallel::Auto] {
+            outs.fill(InverseOutput::default());
+            inverse_dynamics_batch_with(&p, &states, &mut outs, parallel).unwrap_or_else(|e| {
+                eprintln!("error: inverse_dynamics_batch_with({parallel:?}): {e}");
+                exit(2)
+            });
+            let f: Vec<[f64; 3]> = outs.iter().map(|o| o.force).collect();
+            check(&p, &states, &f);
+        }
+        g.bench_with_input(
+            BenchmarkId::new("rust_batch_1thread", n),
+            &states,
+            |b, states| {
+                b.iter(|| {
+                    black_box(inverse_dynamics_batch_with(
+                        black_box(&p),
+                        states,
+                        &mut outs,
+                        Parallel::Never,
+                    ))
+                })
+            },
+        );
+        g.bench_with_input(BenchmarkId::new("rust_batch", n), &states, |b, states| {
+            b.iter(|| {
+                black_box(inverse_dynamics_batch_with(
+                    black_box(&p),
+                    states,
+                    &mut outs,
+                    Parallel::Auto,
+                ))
+            })
         });
     }
     g.finish();
