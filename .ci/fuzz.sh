@@ -42,11 +42,12 @@ echo "fuzz: built ${#targets[@]} targets in $((SECONDS - t0)) s"
 triple=$(rustc -vV | sed -n 's/^host: //p')
 bin_dir="$target_dir/$triple/release"
 
-# Structured targets (arbitrary-driven) need room for call sequences.
-max_len() {
+# The structured targets (arbitrary-driven) decode call sequences from their input: let the
+# inputs be long from the start (-len_control=0) instead of growing them slowly.
+length_flags() {
   case $1 in
-    ffi_abi | fmu_sequence) echo 4096 ;;
-    *) echo 8192 ;;
+    ffi_abi | fmu_sequence) echo "-max_len=2048 -len_control=0" ;;
+    *) echo "-max_len=8192" ;;
   esac
 }
 
@@ -55,7 +56,7 @@ run_target() {
   mkdir -p "$dir/corpus" "$dir/artifacts"
   # New inputs go to $dir/corpus; the committed seeds are only read.
   "$bin_dir/$t" "$dir/corpus" "$root/fuzz/corpus/$t" \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="$(max_len "$t")" \
+    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 $(length_flags "$t") \
     -artifact_prefix="$dir/artifacts/" -print_final_stats=1 >"$dir/log" 2>&1
 }
 

@@ -845,7 +845,16 @@ fn op_name(op: &Op) -> &'static str {
     }
 }
 
+/// RPS3_FUZZ_TRACE=1 prints every call and its outcome (for reading a reproduced input).
+fn trace() -> bool {
+    static T: OnceLock<bool> = OnceLock::new();
+    *T.get_or_init(|| std::env::var_os("RPS3_FUZZ_TRACE").is_some())
+}
+
 fn check(inst: &Inst, mode: Mode, errors_before: u32, status: Fmi2Status, exp: Expect, what: &str) {
+    if trace() {
+        eprintln!("{} {:?}: {what} in {mode:?} -> {status:?} (predicted {exp:?})", inst.sink.name.to_string_lossy(), inst.kind);
+    }
     assert!(matches!(status, Fmi2Status::Ok | Fmi2Status::Error), "{what}: status {status:?}");
     if let Some(ok) = exp {
         assert_eq!(

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Writes the hand-made seeds of the fmu_sequence target into fuzz/corpus/fmu_sequence/.
+
+Run from the repository root: python3 fuzz/seeds/fmu_sequence.py
+
+The bytes follow how `arbitrary` 1.x decodes the target's `Input` (fuzz_targets/
+fmu_sequence.rs): an enum variant is a little-endian u32 t with (t * count) >> 32 = index, a
+bool or u8 one byte, a Vec a sequence of (1, element) ending with 0. Change this file with
+the types there (variant order and count, field order).
+"""
+import struct
+from pathlib import Path
+
+
+def tag(i, n):
+    t = -(-(i << 32) // n)
+    assert (t * n) >> 32 == i and t < 2**32
+    return struct.pack("<I", t)
+
+
+def b(x):
+    return bytes([x])
+
+
+def inst(forward):
+    # Instantiate { forward, guid: Right, resources: Null, fmu_type: 1, four false, spoil: 255 }
+    return b(forward) + tag(0, 5) + tag(0, 6) + b(1) + b(0) * 4 + b(255)
+
+
+def op(i):
+    return tag(i, 27)  # the 27 variants of Op, in declaration order
+
+
+def num_base():
+    return tag(0, 5)
+
+
+def num_special(k):
+    return tag(3, 5) + b(k)  # Num::Special(k): SPECIAL[k] in fuzz/src/lib.rs
+
+
+def vec(items):
+    return b"".join(b(1) + i for i in items) + b(0)
+
+
+def values(vrs, nums=()):
+    return vec([tag(0, 2) + b(k) for k in vrs]) + vec(list(nums)) + b(0) + b(0)
+
+
+def on(which, o):
+    return b(1) + b(which) + o
+
+
+def sequence(first_forward, ops):
+    return inst(first_forward) + inst(1 - first_forward) + b"".join(ops) + b(0)
+
+
+DO_STEP = op(24) + num_base() + num_base()  # fmi2DoStep(current time, 1e-3 s)
+FORWARD_OUTPUTS = [55, 58, 61, 72]  # z, zd, zdd, detJA of the forward FMU
+INVERSE_OUTPUTS = [59, 60, 61, 70]  # F1, F2, F3, detJA of the inverse FMU
+
+
+def happy_path():
+    """Both models initialised and stepped; a forward FMU state saved, serialized,
+    deserialized, restored and stepped again; terminate and reset."""
+    f = [op(3) + num_base() + b(0) + num_base(), op(4), op(5), DO_STEP, DO_STEP, DO_STEP,
+         op(8) + values(FORWARD_OUTPUTS),
+         op(16) + b(0) + b(0), op(19) + b(0) + b(0),
+         op(20) + b(1) + tag(0, 2) + b(0) + b(0) + b(0) + b(0),
+         op(17) + b(1), DO_STEP, op(8) + values(FORWARD_OUTPUTS), op(18) + b(0) + b(0), op(6), op(7)]
+    i = [op(4), op(5), DO_STEP, op(8) + values(INVERSE_OUTPUTS), DO_STEP, op(6)]
+    return sequence(1, [on(0, o) for o in f[:6]] + [on(1, o) for o in i] + [on(0, o) for o in f[6:]])
+
+
+def integrator_step_overflow():
+    """integrator_step = 1e-300 (finite and positive, so accepted), then a 1 ms step: more
+    than 2^64 RK4 sub-steps."""
+    return sequence(1, [on(0, o) for o in [
+        op(12) + values([51], [num_special(9)]), op(4), op(5), DO_STEP]])
+
+
+def time_overflow():
+    """startTime = f64::MAX, then a step of f64::MAX: the FMU's time becomes infinite."""
+    return sequence(0, [on(0, o) for o in [
+        op(3) + num_special(5) + b(0) + num_base(), op(4), op(5),
+        op(24) + num_base() + num_special(5),
+        op(26) + b(2) + b(0) + b(1)]])  # fmi2GetRealStatus(fmi2LastSuccessfulTime)
+
+
+if __name__ == "__main__":
+    out = Path("fuzz/corpus/fmu_sequence")
+    out.mkdir(parents=True, exist_ok=True)
+    for name, data in [("happy_path", happy_path()),
+                       ("integrator_step_overflow", integrator_step_overflow()),
+                       ("time_overflow", time_overflow())]:
+        (out / name).write_bytes(data)
