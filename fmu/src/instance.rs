@@ -397,6 +397,12 @@ impl Instance {
                 "{F}: communicationStepSize = {h} s: expected a finite step > 0"
             ));
         }
+        if !(tc + h).is_finite() {
+            return Err(format!(
+                "{F}: the step from {tc} s by {h} s ends at {} s: expected a finite end time",
+                tc + h
+            ));
+        }
         if let Some(stop) = self.data.stop_time {
             if tc + h > stop + tol {
                 return Err(format!(
@@ -407,6 +413,16 @@ impl Instance {
         if self.kind == FmuKind::Forward {
             let p = self.params()?;
             let max_step = self.value(Role::IntegratorStep);
+            // A step of more sub-steps than this would hang the host (or, past 2^64, wrap
+            // the count); such a ratio is a mistake in the settings, named in the error.
+            let sub_steps = (h / max_step).ceil();
+            if !(sub_steps <= model::MAX_SUB_STEPS) {
+                return Err(format!(
+                    "{F}: communicationStepSize = {h} s with integrator_step = {max_step:e} s needs \
+                     {sub_steps:e} RK4 sub-steps: at most {:e}; raise integrator_step or shorten the step",
+                    model::MAX_SUB_STEPS
+                ));
+            }
             let signal = ForceSignal {
                 t0: tc,
                 value: self.forces(),

@@ -84,6 +84,9 @@ fn axpy(x: &X, a: f64, k: &X) -> X {
     std::array::from_fn(|i| x[i] + a * k[i])
 }
 
+/// The most RK4 sub-steps one `fmi2DoStep` may take (10 s of work at about 1 µs each).
+pub const MAX_SUB_STEPS: f64 = 1e7;
+
 /// Integrates `x = (q, qd)` from `t0` to `t0 + h` with classical RK4 sub-steps of at most
 /// `max_step`; the sub-step times are `t0 + k max_step`, and the last sub-step is shortened
 /// so that it ends exactly on `t0 + h` (no drift of the communication grid).

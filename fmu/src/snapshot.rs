@@ -112,6 +112,13 @@ impl Snapshot {
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect();
+        // The times, the integrator state and the input derivatives of a state this FMU
+        // serialized are finite (variable values may be NaN before they are first computed);
+        // anything else is corrupt and would surface as NaN outputs later.
+        let has_stop = b[10] != 0;
+        if let Some(i) = (0..FIXED_F64).find(|&i| (i != 2 || has_stop) && !f[i].is_finite()) {
+            return Err(format!("{F}: value {i} of the serialized state is {}: expected a finite number", f[i]));
+        }
         let data = ModelData {
             time: f[0],
             start_time: f[1],

@@ -827,3 +827,29 @@ fn input_derivatives_extrapolate_the_forces_within_one_step() {
             .contains("logStatusError", "order 3 for F1: expected 1 or 2"));
     }
 }
+
+/// Found by the fmu_sequence fuzz target: a step needing 2^64 sub-steps wrapped the count
+/// (no integration at all), fewer but still absurd counts hung the host, and a step ending
+/// at infinity was accepted.
+#[test]
+fn absurd_step_ratios_and_end_times_are_errors_not_hangs() {
+    let a = api();
+    let i = Inst::new(Forward);
+    assert_eq!(i.set(&["integrator_step"], &[1e-300]), St::Ok);
+    i.init();
+    assert_eq!(i.step(0.0, 1e-3), St::Error);
+    assert!(i.log.contains("logStatusError", "integrator_step = 1e-300 s needs 1e297 RK4 sub-steps: at most 1e7"), "{}", i.log.dump());
+    let j = Inst::new(Forward);
+    j.init();
+    assert_eq!(j.step(0.0, 1e6), St::Error);
+    assert!(j.log.contains("logStatusError", "RK4 sub-steps: at most 1e7"), "{}", j.log.dump());
+    // 1e4 s at the default 1 ms step is 1e7 sub-steps: still allowed by the bound.
+    let k = Inst::new(Inverse);
+    unsafe {
+        assert_eq!((a.setup_experiment)(k.c, 0, 0.0, f64::MAX, 0, 0.0), St::Ok);
+        assert_eq!((a.enter_init)(k.c), St::Ok);
+        assert_eq!((a.exit_init)(k.c), St::Ok);
+    }
+    assert_eq!(k.step(f64::MAX, f64::MAX), St::Error);
+    assert!(k.log.contains("logStatusError", "expected a finite end time"), "{}", k.log.dump());
+}
