@@ -24,7 +24,9 @@ use rps3_generated::batch::{
 };
 use rps3_model::{paper_state, ForwardOutput, InverseOutput, Params, State};
 
-const N: usize = 100_000;
+/// The batch sizes: one that stays in the L2 cache (16,384 states, 1.2 MB in and 2.2 MB out
+/// with every output) and the 100,000 of the target (memory traffic included).
+const SIZES: [usize; 2] = [16_384, 100_000];
 
 fn batch_states(n: usize) -> Vec<State> {
     (0..n).map(|k| paper_state(k as f64 * 1e-4)).collect()
@@ -44,6 +46,13 @@ fn check(p: &Params, states: &[State], out: &[InverseOutput]) {
 }
 
 fn throughput(c: &mut Criterion) {
+    for n in SIZES {
+        throughput_n(c, n);
+    }
+}
+
+#[allow(non_snake_case)] // N reads as the batch size in the rows below
+fn throughput_n(c: &mut Criterion, N: usize) {
     let p = Params::paper();
     let pa = p.to_array();
     let states = batch_states(N);

@@ -50,14 +50,19 @@ rps3_codegen_macro::kernels!(math = libm, kernels = [inverse], lanes = 4);
 
 /// States per call of the lane kernel: 4 f64 fill an AVX2 register (two SSE2 registers on
 /// the baseline x86-64 target). Measured on the baseline target (CPU time per state, one
-/// thread, `generated/examples/batch_rate.rs`): 2 lanes 91 ns, 4 lanes 78 ns, 8 lanes 78 to
-/// 87 ns, against 108 ns for the scalar kernel.
+/// thread, `generated/examples/batch_rate.rs` under `perf stat -e task-clock`): 2 lanes
+/// 91 ns, 4 lanes 78 ns, 8 lanes 78 to 87 ns, against 104 to 108 ns for the scalar kernel.
+/// sin and cos stay library calls lane by lane (LLVM pairs them into one `sincos` per
+/// angle): an fdlibm sin/cos written over the lanes measured slower (83 against 76 ns).
 pub const LANES: usize = 4;
 
 /// Batches of at least this many states are split over the rayon thread pool; smaller ones
 /// run on the calling thread. Why this value: measured on the 2-core development machine
-/// (`cargo bench -p rps3-bench --bench simd_batch`), where below it the cost of waking the
-/// pool (some microseconds) is not repaid.
+/// (`cargo bench -p rps3-bench --bench simd_batch -- threshold`, load average about 2 from
+/// other work), rayon against one thread: 256 states 27-29 against 16 us, 512 36-46 against
+/// 32-35 us, 1024 55-82 against 63-68 us (break-even), 2048 87-93 against 127-128 us,
+/// 4096 168-175 against 271-295 us. Below about 1024 the cost of waking the pool is not
+/// repaid; 2048 is the first size where the pool wins in every run.
 pub const PARALLEL_MIN_ROWS: usize = 2048;
 
 /// States per rayon task: large enough that scheduling costs little against some tens of
