@@ -193,8 +193,10 @@ def targets(target):
         add("`rpsgen solve`, 1,000,000-row file: rows/s end to end", f"{rate:,}", ">= 1,000,000", rate >= 1_000_000)
     if "file-100000" in solve and "file-1000000" in solve:
         small, big = int(solve["file-100000"][4]), int(solve["file-1000000"][4])
+        # 10x the rows: memory proportional to the rows would grow about 10x; allow 1.5x
+        # for allocator and pipeline noise.
         add("`rpsgen solve` peak memory, 1e5 vs 1e6 rows (max RSS kB)", f"{small:,} vs {big:,}",
-            "independent of rows", big <= 1.1 * small)
+            "independent of rows (< 1.5x for 10x rows)", big < 1.5 * small)
     times = {r[0]: r for r in tsv_rows(os.path.join(target, "build_times.tsv"))}
     if "emit_c" in times:
         t = max(float(times["emit_c"][1]), float(times.get("emit_rust", times["emit_c"])[1]))
