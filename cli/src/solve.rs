@@ -206,7 +206,7 @@ fn solve_chunk(engine: Engine, p: &Params, name: &str, rows: &[Row], want_plot: 
 
 /// One CSV row, floats in the shortest form that round-trips exactly.
 fn format_row(line: &mut Vec<u8>, t: f64, o: &InverseOutput) {
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let values = [
         t, o.force[0], o.force[1], o.force[2], o.leg_len[0], o.leg_len[1], o.leg_len[2],
         o.leg_rate[0], o.leg_rate[1], o.leg_rate[2], o.x, o.y, o.det_ja, o.leg_acc[0],
