@@ -286,6 +286,28 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
             _ => return Err(RPS3_ERR_BAD_ARGUMENT),
         }
         let params = checked(&p)?;
+        // The usual case, aligned and separate arrays, goes through the vectorised batch
+        // kernel; overlapping or misaligned ones (legal C) row by row, reading before writing.
+        let (s_addr, f_addr) = (states as usize, forces as usize);
+        let aligned = s_addr % std::mem::align_of::<f64>() == 0 && f_addr % std::mem::align_of::<f64>() == 0;
+        let disjoint = f_addr + 3 * n * 8 <= s_addr || s_addr + 9 * n * 8 <= f_addr;
+        if aligned && disjoint {
+            // SAFETY: non-null, aligned, 9n readable and 3n writable doubles by the caller's
+            // contract, and the two ranges do not overlap.
+            let (s, f) = unsafe {
+                (std::slice::from_raw_parts(states, 9 * n), std::slice::from_raw_parts_mut(forces, 3 * n))
+            };
+            return match engine::inverse_batch(&params, s, f) {
+                Ok(()) => {
+                    failed = n;
+                    Ok(())
+                }
+                Err((index, status)) => {
+                    failed = index;
+                    Err(status)
+                }
+            };
+        }
         for i in 0..n {
             failed = i;
             // SAFETY: row i of 9 doubles lies within the caller's 9n doubles.

@@ -13,6 +13,7 @@
 
 use std::ffi::c_int;
 
+use rps3_generated::batch::{inverse_forces_flat, BatchError, Parallel};
 use rps3_generated::{forward_kernel, inverse_kernel, FORWARD_OUT_NAMES, INVERSE_OUT_NAMES};
 use rps3_model::{
     check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, State, N_PARAMS, STATE_NAMES,
@@ -25,6 +26,19 @@ pub(crate) struct Prepared([f64; N_PARAMS]);
 
 pub(crate) fn prepare(flat: &[f64; N_PARAMS]) -> Result<Prepared, c_int> {
     Ok(Prepared(*flat))
+}
+
+/// Inverse dynamics of rows of 9 state values into rows of 3 forces, through the 4-lane batch
+/// kernel on the calling thread (bit for bit the single call's results). `Err((index,
+/// status))` names the first failing row: the rows before it are written, it and the rows
+/// after it are not.
+pub(crate) fn inverse_batch(p: &Prepared, states: &[f64], forces: &mut [f64]) -> Result<(), (usize, c_int)> {
+    inverse_forces_flat(&p.0, states, forces, Parallel::Never).map_err(|e| match e {
+        BatchError::Row { index, error } => (index, eval_status(&error)),
+        // The caller builds both slices from the same row count, so no other error arises;
+        // should one, nothing was evaluated.
+        _ => (0, crate::status::RPS3_ERR_BAD_ARGUMENT),
+    })
 }
 
 pub(crate) fn inverse(p: &Prepared, s: &State) -> Result<InverseOutput, c_int> {
