@@ -83,25 +83,31 @@ fn dist(out: &Path, params: Option<&Path>) -> Result<()> {
         None => rps3_model::Params::paper(),
     };
     run(cargo().args(["build", "--release", "-p", "rpsgen", "-p", "rps3-ffi", "-p", "rps3-fmu"]))?;
+    write_folder_atomically(out, |staging| build_into(staging, params, &robot))?;
+    eprintln!("xtask: distribution written to {}", out.display());
+    Ok(())
+}
+
+/// Fills a sibling temporary folder with `fill` and renames it over `out` only when `fill`
+/// succeeded: a failed or interrupted build leaves the previous `out` as it was.
+fn write_folder_atomically(out: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let name = out.file_name().ok_or(format!("{}: not a folder name", out.display()))?;
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
     let staging = parent.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
     let _ = std::fs::remove_dir_all(&staging);
     std::fs::create_dir_all(&staging).map_err(|e| format!("{}: {e}", staging.display()))?;
-    let built = build_into(&staging, params, &robot);
-    if let Err(e) = built {
+    if let Err(e) = fill(&staging) {
         let _ = std::fs::remove_dir_all(&staging);
         return Err(e);
     }
-    // Swap the finished folder in; the old one is removed only after the new one is complete.
+    // Swap the finished folder in; the old one is removed only after the new one is in place.
     let old = parent.join(format!(".{}.old{}", name.to_string_lossy(), std::process::id()));
     if out.exists() {
         std::fs::rename(out, &old).map_err(|e| format!("{}: {e}", out.display()))?;
     }
     std::fs::rename(&staging, out).map_err(|e| format!("{}: {e}", out.display()))?;
     let _ = std::fs::remove_dir_all(&old);
-    eprintln!("xtask: distribution written to {}", out.display());
     Ok(())
 }
 
@@ -194,4 +200,37 @@ fn test() -> Result<()> {
         .env("RPS3_DIST", &dist_dir)
         .env("RPSGEN", target_dir().join("release/rpsgen")))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::write_folder_atomically;
+
+    #[test]
+    fn a_failed_build_keeps_the_previous_folder_and_leaves_nothing_behind() {
+        let dir = std::env::temp_dir().join(format!("xtask-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let out = dir.join("dist");
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("old.txt"), "the previous distribution").unwrap();
+
+        let failed = write_folder_atomically(&out, |staging| {
+            std::fs::write(staging.join("half.txt"), "half of a build").unwrap();
+            Err("the build failed half way".into())
+        });
+        assert_eq!(failed, Err("the build failed half way".to_string()));
+        assert_eq!(std::fs::read_to_string(out.join("old.txt")).unwrap(), "the previous distribution");
+        assert!(!out.join("half.txt").exists());
+        let entries = |d: &std::path::Path| std::fs::read_dir(d).unwrap().count();
+        assert_eq!(entries(&dir), 1, "temporary folders left behind");
+
+        write_folder_atomically(&out, |staging| {
+            std::fs::write(staging.join("new.txt"), "complete").map_err(|e| e.to_string())
+        })
+        .unwrap();
+        assert!(!out.join("old.txt").exists());
+        assert_eq!(std::fs::read_to_string(out.join("new.txt")).unwrap(), "complete");
+        assert_eq!(entries(&dir), 1, "temporary folders left behind");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
