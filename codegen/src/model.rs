@@ -28,69 +28,9 @@ use crate::diff::{differentiate, substitute, Partial, TimeDerivative};
 use crate::kernel::{Input, Kernel, Output};
 use crate::matrix::{self as mx, Mat3, Mat6x3, Vec3};
 
-/// Number of scalars in the flat parameter layout (`rps3_model::N_PARAMS`).
-pub const N_PARAMS: usize = 45;
-
-/// The flat parameter layout, identical to `rps3_model::PARAM_NAMES` (a test checks it).
-/// Kept here so that the proc-macro does not depend on the model crate and its parsers.
-pub const PARAM_NAMES: [&str; N_PARAMS] = [
-    "gravity[1]",
-    "gravity[2]",
-    "gravity[3]",
-    "platform.mass",
-    "platform.inertia[1,1]",
-    "platform.inertia[1,2]",
-    "platform.inertia[1,3]",
-    "platform.inertia[2,1]",
-    "platform.inertia[2,2]",
-    "platform.inertia[2,3]",
-    "platform.inertia[3,1]",
-    "platform.inertia[3,2]",
-    "platform.inertia[3,3]",
-    "platform.external_force[1]",
-    "platform.external_force[2]",
-    "platform.external_force[3]",
-    "platform.external_torque[1]",
-    "platform.external_torque[2]",
-    "platform.external_torque[3]",
-    "cylinder.mass",
-    "cylinder.com_from_base",
-    "cylinder.inertia_transverse",
-    "cylinder.inertia_axial",
-    "piston.mass",
-    "piston.com_from_tip",
-    "piston.inertia_transverse",
-    "piston.inertia_axial",
-    "leg[1].base[1]",
-    "leg[1].base[2]",
-    "leg[1].base[3]",
-    "leg[1].platform[1]",
-    "leg[1].platform[2]",
-    "leg[1].platform[3]",
-    "leg[2].base[1]",
-    "leg[2].base[2]",
-    "leg[2].base[3]",
-    "leg[2].platform[1]",
-    "leg[2].platform[2]",
-    "leg[2].platform[3]",
-    "leg[3].base[1]",
-    "leg[3].base[2]",
-    "leg[3].base[3]",
-    "leg[3].platform[1]",
-    "leg[3].platform[2]",
-    "leg[3].platform[3]",
-];
-
-/// The state layout (`rps3_model::STATE_NAMES`); also the symbol names.
-pub const STATE_NAMES: [&str; 9] = [
-    "z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd",
-];
-
-/// The inverse kernel's output layout (`rps3_model::InverseOutput::to_array`).
-pub const INVERSE_OUT_NAMES: [&str; 17] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y",
-    "xd", "yd", "detJA",
-];
+/// The flat parameter layout, the state layout and the inverse kernel's output layout are
+/// the model crate's (without its file readers, it costs the proc-macro nothing).
+pub use rps3_model::{INVERSE_OUT_NAMES, N_PARAMS, PARAM_NAMES, STATE_NAMES};
 
 /// The forward kernel's output layout.
 pub const FORWARD_OUT_NAMES: [&str; 20] = [

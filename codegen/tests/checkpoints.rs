@@ -94,12 +94,3 @@ fn kernels_pass_the_verifier() {
     }
 }
 
-#[test]
-fn layouts_match_the_model_crate() {
-    assert_eq!(rps3_codegen::model::PARAM_NAMES, rps3_model::PARAM_NAMES);
-    assert_eq!(rps3_codegen::model::STATE_NAMES, rps3_model::STATE_NAMES);
-    assert_eq!(
-        rps3_codegen::model::INVERSE_OUT_NAMES.len(),
-        rps3_model::N_INVERSE_OUT
-    );
-}

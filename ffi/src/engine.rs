@@ -16,7 +16,7 @@ use std::ffi::c_int;
 use rps3_generated::batch::{inverse_forces_flat, BatchError, Parallel};
 use rps3_generated::{forward_kernel, inverse_kernel, FORWARD_OUT_NAMES, INVERSE_OUT_NAMES};
 use rps3_model::{
-    check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, State, N_PARAMS, STATE_NAMES,
+    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, State, N_PARAMS, STATE_NAMES,
 };
 
 use crate::status::eval_status;
@@ -94,13 +94,6 @@ pub(crate) fn forward_checked(
         mass_matrix: m,
         bias: h,
     })
-}
-
-fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {
-    match values.iter().zip(names).find(|(v, _)| !v.is_finite()) {
-        Some((v, name)) => Err(EvalError::NonFiniteOutput { name, value: *v }),
-        None => Ok(()),
-    }
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@
 //! ```
 
 use rps3_model::{
-    check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, N_PARAMS,
+    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, N_PARAMS,
     STATE_NAMES,
 };
 
@@ -27,11 +27,8 @@ rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
 #[cfg(feature = "libm")]
 rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward]);
 
-/// Names of the inverse kernel's outputs, for the error messages.
-pub const INVERSE_OUT_NAMES: [&str; 17] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y",
-    "xd", "yd", "detJA",
-];
+/// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
+pub use rps3_model::INVERSE_OUT_NAMES;
 
 /// Layout of the forward kernel's `out[20]`: qdd, M (row-major), h, leg lengths, det JA, det M.
 pub const FORWARD_OUT_NAMES: [&str; 20] = [
@@ -197,9 +194,3 @@ pub(crate) fn check_forward(
     })
 }
 
-fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {
-    match values.iter().zip(names).find(|(v, _)| !v.is_finite()) {
-        Some((v, name)) => Err(EvalError::NonFiniteOutput { name, value: *v }),
-        None => Ok(()),
-    }
-}

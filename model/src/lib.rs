@@ -25,7 +25,10 @@ mod validate;
 pub use layout::{param_index, N_PARAMS, PARAM_NAMES};
 #[cfg(feature = "files")]
 pub use load::{Format, LoadError};
-pub use output::{check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, DET_JA_MIN, N_INVERSE_OUT};
+pub use output::{
+    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, DET_JA_MIN,
+    INVERSE_OUT_NAMES, N_INVERSE_OUT,
+};
 pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_FLAT, PAPER_TOML};
 pub use state::{paper_state, PaperTrajectory, State, STATE_NAMES};
 pub use validate::{ParamError, ParamErrors};

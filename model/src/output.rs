@@ -16,6 +16,13 @@ pub const DET_JA_MIN: f64 = 1e-6;
 /// Number of values in [`InverseOutput::to_array`].
 pub const N_INVERSE_OUT: usize = 17;
 
+/// Names of the values of [`InverseOutput::to_array`], in order (error messages, CSV and C
+/// headers use them).
+pub const INVERSE_OUT_NAMES: [&str; N_INVERSE_OUT] = [
+    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y", "xd",
+    "yd", "detJA",
+];
+
 /// Inverse dynamics of one state.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct InverseOutput {
@@ -98,6 +105,14 @@ pub fn check_finite(values: &[f64], names: &[&'static str]) -> Result<(), EvalEr
         }
     }
     Ok(())
+}
+
+/// Checks results for finiteness; `names` label the values in the message.
+pub fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {
+    match values.iter().zip(names).find(|(v, _)| !v.is_finite()) {
+        Some((v, name)) => Err(EvalError::NonFiniteOutput { name, value: *v }),
+        None => Ok(()),
+    }
 }
 
 /// The pose checks every engine applies after evaluating: positive leg lengths, then

@@ -22,7 +22,8 @@ pub use chain::{Chain, Loads};
 
 use nalgebra::{Matrix3, Vector3};
 use rps3_model::{
-    check_finite, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, STATE_NAMES,
+    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State,
+    INVERSE_OUT_NAMES, STATE_NAMES,
 };
 
 /// Inverse dynamics of one state: the actuator forces and the leg kinematics.
@@ -31,7 +32,7 @@ pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalErro
     let c = Chain::evaluate(p, s, Loads::All);
     c.check()?;
     let out = c.output();
-    check_output(&out.to_array(), &OUTPUT_NAMES)?;
+    check_output(&out.to_array(), &INVERSE_OUT_NAMES)?;
     Ok(out)
 }
 
@@ -83,17 +84,6 @@ pub fn forward_dynamics(
     Ok(ForwardOutput { qdd, mass_matrix: m, bias: h })
 }
 
-const OUTPUT_NAMES: [&str; rps3_model::N_INVERSE_OUT] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y", "xd",
-    "yd", "detJA",
-];
-
-fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalError> {
-    match values.iter().zip(names).find(|(v, _)| !v.is_finite()) {
-        Some((v, name)) => Err(EvalError::NonFiniteOutput { name, value: *v }),
-        None => Ok(()),
-    }
-}
 
 impl Chain {
     /// The pose checks shared by all engines (`rps3_model::check_pose`).
