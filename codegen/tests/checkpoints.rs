@@ -93,4 +93,3 @@ fn kernels_pass_the_verifier() {
         verify_kernel(&k, true).unwrap_or_else(|e| panic!("{} kernel: {e}", k.name));
     }
 }
-
