@@ -36,9 +36,9 @@ use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
-use rps3_model::{EvalError, InverseOutput, Params, State, DET_JA_MIN, N_PARAMS};
+use rps3_model::{EvalError, InverseOutput, Params, State, Workspace, DET_JA_MIN};
 
-use crate::{check_inverse, flat_params, inverse_flat};
+use crate::{check_inverse, inverse_flat, Flat};
 
 mod forward;
 pub use forward::{forward_dynamics_batch, forward_dynamics_batch_with};
@@ -155,7 +155,7 @@ pub fn inverse_dynamics_batch_with(
             outputs: out.len(),
         });
     }
-    let flat = flat_params(p);
+    let flat = Flat::new(p);
     let n = states.len();
     let block = |base: usize, s: &[State], o: &mut [InverseOutput]| eval_block(&flat, base, s, o);
     if parallel == Parallel::Auto && n >= PARALLEL_MIN_ROWS {
@@ -177,7 +177,7 @@ pub fn inverse_dynamics_batch_with(
 /// outputs must be finite, not only the forces). For the C ABI's
 /// `rps3_inverse_dynamics_batch`.
 pub fn inverse_forces_flat(
-    p: &[f64; N_PARAMS],
+    p: &Flat,
     states: &[f64],
     forces: &mut [f64],
     parallel: Parallel,
@@ -340,7 +340,7 @@ impl Sink for [f64] {
 /// branch-free check; a group that fails it, and the last partial group, go row by row
 /// through the scalar checks.
 fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
-    p: &[f64; N_PARAMS],
+    p: &Flat,
     base: usize,
     src: &S,
     dst: &mut D,
@@ -352,8 +352,8 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
     for g in 0..groups {
         let i0 = g * LANES;
         src.lanes(i0, &mut s);
-        inverse_kernel_x4(p, &s, &mut o);
-        if all_pass(&s, &o) {
+        inverse_kernel_x4(&p.params, &s, &mut o);
+        if all_pass(&p.workspace, &s, &o) {
             for l in 0..LANES {
                 dst.lane(i0 + l, &o, l);
             }
@@ -361,7 +361,7 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
             for l in 0..LANES {
                 let sa = s.map(|v| v[l]);
                 let out = o.map(|v| v[l]);
-                check_inverse(&sa, &out).map_err(|error| BatchError::Row {
+                check_inverse(&p.workspace, &sa, &out).map_err(|error| BatchError::Row {
                     index: base + i0 + l,
                     error,
                 })?;
@@ -379,11 +379,11 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
     Ok(())
 }
 
-/// Whether every lane passes the checks of the scalar API: finite state and output,
-/// positive leg lengths, `|det JA| >= DET_JA_MIN`. Without early exits, so that it
-/// vectorises; a NaN fails every comparison.
+/// Whether every lane passes the checks of the scalar API: finite state and output, the
+/// workspace (MODEL.md section 14), positive leg lengths, `|det JA| >= DET_JA_MIN`. Without
+/// early exits, so that it vectorises; a NaN fails every comparison.
 #[inline(always)]
-fn all_pass(s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; 17]) -> bool {
+fn all_pass(ws: &Workspace, s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; 17]) -> bool {
     let mut ok = true;
     for v in s.iter().chain(o.iter()) {
         for x in v {
@@ -394,6 +394,7 @@ fn all_pass(s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; 17]) -> bool {
     for l in 0..LANES {
         ok &= (o[3][l] > 0.0) & (o[4][l] > 0.0) & (o[5][l] > 0.0);
         ok &= o[16][l].abs() >= DET_JA_MIN;
+        ok &= ws.holds(&[s[0][l], s[1][l], s[2][l]], &[o[3][l], o[4][l], o[5][l]], o[16][l]);
     }
     ok
 }

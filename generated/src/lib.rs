@@ -16,8 +16,8 @@
 //! ```
 
 use rps3_model::{
-    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, N_PARAMS,
-    STATE_NAMES,
+    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, Workspace,
+    N_PARAMS, STATE_NAMES,
 };
 
 pub mod batch;
@@ -66,6 +66,20 @@ pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
     a
 }
 
+/// A parameter set in the form the kernels and their checks take: the flat layout
+/// (`Params::to_array`) and the workspace limits with `det JA(home)` (MODEL.md section 14).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flat {
+    pub params: [f64; N_PARAMS],
+    pub workspace: Workspace,
+}
+
+impl Flat {
+    pub fn new(p: &Params) -> Flat {
+        Flat { params: flat_params(p), workspace: *p.workspace() }
+    }
+}
+
 /// Whether every value is finite, without early exits (the common case is all finite;
 /// only then is the slower, naming check skipped).
 fn all_finite(values: &[f64]) -> bool {
@@ -74,26 +88,26 @@ fn all_finite(values: &[f64]) -> bool {
 
 /// Inverse dynamics of one state: the actuator forces and the leg kinematics.
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
-    inverse_flat(&flat_params(p), &s.to_array())
+    inverse_flat(&Flat::new(p), &s.to_array())
 }
 
 /// [`inverse_dynamics`] on the flat layouts (`Params::to_array`, `State::to_array`), for
 /// callers that hold flat arrays (the batch functions, the C ABI). `p` must be the flat form
 /// of a validated parameter set; the state is checked as by `inverse_dynamics`.
-pub fn inverse_flat(p: &[f64; N_PARAMS], sa: &[f64; 9]) -> Result<InverseOutput, EvalError> {
+pub fn inverse_flat(p: &Flat, sa: &[f64; 9]) -> Result<InverseOutput, EvalError> {
     let mut out = [0.0; 17];
-    inverse_kernel(p, sa, &mut out);
-    check_inverse(sa, &out)?;
+    inverse_kernel(&p.params, sa, &mut out);
+    check_inverse(&p.workspace, sa, &out)?;
     Ok(InverseOutput::from_array(&out))
 }
 
 /// The checks of [`inverse_dynamics`] on a state and the kernel's output, in the
-/// reference's order: finite state, leg lengths, det JA, finite output.
-pub(crate) fn check_inverse(sa: &[f64; 9], out: &[f64; 17]) -> Result<(), EvalError> {
+/// reference's order: finite state, the workspace (MODEL.md section 14), finite output.
+pub(crate) fn check_inverse(ws: &Workspace, sa: &[f64; 9], out: &[f64; 17]) -> Result<(), EvalError> {
     if !all_finite(sa) {
         check_finite(sa, &STATE_NAMES)?;
     }
-    check_pose(out[16], &[out[3], out[4], out[5]])?;
+    check_pose(ws, &[sa[0], sa[1], sa[2]], out[16], &[out[3], out[4], out[5]])?;
     if !all_finite(out) {
         check_output(out, &INVERSE_OUT_NAMES)?;
     }
@@ -128,10 +142,10 @@ fn unpack_forward(o: &[f64; 20]) -> Forward {
 }
 
 /// The checks of `mass_and_bias`, in the reference's order.
-fn check_mass_and_bias(q: &[f64; 3], qd: &[f64; 3], f: &Forward) -> Result<(), EvalError> {
+fn check_mass_and_bias(ws: &Workspace, q: &[f64; 3], qd: &[f64; 3], f: &Forward) -> Result<(), EvalError> {
     check_finite(q, &STATE_NAMES[..3])?;
     check_finite(qd, &STATE_NAMES[3..6])?;
-    check_pose(f.det_ja, &f.leg_len)?;
+    check_pose(ws, q, f.det_ja, &f.leg_len)?;
     check_output(f.m.as_flattened(), &["M"; 9])?;
     check_output(&f.h, &["h"; 3])
 }
@@ -143,7 +157,7 @@ pub fn mass_and_bias(
     qd: &[f64; 3],
 ) -> Result<([[f64; 3]; 3], [f64; 3]), EvalError> {
     let f = forward_raw(p, q, qd, &[0.0; 3]);
-    check_mass_and_bias(q, qd, &f)?;
+    check_mass_and_bias(p.workspace(), q, qd, &f)?;
     Ok((f.m, f.h))
 }
 
@@ -154,25 +168,21 @@ pub fn forward_dynamics(
     qd: &[f64; 3],
     force: &[f64; 3],
 ) -> Result<ForwardOutput, EvalError> {
-    forward_flat(&flat_params(p), q, qd, force)
+    forward_flat(&Flat::new(p), q, qd, force)
 }
 
 /// [`forward_dynamics`] on the flat parameter layout (`Params::to_array`), for the batch
 /// functions. `p` must be the flat form of a validated parameter set.
-pub fn forward_flat(
-    p: &[f64; N_PARAMS],
-    q: &[f64; 3],
-    qd: &[f64; 3],
-    force: &[f64; 3],
-) -> Result<ForwardOutput, EvalError> {
+pub fn forward_flat(p: &Flat, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<ForwardOutput, EvalError> {
     let mut o = [0.0; 20];
-    forward_kernel(p, q, qd, force, &mut o);
-    check_forward(q, qd, force, &o)
+    forward_kernel(&p.params, q, qd, force, &mut o);
+    check_forward(&p.workspace, q, qd, force, &o)
 }
 
 /// The checks of [`forward_dynamics`] on its inputs and the kernel's `out[20]`, in the
 /// reference's order.
 pub(crate) fn check_forward(
+    ws: &Workspace,
     q: &[f64; 3],
     qd: &[f64; 3],
     force: &[f64; 3],
@@ -180,7 +190,7 @@ pub(crate) fn check_forward(
 ) -> Result<ForwardOutput, EvalError> {
     let f = unpack_forward(o);
     check_finite(force, &FORCE_NAMES)?;
-    check_mass_and_bias(q, qd, &f)?;
+    check_mass_and_bias(ws, q, qd, &f)?;
     // Written so that a NaN determinant is singular too.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(f.det_m.abs() > 0.0) {

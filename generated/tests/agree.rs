@@ -18,7 +18,7 @@ fn inverse_agrees_with_reference_on_10000_random_states_and_params() {
     }
     for case in 0..10_000 {
         let p = &params[case % params.len()];
-        let s = random_state(&mut r);
+        let s = random_state(&mut r, p);
         let want = rps3_reference::inverse_dynamics(p, &s).unwrap().to_array();
         let got = rps3_generated::inverse_dynamics(p, &s).unwrap().to_array();
         assert_inverse_close(&got, &want, REL, &format!("case {case}"));
@@ -34,7 +34,7 @@ fn forward_and_mass_matrix_agree_with_reference() {
         } else {
             random_params(&mut r)
         };
-        let s = random_state(&mut r);
+        let s = random_state(&mut r, &p);
         let force = [
             r.uniform(5e3, 12e3),
             r.uniform(1e3, 9e3),
@@ -96,7 +96,7 @@ fn forward_of_inverse_recovers_qdd() {
         } else {
             random_params(&mut r)
         };
-        let s = random_state(&mut r);
+        let s = random_state(&mut r, &p);
         let f = rps3_generated::inverse_dynamics(&p, &s).unwrap().force;
         let back = rps3_generated::forward_dynamics(&p, &s.q, &s.qd, &f).unwrap();
         let scale = s.qdd.iter().map(|v| v.abs()).fold(0.0, f64::max);
@@ -359,8 +359,10 @@ fn errors_match_the_reference() {
                 rps3_generated::mass_and_bias(&p, &s.q, &s.qd).map(|_| ()),
             ),
         ] {
+            // Refused by the workspace limits (MODEL.md section 14) before the absolute
+            // singularity threshold is reached.
             assert!(
-                matches!(r, Err(EvalError::Singular { .. })),
+                matches!(r, Err(EvalError::Workspace(_))),
                 "{engine} at {q:?}: {r:?}"
             );
         }
@@ -372,5 +374,8 @@ fn errors_match_the_reference() {
             qdd: [0.5, -0.5, 0.2],
         };
         same_verdict(&p, &s, &format!("odd pose {n} {q:?}"));
+        let got = rps3_generated::inverse_dynamics(&p, &s);
+        assert!(matches!(got, Err(EvalError::Workspace(_))), "odd pose {n} {q:?} accepted: {got:?}");
+        assert_eq!(got, rps3_reference::inverse_dynamics(&p, &s).map(|o| o.force).map(|_| unreachable!()));
     }
 }

@@ -11,7 +11,7 @@ use rps3_generated::batch::{
     inverse_dynamics_batch_with, inverse_forces_flat, BatchError, Parallel, BLOCK_ROWS, FORCE_LEN,
     LANES, PARALLEL_MIN_ROWS, STATE_LEN,
 };
-use rps3_generated::{flat_params, forward_dynamics, inverse_dynamics};
+use rps3_generated::{forward_dynamics, inverse_dynamics, Flat};
 use rps3_model::{EvalError, ForwardOutput, InverseOutput, Params, State};
 
 const BOTH: [Parallel; 2] = [Parallel::Never, Parallel::Auto];
@@ -28,7 +28,7 @@ fn bits(o: &InverseOutput) -> [u64; 17] {
 }
 
 fn states(r: &mut Rng, n: usize) -> Vec<State> {
-    (0..n).map(|_| random_state(r)).collect()
+    (0..n).map(|_| random_state(r, &Params::paper())).collect()
 }
 
 /// The paper's robot at its nearest singular pose (legs folded down): |det JA| ~ 0.
@@ -46,7 +46,7 @@ fn check_all(p: &Params, states: &[State], par: Parallel, case: &str) {
         .unwrap_or_else(|e| panic!("{case}: batch failed: {e}"));
     let flat: Vec<f64> = states.iter().flat_map(|s| s.to_array()).collect();
     let mut forces = vec![SENTINEL; FORCE_LEN * states.len()];
-    inverse_forces_flat(&flat_params(p), &flat, &mut forces, par)
+    inverse_forces_flat(&Flat::new(p), &flat, &mut forces, par)
         .unwrap_or_else(|e| panic!("{case}: flat batch failed: {e}"));
     for (i, s) in states.iter().enumerate() {
         let want = inverse_dynamics(p, s).unwrap_or_else(|e| panic!("{case}: state {i}: {e}"));
@@ -134,7 +134,7 @@ fn check_failure(n: usize, at: &[usize], bad: State, what: &str) {
         );
         assert_eq!(err.index(), Some(first), "{case}");
         let mut forces = vec![SENTINEL; FORCE_LEN * n];
-        let ferr = inverse_forces_flat(&flat_params(&p), &flat, &mut forces, par).expect_err(&case);
+        let ferr = inverse_forces_flat(&Flat::new(&p), &flat, &mut forces, par).expect_err(&case);
         assert_eq!(format!("{ferr:?}"), format!("{err:?}"), "{case}: flat");
         for i in 0..first {
             let w = inverse_dynamics(&p, &s[i]).unwrap();
@@ -240,7 +240,7 @@ fn length_errors_write_nothing() {
         })
     );
     assert!(out.iter().all(|o| bits(o) == bits(&sentinel_output())));
-    let pa = flat_params(&p);
+    let pa = Flat::new(&p);
     let flat: Vec<f64> = s.iter().flat_map(|x| x.to_array()).collect();
     let mut forces = vec![SENTINEL; FORCE_LEN * 5];
     assert_eq!(

@@ -157,7 +157,7 @@ fn c_inverse_agrees_with_reference_and_rust_on_10000_states() {
         params.push(random_params(&mut r));
     }
     let cases: Vec<(usize, State)> = (0..10_000)
-        .map(|i| (i % params.len(), random_state(&mut r)))
+        .map(|i| (i % params.len(), random_state(&mut r, &params[i % params.len()])))
         .collect();
     let flat: Vec<[f64; 45]> = params.iter().map(|p| p.to_array()).collect();
     let input: String = cases
@@ -192,7 +192,7 @@ fn c_forward_agrees_with_reference_and_round_trips() {
         } else {
             random_params(&mut r)
         };
-        let s = random_state(&mut r);
+        let s = random_state(&mut r, &p);
         let f = rps3_reference::inverse_dynamics(&p, &s).unwrap().force;
         lines.push_str(&fmt_line('F', &[&p.to_array(), &s.q, &s.qd, &f]));
         cases.push((p, s, f));

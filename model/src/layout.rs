@@ -107,5 +107,6 @@ pub(crate) fn from_array(v: &[f64; N_PARAMS]) -> ParamFile {
         legs: (0..3)
             .map(|i| LegGeometry { base: v3(27 + 6 * i), platform: v3(30 + 6 * i) })
             .collect(),
+        limits: Default::default(),
     }
 }

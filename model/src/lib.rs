@@ -15,6 +15,7 @@
 //! ```
 
 mod layout;
+mod limits;
 #[cfg(feature = "files")]
 mod load;
 mod output;
@@ -23,12 +24,16 @@ mod state;
 mod validate;
 
 pub use layout::{param_index, N_PARAMS, PARAM_NAMES};
+pub use limits::{
+    home_pose, Bound, Limit, LimitSpec, Limits, PoseKinematics, Workspace, WorkspaceError, DEFAULT_DET_JA_RATIO,
+    DEFAULT_HOME, DEFAULT_LEG_LENGTH_FACTORS, LIMIT_NAMES, N_LIMITS,
+};
 #[cfg(feature = "files")]
 pub use load::{Format, LoadError};
 pub use output::{
     check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, DET_JA_MIN,
     INVERSE_OUT_NAMES, N_INVERSE_OUT,
 };
-pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_FLAT, PAPER_TOML};
+pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_FLAT, PAPER_LIMITS, PAPER_TOML};
 pub use state::{paper_state, PaperTrajectory, State, STATE_NAMES};
 pub use validate::{ParamError, ParamErrors};

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::limits::LimitSpec;
 use crate::params::{LegGeometry, LegPart, ParamFile, Params, Platform};
 use crate::validate::{ParamError, ParamErrors};
 
@@ -171,6 +172,16 @@ impl Walker<'_> {
 
     /// Looks up `keys` in a table, reporting missing and unknown keys.
     fn table<'n>(&mut self, node: &'n Node, path: &str, keys: &[&str]) -> Vec<Option<&'n Node>> {
+        self.lookup(node, path, keys, &[])
+    }
+
+    /// Looks up `keys` in a table whose keys are all optional, reporting unknown keys.
+    fn optional_table<'n>(&mut self, node: &'n Node, path: &str, keys: &[&str]) -> Vec<Option<&'n Node>> {
+        self.lookup(node, path, keys, keys)
+    }
+
+    /// Looks up `keys` in a table: unknown keys and missing keys not in `optional` are errors.
+    fn lookup<'n>(&mut self, node: &'n Node, path: &str, keys: &[&str], optional: &[&str]) -> Vec<Option<&'n Node>> {
         let Node::Table(entries) = node else {
             let (value, kind) = node.describe();
             self.error(path, value, format!("a table, found {kind}"));
@@ -184,7 +195,7 @@ impl Walker<'_> {
         keys.iter()
             .map(|k| {
                 let found = entries.iter().find(|(name, _)| name == k).map(|(_, v)| v);
-                if found.is_none() {
+                if found.is_none() && !optional.contains(k) {
                     self.error(&join(path, k), "missing", "a value (the key is required)");
                 }
                 found
@@ -205,20 +216,41 @@ impl Walker<'_> {
     }
 
     fn vec3(&mut self, node: Option<&Node>, path: &str) -> [f64; 3] {
-        let mut out = [f64::NAN; 3];
+        self.vector(node, path, "an array of 3 numbers")
+    }
+
+    fn vector<const N: usize>(&mut self, node: Option<&Node>, path: &str, expected: &str) -> [f64; N] {
+        let mut out = [f64::NAN; N];
         match node {
-            Some(Node::Array(items)) if items.len() == 3 => {
+            Some(Node::Array(items)) if items.len() == N => {
                 for (i, item) in items.iter().enumerate() {
                     out[i] = self.number(Some(item), &format!("{path}[{}]", i + 1));
                 }
             }
             Some(other) => {
                 let (value, _) = other.describe();
-                self.error(path, value, "an array of 3 numbers");
+                self.error(path, value, expected);
             }
             None => {}
         }
         out
+    }
+
+    /// The optional `[limits]` table (MODEL.md section 14); absent keys keep their defaults.
+    fn limits(&mut self, node: Option<&Node>) -> LimitSpec {
+        let Some(node) = node else { return LimitSpec::default() };
+        let keys = ["leg_length", "z", "beta", "gamma", "home", "det_ja_ratio"];
+        let v = self.optional_table(node, "limits", &keys);
+        let range = "an array [min, max] of 2 numbers";
+        let pair = |w: &mut Self, i: usize| v[i].map(|n| w.vector::<2>(Some(n), &format!("limits.{}", keys[i]), range));
+        LimitSpec {
+            leg_length: pair(self, 0),
+            z: pair(self, 1),
+            beta: pair(self, 2),
+            gamma: pair(self, 3),
+            home: v[4].map(|n| self.vector::<3>(Some(n), "limits.home", "an array [z, beta, gamma] of 3 numbers")),
+            det_ja_ratio: v[5].map(|n| self.number(Some(n), "limits.det_ja_ratio")),
+        }
     }
 
     fn mat3(&mut self, node: Option<&Node>, path: &str) -> [[f64; 3]; 3] {
@@ -264,7 +296,8 @@ impl Walker<'_> {
     }
 
     fn file(&mut self, root: &Node) -> ParamFile {
-        let top = self.table(root, "", &["gravity", "platform", "cylinder", "piston", "leg"]);
+        let keys = ["gravity", "platform", "cylinder", "piston", "leg", "limits"];
+        let top = self.lookup(root, "", &keys, &["limits"]);
         let gravity = self.vec3(top[0], "gravity");
         let p = match top[1] {
             Some(n) => self.table(n, "platform", &["mass", "inertia", "external_force", "external_torque"]),
@@ -299,7 +332,8 @@ impl Walker<'_> {
             }
             None => {}
         }
-        ParamFile { gravity, platform, cylinder, piston, legs }
+        let limits = self.limits(top[5]);
+        ParamFile { gravity, platform, cylinder, piston, legs, limits }
     }
 }
 
@@ -319,6 +353,35 @@ pub(crate) struct FileRepr {
     cylinder: CylinderRepr,
     piston: PistonRepr,
     leg: Vec<LegGeometry>,
+    #[serde(skip_serializing_if = "LimitsRepr::is_empty", default)]
+    limits: LimitsRepr,
+}
+
+#[derive(Serialize, Deserialize, Default)]
+struct LimitsRepr {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    leg_length: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    z: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    beta: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gamma: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    home: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    det_ja_ratio: Option<f64>,
+}
+
+impl LimitsRepr {
+    fn is_empty(&self) -> bool {
+        self.leg_length.is_none()
+            && self.z.is_none()
+            && self.beta.is_none()
+            && self.gamma.is_none()
+            && self.home.is_none()
+            && self.det_ja_ratio.is_none()
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -357,6 +420,14 @@ impl From<&ParamFile> for FileRepr {
                 inertia_axial: p.inertia_axial,
             },
             leg: f.legs.clone(),
+            limits: LimitsRepr {
+                leg_length: f.limits.leg_length,
+                z: f.limits.z,
+                beta: f.limits.beta,
+                gamma: f.limits.gamma,
+                home: f.limits.home,
+                det_ja_ratio: f.limits.det_ja_ratio,
+            },
         }
     }
 }

@@ -1,5 +1,7 @@
 //! What the engines return, the errors they report, and the pose checks they share.
 
+use crate::limits::{Workspace, WorkspaceError};
+
 /// Singularity threshold on `|det JA|` (units m^2: JA's columns are m/m, m/rad, m/rad).
 ///
 /// Why this value: the driving forces are `J̄^T W` with `J̄ = J2A JA^-1`, so they grow like
@@ -95,6 +97,9 @@ pub enum EvalError {
     SingularMass { det_m: f64 },
     #[error("the result is not finite ({name} = {value}); the state is out of range")]
     NonFiniteOutput { name: &'static str, value: f64 },
+    /// The state is outside the workspace of MODEL.md section 14.
+    #[error("{0}")]
+    Workspace(WorkspaceError),
 }
 
 /// Checks inputs for finiteness; `names` label the values in the message.
@@ -115,9 +120,12 @@ pub fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalEr
     }
 }
 
-/// The pose checks every engine applies after evaluating: positive leg lengths, then
-/// `|det JA| >= DET_JA_MIN`. A NaN determinant fails too.
-pub fn check_pose(det_ja: f64, leg_len: &[f64; 3]) -> Result<(), EvalError> {
+/// The pose checks every engine applies once after evaluating a state: the workspace of
+/// MODEL.md section 14 (coordinate ranges, leg lengths, `det JA / det JA(home)`), then, as a
+/// safety net that valid limits make unreachable, positive leg lengths and
+/// `|det JA| >= DET_JA_MIN`. A NaN fails every one of them.
+pub fn check_pose(ws: &Workspace, q: &[f64; 3], det_ja: f64, leg_len: &[f64; 3]) -> Result<(), EvalError> {
+    ws.check(q, leg_len, det_ja).map_err(EvalError::Workspace)?;
     for (i, &l) in leg_len.iter().enumerate() {
         if !(l > 0.0) {
             return Err(EvalError::LegLength { leg: i + 1, length: l });

@@ -1,5 +1,6 @@
 //! The parameter file (MODEL.md section 8) and the validated `Params` built from it.
 
+use crate::limits::{LimitSpec, Limits, Workspace, N_LIMITS};
 use crate::validate::{validate, ParamErrors};
 
 /// The paper's robot (MODEL.md section 8), as shipped in `params/paper.toml`.
@@ -47,50 +48,105 @@ pub struct ParamFile {
     pub piston: LegPart,
     /// Exactly three legs once validated.
     pub legs: Vec<LegGeometry>,
+    /// The `[limits]` table (MODEL.md section 14). In a validated [`Params`] every default
+    /// is filled in (only unbounded coordinate ranges stay `None`).
+    pub limits: LimitSpec,
 }
 
 /// A parameter set that passed every rule of [`validate`](crate::ParamErrors): it cannot be
-/// built invalid, so the engines never check it again.
+/// built invalid, so the engines never check it again. It carries its resolved workspace
+/// limits and `det JA(home)` (MODEL.md section 14).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Params(ParamFile);
+pub struct Params {
+    file: ParamFile,
+    workspace: Workspace,
+}
 
 impl Params {
     /// Validates `file`; every problem is reported at once.
     pub fn new(file: ParamFile) -> Result<Params, ParamErrors> {
-        validate(&file, None)?;
-        Ok(Params(file))
+        Params::validated(file, None)
     }
 
     /// Like [`Params::new`], with `source` (a file name) named in every message.
     pub fn with_source(file: ParamFile, source: &str) -> Result<Params, ParamErrors> {
-        validate(&file, Some(source))?;
-        Ok(Params(file))
+        Params::validated(file, Some(source))
+    }
+
+    fn validated(mut file: ParamFile, source: Option<&str>) -> Result<Params, ParamErrors> {
+        let workspace = validate(&file, source)?;
+        file.limits = workspace.limits.to_spec();
+        Ok(Params { file, workspace })
     }
 
     /// The paper's robot, the embedded default (the values of `params/paper.toml`; a test
     /// checks that the two agree).
     pub fn paper() -> Params {
-        Params::from_array(&PAPER_FLAT).expect("the embedded paper parameters are valid")
+        Params::from_arrays(&PAPER_FLAT, &PAPER_LIMITS).expect("the embedded paper parameters are valid")
     }
 
     pub fn get(&self) -> &ParamFile {
-        &self.0
+        &self.file
     }
 
     pub fn into_inner(self) -> ParamFile {
-        self.0
+        self.file
+    }
+
+    /// The workspace limits with their defaults filled in, and `det JA(home)`.
+    pub fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+
+    /// The resolved limits (shorthand for `workspace().limits`).
+    pub fn limits(&self) -> &Limits {
+        &self.workspace.limits
     }
 
     /// The flat layout shared by every engine (see [`PARAM_NAMES`](crate::PARAM_NAMES)).
     pub fn to_array(&self) -> [f64; crate::N_PARAMS] {
-        crate::layout::to_array(&self.0)
+        crate::layout::to_array(&self.file)
     }
 
-    /// Builds and validates a parameter set from the flat layout.
+    /// The flat layout of the limits (see [`LIMIT_NAMES`](crate::LIMIT_NAMES)).
+    pub fn limits_array(&self) -> [f64; N_LIMITS] {
+        self.workspace.limits.to_array()
+    }
+
+    /// Builds and validates a parameter set from the flat layout, with the default limits
+    /// of MODEL.md section 14.
     pub fn from_array(values: &[f64; crate::N_PARAMS]) -> Result<Params, ParamErrors> {
         Params::new(crate::layout::from_array(values))
     }
+
+    /// Builds and validates a parameter set from the flat layouts of the parameters and of
+    /// the limits (an unbounded coordinate range is `[-inf, +inf]`).
+    pub fn from_arrays(values: &[f64; crate::N_PARAMS], limits: &[f64; N_LIMITS]) -> Result<Params, ParamErrors> {
+        let mut file = crate::layout::from_array(values);
+        let l = Limits::from_array(limits);
+        file.limits = LimitSpec {
+            leg_length: Some(l.leg_length),
+            z: Some(l.z),
+            beta: Some(l.beta),
+            gamma: Some(l.gamma),
+            home: Some(l.home),
+            det_ja_ratio: Some(l.det_ja_ratio),
+        };
+        Params::new(file)
+    }
 }
+
+/// The limits of the embedded paper robot (the `[limits]` table of `params/paper.toml`):
+/// `leg_length = [0.30, 0.60]` m, no coordinate ranges, the default home and ratio.
+#[rustfmt::skip]
+pub const PAPER_LIMITS: [f64; N_LIMITS] = [
+    0.30, 0.60,
+    f64::NEG_INFINITY, f64::INFINITY,
+    f64::NEG_INFINITY, f64::INFINITY,
+    f64::NEG_INFINITY, f64::INFINITY,
+    0.516, 0.0, 0.0,
+    0.05,
+];
 
 /// The paper's robot (MODEL.md section 8) in the flat layout of
 /// [`PARAM_NAMES`](crate::PARAM_NAMES); available without the `files` feature.

@@ -4,6 +4,10 @@
 use std::fmt;
 
 use crate::layout::{to_array, N_PARAMS, PARAM_NAMES};
+use crate::limits::{
+    home_pose, Limits, Workspace, DEFAULT_DET_JA_RATIO, DEFAULT_HOME, DEFAULT_LEG_LENGTH_FACTORS,
+};
+use crate::output::DET_JA_MIN;
 use crate::params::ParamFile;
 
 /// Relative tolerance for the symmetry of the platform inertia.
@@ -74,7 +78,8 @@ impl Checker {
     }
 }
 
-pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<(), ParamErrors> {
+/// Validates a parameter file and resolves its limits (MODEL.md section 14).
+pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<Workspace, ParamErrors> {
     let mut c = Checker { source: source.unwrap_or("<parameters>").to_string(), errors: Vec::new() };
 
     if f.legs.len() != 3 {
@@ -109,12 +114,108 @@ pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<(), ParamE
     if f.legs.len() == 3 {
         geometry(&mut c, f);
     }
+    // The home pose's kinematics need a sound geometry; the limits are checked either way.
+    let physical_ok = c.errors.is_empty();
+    let workspace = limits(&mut c, f, physical_ok.then_some(&values));
 
-    if c.errors.is_empty() {
-        Ok(())
-    } else {
-        Err(ParamErrors(c.errors))
+    match workspace {
+        Some(ws) if c.errors.is_empty() => Ok(ws),
+        _ => Err(ParamErrors(c.errors)),
     }
+}
+
+/// The rules of the `[limits]` table, and its defaults. Returns the resolved workspace when
+/// the limits are sound and the physical parameters (`params`) could be used.
+fn limits(c: &mut Checker, f: &ParamFile, params: Option<&[f64; N_PARAMS]>) -> Option<Workspace> {
+    let spec = &f.limits;
+    let n_before = c.errors.len();
+    let finite = |c: &mut Checker, key: &str, v: f64| {
+        let ok = v.is_finite();
+        if !ok {
+            c.fail(key, v, "a finite number");
+        }
+        ok
+    };
+    if let Some([lo, hi]) = spec.leg_length {
+        let ok = finite(c, "limits.leg_length[1]", lo) & finite(c, "limits.leg_length[2]", hi);
+        if ok && lo <= 0.0 {
+            c.fail("limits.leg_length[1]", lo, "a length > 0");
+        } else if ok && lo >= hi {
+            c.fail("limits.leg_length[2]", hi, format!("> limits.leg_length[1] = {lo} (min < max)"));
+        }
+    }
+    let unbounded = [f64::NEG_INFINITY, f64::INFINITY];
+    for (name, range) in [("z", spec.z), ("beta", spec.beta), ("gamma", spec.gamma)] {
+        let Some([lo, hi]) = range else { continue };
+        let (klo, khi) = (format!("limits.{name}[1]"), format!("limits.{name}[2]"));
+        if lo.is_nan() || lo == f64::INFINITY {
+            c.fail(&klo, lo, "a number or -inf (the lower bound)");
+        } else if hi.is_nan() || hi == f64::NEG_INFINITY {
+            c.fail(&khi, hi, "a number or +inf (the upper bound)");
+        } else if lo >= hi {
+            c.fail(&khi, hi, format!("> {klo} = {lo} (min < max)"));
+        }
+    }
+    let ratio = spec.det_ja_ratio.unwrap_or(DEFAULT_DET_JA_RATIO);
+    if finite(c, "limits.det_ja_ratio", ratio) && !(ratio > 0.0 && ratio <= 1.0) {
+        c.fail(
+            "limits.det_ja_ratio",
+            ratio,
+            "a ratio in (0, 1]: det JA / det JA(home) must stay positive (same assembly branch)",
+        );
+    }
+    let home = spec.home.unwrap_or(DEFAULT_HOME);
+    let mut home_ok = true;
+    for (k, v) in home.iter().enumerate() {
+        home_ok &= finite(c, &format!("limits.home[{}]", k + 1), *v);
+    }
+    let params = params?;
+    if c.errors.len() > n_before || !home_ok {
+        return None;
+    }
+    let kin = home_pose(params, &home);
+    let shown = |h: [f64; 3]| format!("[{}, {}, {}]", h[0], h[1], h[2]);
+    if !(kin.det_ja.abs() >= DET_JA_MIN) {
+        c.fail(
+            "limits.home",
+            shown(home),
+            format!("a pose away from singular poses (det JA(home) = {:e} m^2, below {DET_JA_MIN:e})", kin.det_ja),
+        );
+        return None;
+    }
+    let shortest = kin.leg_len.iter().copied().fold(f64::INFINITY, f64::min);
+    let longest = kin.leg_len.iter().copied().fold(0.0, f64::max);
+    let leg_length = spec.leg_length.unwrap_or([
+        DEFAULT_LEG_LENGTH_FACTORS[0] * shortest,
+        DEFAULT_LEG_LENGTH_FACTORS[1] * longest,
+    ]);
+    let limits = Limits {
+        leg_length,
+        z: spec.z.unwrap_or(unbounded),
+        beta: spec.beta.unwrap_or(unbounded),
+        gamma: spec.gamma.unwrap_or(unbounded),
+        home,
+        det_ja_ratio: ratio,
+    };
+    for (k, (name, r)) in [("z", limits.z), ("beta", limits.beta), ("gamma", limits.gamma)].into_iter().enumerate() {
+        if !(home[k] >= r[0] && home[k] <= r[1]) {
+            c.fail(
+                &format!("limits.home[{}]", k + 1),
+                home[k],
+                format!("a home {name} inside limits.{name} = [{}, {}]", r[0], r[1]),
+            );
+        }
+    }
+    for (i, len) in kin.leg_len.iter().enumerate() {
+        if !(*len >= leg_length[0] && *len <= leg_length[1]) {
+            c.fail(
+                "limits.home",
+                format!("{} (leg {} length {len} m)", shown(home), i + 1),
+                format!("a home pose whose leg lengths lie inside limits.leg_length = [{}, {}] m", leg_length[0], leg_length[1]),
+            );
+        }
+    }
+    (c.errors.len() == n_before).then_some(Workspace { limits, det_ja_home: kin.det_ja })
 }
 
 fn platform_inertia(c: &mut Checker, i: &[[f64; 3]; 3]) {

@@ -31,6 +31,26 @@ const CASES: &[(&str, &str, &str, &[&str])] = &[
     ("wrong type", "mass = 2.52", "mass = \"heavy\"", &["piston.mass = \"heavy\"", "a number, found a string"]),
     ("short vector", "external_force = [0.0, 0.0, 0.0]", "external_force = [0.0, 0.0]", &["platform.external_force", "an array of 3 numbers"]),
     ("ragged matrix", "[0.0, -1070.0, 3027.0]]", "[0.0, -1070.0]]", &["platform.inertia[3]", "a row of 3 numbers"]),
+    // The [limits] table (MODEL.md section 14).
+    ("leg length min >= max", "leg_length = [0.30, 0.60]", "leg_length = [0.60, 0.30]", &["limits.leg_length[2] = 0.3", "> limits.leg_length[1] = 0.6 (min < max)"]),
+    ("leg length min = max", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.30]", &["limits.leg_length[2] = 0.3", "min < max"]),
+    ("leg length min <= 0", "leg_length = [0.30, 0.60]", "leg_length = [-0.1, 0.60]", &["limits.leg_length[1] = -0.1", "a length > 0"]),
+    ("leg length not finite", "leg_length = [0.30, 0.60]", "leg_length = [0.30, inf]", &["limits.leg_length[2] = inf", "a finite number"]),
+    ("leg length wrong type", "leg_length = [0.30, 0.60]", "leg_length = 0.3", &["limits.leg_length = 0.3", "an array [min, max] of 2 numbers"]),
+    ("leg length not a number", "leg_length = [0.30, 0.60]", "leg_length = [0.30, \"long\"]", &["limits.leg_length[2] = \"long\"", "a number, found a string"]),
+    ("home legs outside the range", "leg_length = [0.30, 0.60]", "leg_length = [0.20, 0.435]", &["limits.home = [0.516, 0, 0] (leg 1 length 0.437", "inside limits.leg_length = [0.2, 0.435] m"]),
+    ("z min >= max", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nz = [0.6, 0.4]", &["limits.z[2] = 0.4", "> limits.z[1] = 0.6"]),
+    ("beta min = +inf", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nbeta = [inf, inf]", &["limits.beta[1] = inf", "the lower bound"]),
+    ("gamma max NaN", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ngamma = [-0.1, nan]", &["limits.gamma[2] = NaN", "the upper bound"]),
+    ("home outside z", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nz = [0.3, 0.5]", &["limits.home[1] = 0.516", "inside limits.z = [0.3, 0.5]"]),
+    ("home outside gamma", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nhome = [0.516, 0.0, 0.02]\ngamma = [-0.01, 0.01]", &["limits.home[3] = 0.02", "inside limits.gamma"]),
+    ("home not finite", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nhome = [0.516, nan, 0.0]", &["limits.home[2] = NaN", "a finite number"]),
+    ("home wrong length", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nhome = [0.516, 0.0]", &["limits.home", "an array [z, beta, gamma] of 3 numbers"]),
+    ("negative ratio", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = -0.05", &["limits.det_ja_ratio = -0.05", "a ratio in (0, 1]"]),
+    ("zero ratio", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = 0", &["limits.det_ja_ratio = 0", "a ratio in (0, 1]"]),
+    ("ratio above one", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = 1.5", &["limits.det_ja_ratio = 1.5", "(0, 1]"]),
+    ("ratio wrong type", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = true", &["limits.det_ja_ratio = true", "a number, found a boolean"]),
+    ("unknown limit", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nstroke = 1.0", &["limits.stroke", "no such key"]),
 ];
 
 #[test]
@@ -90,7 +110,7 @@ fn json_and_toml_round_trip() {
 fn flat_layout_round_trip_and_validation() {
     let p = Params::paper();
     let a = p.to_array();
-    assert_eq!(Params::from_array(&a).unwrap(), p);
+    assert_eq!(Params::from_arrays(&a, &p.limits_array()).unwrap(), p);
     assert_eq!(a[rps3_model::param_index("leg[2].platform[1]").unwrap()], -0.208);
     let mut bad = a;
     bad[rps3_model::param_index("piston.mass").unwrap()] = 0.0;
@@ -114,4 +134,89 @@ fn embedded_default_equals_the_shipped_file() {
     let file = Params::parse(PAPER_TOML, Format::Toml, "params/paper.toml").unwrap();
     assert_eq!(file, Params::paper());
     assert_eq!(file.to_array(), rps3_model::PAPER_FLAT);
+}
+
+#[test]
+fn limits_defaults_follow_section_14() {
+    // Without [limits]: leg_length = [0.5 l_min(home), 2 l_max(home)], home (0.516, 0, 0),
+    // det_ja_ratio 0.05, no coordinate ranges.
+    let without = PAPER_TOML.split("\n[limits]").next().unwrap();
+    let p = Params::parse(without, Format::Toml, "robot.toml").unwrap();
+    let l = p.limits();
+    // At the home pose (gamma = 0) leg 1 is 0.437 m and legs 2 and 3 are 0.430 m (at t = 0
+    // of the paper trajectory, gamma = 0.03, MODEL.md section 9 has 0.369 and 0.492 m).
+    let home = rps3_model::home_pose(&p.to_array(), &[0.516, 0.0, 0.0]);
+    let (lo, hi) = (home.leg_len[0].min(home.leg_len[1]), home.leg_len[0].max(home.leg_len[1]));
+    assert_eq!(l.leg_length, [0.5 * lo, 2.0 * hi]);
+    assert!((lo - 0.430).abs() < 1e-3 && (hi - 0.437).abs() < 1e-3, "{lo} {hi}");
+    assert_eq!(l.home, [0.516, 0.0, 0.0]);
+    assert_eq!(l.det_ja_ratio, 0.05);
+    assert_eq!(l.z, [f64::NEG_INFINITY, f64::INFINITY]);
+    // The embedded paper default: leg_length = [0.30, 0.60].
+    assert_eq!(Params::paper().limits().leg_length, [0.30, 0.60]);
+    assert_eq!(Params::paper().limits_array(), rps3_model::PAPER_LIMITS);
+    // Given in JSON, same rules.
+    let json = Params::paper().get().to_json_string().replacen("0.3,", "0.7,", 1);
+    let errors = errors_of(&json, Format::Json);
+    assert!(errors.iter().any(|e| e.contains("limits.leg_length[2] = 0.6")), "{errors:#?}");
+}
+
+#[test]
+fn home_determinant_is_positive_and_known() {
+    // det JA at the home pose sets the branch; the paper robot's is about +1.80 m^2.
+    let ws = Params::paper().workspace().clone();
+    assert!((ws.det_ja_home - 1.7985).abs() < 1e-3, "{}", ws.det_ja_home);
+}
+
+#[test]
+fn workspace_messages_name_the_limit_and_values() {
+    let ws = *Params::paper().workspace();
+    let msg = |q: [f64; 3], l: [f64; 3], d: f64| ws.check(&q, &l, d).unwrap_err().to_string();
+    assert_eq!(
+        msg([0.516, 0.0, 0.0], [0.4, 0.027, 0.4], 1.8),
+        "leg 2 length 0.027 m is below limits.leg_length min 0.3 m"
+    );
+    assert_eq!(msg([0.516, 0.0, 0.0], [0.4, 0.4, 0.61], 1.8), "leg 3 length 0.61 m is above limits.leg_length max 0.6 m");
+    assert!(msg([0.516, 0.0, 0.0], [0.4, 0.4, 0.4], 0.05 * ws.det_ja_home * 0.6)
+        .starts_with("det JA / det JA(home) = 0.03"));
+    assert!(msg([0.516, 0.0, 0.0], [0.4, 0.4, 0.4], -0.2).contains("on another assembly branch"));
+    assert!(ws.check(&[0.516, 0.0, 0.0], &[0.4, 0.4, 0.4], f64::NAN).is_err());
+    assert!(ws.check(&[f64::NAN, 0.0, 0.0], &[0.4, 0.4, 0.4], 1.8).is_err());
+    assert!(ws.check(&[0.516, 0.0, 0.0], &[0.4, 0.4, 0.4], 1.8).is_ok());
+    assert!(ws.holds(&[0.516, 0.0, 0.0], &[0.4, 0.4, 0.4], 1.8));
+    assert!(!ws.holds(&[0.516, 0.0, 0.0], &[0.4, f64::NAN, 0.4], 1.8));
+    let ranged = Params::parse(
+        &PAPER_TOML.replacen("leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nz = [0.4, 0.6]\nbeta = [-0.1, 0.1]", 1),
+        Format::Toml,
+        "r.toml",
+    )
+    .unwrap();
+    let ws = *ranged.workspace();
+    let e = ws.check(&[0.3, 0.0, 0.0], &[0.4; 3], 1.8).unwrap_err().to_string();
+    assert_eq!(e, "z = 0.3 m is below limits.z min 0.4 m");
+    let e = ws.check(&[0.5, 0.2, 0.0], &[0.4; 3], 1.8).unwrap_err().to_string();
+    assert_eq!(e, "beta = 0.2 rad is above limits.beta max 0.1 rad");
+}
+
+#[test]
+fn a_singular_home_is_refused() {
+    // The paper robot's singular pose near z = 0.0615 m, by bisection on det JA.
+    let flat = Params::paper().to_array();
+    let det = |z: f64| rps3_model::home_pose(&flat, &[z, 0.0, 0.0]).det_ja;
+    let (mut lo, mut hi) = (0.05, 0.07);
+    assert!(det(lo).signum() != det(hi).signum());
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if det(mid).signum() == det(lo).signum() { lo = mid } else { hi = mid }
+    }
+    let text = PAPER_TOML.replacen("leg_length = [0.30, 0.60]", &format!("leg_length = [0.001, 0.60]\nhome = [{lo}, 0.0, 0.0]"), 1);
+    let errors = errors_of(&text, Format::Toml);
+    assert_eq!(errors.len(), 1, "{errors:#?}");
+    assert!(errors[0].contains(&format!("limits.home = [{lo}, 0, 0]")) && errors[0].contains("away from singular poses"), "{errors:?}");
+}
+
+#[test]
+fn limits_must_be_a_table() {
+    let text = format!("limits = 3\n{}", PAPER_TOML.split("\n[limits]").next().unwrap());
+    assert_eq!(errors_of(&text, Format::Toml), ["robot.toml: limits = 3: expected a table, found a number"]);
 }

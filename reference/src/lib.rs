@@ -30,7 +30,7 @@ use rps3_model::{
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
     check_finite(&s.to_array(), &STATE_NAMES)?;
     let c = Chain::evaluate(p, s, Loads::All);
-    c.check()?;
+    c.check(p, &s.q)?;
     let out = c.output();
     check_output(&out.to_array(), &INVERSE_OUT_NAMES)?;
     Ok(out)
@@ -49,7 +49,7 @@ pub fn mass_and_bias(
     check_finite(q, &STATE_NAMES[..3])?;
     check_finite(qd, &STATE_NAMES[3..6])?;
     let h_chain = Chain::evaluate(p, &State { q: *q, qd: *qd, qdd: [0.0; 3] }, Loads::All);
-    h_chain.check()?;
+    h_chain.check(p, q)?;
     let mut m = [[0.0; 3]; 3];
     for j in 0..3 {
         let mut qdd = [0.0; 3];
@@ -86,8 +86,9 @@ pub fn forward_dynamics(
 
 
 impl Chain {
-    /// The pose checks shared by all engines (`rps3_model::check_pose`).
-    pub fn check(&self) -> Result<(), EvalError> {
-        check_pose(self.det_ja, &self.leg_len)
+    /// The pose checks shared by all engines (`rps3_model::check_pose`): the workspace of
+    /// MODEL.md section 14 at the pose `q` this chain was evaluated at.
+    pub fn check(&self, p: &Params, q: &[f64; 3]) -> Result<(), EvalError> {
+        check_pose(p.workspace(), q, self.det_ja, &self.leg_len)
     }
 }

@@ -89,3 +89,20 @@ fn h2_fixture_states() {
         }
     }
 }
+
+/// det JA(home) comes from rps3-model's position-level kinematics (validation needs it);
+/// the reference's own chain must give the same value, on both robots.
+#[test]
+fn home_determinant_matches_the_chain() {
+    let h2 = rps3_model::Params::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../params/h2.toml")).unwrap();
+    for p in [rps3_model::Params::paper(), h2] {
+        let ws = p.workspace();
+        let home = rps3_model::State { q: ws.limits.home, ..Default::default() };
+        let c = rps3_reference::Chain::evaluate(&p, &home, rps3_reference::Loads::All);
+        assert!((c.det_ja - ws.det_ja_home).abs() <= 1e-12 * c.det_ja.abs(), "{} vs {}", c.det_ja, ws.det_ja_home);
+        let kin = rps3_model::home_pose(&p.to_array(), &home.q);
+        for i in 0..3 {
+            assert!((kin.leg_len[i] - c.leg_len[i]).abs() <= 1e-14, "leg {i}");
+        }
+    }
+}

@@ -185,6 +185,13 @@ fn smooth_trajectory_state() -> impl Strategy<Value = State> {
         })
 }
 
+/// Whether `s` lies inside `p`'s workspace (MODEL.md section 14). The sampling boxes reach
+/// past the paper robot's leg_length limits; states outside must be refused, and are skipped.
+fn inside(p: &Params, s: &State) -> bool {
+    let kin = rps3_model::home_pose(&p.to_array(), &s.q);
+    p.workspace().check(&s.q, &kin.leg_len, kin.det_ja).is_ok()
+}
+
 fn robots() -> [Params; 2] {
     [Params::paper(), Params::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../params/h2.toml")).unwrap()]
 }
@@ -195,6 +202,10 @@ proptest! {
     #[test]
     fn power_balance(s in smooth_trajectory_state()) {
         for p in robots() {
+            if !inside(&p, &s) {
+                prop_assert!(matches!(inverse_dynamics(&p, &s), Err(rps3_model::EvalError::Workspace(_))));
+                continue;
+            }
             let out = inverse_dynamics(&p, &s).unwrap();
             let actuator: f64 = (0..3).map(|i| out.force[i] * out.leg_rate[i]).sum();
             let (rate, scale) = energy_rate(&p, &s);
@@ -223,6 +234,10 @@ proptest! {
     #[test]
     fn forward_inverts_inverse(s in workspace_state()) {
         for p in robots() {
+            if !inside(&p, &s) {
+                prop_assert!(matches!(inverse_dynamics(&p, &s), Err(rps3_model::EvalError::Workspace(_))));
+                continue;
+            }
             let out = inverse_dynamics(&p, &s).unwrap();
             let fwd = forward_dynamics(&p, &s.q, &s.qd, &out.force).unwrap();
             let scale = s.qdd.iter().fold(1e-3f64, |m, v| m.max(v.abs()));

@@ -2,10 +2,10 @@
 //! dynamics in the parent module (same threading, same exact-error fallback).
 
 use rayon::prelude::*;
-use rps3_model::{ForwardOutput, Params, State, DET_JA_MIN, N_PARAMS};
+use rps3_model::{ForwardOutput, Params, State, Workspace, DET_JA_MIN};
 
 use super::{run_parallel, BatchError, Parallel, BLOCK_ROWS, LANES, PARALLEL_MIN_ROWS};
-use crate::{check_forward, flat_params, forward_flat};
+use crate::{check_forward, forward_flat, Flat};
 
 #[cfg(not(feature = "libm"))]
 rps3_codegen_macro::kernels!(math = std, kernels = [forward], lanes = 4);
@@ -44,7 +44,7 @@ pub fn forward_dynamics_batch_with(
             outputs: out.len(),
         });
     }
-    let flat = flat_params(p);
+    let flat = Flat::new(p);
     let block = |base: usize, (s, f): (&[State], &[[f64; 3]]), o: &mut [ForwardOutput]| {
         eval_block(&flat, base, s, f, o)
     };
@@ -64,7 +64,7 @@ pub fn forward_dynamics_batch_with(
 /// As the parent module's inverse `eval_block`: lane groups with one branch-free check, the
 /// scalar path for a failing group and the last partial group.
 fn eval_block(
-    p: &[f64; N_PARAMS],
+    p: &Flat,
     base: usize,
     states: &[State],
     forces: &[[f64; 3]],
@@ -86,8 +86,8 @@ fn eval_block(
                 f[k][l] = fl[k];
             }
         }
-        forward_kernel_x4(p, &q, &qd, &f, &mut o);
-        if all_pass(&q, &qd, &f, &o) {
+        forward_kernel_x4(&p.params, &q, &qd, &f, &mut o);
+        if all_pass(&p.workspace, &q, &qd, &f, &o) {
             for l in 0..LANES {
                 let v = |k: usize| o[k][l];
                 out[i0 + l] = ForwardOutput {
@@ -101,7 +101,7 @@ fn eval_block(
                 let i = i0 + l;
                 let s = &states[i];
                 out[i] =
-                    check_forward(&s.q, &s.qd, &forces[i], &o.map(|v| v[l])).map_err(|error| {
+                    check_forward(&p.workspace, &s.q, &s.qd, &forces[i], &o.map(|v| v[l])).map_err(|error| {
                         BatchError::Row {
                             index: base + i,
                             error,
@@ -121,10 +121,11 @@ fn eval_block(
 }
 
 /// Whether every lane passes the checks of the scalar API (finite inputs and outputs,
-/// positive legs, `|det JA| >= DET_JA_MIN`, `det M != 0`); a sufficient condition: a lane
-/// that fails it goes through the exact scalar checks.
+/// the workspace, positive legs, `|det JA| >= DET_JA_MIN`, `det M != 0`); a sufficient
+/// condition: a lane that fails it goes through the exact scalar checks.
 #[inline(always)]
 fn all_pass(
+    ws: &Workspace,
     q: &[[f64; LANES]; 3],
     qd: &[[f64; LANES]; 3],
     f: &[[f64; LANES]; 3],
@@ -140,6 +141,7 @@ fn all_pass(
     for l in 0..LANES {
         ok &= (o[15][l] > 0.0) & (o[16][l] > 0.0) & (o[17][l] > 0.0);
         ok &= (o[18][l].abs() >= DET_JA_MIN) & (o[19][l].abs() > 0.0);
+        ok &= ws.holds(&[q[0][l], q[1][l], q[2][l]], &[o[15][l], o[16][l], o[17][l]], o[18][l]);
     }
     ok
 }

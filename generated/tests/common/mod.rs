@@ -25,9 +25,21 @@ impl Rng {
     }
 }
 
-/// A state inside the workspace: z in [0.45, 0.58], |beta|, |gamma| <= 0.06 rad, random
+/// A state inside the workspace of `p` (MODEL.md section 14): poses drawn from z in
+/// [0.45, 0.58], |beta|, |gamma| <= 0.06 rad and kept when they pass `p`'s limits, random
 /// velocities and accelerations.
-pub fn random_state(r: &mut Rng) -> State {
+pub fn random_state(r: &mut Rng, p: &Params) -> State {
+    let flat = p.to_array();
+    loop {
+        let s = random_box_state(r);
+        let kin = rps3_model::home_pose(&flat, &s.q);
+        if p.workspace().check(&s.q, &kin.leg_len, kin.det_ja).is_ok() {
+            return s;
+        }
+    }
+}
+
+fn random_box_state(r: &mut Rng) -> State {
     State {
         q: [
             r.uniform(0.45, 0.58),
