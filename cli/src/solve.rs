@@ -166,7 +166,7 @@ fn read_chunks(mut source: Source, tx: std::sync::mpsc::SyncSender<Parsed>) {
 /// The middle stage: evaluates a chunk (the generated engine in one batch) and formats it.
 fn solve_chunk(engine: Engine, p: &Params, name: &str, rows: &[Row], want_plot: bool) -> Formatted {
     let origin = |row: &Row, e: EvalError| match row.origin {
-        Origin::Line(n) => format!("{name}:{n}: {e}"),
+        Origin::Line(n) => format!("{name}:{n}: t = {} s: {e}", row.t),
         Origin::PaperTime(t) => format!("paper trajectory at t = {t} s: {e}"),
     };
     let mut outputs = vec![InverseOutput::default(); rows.len()];

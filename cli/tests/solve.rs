@@ -93,7 +93,8 @@ fn plot_and_params_file() {
     assert_close(first_force(&csv), want.force[0], GENERATED_TOL, "h2 F1");
 }
 
-/// The paper robot's singular pose below the workspace (det JA changes sign near z = 0.061 m),
+/// The paper robot's singular pose below the workspace (det JA changes sign near z = 0.061 m;
+/// its legs are far below limits.leg_length, so the workspace check refuses it first),
 /// found by bisection on the reference chain.
 fn singular_state() -> State {
     let det = |z: f64| {
@@ -124,7 +125,7 @@ fn bad_trajectories() -> Vec<(&'static str, String, Vec<&'static str>)> {
         ("short row", format!("{TRAJ_HEADER}\n{row}\n0.1,0.5\n"), vec![":3: 2 cells, expected 10"]),
         ("NaN", format!("{TRAJ_HEADER}\n{}\n", row.replacen("0.03", "NaN", 1)), vec![":2: column 4 (gamma): NaN is not finite"]),
         ("infinity", format!("{TRAJ_HEADER}\n{}\n", row.replacen("0.516", "inf", 1)), vec![":2: column 2 (z): inf is not finite"]),
-        ("singular pose", format!("{TRAJ_HEADER}\n{row}\n{}\n", good(singular_state())), vec![":3: singular pose", "det JA"]),
+        ("singular pose", format!("{TRAJ_HEADER}\n{row}\n{}\n", good(singular_state())), vec![":3: t = 0 s: leg 1 length 0.08", "is below limits.leg_length min 0.3 m"]),
         ("duplicate column", format!("t,z,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd\n"), vec![":1: column 'z' appears twice"]),
     ]
 }
@@ -184,7 +185,7 @@ fn first_error_in_row_order_across_chunks() {
     let traj = write(dir.path(), "long.csv", &format!("{TRAJ_HEADER}\n{}\n", rows.join("\n")));
     let (ok, _, err) = rpsgen(&["solve", "--trajectory", &traj]);
     assert!(!ok);
-    assert!(err.contains("long.csv:6002: singular pose"), "{err}");
+    assert!(err.contains("long.csv:6002: t = 0 s: leg 1 length"), "{err}");
     rows[6_000] = format!("0.0,{good}");
     rows[2_000] = "0.0,oops,0,0,0,0,0,0,0,0".into(); // line 2002, before the pose of line 9002
     rows[9_000] = format!("0.0,{bad_pose}");
@@ -196,6 +197,25 @@ fn first_error_in_row_order_across_chunks() {
         rows[2_000] = format!("0.0,{good}");
         let traj = write(dir.path(), "long.csv", &format!("{TRAJ_HEADER}\n{}\n", rows.join("\n")));
         let (ok, _, err) = rpsgen(&["solve", "--engine", engine, "--trajectory", &traj]);
-        assert!(!ok && err.contains("long.csv:9002: singular pose"), "{engine}: {err}");
+        assert!(!ok && err.contains("long.csv:9002: t = 0 s: leg 1 length"), "{engine}: {err}");
+    }
+}
+
+/// A paper trajectory that leaves the robot's workspace (MODEL.md section 14) stops at the
+/// first refused row, names the time and the limit, and writes nothing.
+#[test]
+fn leaving_the_workspace_stops_the_run_and_names_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = rps3_model::PAPER_TOML.replacen("leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nbeta = [-0.02, 0.02]", 1);
+    let params = write(dir.path(), "tilt.toml", &text);
+    let output = dir.path().join("out.csv");
+    for engine in ["generated", "reference"] {
+        let (ok, stdout, err) = rpsgen(&["solve", "--paper", "--engine", engine, "--params", &params, "--output", output.to_str().unwrap()]);
+        assert!(!ok && stdout.is_empty(), "{engine}: accepted");
+        // beta = 0.03 sin t passes 0.02 first at t = asin(2/3) = 0.7297 s: the row t = 0.73.
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains("paper trajectory at t = 0.73 s: beta = 0.0200"), "{engine}: {err}");
+        assert!(err.contains("rad is above limits.beta max 0.02 rad"), "{engine}: {err}");
+        assert!(!output.exists(), "{engine}: wrote an output file");
     }
 }

@@ -4,7 +4,7 @@
 
 use std::ffi::CString;
 
-use rps3_model::{check_pose, Params, State};
+use rps3_model::{Params, State};
 
 use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
@@ -452,8 +452,8 @@ impl Instance {
                     tc + h
                 )
             })?;
-            check_pose(out.det_ja, &out.leg_len)
-                .map_err(|e| format!("{F}: at t = {} s: {e}", tc + h))?;
+            // model::inverse applied the workspace check (MODEL.md section 14) to this state.
+            let _ = out;
             self.data.x = x;
             self.data.input_derivs = [[0.0; 3]; 2];
         }

@@ -1848,3 +1848,20 @@ void rps3_kernel_forward(const double p[45], const double q[3], const double qd[
     out[18] = t381; /* detJA */
     out[19] = t1183; /* detM */
 }
+
+/* See rps3_kernels.h; the same tests, in the same order, as rps3_model::Workspace::check. */
+int rps3_kernel_workspace(const double limits[12], double det_ja_home, const double q[3],
+                          const double leg_len[3], double det_ja) {
+    int k;
+    for (k = 0; k < 3; k++) {
+        if (!(q[k] >= limits[2 + 2 * k])) return RPS3_KERNEL_WS_Z_MIN + 2 * k;
+        if (!(q[k] <= limits[3 + 2 * k])) return RPS3_KERNEL_WS_Z_MAX + 2 * k;
+    }
+    for (k = 0; k < 3; k++) {
+        if (!(leg_len[k] >= limits[0] && leg_len[k] <= limits[1])) return RPS3_KERNEL_WS_LEG1 + k;
+    }
+    if (!(det_ja / det_ja_home >= limits[11])) return RPS3_KERNEL_WS_DET_JA_RATIO;
+    if (!(leg_len[0] > 0.0 && leg_len[1] > 0.0 && leg_len[2] > 0.0 && fabs(det_ja) >= 1e-6))
+        return RPS3_KERNEL_WS_DET_JA_MIN;
+    return RPS3_KERNEL_WS_OK;
+}

@@ -2,8 +2,9 @@
 /* 3-RPS dynamics kernels (MODEL.md), branch-free straight-line C99.
  * Standalone: needs only <math.h>; no heap, no globals; the caller owns all arrays.
  * Parameters are runtime inputs in the flat layout of rps3_model::PARAM_NAMES.
- * The kernels do not check their inputs: the caller checks finiteness, leg
- * lengths > 0 and |detJA| >= 1e-6 (and detM != 0) on the outputs.
+ * The kernels do not check their inputs: the caller checks finiteness of the inputs
+ * and outputs, the workspace (rps3_kernel_workspace, MODEL.md section 14; it also
+ * implies leg lengths > 0 and |detJA| >= 1e-6 for valid limits) and detM != 0.
  * Parameters not read: the axial inertias (a leg's angular velocity is orthogonal
  * to its axis, so they drop out of F exactly), and leg[3].base[2], leg[3].platform[2],
  * leg[3].platform[3], which the geometry requirement of MODEL.md section 1 makes equal
@@ -182,6 +183,42 @@ void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]);
 #define RPS3_KERNEL_FORWARD_FORCE_LEN 3
 #define RPS3_KERNEL_FORWARD_OUT_LEN 20
 void rps3_kernel_forward(const double p[45], const double q[3], const double qd[3], const double force[3], double out[20]);
+
+/* The workspace check of MODEL.md section 14, to run on every evaluated state.
+ * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
+ *   limits[0] = limits.leg_length[1]
+ *   limits[1] = limits.leg_length[2]
+ *   limits[2] = limits.z[1]
+ *   limits[3] = limits.z[2]
+ *   limits[4] = limits.beta[1]
+ *   limits[5] = limits.beta[2]
+ *   limits[6] = limits.gamma[1]
+ *   limits[7] = limits.gamma[2]
+ *   limits[8] = limits.home[1]
+ *   limits[9] = limits.home[2]
+ *   limits[10] = limits.home[3]
+ *   limits[11] = limits.det_ja_ratio
+ *   (an unbounded coordinate range is [-INFINITY, INFINITY]).
+ * det_ja_home: det JA at limits.home, e.g. out[16] of rps3_kernel_inverse at the home
+ *   state at rest (det JA depends on the pose only); compute it once per parameter set.
+ * q[3]: z, beta, gamma of the state; leg_len[3], det_ja: the kernel's outputs
+ *   (inverse: out[3..5], out[16]; forward: out[15..17], out[18]).
+ * Returns RPS3_KERNEL_WS_OK (0) inside the workspace, else the first violated limit,
+ * tested in this order (a NaN fails every test): */
+#define RPS3_KERNEL_WS_OK 0
+#define RPS3_KERNEL_WS_Z_MIN 1 /* z below limits.z min */
+#define RPS3_KERNEL_WS_Z_MAX 2 /* z above limits.z max */
+#define RPS3_KERNEL_WS_BETA_MIN 3 /* beta below limits.beta min */
+#define RPS3_KERNEL_WS_BETA_MAX 4 /* beta above limits.beta max */
+#define RPS3_KERNEL_WS_GAMMA_MIN 5 /* gamma below limits.gamma min */
+#define RPS3_KERNEL_WS_GAMMA_MAX 6 /* gamma above limits.gamma max */
+#define RPS3_KERNEL_WS_LEG1 7 /* leg 1 length outside limits.leg_length */
+#define RPS3_KERNEL_WS_LEG2 8 /* leg 2 length outside limits.leg_length */
+#define RPS3_KERNEL_WS_LEG3 9 /* leg 3 length outside limits.leg_length */
+#define RPS3_KERNEL_WS_DET_JA_RATIO 10 /* det JA / det JA(home) below limits.det_ja_ratio */
+#define RPS3_KERNEL_WS_DET_JA_MIN 11 /* |det JA| below 1e-6 m^2 or a leg length <= 0 (only with invalid limits) */
+int rps3_kernel_workspace(const double limits[12], double det_ja_home, const double q[3],
+                          const double leg_len[3], double det_ja);
 
 #ifdef __cplusplus
 }

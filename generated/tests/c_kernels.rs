@@ -328,3 +328,72 @@ fn c_h2_fixtures() {
         }
     }
 }
+
+/// The code `rps3_kernel_workspace` must return for an engine's verdict (its header lists
+/// the codes in the order of `rps3_model::Workspace::check`).
+fn workspace_code(r: &Result<rps3_model::InverseOutput, rps3_model::EvalError>) -> f64 {
+    use rps3_model::{Bound, EvalError, Limit};
+    match r {
+        Ok(_) => 0.0,
+        Err(EvalError::Workspace(w)) => {
+            let max = (w.bound == Bound::Max) as usize;
+            (match w.limit {
+                Limit::Z => 1 + max,
+                Limit::Beta => 3 + max,
+                Limit::Gamma => 5 + max,
+                Limit::LegLength { leg } => 6 + leg,
+                Limit::DetJaRatio => 10,
+            }) as f64
+        }
+        Err(EvalError::Singular { .. } | EvalError::LegLength { .. }) => 11.0,
+        Err(e) => panic!("not a pose verdict: {e}"),
+    }
+}
+
+/// The C workspace check gives the verdict of rps3_model's on a scan through the paper
+/// robot's singular pose down to z = 0, tilts past the limits, and random states of robots
+/// with coordinate ranges.
+#[test]
+fn c_workspace_check_agrees_with_rps3_model() {
+    let ranged_text = rps3_model::PAPER_TOML.replacen(
+        "leg_length = [0.30, 0.60]",
+        "leg_length = [0.30, 0.60]\nz = [0.45, 0.58]\nbeta = [-0.05, 0.04]\ngamma = [-0.045, 0.05]\ndet_ja_ratio = 0.9",
+        1,
+    );
+    let ranged = Params::parse(&ranged_text, rps3_model::Format::Toml, "ranged.toml").unwrap();
+    let mut cases: Vec<(Params, State)> = Vec::new();
+    for k in 0..=6_200 {
+        let z = 0.62 - 1e-4 * k as f64;
+        cases.push((Params::paper(), State { q: [z, 0.0, 0.0], ..State::default() }));
+    }
+    for k in 0..=400 {
+        let a = -0.4 + 2e-3 * k as f64;
+        cases.push((Params::paper(), State { q: [0.516, a, 0.0], ..State::default() }));
+        cases.push((Params::paper(), State { q: [0.516, 0.0, a], ..State::default() }));
+    }
+    let mut r = Rng::new(21);
+    for _ in 0..4_000 {
+        let q = [r.uniform(0.4, 0.62), r.uniform(-0.08, 0.08), r.uniform(-0.08, 0.08)];
+        cases.push((ranged.clone(), State { q, qd: [0.1, -0.2, 0.1], qdd: [0.3, 0.1, -0.2] }));
+    }
+    cases.push((Params::paper(), State { q: [f64::NAN, 0.0, 0.0], ..State::default() }));
+    let input: String = cases
+        .iter()
+        .map(|(p, s)| fmt_line('W', &[&p.to_array(), &p.limits_array(), &s.to_array()]))
+        .collect();
+    let outs = run_driver(&input);
+    let mut seen = [0usize; 12];
+    for ((p, s), c) in cases.iter().zip(&outs) {
+        let want = if s.q[0].is_nan() {
+            1.0
+        } else {
+            workspace_code(&rps3_generated::inverse_dynamics(p, s))
+        };
+        assert_eq!(c[0], want, "state {:?}", s.q);
+        seen[want as usize] += 1;
+    }
+    // Every verdict but the safety net (unreachable with valid limits) occurs.
+    for (code, n) in seen.iter().enumerate().take(11) {
+        assert!(*n > 0, "verdict {code} never tested: {seen:?}");
+    }
+}

@@ -37,9 +37,21 @@ pub fn golden_dir() -> PathBuf {
     crate::repo_root().join("tests").join("golden")
 }
 
-/// The sampling box of the random states: the workspace of MODEL.md (poses), with
-/// velocities and accelerations of the size the paper trajectory reaches and more.
-pub fn random_state(rng: &mut SplitMix64) -> State {
+/// A random state inside `p`'s workspace (MODEL.md section 14): poses drawn from the box
+/// z in [0.45, 0.58] m, |beta|, |gamma| <= 0.06 rad and kept only when they pass the limits,
+/// with velocities and accelerations of the size the paper trajectory reaches and more.
+pub fn random_state(rng: &mut SplitMix64, p: &Params) -> State {
+    let flat = p.to_array();
+    loop {
+        let s = random_box_state(rng);
+        let kin = rps3_model::home_pose(&flat, &s.q);
+        if p.workspace().check(&s.q, &kin.leg_len, kin.det_ja).is_ok() {
+            return s;
+        }
+    }
+}
+
+fn random_box_state(rng: &mut SplitMix64) -> State {
     State {
         q: [
             rng.uniform(0.45, 0.58),
@@ -123,7 +135,7 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
         let mut rng = SplitMix64::new(seed);
         let mut text = format!("i,{},{}\n", STATE_NAMES.join(","), OUTPUT_COLUMNS.join(","));
         for i in 0..RANDOM_STATES {
-            let s = random_state(&mut rng);
+            let s = random_state(&mut rng, &p);
             let out = solve(&p, &s, || format!("{name} state {i}"))?;
             push_row(
                 &mut text,

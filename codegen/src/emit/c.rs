@@ -44,11 +44,15 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
     )?;
     writeln!(
         out,
-        " * The kernels do not check their inputs: the caller checks finiteness, leg"
+        " * The kernels do not check their inputs: the caller checks finiteness of the inputs"
     )?;
     writeln!(
         out,
-        " * lengths > 0 and |detJA| >= 1e-6 (and detM != 0) on the outputs."
+        " * and outputs, the workspace (rps3_kernel_workspace, MODEL.md section 14; it also"
+    )?;
+    writeln!(
+        out,
+        " * implies leg lengths > 0 and |detJA| >= 1e-6 for valid limits) and detM != 0."
     )?;
     writeln!(
         out,
@@ -101,10 +105,69 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         writeln!(out, "{};", signature(k))?;
     }
     writeln!(out)?;
+    write_workspace_decl(out)?;
+    writeln!(out)?;
     writeln!(out, "#ifdef __cplusplus")?;
     writeln!(out, "}}")?;
     writeln!(out, "#endif")?;
     writeln!(out, "#endif /* RPS3_KERNELS_H */")
+}
+
+/// The verdicts of `rps3_kernel_workspace`, in the order `rps3_model::Workspace::check`
+/// tests them: (macro suffix, value, what it names).
+const WORKSPACE_CODES: [(&str, &str); 11] = [
+    ("Z_MIN", "z below limits.z min"),
+    ("Z_MAX", "z above limits.z max"),
+    ("BETA_MIN", "beta below limits.beta min"),
+    ("BETA_MAX", "beta above limits.beta max"),
+    ("GAMMA_MIN", "gamma below limits.gamma min"),
+    ("GAMMA_MAX", "gamma above limits.gamma max"),
+    ("LEG1", "leg 1 length outside limits.leg_length"),
+    ("LEG2", "leg 2 length outside limits.leg_length"),
+    ("LEG3", "leg 3 length outside limits.leg_length"),
+    ("DET_JA_RATIO", "det JA / det JA(home) below limits.det_ja_ratio"),
+    ("DET_JA_MIN", "|det JA| below 1e-6 m^2 or a leg length <= 0 (only with invalid limits)"),
+];
+
+fn write_workspace_decl(out: &mut dyn Write) -> fmt::Result {
+    writeln!(out, "/* The workspace check of MODEL.md section 14, to run on every evaluated state.")?;
+    writeln!(out, " * limits[{}] (in), the flat layout of rps3_model::LIMIT_NAMES:", rps3_model::N_LIMITS)?;
+    for (n, name) in rps3_model::LIMIT_NAMES.iter().enumerate() {
+        writeln!(out, " *   limits[{n}] = {name}")?;
+    }
+    writeln!(out, " *   (an unbounded coordinate range is [-INFINITY, INFINITY]).")?;
+    writeln!(out, " * det_ja_home: det JA at limits.home, e.g. out[16] of rps3_kernel_inverse at the home")?;
+    writeln!(out, " *   state at rest (det JA depends on the pose only); compute it once per parameter set.")?;
+    writeln!(out, " * q[3]: z, beta, gamma of the state; leg_len[3], det_ja: the kernel's outputs")?;
+    writeln!(out, " *   (inverse: out[3..5], out[16]; forward: out[15..17], out[18]).")?;
+    writeln!(out, " * Returns RPS3_KERNEL_WS_OK (0) inside the workspace, else the first violated limit,")?;
+    writeln!(out, " * tested in this order (a NaN fails every test): */")?;
+    writeln!(out, "#define RPS3_KERNEL_WS_OK 0")?;
+    for (k, (name, what)) in WORKSPACE_CODES.iter().enumerate() {
+        writeln!(out, "#define RPS3_KERNEL_WS_{name} {} /* {what} */", k + 1)?;
+    }
+    writeln!(out, "int rps3_kernel_workspace(const double limits[{}], double det_ja_home, const double q[3],", rps3_model::N_LIMITS)?;
+    writeln!(out, "                          const double leg_len[3], double det_ja);")
+}
+
+fn write_workspace_def(out: &mut dyn Write) -> fmt::Result {
+    writeln!(out)?;
+    writeln!(out, "/* See rps3_kernels.h; the same tests, in the same order, as rps3_model::Workspace::check. */")?;
+    writeln!(out, "int rps3_kernel_workspace(const double limits[{}], double det_ja_home, const double q[3],", rps3_model::N_LIMITS)?;
+    writeln!(out, "                          const double leg_len[3], double det_ja) {{")?;
+    writeln!(out, "    int k;")?;
+    writeln!(out, "    for (k = 0; k < 3; k++) {{")?;
+    writeln!(out, "        if (!(q[k] >= limits[2 + 2 * k])) return RPS3_KERNEL_WS_Z_MIN + 2 * k;")?;
+    writeln!(out, "        if (!(q[k] <= limits[3 + 2 * k])) return RPS3_KERNEL_WS_Z_MAX + 2 * k;")?;
+    writeln!(out, "    }}")?;
+    writeln!(out, "    for (k = 0; k < 3; k++) {{")?;
+    writeln!(out, "        if (!(leg_len[k] >= limits[0] && leg_len[k] <= limits[1])) return RPS3_KERNEL_WS_LEG1 + k;")?;
+    writeln!(out, "    }}")?;
+    writeln!(out, "    if (!(det_ja / det_ja_home >= limits[11])) return RPS3_KERNEL_WS_DET_JA_RATIO;")?;
+    writeln!(out, "    if (!(leg_len[0] > 0.0 && leg_len[1] > 0.0 && leg_len[2] > 0.0 && fabs(det_ja) >= {:?}))", rps3_model::DET_JA_MIN)?;
+    writeln!(out, "        return RPS3_KERNEL_WS_DET_JA_MIN;")?;
+    writeln!(out, "    return RPS3_KERNEL_WS_OK;")?;
+    writeln!(out, "}}")
 }
 
 /// The source file: one function per kernel, one `const double` per statement.
@@ -129,5 +192,5 @@ pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         write_body(k, &syn, out, &|a, i, v| format!("{a}[{i}] = {v};"))?;
         writeln!(out, "}}")?;
     }
-    Ok(())
+    write_workspace_def(out)
 }

@@ -1,7 +1,9 @@
 /* Test driver for the committed C kernels: reads one evaluation per line from stdin and
  * prints the outputs with 17 significant digits (exact round trip).
  *   I p[45] s[9]                      -> 17 values of rps3_kernel_inverse
- *   F p[45] q[3] qd[3] force[3]       -> 20 values of rps3_kernel_forward */
+ *   F p[45] q[3] qd[3] force[3]       -> 20 values of rps3_kernel_forward
+ *   W p[45] limits[12] s[9]           -> the verdict of rps3_kernel_workspace on the inverse
+ *                                        kernel's outputs, det JA(home) from the same kernel */
 #include <stdio.h>
 #include <stdlib.h>
 #include "rps3_kernels.h"
@@ -26,7 +28,7 @@ static void print_n(const double *v, int n) {
 
 int main(void) {
     char kind[2];
-    double p[45], a[9], out[20];
+    double p[45], a[9], out[20], limits[12], home[9] = {0}, at_home[17];
     while (scanf("%1s", kind) == 1) {
         if (!read_n(p, 45)) {
             return 2;
@@ -43,6 +45,16 @@ int main(void) {
             }
             rps3_kernel_forward(p, a, a + 3, a + 6, out);
             print_n(out, 20);
+        } else if (kind[0] == 'W') {
+            if (!read_n(limits, 12) || !read_n(a, 9)) {
+                return 2;
+            }
+            home[0] = limits[8];
+            home[1] = limits[9];
+            home[2] = limits[10];
+            rps3_kernel_inverse(p, home, at_home);
+            rps3_kernel_inverse(p, a, out);
+            printf("%d\n", rps3_kernel_workspace(limits, at_home[16], a, out + 3, out[16]));
         } else {
             return 3;
         }
