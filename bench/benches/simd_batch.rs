@@ -54,7 +54,7 @@ fn throughput(c: &mut Criterion) {
 #[allow(non_snake_case)] // N reads as the batch size in the rows below
 fn throughput_n(c: &mut Criterion, N: usize) {
     let p = Params::paper();
-    let pa = p.to_array();
+    let pa = rps3_generated::Flat::new(&p);
     let states = batch_states(N);
     let flat: Vec<f64> = states.iter().flat_map(|s| s.to_array()).collect();
     let rows: Vec<[f64; 9]> = states.iter().map(|s| s.to_array()).collect();
