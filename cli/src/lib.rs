@@ -2,6 +2,8 @@
 
 pub mod atomic;
 pub mod emit;
+pub mod motion;
 pub mod plot;
 pub mod solve;
+pub mod spline;
 pub mod trajectory;
