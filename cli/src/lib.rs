@@ -1,6 +1,5 @@
 //! The library behind the `rpsgen` command (also used by the fuzz targets and tests).
 
-pub mod atomic;
 pub mod emit;
 pub mod motion;
 pub mod plot;

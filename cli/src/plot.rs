@@ -64,9 +64,5 @@ fn draw<DB: DrawingBackend>(
 
 /// Writes the SVG atomically.
 pub fn write(path: &Path, svg: &str) -> Result<(), String> {
-    use std::io::Write;
-    let fail = |e: std::io::Error| format!("{}: cannot write the plot: {e}", path.display());
-    let mut f = crate::atomic::AtomicFile::create(path).map_err(fail)?;
-    f.write_all(svg.as_bytes()).map_err(fail)?;
-    f.commit().map_err(fail)
+    rps3_atomic::write(path, svg).map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use rps3_model::{EvalError, InverseOutput, Params, State};
 
-use crate::atomic::AtomicFile;
+use rps3_atomic::AtomicFile;
 use rayon::prelude::*;
 use rps3_generated::batch::{BatchError, Parallel};
 

@@ -3,7 +3,6 @@
 //! sees a half-written file.
 
 use std::fs;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::emit::{c, rust};
@@ -48,39 +47,9 @@ pub fn render(target: Target, kernels: &[Kernel], dir: &str) -> Vec<(&'static st
     files
 }
 
-/// Writes `contents` to `path` atomically.
+/// Writes `contents` to `path` atomically (`rps3_atomic`).
 pub fn write_atomic(path: &Path, contents: &str) -> Result<(), String> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| format!("{}: not a file path", path.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        file_name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f =
-            fs::File::create(&tmp).map_err(|e| format!("{}: cannot create: {e}", tmp.display()))?;
-        f.write_all(contents.as_bytes())
-            .map_err(|e| format!("{}: cannot write: {e}", tmp.display()))?;
-        f.sync_all()
-            .map_err(|e| format!("{}: cannot sync: {e}", tmp.display()))?;
-        fs::rename(&tmp, path).map_err(|e| {
-            format!(
-                "{}: cannot rename to {}: {e}",
-                tmp.display(),
-                path.display()
-            )
-        })
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
+    rps3_atomic::write(path, contents).map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 
 /// Emits `target` into `dir` (created if missing); returns the paths written.

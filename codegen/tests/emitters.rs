@@ -82,7 +82,10 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
                 .all(|l| *l == "#include <math.h>" || *l == "#include \"rps3_kernels.h\""),
             "{includes:?}"
         );
-        let words = idents(&strip_comments(text));
+        // The kernels are branch-free; the workspace check after them (the last function,
+        // not a kernel) compares and returns early by design.
+        let kernels_only = text.split("int rps3_kernel_workspace(").next().unwrap();
+        let words = idents(&strip_comments(kernels_only));
         for banned in [
             "malloc", "free", "static", "for", "if", "while", "goto", "printf",
         ] {
@@ -93,9 +96,10 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
         }
     }
     // Every exported symbol is prefixed.
-    for line in src.lines().filter(|l| l.starts_with("void ")) {
-        assert!(line.starts_with("void rps3_kernel_"), "{line}");
+    for line in src.lines().filter(|l| l.starts_with("void ") || l.starts_with("int ")) {
+        assert!(line.starts_with("void rps3_kernel_") || line.starts_with("int rps3_kernel_"), "{line}");
     }
+    assert!(src.contains("int rps3_kernel_workspace(const double limits[12]"));
     // Constants: one declaration per distinct value per kernel, and the printed text parses
     // back to the very same f64.
     for (k, body) in kernels.iter().zip(src.split("\nvoid ").skip(1)) {

@@ -162,9 +162,7 @@ pub fn write_golden(dir: &Path) -> io::Result<()> {
     let files = golden_files()?;
     std::fs::create_dir_all(dir)?;
     for (name, text) in files {
-        let tmp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, text)?;
-        std::fs::rename(&tmp, dir.join(name))?;
+        rps3_atomic::write(&dir.join(name), text)?;
     }
     Ok(())
 }

@@ -88,27 +88,14 @@ fn dist(out: &Path, params: Option<&Path>) -> Result<()> {
     Ok(())
 }
 
-/// Fills a sibling temporary folder with `fill` and renames it over `out` only when `fill`
-/// succeeded: a failed or interrupted build leaves the previous `out` as it was.
+/// Fills a sibling temporary folder with `fill` and swaps it in for `out` only when `fill`
+/// succeeded (`rps3_atomic::write_folder`: the previous folder is kept until the new one is in
+/// place, and put back if the swap fails).
 fn write_folder_atomically(out: &Path, fill: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
-    let name = out.file_name().ok_or(format!("{}: not a folder name", out.display()))?;
-    let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-    let staging = parent.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    let _ = std::fs::remove_dir_all(&staging);
-    std::fs::create_dir_all(&staging).map_err(|e| format!("{}: {e}", staging.display()))?;
-    if let Err(e) = fill(&staging) {
-        let _ = std::fs::remove_dir_all(&staging);
-        return Err(e);
-    }
-    // Swap the finished folder in; the old one is removed only after the new one is in place.
-    let old = parent.join(format!(".{}.old{}", name.to_string_lossy(), std::process::id()));
-    if out.exists() {
-        std::fs::rename(out, &old).map_err(|e| format!("{}: {e}", out.display()))?;
-    }
-    std::fs::rename(&staging, out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let _ = std::fs::remove_dir_all(&old);
-    Ok(())
+    rps3_atomic::write_folder(out, fill).map_err(|e| match e {
+        rps3_atomic::FolderError::Fill(e) => e,
+        rps3_atomic::FolderError::Io(e) => format!("{}: {e}", out.display()),
+    })
 }
 
 /// The layout of the distribution folder (documented in README.md):
@@ -162,7 +149,7 @@ fn write(path: &Path, text: &str) -> Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
+    rps3_atomic::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Regenerates tests/golden/ from the reference solver.
