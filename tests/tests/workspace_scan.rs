@@ -56,7 +56,10 @@ fn scan(p: &Params, states: impl Iterator<Item = State>) -> (usize, usize, f64) 
                 refused += 1;
                 let Err(EvalError::Workspace(w)) = reference else { panic!("{:?}: reference {reference:?}", s.q) };
                 assert_eq!(w.limit, limit, "{:?}: {w}", s.q);
-                assert_eq!(generated, Err(EvalError::Workspace(w)), "{:?}", s.q);
+                // The same limit and bound; the values differ in the last bits (two derivations).
+                let Err(EvalError::Workspace(g)) = generated else { panic!("{:?}: generated {generated:?}", s.q) };
+                assert_eq!((g.limit, g.bound, g.bound_value), (w.limit, w.bound, w.bound_value), "{:?}", s.q);
+                assert!((g.value - w.value).abs() <= 1e-9 * w.value.abs().max(1e-3), "{:?}: {g} vs {w}", s.q);
                 assert!(matches!(forward, Err(EvalError::Workspace(f)) if f.limit == limit), "{:?}: {forward:?}", s.q);
                 let key = if matches!(limit, Limit::DetJaRatio) { "limits.det_ja_ratio" } else { "limits.leg_length" };
                 assert!(w.to_string().contains(key), "{w}");
@@ -89,6 +92,7 @@ fn paper_robot_scan_down_through_the_singularity_to_zero() {
     let coarse = (0..=6_200).map(|k| moving([0.62 - 1e-4 * k as f64, 0.0, 0.0]));
     let fine = (0..=2_000).map(|k| moving([z_star - 1e-6 + 1e-9 * k as f64, 0.0, 0.0]));
     let (accepted, refused, _) = scan(&p, coarse.chain(fine));
+    println!("z scan: {accepted} accepted, {refused} refused");
     // Leg 1 passes 0.30 m near z = 0.38 m and 0.60 m near z = 0.68 m (MODEL.md section 14's
     // range holds the paper trajectory's 0.368 to 0.507 m).
     assert!(accepted > 1_000 && refused > 5_000, "accepted {accepted}, refused {refused}");
@@ -98,6 +102,7 @@ fn paper_robot_scan_down_through_the_singularity_to_zero() {
         [moving([0.516, a, 0.0]), moving([0.516, 0.0, a])]
     });
     let (accepted, refused, _) = scan(&p, tilts);
+    println!("tilt scan: {accepted} accepted, {refused} refused");
     assert!(accepted > 50 && refused > 50, "accepted {accepted}, refused {refused}");
 }
 
@@ -115,6 +120,7 @@ fn det_ja_ratio_refuses_the_singular_pose_and_the_other_branch() {
     assert!(accepted >= 2 && refused >= 30, "accepted {accepted}, refused {refused}");
     let home = rps3_reference::inverse_dynamics(&p, &State { q: p.limits().home, ..State::default() }).unwrap();
     let home_force = home.force.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+    println!("ratio walk: {accepted} accepted, {refused} refused, largest accepted force {largest:.1} N, home {home_force:.1} N");
     // Forces grow like 1/det JA: a ratio of 0.05 bounds them near 20x (the bias terms differ).
     assert!(largest < 40.0 * home_force, "largest accepted force {largest:e} N, home {home_force:e} N");
 }
