@@ -49,7 +49,9 @@ import numpy as np
 # Parameters
 # --------------------------------------------------------------------------------------------
 
-_TOP_KEYS = {"gravity", "platform", "cylinder", "piston", "leg"}
+# `limits` (MODEL.md section 14) says where rpsgen accepts a state; the multibody model itself
+# does not need it, so it is accepted and not read.
+_TOP_KEYS = {"gravity", "platform", "cylinder", "piston", "leg", "limits"}
 _PLATFORM_KEYS = {"mass", "inertia", "external_force", "external_torque"}
 _CYLINDER_KEYS = {"mass", "com_from_base", "inertia_transverse", "inertia_axial"}
 _PISTON_KEYS = {"mass", "com_from_tip", "inertia_transverse", "inertia_axial"}
