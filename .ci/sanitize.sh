@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI sanitizer stage (issue 6, section 3): the C harness of tests/c under AddressSanitizer +
+# CI sanitizer stage: the C harness of tests/c under AddressSanitizer +
 # UndefinedBehaviorSanitizer, then under valgrind memcheck, and the FMU's C ABI tests
 # (fmu/tests/abi.rs, which load the FMU shared library like an importer) under valgrind.
 #

@@ -1,4 +1,4 @@
-//! Batch throughput (issue 7 section 3: at least 4x the scalar kernel's single-thread rate):
+//! Batch throughput (target: at least 4x the scalar kernel's single-thread rate):
 //! time per state of a whole batch of paper-trajectory states, through
 //!
 //! - `scalar_kernel`: a loop over the raw generated Rust kernel, one state at a time;

@@ -1,4 +1,4 @@
-//! Batch throughput of `rps3_generated::batch` (issue 7 section 3: at least 4x the scalar
+//! Batch throughput of `rps3_generated::batch` (target: at least 4x the scalar
 //! kernel's single-thread rate), side by side on one batch of paper-trajectory states:
 //!
 //! - `scalar_kernel`: a loop over the raw scalar kernel, one state at a time (the base rate);

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use rps3_model::{Params, State, N_INVERSE_OUT};
 
-/// The agreement required of every row (issue 7: "check the peer's numbers match ours (1e-10)").
+/// The agreement required of every row: the peer's numbers must match ours to 1e-10.
 pub const REL_TOL: f64 = 1e-10;
 
 /// Number of outputs of the forward kernels: qdd, M (row-major), h, leg lengths, det JA, det M.

@@ -19,7 +19,7 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 
 const TRAJ_HEADER: &str = "t,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd";
 
-/// Relative agreement of the generated kernels with the reference (issue 3).
+/// Relative agreement of the generated kernels with the reference.
 const GENERATED_TOL: f64 = 1e-10;
 
 fn assert_close(got: f64, want: f64, tol: f64, what: &str) {

@@ -1,5 +1,5 @@
 /* kernel_harness.c: the standalone generated C kernel (generated/c/rps3_kernels.c, no Rust)
- * against the golden files, from C (issue 4, tests/c/README.md).
+ * against the golden files, from C (tests/c/README.md).
  *
  * Usage: kernel_harness ROOT
  *   ROOT  the repository root (reads the CSV files of ROOT/tests/golden)

@@ -1,6 +1,6 @@
 """The 3-RPS robot as a MuJoCo model, and an inverse-dynamics solver built on it.
 
-This is the independent cross-check of rpsgen (issue 8): nothing here calls rpsgen code or
+This is the independent cross-check of rpsgen: nothing here calls rpsgen code or
 uses its formulas beyond the closed-form position kinematics of MODEL.md section 2, which
 define what the generalised coordinates q = (z, beta, gamma) mean.
 

@@ -1,4 +1,4 @@
-"""rpsgen against MuJoCo, an independent multibody engine (issue 8).
+"""rpsgen against MuJoCo, an independent multibody engine.
 
 The MuJoCo model and the 12x12 solve for actuator and spherical-joint forces are in
 rps3_mujoco.py. These tests check, in this order:
@@ -31,7 +31,7 @@ H2_PARAMS = REPO / "tests" / "fixtures" / "h2.toml"
 H2_STATES = REPO / "tests" / "fixtures" / "h2_states.csv"
 H2_EXPECTED = REPO / "tests" / "fixtures" / "h2_expected.csv"
 
-#: Relative agreement required between rpsgen and MuJoCo (issue 8), per state:
+#: Relative agreement required between rpsgen and MuJoCo, per state:
 #: max_i |dF_i| / max_i |F_i|.
 FORCE_RTOL = 1e-9
 #: Leg lengths, rates and x, y are pure kinematics; both sides evaluate closed forms.

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-/// The strict flags of issue 4: every C file of the project compiles cleanly with them.
+/// The strict flags: every C file of the project compiles cleanly with them.
 pub const STRICT_C_FLAGS: [&str; 5] = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"];
 
 /// Where the release build of rps3-ffi put its artefacts.
