@@ -3,7 +3,7 @@
 use std::io::{self, Write};
 use std::path::PathBuf;
 
-use rps3_model::{EvalError, InverseOutput, Params, State};
+use rps3_model::{EvalError, Group, InverseOutput, Params, State};
 
 use rps3_atomic::AtomicFile;
 use rayon::prelude::*;
@@ -14,7 +14,8 @@ use crate::spline::Derive;
 use crate::trajectory::{CsvFormat, Origin, Row, Source};
 
 /// The output header; the first 13 columns are fixed by the CLI contract.
-pub const HEADER: &str = "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd";
+/// The output groups `solve` writes (the registry's `motion` group).
+pub const GROUPS: [Group; 1] = [Group::Motion];
 
 #[derive(clap::Args, Debug)]
 #[command(group(clap::ArgGroup::new("source").required(true).args(["trajectory", "paper", "motion"])))]
@@ -121,7 +122,8 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
     let want_plot = args.plot.is_some();
     let mut plot = Vec::new();
 
-    sink.write_all(HEADER.as_bytes()).and_then(|_| sink.write_all(b"\n")).map_err(write_err)?;
+    let header = rps3_model::csv_header(&GROUPS);
+    sink.write_all(header.as_bytes()).and_then(|_| sink.write_all(b"\n")).map_err(write_err)?;
     std::thread::scope(|scope| -> Result<(), String> {
         let (parsed_tx, parsed_rx) = std::sync::mpsc::sync_channel::<Parsed>(2);
         let (formatted_tx, formatted_rx) = std::sync::mpsc::sync_channel::<Formatted>(2);
@@ -260,18 +262,14 @@ fn solve_chunk(engine: Engine, p: &Params, name: &str, rows: &[Row], want_plot: 
 }
 
 /// One CSV row, floats in the shortest form that round-trips exactly.
+/// One CSV row: `t`, then the registry's outputs of [`GROUPS`] in registry order.
 fn format_row(line: &mut Vec<u8>, t: f64, o: &InverseOutput) {
     let mut buf = zmij::Buffer::new();
-    let values = [
-        t, o.force[0], o.force[1], o.force[2], o.leg_len[0], o.leg_len[1], o.leg_len[2],
-        o.leg_rate[0], o.leg_rate[1], o.leg_rate[2], o.x, o.y, o.det_ja, o.leg_acc[0],
-        o.leg_acc[1], o.leg_acc[2], o.xd, o.yd,
-    ];
-    for (i, v) in values.iter().enumerate() {
-        if i > 0 {
-            line.push(b',');
-        }
-        line.extend_from_slice(buf.format(*v).as_bytes());
+    let values = o.to_array();
+    line.extend_from_slice(buf.format(t).as_bytes());
+    for def in rps3_model::outputs_of(&GROUPS) {
+        line.push(b',');
+        line.extend_from_slice(buf.format(def.of(&values)).as_bytes());
     }
     line.push(b'\n');
 }

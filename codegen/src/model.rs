@@ -28,61 +28,54 @@ use crate::diff::{differentiate, substitute, Partial, TimeDerivative};
 use crate::kernel::{Input, Kernel, Output};
 use crate::matrix::{self as mx, Mat3, Mat6x3, Vec3};
 
-/// The flat parameter layout, the state layout and the inverse kernel's output layout are
-/// the model crate's (without its file readers, it costs the proc-macro nothing).
-pub use rps3_model::{INVERSE_OUT_NAMES, N_PARAMS, PARAM_NAMES, STATE_NAMES};
+/// The layouts (parameters, state, outputs) are the model crate's declarations, generic over
+/// the element type: the kernels are built from `ParamFile<NodeId>` and return
+/// `InverseOutput<NodeId>` / `ForwardKernelOutput<NodeId>`, so the output order is the
+/// names' order by construction. (Without its file readers, the model crate costs the
+/// proc-macro nothing.)
+pub use rps3_model::{FORWARD_OUT_NAMES, INVERSE_OUT_NAMES, N_PARAMS, PARAM_NAMES, STATE_NAMES};
+use rps3_model::{ForwardKernelOutput, ForwardOutput, InverseOutput, ParamFile};
 
-/// The forward kernel's output layout.
-pub const FORWARD_OUT_NAMES: [&str; 20] = [
-    "zdd", "betadd", "gammadd", "M11", "M12", "M13", "M21", "M22", "M23", "M31", "M32", "M33",
-    "h1", "h2", "h3", "L1", "L2", "L3", "detJA", "detM",
-];
-
-/// Where the parameters are: how the model reads its symbols.
-struct P {
-    p: Vec<NodeId>,
-}
+/// How the model reads its parameter symbols.
+struct P(ParamFile<NodeId>);
 
 impl P {
-    fn v3(&self, i: usize) -> Vec3 {
-        [self.p[i], self.p[i + 1], self.p[i + 2]]
-    }
     fn gravity(&self) -> Vec3 {
-        self.v3(0)
+        self.0.gravity
     }
     fn platform_mass(&self) -> NodeId {
-        self.p[3]
+        self.0.platform.mass
     }
     fn platform_inertia(&self) -> Mat3 {
-        [self.v3(4), self.v3(7), self.v3(10)]
+        self.0.platform.inertia
     }
     fn external_force(&self) -> Vec3 {
-        self.v3(13)
+        self.0.platform.external_force
     }
     fn external_torque(&self) -> Vec3 {
-        self.v3(16)
+        self.0.platform.external_torque
     }
     /// (mass, com distance, transverse inertia) of the cylinder (0) or piston (1).
     fn part(&self, k: usize) -> (NodeId, NodeId, NodeId) {
-        let i = 19 + 4 * k;
-        (self.p[i], self.p[i + 1], self.p[i + 2])
+        let part = if k == 0 { &self.0.cylinder } else { &self.0.piston };
+        (part.mass, part.com, part.inertia_transverse)
     }
     /// `a_i`. For leg 3 the y-component is leg 2's: validated parameters satisfy the
     /// geometry requirement `a_2y = a_3y` (MODEL.md section 1, to 1e-12 m), and reading one
     /// value for both makes `L_3y = 0` structurally, as it is in exact arithmetic.
     fn base(&self, leg: usize) -> Vec3 {
-        let mut v = self.v3(27 + 6 * leg);
+        let mut v = self.0.legs[leg].base;
         if leg == 2 {
-            v[1] = self.p[27 + 6 + 1];
+            v[1] = self.0.legs[1].base[1];
         }
         v
     }
     /// `b_i`; for leg 3, `b_3y = b_2y` and `b_3z = b_2z` are read from leg 2 (see `base`).
     fn platform(&self, leg: usize) -> Vec3 {
-        let mut v = self.v3(30 + 6 * leg);
+        let mut v = self.0.legs[leg].platform;
         if leg == 2 {
-            v[1] = self.p[30 + 6 + 1];
-            v[2] = self.p[30 + 6 + 2];
+            v[1] = self.0.legs[1].platform[1];
+            v[2] = self.0.legs[1].platform[2];
         }
         v
     }
@@ -90,15 +83,7 @@ impl P {
 
 /// Everything the inverse dynamics computes, as nodes of one graph.
 pub struct Chain {
-    pub force: Vec3,
-    pub leg_len: Vec3,
-    pub leg_rate: Vec3,
-    pub leg_acc: Vec3,
-    pub x: NodeId,
-    pub y: NodeId,
-    pub xd: NodeId,
-    pub yd: NodeId,
-    pub det_ja: NodeId,
+    pub out: InverseOutput<NodeId>,
     /// The known time derivatives used (node, its derivative), for the test that checks
     /// each against the plain differentiation rules.
     pub known: Vec<(NodeId, NodeId)>,
@@ -135,9 +120,8 @@ fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
 
 /// Builds MODEL.md sections 2 to 6 on `g` for the parameter symbols `psyms` and state `st`.
 pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
-    let p = P {
-        p: psyms.iter().map(|&s| g.sym_node(s)).collect(),
-    };
+    let nodes: Vec<NodeId> = psyms.iter().map(|&s| g.sym_node(s)).collect();
+    let p = P(ParamFile::from_array(&nodes.try_into().expect("one symbol per parameter")));
     let seed = time_seed(st);
     let [z, beta, gamma, zd, betad, gammad, _, _, _] = st.nodes;
     let qd = [zd, betad, gammad];
@@ -359,15 +343,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let force = mx::scale(g, ninv, ch);
 
     Chain {
-        force,
-        leg_len,
-        leg_rate,
-        leg_acc,
-        x,
-        y,
-        xd: v_b[0],
-        yd: v_b[1],
-        det_ja,
+        out: InverseOutput { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja },
         known: seed.known,
     }
 }
@@ -401,12 +377,7 @@ pub fn inverse_kernel_built() -> Kernel {
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
     let c = build_chain(&mut g, &ps, &st);
-    let mut out = Vec::with_capacity(17);
-    out.extend(c.force);
-    out.extend(c.leg_len);
-    out.extend(c.leg_rate);
-    out.extend(c.leg_acc);
-    out.extend([c.x, c.y, c.xd, c.yd, c.det_ja]);
+    let out = c.out.to_array().to_vec();
     Kernel {
         name: "inverse".into(),
         doc: "Inverse dynamics: actuator forces and leg kinematics of one state.".into(),
@@ -438,9 +409,9 @@ pub fn forward_kernel_built() -> Kernel {
     let qdd = [st.ids[6], st.ids[7], st.ids[8]];
     // M = dF/dqdd (F is affine in qdd, so M does not depend on qdd; the substitution below
     // only removes qdd symbols that multiply exact zeros).
-    let mut m = [[c.force[0]; 3]; 3];
+    let mut m = [[c.out.force[0]; 3]; 3];
     for (j, &a) in qdd.iter().enumerate() {
-        let col = differentiate(&mut g, &c.force, &Partial(a));
+        let col = differentiate(&mut g, &c.out.force, &Partial(a));
         for i in 0..3 {
             m[i][j] = col[i];
         }
@@ -448,7 +419,7 @@ pub fn forward_kernel_built() -> Kernel {
     let zero = g.c(0.0);
     let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
     let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
-    roots.extend(c.force);
+    roots.extend(c.out.force);
     let sub = substitute(&mut g, &roots, &at_rest);
     let m: Mat3 = [
         [sub[0], sub[1], sub[2]],
@@ -460,12 +431,14 @@ pub fn forward_kernel_built() -> Kernel {
     let rhs = mx::sub(&mut g, f_in, h);
     let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
     let acc = mx::mat_vec(&mut g, &minv, rhs);
-    let mut out = Vec::with_capacity(20);
-    out.extend(acc);
-    out.extend(m.iter().flatten().copied());
-    out.extend(h);
-    out.extend(c.leg_len);
-    out.extend([c.det_ja, det_m]);
+    let out = ForwardKernelOutput {
+        out: ForwardOutput { qdd: acc, mass_matrix: m, bias: h },
+        leg_len: c.out.leg_len,
+        det_ja: c.out.det_ja,
+        det_m,
+    }
+    .to_array()
+    .to_vec();
     Kernel {
         name: "forward".into(),
         doc: "Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0).".into(),

@@ -36,7 +36,7 @@ use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
-use rps3_model::{EvalError, InverseOutput, Params, State, Workspace, DET_JA_MIN};
+use rps3_model::{EvalError, InverseOutput, Params, State, Workspace, DET_JA_MIN, N_INVERSE_OUT};
 
 use crate::{check_inverse, inverse_flat, Flat};
 
@@ -294,44 +294,31 @@ impl Source for [f64] {
 /// Where a block's results go: rows of `InverseOutput` or flat rows of 3 forces.
 trait Sink {
     /// Row `i` from the flat kernel output `o`.
-    fn row(&mut self, i: usize, o: &[f64; 17]);
+    fn row(&mut self, i: usize, o: &[f64; N_INVERSE_OUT]);
     /// Row `i` from lane `l` of the lane kernel output `o`.
-    fn lane(&mut self, i: usize, o: &[[f64; LANES]; 17], l: usize);
+    fn lane(&mut self, i: usize, o: &[[f64; LANES]; N_INVERSE_OUT], l: usize);
 }
 
 impl Sink for [InverseOutput] {
     #[inline(always)]
-    fn row(&mut self, i: usize, o: &[f64; 17]) {
+    fn row(&mut self, i: usize, o: &[f64; N_INVERSE_OUT]) {
         self[i] = InverseOutput::from_array(o);
     }
     #[inline(always)]
-    fn lane(&mut self, i: usize, o: &[[f64; LANES]; 17], l: usize) {
-        let v = |k: usize| o[k][l];
-        self[i] = InverseOutput {
-            force: [v(0), v(1), v(2)],
-            leg_len: [v(3), v(4), v(5)],
-            leg_rate: [v(6), v(7), v(8)],
-            leg_acc: [v(9), v(10), v(11)],
-            x: v(12),
-            y: v(13),
-            xd: v(14),
-            yd: v(15),
-            det_ja: v(16),
-        };
+    fn lane(&mut self, i: usize, o: &[[f64; LANES]; N_INVERSE_OUT], l: usize) {
+        self[i] = InverseOutput::from_array(&o.map(|v| v[l]));
     }
 }
 
 impl Sink for [f64] {
     #[inline(always)]
-    fn row(&mut self, i: usize, o: &[f64; 17]) {
-        self[FORCE_LEN * i..FORCE_LEN * (i + 1)].copy_from_slice(&o[..FORCE_LEN]);
+    fn row(&mut self, i: usize, o: &[f64; N_INVERSE_OUT]) {
+        self[FORCE_LEN * i..FORCE_LEN * (i + 1)].copy_from_slice(&InverseOutput::from_array(o).force);
     }
     #[inline(always)]
-    fn lane(&mut self, i: usize, o: &[[f64; LANES]; 17], l: usize) {
-        let f = &mut self[FORCE_LEN * i..FORCE_LEN * (i + 1)];
-        f[0] = o[0][l];
-        f[1] = o[1][l];
-        f[2] = o[2][l];
+    fn lane(&mut self, i: usize, o: &[[f64; LANES]; N_INVERSE_OUT], l: usize) {
+        let force = InverseOutput::from_array(o).force;
+        self[FORCE_LEN * i..FORCE_LEN * (i + 1)].copy_from_slice(&force.map(|v| v[l]));
     }
 }
 
@@ -348,7 +335,7 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
     let n = src.rows();
     let groups = n / LANES;
     let mut s = [[0.0; LANES]; STATE_LEN];
-    let mut o = [[0.0; LANES]; 17];
+    let mut o = [[0.0; LANES]; N_INVERSE_OUT];
     for g in 0..groups {
         let i0 = g * LANES;
         src.lanes(i0, &mut s);
@@ -383,18 +370,19 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
 /// workspace (MODEL.md section 14), positive leg lengths, `|det JA| >= DET_JA_MIN`. Without
 /// early exits, so that it vectorises; a NaN fails every comparison.
 #[inline(always)]
-fn all_pass(ws: &Workspace, s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; 17]) -> bool {
+fn all_pass(ws: &Workspace, s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; N_INVERSE_OUT]) -> bool {
     let mut ok = true;
     for v in s.iter().chain(o.iter()) {
         for x in v {
             ok &= x.is_finite();
         }
     }
-    #[allow(clippy::needless_range_loop)] // lane l of four outputs
+    let out = InverseOutput::from_array(o);
     for l in 0..LANES {
-        ok &= (o[3][l] > 0.0) & (o[4][l] > 0.0) & (o[5][l] > 0.0);
-        ok &= o[16][l].abs() >= DET_JA_MIN;
-        ok &= ws.holds(&[s[0][l], s[1][l], s[2][l]], &[o[3][l], o[4][l], o[5][l]], o[16][l]);
+        let leg_len = out.leg_len.map(|v| v[l]);
+        ok &= (leg_len[0] > 0.0) & (leg_len[1] > 0.0) & (leg_len[2] > 0.0);
+        ok &= out.det_ja[l].abs() >= DET_JA_MIN;
+        ok &= ws.holds(&[s[0][l], s[1][l], s[2][l]], &leg_len, out.det_ja[l]);
     }
     ok
 }

@@ -16,8 +16,8 @@
 //! ```
 
 use rps3_model::{
-    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, Params, State, Workspace,
-    N_PARAMS, STATE_NAMES,
+    check_finite, check_output, check_pose, EvalError, ForwardKernelOutput, ForwardOutput, InverseOutput, Params,
+    State, Workspace, N_FORWARD_OUT, N_INVERSE_OUT, N_PARAMS, STATE_NAMES,
 };
 
 pub mod batch;
@@ -30,40 +30,15 @@ rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward]);
 /// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
 pub use rps3_model::INVERSE_OUT_NAMES;
 
-/// Layout of the forward kernel's `out[20]`: qdd, M (row-major), h, leg lengths, det JA, det M.
-pub const FORWARD_OUT_NAMES: [&str; 20] = [
-    "zdd", "betadd", "gammadd", "M11", "M12", "M13", "M21", "M22", "M23", "M31", "M32", "M33",
-    "h1", "h2", "h3", "L1", "L2", "L3", "detJA", "detM",
-];
+/// Layout of the forward kernel's `out[20]` (`rps3_model::ForwardKernelOutput`): qdd, M
+/// (row-major), h, leg lengths, det JA, det M.
+pub use rps3_model::FORWARD_OUT_NAMES;
 
 const FORCE_NAMES: [&str; 3] = ["F1", "F2", "F3"];
 
-/// The flat parameter layout (`Params::to_array`) without its temporary allocation, which
-/// would cost as much as the kernel; a test checks that both agree.
+/// The flat parameter layout (`Params::to_array`, no allocation).
 pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
-    let f = p.get();
-    let mut a = [0.0; N_PARAMS];
-    a[0..3].copy_from_slice(&f.gravity);
-    a[3] = f.platform.mass;
-    for (k, row) in f.platform.inertia.iter().enumerate() {
-        a[4 + 3 * k..7 + 3 * k].copy_from_slice(row);
-    }
-    a[13..16].copy_from_slice(&f.platform.external_force);
-    a[16..19].copy_from_slice(&f.platform.external_torque);
-    for (k, part) in [&f.cylinder, &f.piston].into_iter().enumerate() {
-        a[19 + 4 * k..23 + 4 * k].copy_from_slice(&[
-            part.mass,
-            part.com,
-            part.inertia_transverse,
-            part.inertia_axial,
-        ]);
-    }
-    // A validated parameter set has exactly three legs.
-    for (i, leg) in f.legs.iter().take(3).enumerate() {
-        a[27 + 6 * i..30 + 6 * i].copy_from_slice(&leg.base);
-        a[30 + 6 * i..33 + 6 * i].copy_from_slice(&leg.platform);
-    }
-    a
+    p.to_array()
 }
 
 /// A parameter set in the form the kernels and their checks take: the flat layout
@@ -95,7 +70,7 @@ pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalErro
 /// callers that hold flat arrays (the batch functions, the C ABI). `p` must be the flat form
 /// of a validated parameter set; the state is checked as by `inverse_dynamics`.
 pub fn inverse_flat(p: &Flat, sa: &[f64; 9]) -> Result<InverseOutput, EvalError> {
-    let mut out = [0.0; 17];
+    let mut out = [0.0; N_INVERSE_OUT];
     inverse_kernel(&p.params, sa, &mut out);
     check_inverse(&p.workspace, sa, &out)?;
     Ok(InverseOutput::from_array(&out))
@@ -103,7 +78,7 @@ pub fn inverse_flat(p: &Flat, sa: &[f64; 9]) -> Result<InverseOutput, EvalError>
 
 /// The checks of [`inverse_dynamics`] on a state and the kernel's output, in the
 /// reference's order: finite state, the workspace (MODEL.md section 14), finite output.
-pub(crate) fn check_inverse(ws: &Workspace, sa: &[f64; 9], out: &[f64; 17]) -> Result<(), EvalError> {
+pub(crate) fn check_inverse(ws: &Workspace, sa: &[f64; 9], out: &[f64; N_INVERSE_OUT]) -> Result<(), EvalError> {
     if !all_finite(sa) {
         check_finite(sa, &STATE_NAMES)?;
     }
@@ -125,20 +100,14 @@ struct Forward {
 }
 
 fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Forward {
-    let mut o = [0.0; 20];
+    let mut o = [0.0; N_FORWARD_OUT];
     forward_kernel(&flat_params(p), q, qd, force, &mut o);
     unpack_forward(&o)
 }
 
-fn unpack_forward(o: &[f64; 20]) -> Forward {
-    Forward {
-        qdd: [o[0], o[1], o[2]],
-        m: [[o[3], o[4], o[5]], [o[6], o[7], o[8]], [o[9], o[10], o[11]]],
-        h: [o[12], o[13], o[14]],
-        leg_len: [o[15], o[16], o[17]],
-        det_ja: o[18],
-        det_m: o[19],
-    }
+fn unpack_forward(o: &[f64; N_FORWARD_OUT]) -> Forward {
+    let k = ForwardKernelOutput::from_array(o);
+    Forward { qdd: k.out.qdd, m: k.out.mass_matrix, h: k.out.bias, leg_len: k.leg_len, det_ja: k.det_ja, det_m: k.det_m }
 }
 
 /// The checks of `mass_and_bias`, in the reference's order.
@@ -174,7 +143,7 @@ pub fn forward_dynamics(
 /// [`forward_dynamics`] on the flat parameter layout (`Params::to_array`), for the batch
 /// functions. `p` must be the flat form of a validated parameter set.
 pub fn forward_flat(p: &Flat, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<ForwardOutput, EvalError> {
-    let mut o = [0.0; 20];
+    let mut o = [0.0; N_FORWARD_OUT];
     forward_kernel(&p.params, q, qd, force, &mut o);
     check_forward(&p.workspace, q, qd, force, &o)
 }
@@ -186,7 +155,7 @@ pub(crate) fn check_forward(
     q: &[f64; 3],
     qd: &[f64; 3],
     force: &[f64; 3],
-    o: &[f64; 20],
+    o: &[f64; N_FORWARD_OUT],
 ) -> Result<ForwardOutput, EvalError> {
     let f = unpack_forward(o);
     check_finite(force, &FORCE_NAMES)?;

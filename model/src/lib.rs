@@ -20,6 +20,7 @@ mod limits;
 mod load;
 mod output;
 mod params;
+mod registry;
 mod state;
 mod validate;
 
@@ -31,9 +32,10 @@ pub use limits::{
 #[cfg(feature = "files")]
 pub use load::{Format, LoadError};
 pub use output::{
-    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, DET_JA_MIN,
-    INVERSE_OUT_NAMES, N_INVERSE_OUT,
+    check_finite, check_output, check_pose, EvalError, ForwardKernelOutput, ForwardOutput, InverseOutput,
+    DET_JA_MIN, FORWARD_OUT_NAMES, INVERSE_OUT_NAMES, N_FORWARD_OUT, N_INVERSE_OUT,
 };
 pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_FLAT, PAPER_LIMITS, PAPER_TOML};
+pub use registry::{csv_header, output, outputs_of, DependsOn, Group, OutputDef, OUTPUTS};
 pub use state::{paper_state, PaperTrajectory, State, STATE_NAMES};
 pub use validate::{ParamError, ParamErrors};

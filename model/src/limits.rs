@@ -47,6 +47,12 @@ pub struct LimitSpec {
     pub det_ja_ratio: Option<f64>,
 }
 
+impl LimitSpec {
+    /// No `[limits]` table: every default applies.
+    pub const NONE: LimitSpec =
+        LimitSpec { leg_length: None, z: None, beta: None, gamma: None, home: None, det_ja_ratio: None };
+}
+
 /// The limits with every default filled in (MODEL.md section 14). A coordinate without a
 /// range has `[-inf, +inf]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -239,8 +245,9 @@ pub fn home_pose(p: &[f64; crate::N_PARAMS], q: &[f64; 3]) -> PoseKinematics {
     let (sb, cb) = q[1].sin_cos();
     let (sg, cg) = q[2].sin_cos();
     let rot = [[cb, sb * sg, sb * cg], [0.0, cg, -sg], [-sb, cb * sg, cb * cg]];
-    let a = |i: usize| [p[27 + 6 * i], p[28 + 6 * i], p[29 + 6 * i]];
-    let b = |i: usize| [p[30 + 6 * i], p[31 + 6 * i], p[32 + 6 * i]];
+    let file = crate::ParamFile::from_array(p);
+    let a = |i: usize| file.legs[i].base;
+    let b = |i: usize| file.legs[i].platform;
     let mul = |m: &[[f64; 3]; 3], v: [f64; 3]| {
         [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
     };

@@ -333,6 +333,9 @@ impl Walker<'_> {
             None => {}
         }
         let limits = self.limits(top[5]);
+        // A count other than 3 was reported above; the missing legs are NaN (never used).
+        let nan = LegGeometry { base: [f64::NAN; 3], platform: [f64::NAN; 3] };
+        let legs = [0, 1, 2].map(|i| legs.get(i).copied().unwrap_or(nan));
         ParamFile { gravity, platform, cylinder, piston, legs, limits }
     }
 }
@@ -419,7 +422,7 @@ impl From<&ParamFile> for FileRepr {
                 inertia_transverse: p.inertia_transverse,
                 inertia_axial: p.inertia_axial,
             },
-            leg: f.legs.clone(),
+            leg: f.legs.to_vec(),
             limits: LimitsRepr {
                 leg_length: f.limits.leg_length,
                 z: f.limits.z,

@@ -18,46 +18,56 @@ pub const DET_JA_MIN: f64 = 1e-6;
 /// Number of values in [`InverseOutput::to_array`].
 pub const N_INVERSE_OUT: usize = 17;
 
-/// Names of the values of [`InverseOutput::to_array`], in order (error messages, CSV and C
-/// headers use them).
-pub const INVERSE_OUT_NAMES: [&str; N_INVERSE_OUT] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y", "xd",
-    "yd", "detJA",
-];
-
-/// Inverse dynamics of one state.
+/// Inverse dynamics of one state; generic over the element type, so that one declaration
+/// serves the values (`InverseOutput<f64>`), their names ([`INVERSE_OUT_NAMES`]) and the
+/// generator's nodes (`InverseOutput<NodeId>`: the kernel's output order is this struct's
+/// by construction).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct InverseOutput {
+pub struct InverseOutput<T = f64> {
     /// Actuator forces F1..F3 (N), positive extends the leg.
-    pub force: [f64; 3],
+    pub force: [T; 3],
     /// Leg lengths l_i (m), joint centre to joint centre.
-    pub leg_len: [f64; 3],
+    pub leg_len: [T; 3],
     /// Leg rates (m/s).
-    pub leg_rate: [f64; 3],
+    pub leg_rate: [T; 3],
     /// Leg accelerations (m/s^2).
-    pub leg_acc: [f64; 3],
+    pub leg_acc: [T; 3],
     /// The dependent coordinates x, y of the platform (m) and their rates (m/s).
-    pub x: f64,
-    pub y: f64,
-    pub xd: f64,
-    pub yd: f64,
-    /// det JA (m^2); see [`DET_JA_MIN`].
-    pub det_ja: f64,
+    pub x: T,
+    pub y: T,
+    pub xd: T,
+    pub yd: T,
+    /// det JA (m^2); see [`DET_JA_MIN`] and the workspace limits.
+    pub det_ja: T,
 }
 
-impl InverseOutput {
-    /// Flat layout: F1..3, L1..3, Ld1..3, Ldd1..3, x, y, xd, yd, detJA.
-    pub fn to_array(&self) -> [f64; N_INVERSE_OUT] {
-        let mut a = [0.0; N_INVERSE_OUT];
-        a[..3].copy_from_slice(&self.force);
-        a[3..6].copy_from_slice(&self.leg_len);
-        a[6..9].copy_from_slice(&self.leg_rate);
-        a[9..12].copy_from_slice(&self.leg_acc);
-        a[12..].copy_from_slice(&[self.x, self.y, self.xd, self.yd, self.det_ja]);
-        a
+/// The name of every value of [`InverseOutput`] (CSV columns, C harness columns, FMU
+/// variables): the one declaration the name list and the registry derive from.
+const INVERSE_NAMES: InverseOutput<&str> = InverseOutput {
+    force: ["F1", "F2", "F3"],
+    leg_len: ["L1", "L2", "L3"],
+    leg_rate: ["Ld1", "Ld2", "Ld3"],
+    leg_acc: ["Ldd1", "Ldd2", "Ldd3"],
+    x: "x",
+    y: "y",
+    xd: "xd",
+    yd: "yd",
+    det_ja: "detJA",
+};
+
+/// Names of the values of [`InverseOutput::to_array`], in that (the kernel's) order.
+pub const INVERSE_OUT_NAMES: [&str; N_INVERSE_OUT] = INVERSE_NAMES.to_array();
+
+impl<T: Copy> InverseOutput<T> {
+    /// Flat layout (the kernel's): F1..3, L1..3, Ld1..3, Ldd1..3, x, y, xd, yd, detJA.
+    #[rustfmt::skip]
+    pub const fn to_array(&self) -> [T; N_INVERSE_OUT] {
+        let (f, l, ld, ldd) = (&self.force, &self.leg_len, &self.leg_rate, &self.leg_acc);
+        [f[0], f[1], f[2], l[0], l[1], l[2], ld[0], ld[1], ld[2], ldd[0], ldd[1], ldd[2],
+         self.x, self.y, self.xd, self.yd, self.det_ja]
     }
 
-    pub fn from_array(a: &[f64; N_INVERSE_OUT]) -> InverseOutput {
+    pub fn from_array(a: &[T; N_INVERSE_OUT]) -> InverseOutput<T> {
         let v3 = |i: usize| [a[i], a[i + 1], a[i + 2]];
         InverseOutput {
             force: v3(0),
@@ -71,17 +81,68 @@ impl InverseOutput {
             det_ja: a[16],
         }
     }
+
+    pub fn map<U: Copy>(&self, f: impl FnMut(T) -> U) -> InverseOutput<U> {
+        InverseOutput::from_array(&self.to_array().map(f))
+    }
 }
 
 /// Forward dynamics of one state: `qdd = M^-1 (F - h)`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ForwardOutput {
+pub struct ForwardOutput<T = f64> {
     /// Second derivatives of (z, beta, gamma).
-    pub qdd: [f64; 3],
+    pub qdd: [T; 3],
     /// `M = dF/dqdd`, rows F1..F3, columns zdd, betadd, gammadd.
-    pub mass_matrix: [[f64; 3]; 3],
+    pub mass_matrix: [[T; 3]; 3],
     /// `h = F(qdd = 0)`.
-    pub bias: [f64; 3],
+    pub bias: [T; 3],
+}
+
+/// Number of values of [`ForwardKernelOutput::to_array`].
+pub const N_FORWARD_OUT: usize = 20;
+
+/// What the forward kernel returns: [`ForwardOutput`] and what its checks need (the leg
+/// lengths, det JA and det M).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ForwardKernelOutput<T = f64> {
+    pub out: ForwardOutput<T>,
+    pub leg_len: [T; 3],
+    pub det_ja: T,
+    pub det_m: T,
+}
+
+const FORWARD_NAMES: ForwardKernelOutput<&str> = ForwardKernelOutput {
+    out: ForwardOutput {
+        qdd: ["zdd", "betadd", "gammadd"],
+        mass_matrix: [["M11", "M12", "M13"], ["M21", "M22", "M23"], ["M31", "M32", "M33"]],
+        bias: ["h1", "h2", "h3"],
+    },
+    leg_len: ["L1", "L2", "L3"],
+    det_ja: "detJA",
+    det_m: "detM",
+};
+
+/// Names of the forward kernel's outputs, in its order.
+pub const FORWARD_OUT_NAMES: [&str; N_FORWARD_OUT] = FORWARD_NAMES.to_array();
+
+impl<T: Copy> ForwardKernelOutput<T> {
+    /// Flat layout: qdd, M (row-major), h, leg lengths, det JA, det M.
+    #[rustfmt::skip]
+    pub const fn to_array(&self) -> [T; N_FORWARD_OUT] {
+        let (q, m, h, l) = (&self.out.qdd, &self.out.mass_matrix, &self.out.bias, &self.leg_len);
+        [q[0], q[1], q[2], m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+         h[0], h[1], h[2], l[0], l[1], l[2], self.det_ja, self.det_m]
+    }
+
+    pub fn from_array(a: &[T; N_FORWARD_OUT]) -> ForwardKernelOutput<T> {
+        let v3 = |i: usize| [a[i], a[i + 1], a[i + 2]];
+        ForwardKernelOutput {
+            out: ForwardOutput { qdd: v3(0), mass_matrix: [v3(3), v3(6), v3(9)], bias: v3(12) },
+            leg_len: v3(15),
+            det_ja: a[18],
+            det_m: a[19],
+        }
+    }
 }
 
 /// Why an engine refused a state.

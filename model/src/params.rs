@@ -8,48 +8,52 @@ pub const PAPER_TOML: &str = include_str!("../../params/paper.toml");
 
 /// The platform: mass, inertia about its centre of mass in frame B, and the external
 /// wrench (in B, applied at the centre of mass).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "files", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "files", serde(deny_unknown_fields))]
-pub struct Platform {
-    pub mass: f64,
-    pub inertia: [[f64; 3]; 3],
-    pub external_force: [f64; 3],
-    pub external_torque: [f64; 3],
+pub struct Platform<T = f64> {
+    pub mass: T,
+    pub inertia: [[T; 3]; 3],
+    pub external_force: [T; 3],
+    pub external_torque: [T; 3],
 }
 
 /// One of the two leg parts (cylinder or piston); both are axisymmetric.
 ///
 /// `com` is the distance of the centre of mass from the revolute joint for the cylinder
 /// (`com_from_base`) and from the spherical joint for the piston (`com_from_tip`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LegPart {
-    pub mass: f64,
-    pub com: f64,
-    pub inertia_transverse: f64,
-    pub inertia_axial: f64,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegPart<T = f64> {
+    pub mass: T,
+    pub com: T,
+    pub inertia_transverse: T,
+    pub inertia_axial: T,
 }
 
 /// Leg attachment points: `base` = a_i in frame A, `platform` = b_i in frame B.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "files", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "files", serde(deny_unknown_fields))]
-pub struct LegGeometry {
-    pub base: [f64; 3],
-    pub platform: [f64; 3],
+pub struct LegGeometry<T = f64> {
+    pub base: [T; 3],
+    pub platform: [T; 3],
 }
 
-/// The contents of a parameter file, not yet validated.
+/// The contents of a parameter file, not yet validated; generic over the element type, so
+/// that one declaration serves the values (`ParamFile<f64>`), their key paths
+/// (`ParamFile<&str>`, see [`PARAM_NAMES`](crate::PARAM_NAMES)) and the generator's symbols
+/// (`ParamFile<NodeId>`). [`to_array`](ParamFile::to_array) is the flat layout every engine
+/// shares.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ParamFile {
-    pub gravity: [f64; 3],
-    pub platform: Platform,
-    pub cylinder: LegPart,
-    pub piston: LegPart,
-    /// Exactly three legs once validated.
-    pub legs: Vec<LegGeometry>,
-    /// The `[limits]` table (MODEL.md section 14). In a validated [`Params`] every default
-    /// is filled in (only unbounded coordinate ranges stay `None`).
+pub struct ParamFile<T = f64> {
+    pub gravity: [T; 3],
+    pub platform: Platform<T>,
+    pub cylinder: LegPart<T>,
+    pub piston: LegPart<T>,
+    pub legs: [LegGeometry<T>; 3],
+    /// The `[limits]` table (MODEL.md section 14), not part of the flat layout. In a
+    /// validated [`Params`] every default is filled in (only unbounded coordinate ranges stay
+    /// `None`).
     pub limits: LimitSpec,
 }
 
@@ -105,7 +109,7 @@ impl Params {
 
     /// The flat layout shared by every engine (see [`PARAM_NAMES`](crate::PARAM_NAMES)).
     pub fn to_array(&self) -> [f64; crate::N_PARAMS] {
-        crate::layout::to_array(&self.file)
+        self.file.to_array()
     }
 
     /// The flat layout of the limits (see [`LIMIT_NAMES`](crate::LIMIT_NAMES)).
@@ -116,13 +120,13 @@ impl Params {
     /// Builds and validates a parameter set from the flat layout, with the default limits
     /// of MODEL.md section 14.
     pub fn from_array(values: &[f64; crate::N_PARAMS]) -> Result<Params, ParamErrors> {
-        Params::new(crate::layout::from_array(values))
+        Params::new(ParamFile::from_array(values))
     }
 
     /// Builds and validates a parameter set from the flat layouts of the parameters and of
     /// the limits (an unbounded coordinate range is `[-inf, +inf]`).
     pub fn from_arrays(values: &[f64; crate::N_PARAMS], limits: &[f64; N_LIMITS]) -> Result<Params, ParamErrors> {
-        let mut file = crate::layout::from_array(values);
+        let mut file = ParamFile::from_array(values);
         let l = Limits::from_array(limits);
         file.limits = LimitSpec {
             leg_length: Some(l.leg_length),

@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use crate::layout::{to_array, N_PARAMS, PARAM_NAMES};
+use crate::layout::{N_PARAMS, PARAM_NAMES};
 use crate::limits::{
     home_pose, Limits, Workspace, DEFAULT_DET_JA_RATIO, DEFAULT_HOME, DEFAULT_LEG_LENGTH_FACTORS,
 };
@@ -82,12 +82,8 @@ impl Checker {
 pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<Workspace, ParamErrors> {
     let mut c = Checker { source: source.unwrap_or("<parameters>").to_string(), errors: Vec::new() };
 
-    if f.legs.len() != 3 {
-        c.fail("leg", format!("{} [[leg]] entries", f.legs.len()), "exactly 3 [[leg]] entries");
-    }
-    let values = to_array(f);
-    let n_values = if f.legs.len() == 3 { N_PARAMS } else { 27 };
-    for (name, v) in PARAM_NAMES.iter().zip(values).take(n_values) {
+    let values = f.to_array();
+    for (name, v) in PARAM_NAMES.iter().zip(values) {
         if !v.is_finite() {
             c.fail(name, v, "a finite number");
         }
@@ -111,9 +107,7 @@ pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<Workspace,
         }
     }
     platform_inertia(&mut c, &f.platform.inertia);
-    if f.legs.len() == 3 {
-        geometry(&mut c, f);
-    }
+    geometry(&mut c, f);
     // The home pose's kinematics need a sound geometry; the limits are checked either way.
     let physical_ok = c.errors.is_empty();
     let workspace = limits(&mut c, f, physical_ok.then_some(&values));

@@ -7,18 +7,13 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use rps3_model::{paper_state, InverseOutput, Params, State, STATE_NAMES};
+use rps3_model::{paper_state, Group, InverseOutput, Params, State, STATE_NAMES};
 
 use crate::rng::SplitMix64;
 
-/// The header of `rpsgen solve` output, which paper_trajectory.csv reproduces.
-pub const TRAJECTORY_HEADER: &str =
-    "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd";
-/// Output columns of the random-state files, after the state columns.
-pub const OUTPUT_COLUMNS: [&str; 17] = [
-    "F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA", "Ldd1", "Ldd2",
-    "Ldd3", "xd", "yd",
-];
+/// The output groups of the golden files (the registry's, in its column order: the
+/// columns of `rpsgen solve`).
+const GROUPS: [Group; 1] = [Group::Motion];
 
 /// The paper trajectory: 0 to 20 s in steps of 0.01 s (2001 rows), `t = k * 0.01`.
 pub const TRAJECTORY_STEPS: usize = 2000;
@@ -71,27 +66,10 @@ fn random_box_state(rng: &mut SplitMix64) -> State {
     }
 }
 
-/// Output values in the column order of [`OUTPUT_COLUMNS`] (the `rpsgen solve` order).
-fn output_values(o: &InverseOutput) -> [f64; 17] {
-    [
-        o.force[0],
-        o.force[1],
-        o.force[2],
-        o.leg_len[0],
-        o.leg_len[1],
-        o.leg_len[2],
-        o.leg_rate[0],
-        o.leg_rate[1],
-        o.leg_rate[2],
-        o.x,
-        o.y,
-        o.det_ja,
-        o.leg_acc[0],
-        o.leg_acc[1],
-        o.leg_acc[2],
-        o.xd,
-        o.yd,
-    ]
+/// Output values in the registry's column order.
+fn output_values(o: &InverseOutput) -> Vec<f64> {
+    let values = o.to_array();
+    rps3_model::outputs_of(&GROUPS).map(|def| def.of(&values)).collect()
 }
 
 /// Appends one CSV row: `first` (the time, or the state index) and then `values`.
@@ -120,7 +98,7 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
     let mut files = Vec::new();
 
     let paper = Params::paper();
-    let mut text = format!("{TRAJECTORY_HEADER}\n");
+    let mut text = format!("{}\n", rps3_model::csv_header(&GROUPS));
     for k in 0..=TRAJECTORY_STEPS {
         let t = k as f64 * TRAJECTORY_DT;
         let out = solve(&paper, &paper_state(t), || {
@@ -133,7 +111,8 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
     for (name, params_file, seed) in RANDOM_SETS {
         let p = load_params(params_file)?;
         let mut rng = SplitMix64::new(seed);
-        let mut text = format!("i,{},{}\n", STATE_NAMES.join(","), OUTPUT_COLUMNS.join(","));
+        let names: Vec<&str> = rps3_model::outputs_of(&GROUPS).map(|d| d.name).collect();
+        let mut text = format!("i,{},{}\n", STATE_NAMES.join(","), names.join(","));
         for i in 0..RANDOM_STATES {
             let s = random_state(&mut rng, &p);
             let out = solve(&p, &s, || format!("{name} state {i}"))?;

@@ -2,7 +2,7 @@
 //! dynamics in the parent module (same threading, same exact-error fallback).
 
 use rayon::prelude::*;
-use rps3_model::{ForwardOutput, Params, State, Workspace, DET_JA_MIN};
+use rps3_model::{ForwardKernelOutput, ForwardOutput, Params, State, Workspace, DET_JA_MIN, N_FORWARD_OUT};
 
 use super::{run_parallel, BatchError, Parallel, BLOCK_ROWS, LANES, PARALLEL_MIN_ROWS};
 use crate::{check_forward, forward_flat, Flat};
@@ -75,7 +75,7 @@ fn eval_block(
     let mut q = [[0.0; LANES]; 3];
     let mut qd = [[0.0; LANES]; 3];
     let mut f = [[0.0; LANES]; 3];
-    let mut o = [[0.0; LANES]; 20];
+    let mut o = [[0.0; LANES]; N_FORWARD_OUT];
     for g in 0..groups {
         let i0 = g * LANES;
         for l in 0..LANES {
@@ -89,12 +89,7 @@ fn eval_block(
         forward_kernel_x4(&p.params, &q, &qd, &f, &mut o);
         if all_pass(&p.workspace, &q, &qd, &f, &o) {
             for l in 0..LANES {
-                let v = |k: usize| o[k][l];
-                out[i0 + l] = ForwardOutput {
-                    qdd: [v(0), v(1), v(2)],
-                    mass_matrix: [[v(3), v(4), v(5)], [v(6), v(7), v(8)], [v(9), v(10), v(11)]],
-                    bias: [v(12), v(13), v(14)],
-                };
+                out[i0 + l] = ForwardKernelOutput::from_array(&o.map(|v| v[l])).out;
             }
         } else {
             for l in 0..LANES {
@@ -129,7 +124,7 @@ fn all_pass(
     q: &[[f64; LANES]; 3],
     qd: &[[f64; LANES]; 3],
     f: &[[f64; LANES]; 3],
-    o: &[[f64; LANES]; 20],
+    o: &[[f64; LANES]; N_FORWARD_OUT],
 ) -> bool {
     let mut ok = true;
     for v in q.iter().chain(qd).chain(f).chain(o) {
@@ -137,11 +132,12 @@ fn all_pass(
             ok &= x.is_finite();
         }
     }
-    #[allow(clippy::needless_range_loop)] // lane l of five outputs
+    let k = ForwardKernelOutput::from_array(o);
     for l in 0..LANES {
-        ok &= (o[15][l] > 0.0) & (o[16][l] > 0.0) & (o[17][l] > 0.0);
-        ok &= (o[18][l].abs() >= DET_JA_MIN) & (o[19][l].abs() > 0.0);
-        ok &= ws.holds(&[q[0][l], q[1][l], q[2][l]], &[o[15][l], o[16][l], o[17][l]], o[18][l]);
+        let leg_len = k.leg_len.map(|v| v[l]);
+        ok &= (leg_len[0] > 0.0) & (leg_len[1] > 0.0) & (leg_len[2] > 0.0);
+        ok &= (k.det_ja[l].abs() >= DET_JA_MIN) & (k.det_m[l].abs() > 0.0);
+        ok &= ws.holds(&[q[0][l], q[1][l], q[2][l]], &leg_len, k.det_ja[l]);
     }
     ok
 }
