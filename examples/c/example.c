@@ -3,7 +3,7 @@
  * Takes the paper's robot (built in), or loads the parameter file given as the argument (e.g.
  * params/paper.toml), computes the actuator forces at the first point of the paper
  * trajectory (t = 0: z = 0.516 m, beta = 0, gamma = 0.03 rad, moving), prints them, and shows
- * how to report an error.
+ * how to report an error (with the reason, from rps3_inverse_dynamics_explain).
  *
  * Build (see the README):
  *   cc -std=c99 example.c $(pkg-config --cflags --libs rps3) -o example
@@ -39,7 +39,11 @@ int main(int argc, char **argv) {
 
     status = rps3_inverse_dynamics_full(&params, q, qd, qdd, &out);
     if (status != RPS3_OK) {
-        fprintf(stderr, "inverse dynamics failed: %s\n", rps3_status_string(status));
+        /* The explain function returns the same status and says why, e.g. for a state
+         * outside the workspace limits (RPS3_ERR_WORKSPACE) which limit, the value and the
+         * bound: "leg 2 length 0.027 m is below limits.leg_length min 0.3 m". */
+        rps3_inverse_dynamics_explain(&params, q, qd, qdd, err, sizeof err);
+        fprintf(stderr, "inverse dynamics failed: %s: %s\n", rps3_status_string(status), err);
         return 1;
     }
     printf("librps3 %s, parameters %s, t = 0 s\n", rps3_version(), path ? path : "of the paper");

@@ -11,16 +11,28 @@
  * number of threads may call it at once. The evaluation functions (rps3_inverse_dynamics*,
  * rps3_forward_dynamics) allocate no memory; nothing returned needs to be freed.
  *
- * Parameters: rps3_params is the parameter file as a plain struct. Get a valid one from
- * rps3_params_paper() or rps3_params_load(). After filling or editing fields by hand, call
- * rps3_params_validate() once: it applies every rule and names each wrong value. The
- * evaluation functions re-check the struct on every call, but only cheaply (full validation
- * would cost more than the evaluation): they refuse, with RPS3_ERR_INVALID_PARAMS and no
- * message, any NaN or infinite value, a mass <= 0, a negative centre-of-mass offset or
- * inertia, a leg part with axial inertia > 2 x transverse, an asymmetric platform inertia,
- * and legs 2 and 3 that are not mirror images. They do not re-check that the platform inertia
- * is positive definite and satisfies the triangle inequalities, which only
+ * Parameters: rps3_params is the parameter file as a plain struct, its workspace limits
+ * (rps3_limits, MODEL.md section 14) included. Get a valid one from rps3_params_paper() or
+ * rps3_params_load(). After filling or editing fields by hand, call rps3_params_validate()
+ * once: it applies every rule and names each wrong value. The evaluation functions re-check
+ * the struct on every call, but only cheaply (full validation would cost more than the
+ * evaluation): they refuse, with RPS3_ERR_INVALID_PARAMS, any NaN or infinite value, a mass
+ * <= 0, a negative centre-of-mass offset or inertia, a leg part with axial inertia > 2 x
+ * transverse, an asymmetric platform inertia, legs 2 and 3 that are not mirror images, and
+ * every broken rule of the limits (see rps3_params_validate). They do not re-check that the
+ * platform inertia is positive definite and satisfies the triangle inequalities, which only
  * rps3_params_validate() does (they may refuse such a set too, but need not).
+ *
+ * Workspace: every evaluation function checks every state, after the kernel, against
+ * rps3_params.limits, and refuses a state outside them with RPS3_ERR_WORKSPACE (a batch: at
+ * the first such row): a leg length outside limits.leg_length, z, beta or gamma outside
+ * their ranges, or det JA / det JA(home) below limits.det_ja_ratio (near a singular pose, or
+ * on another assembly branch). No function returns a force or an acceleration for such a
+ * state. rps3_inverse_dynamics_explain() and rps3_forward_dynamics_explain() return the
+ * same status with a message that names the limit, the value and the bound. Defaults (of
+ * rps3_params_load for a file without them): leg_length = [0.5 x shortest, 2 x longest]
+ * leg length at home, z, beta, gamma unbounded ({-INFINITY, INFINITY}), home = {0.516, 0,
+ * 0}, det_ja_ratio = 0.05; rps3_params_paper() has leg_length = [0.30, 0.60] m.
  */
 
 #ifndef RPS3_H
@@ -37,7 +49,9 @@
 // An input value (state or force) was NaN or infinite.
 #define RPS3_ERR_NON_FINITE_INPUT 2
 
-// The pose is singular: |det JA| is below 1e-6 m^2.
+// The pose is singular: |det JA| is below 1e-6 m^2 (with the default limits a pose near a
+// singularity gets RPS3_ERR_WORKSPACE first; this code remains for a det JA(home) close to
+// 1e-6 or a very small limits.det_ja_ratio).
 #define RPS3_ERR_SINGULAR_POSE 3
 
 // The parameter set (or parameter file) is invalid; the message says which value and why.
@@ -49,7 +63,9 @@
 // A bug in the library (a caught panic); please report it.
 #define RPS3_ERR_INTERNAL 6
 
-// A leg length is not positive at this pose.
+// A leg length is not positive at this pose. Limits that pass the evaluation functions'
+// check (leg_length min > 0) refuse such a pose first, with RPS3_ERR_WORKSPACE; the code is
+// kept so that existing callers' switch statements stay valid.
 #define RPS3_ERR_LEG_LENGTH 7
 
 // Forward dynamics: the mass matrix M is singular at this pose.
@@ -61,6 +77,13 @@
 // An argument is outside its documented range (a file name without .toml or .json, a
 // batch size whose arrays cannot exist, a path that is not valid text on this system).
 #define RPS3_ERR_BAD_ARGUMENT 10
+
+// The state is outside the workspace limits (rps3_params.limits, MODEL.md section 14): a
+// leg length, z, beta or gamma outside its range, or det JA / det JA(home) below
+// limits.det_ja_ratio (near a singular pose, or another assembly branch).
+// rps3_inverse_dynamics_explain / rps3_forward_dynamics_explain say which limit, the value
+// and the bound.
+#define RPS3_ERR_WORKSPACE 11
 
 // The platform: mass (kg), inertia about its centre of mass in frame B (kg m^2, symmetric),
 // external force (N) and torque (N m), both given in B and applied at the centre of mass.
@@ -100,12 +123,39 @@ typedef struct rps3_leg {
     double platform[3];
 } rps3_leg;
 
-// A robot parameter set: the parameter file of MODEL.md section 8 as a plain struct.
+// The workspace limits (the `[limits]` table of the parameter file, MODEL.md section 14):
+// every evaluation function refuses a state outside them with RPS3_ERR_WORKSPACE, and
+// rps3_inverse_dynamics_explain / rps3_forward_dynamics_explain name the limit, the value
+// and the bound. Each range is `[min, max]`, both ends included.
+//
+// rps3_params_load fills in the defaults of an absent key; rps3_params_paper gives the
+// paper robot's `leg_length = [0.30, 0.60]` with the other defaults.
+typedef struct rps3_limits {
+    // Pin-to-pin length range of every actuator (m), `0 < min < max`. Default (no
+    // `limits.leg_length` in the file): `[0.5 x shortest, 2 x longest]` leg length at `home`.
+    double leg_length[2];
+    // Range of z (m). Unbounded (the default): `{-INFINITY, INFINITY}`; one end may be
+    // infinite.
+    double z[2];
+    // Range of beta (rad); unbounded as for `z` (the default).
+    double beta[2];
+    // Range of gamma (rad); unbounded as for `z` (the default).
+    double gamma[2];
+    // The home pose (z m, beta rad, gamma rad), default `{0.516, 0, 0}`: it fixes the
+    // assembly branch and the reference det JA(home). It must lie inside every limit.
+    double home[3];
+    // Smallest admitted det JA(q) / det JA(home), in (0, 1], default 0.05: refuses poses near
+    // a singularity and poses on another assembly branch (where the ratio is negative).
+    double det_ja_ratio;
+} rps3_limits;
+
+// A robot parameter set: the parameter file of MODEL.md sections 8 and 14 as a plain struct.
 //
 // `leg[0]` is the file's first `[[leg]]` (leg 1, revolute axis along global X). The struct is
-// the 45 values of the flat parameter layout in order, without padding. Fill it with
-// rps3_params_paper() or rps3_params_load(); after editing fields by hand, call
-// rps3_params_validate() once (see the evaluation functions for what they re-check).
+// the 45 values of the flat parameter layout followed by the 12 of the limits, in order,
+// without padding (57 doubles). Fill it with rps3_params_paper() or rps3_params_load(); after
+// editing fields by hand, call rps3_params_validate() once (see the evaluation functions for
+// what they re-check).
 typedef struct rps3_params {
     // m/s^2, in frame A (z up).
     double gravity[3];
@@ -113,6 +163,8 @@ typedef struct rps3_params {
     struct rps3_cylinder cylinder;
     struct rps3_piston piston;
     struct rps3_leg leg[3];
+    // Where the model is valid (MODEL.md section 14); the last field.
+    struct rps3_limits limits;
 } rps3_params;
 
 // The full result of one inverse-dynamics evaluation.
@@ -138,7 +190,9 @@ typedef struct rps3_output {
 extern "C" {
 #endif // __cplusplus
 
-// Fills `*out` with the paper's robot (MODEL.md section 8, the embedded default).
+// Fills `*out` with the paper's robot (MODEL.md section 8, the embedded default), with its
+// limits: leg_length = {0.30, 0.60} m, no coordinate ranges, home {0.516, 0, 0},
+// det_ja_ratio 0.05.
 //
 // Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL.
 //
@@ -147,7 +201,8 @@ extern "C" {
 int rps3_params_paper(struct rps3_params *out);
 
 // Reads and validates a parameter file (TOML or JSON, chosen by the extension .toml or
-// .json) into `*out`.
+// .json) into `*out`, its `[limits]` table resolved: every absent key gets its default (see
+// rps3_limits), so `out->limits` holds the limits the evaluation functions will apply.
 //
 // `err` receives a NUL-terminated message on failure, cut to `err_len - 1` bytes (at a UTF-8
 // character boundary); on success it receives "". With `err` NULL or `err_len` 0 nothing is
@@ -169,7 +224,11 @@ int rps3_params_load(const char *path,
 
 // Checks a parameter set against every rule of the parameter file (finite values, positive
 // masses, non-negative offsets and inertias, a symmetric positive definite platform inertia
-// satisfying the triangle inequalities, the mirror geometry of legs 2 and 3).
+// satisfying the triangle inequalities, the mirror geometry of legs 2 and 3) and of its
+// limits (MODEL.md section 14: `0 < leg_length min < max`, finite; coordinate ranges with
+// `min < max`, no NaN, an infinite end only on its own side; `det_ja_ratio` in (0, 1]; a
+// finite home pose away from singular poses, inside the coordinate ranges, with every leg
+// length inside `leg_length`).
 //
 // Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
 // one per line, each naming the key path (e.g. `leg[2].platform[1]`), the value and what was
@@ -189,8 +248,11 @@ int rps3_params_validate(const struct rps3_params *p,
 //
 // Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails the cheap
 // check described at the top of this header; rps3_params_validate gives the message);
-// RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
-// RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in that order.
+// RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_WORKSPACE (the state is outside `p->limits`: z, beta,
+// gamma, then each leg length, then det JA / det JA(home));
+// RPS3_ERR_LEG_LENGTH; RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in
+// that order. No force is ever returned for a state outside the limits.
+// rps3_inverse_dynamics_explain returns the same status with a message saying why.
 //
 // # Safety
 // Every pointer is NULL or points to the documented number of aligned doubles (`p` to a
@@ -217,7 +279,11 @@ int rps3_inverse_dynamics_full(const struct rps3_params *p,
 // forces `force` (3 doubles, N) at the pose `q` moving with `qd`. `qdd` receives 3 doubles
 // (may alias an input).
 //
-// Returns the codes of rps3_inverse_dynamics, plus RPS3_ERR_SINGULAR_MASS.
+// Returns the codes of rps3_inverse_dynamics (RPS3_ERR_WORKSPACE for a pose outside
+// `p->limits`), plus RPS3_ERR_SINGULAR_MASS; in the order: NULL pointers, parameters,
+// non-finite force, q, qd, the workspace, leg lengths, singular pose, non-finite M or h,
+// singular M, non-finite result. rps3_forward_dynamics_explain returns the same status with
+// a message saying why.
 //
 // # Safety
 // As for rps3_inverse_dynamics.
@@ -230,10 +296,11 @@ int rps3_forward_dynamics(const struct rps3_params *p,
 // Inverse dynamics of `n` states: `states` is n rows of 9 doubles (z, beta, gamma, zd,
 // betad, gammad, zdd, betadd, gammadd), `forces` receives n rows of 3 doubles (F1..F3).
 //
-// Stops at the first state that fails and returns its status; rows before it are written,
-// that row and the ones after it are not. `*first_failed` (if `first_failed` is not NULL)
-// receives the index of that row, `n` when all succeed, and 0 for an error in the arguments
-// (a NULL pointer, invalid parameters, a too large `n`). With `n == 0`, `states` and
+// Stops at the first state that fails and returns its status (RPS3_ERR_WORKSPACE for a
+// state outside `p->limits`); rows before it are written, that row and the ones after it
+// are not; rps3_inverse_dynamics_explain on that row says why. `*first_failed` (if
+// `first_failed` is not NULL) receives the index of that row, `n` when all succeed, and 0
+// for an error in the arguments (a NULL pointer, invalid parameters, a too large `n`). With `n == 0`, `states` and
 // `forces` may be NULL. The parameter set is checked once for the whole batch.
 //
 // Returns the codes of rps3_inverse_dynamics, and RPS3_ERR_BAD_ARGUMENT when `n` rows of 9
@@ -247,6 +314,45 @@ int rps3_inverse_dynamics_batch(const struct rps3_params *p,
                                 const double *states,
                                 double *forces,
                                 size_t *first_failed);
+
+// Why rps3_inverse_dynamics refuses a state: takes its arguments (without `force`),
+// returns the status it returns for them (with a non-NULL `force`), and writes the reason
+// into `err`: "" for RPS3_OK, else a NUL-terminated message cut to `err_len - 1` bytes (at
+// a UTF-8 character boundary; NULL `err` or `err_len` 0 write nothing). 256 bytes hold
+// every message about values of ordinary size (numbers are printed in full decimal, so a
+// value like z = 1e300 makes a long one). For RPS3_ERR_WORKSPACE the message names the
+// limit's key in the parameter file, the value and the bound, e.g. "leg 2 length 0.027 m
+// is below limits.leg_length min 0.3 m", "z = 0.3 m is below limits.z min 0.4 m",
+// "det JA / det JA(home) = 0.01 is below limits.det_ja_ratio 0.05 (near a singular pose or
+// on another assembly branch)"; the other statuses name the value too ("non-finite input:
+// zd = NaN", "singular pose: |det JA| = 3e-7 m^2 is below the threshold 1e-6", ...), a
+// NULL pointer names the argument.
+//
+// Allocates nothing, except for RPS3_ERR_INVALID_PARAMS: the message is then that of
+// rps3_params_validate (every rule broken), whose full validation allocates.
+//
+// # Safety
+// As for rps3_inverse_dynamics; `err` is NULL or points to `err_len` writable bytes.
+int rps3_inverse_dynamics_explain(const struct rps3_params *p,
+                                  const double *q,
+                                  const double *qd,
+                                  const double *qdd,
+                                  char *err,
+                                  size_t err_len);
+
+// Why rps3_forward_dynamics refuses a state: as rps3_inverse_dynamics_explain, for the
+// arguments of rps3_forward_dynamics without `qdd` (a non-finite force, for example, is
+// "non-finite input: F2 = NaN", a singular mass matrix gives "singular mass matrix: det M =
+// 0e0").
+//
+// # Safety
+// As for rps3_forward_dynamics; `err` is NULL or points to `err_len` writable bytes.
+int rps3_forward_dynamics_explain(const struct rps3_params *p,
+                                  const double *q,
+                                  const double *qd,
+                                  const double *force,
+                                  char *err,
+                                  size_t err_len);
 
 // A static, NUL-terminated description of a status code ("unknown rps3 status code" for a
 // value that is not one). Never NULL; the caller must not free it.

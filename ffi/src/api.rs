@@ -3,11 +3,14 @@
 //! failure), so a failed call leaves the caller's memory as it was.
 
 use std::ffi::{c_char, c_int, CStr};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use rps3_model::{Params, State};
+use rps3_model::{EvalError, Params};
 
-use crate::boundary::{guard, guard_str, non_null, read, read_struct, write_message};
+use crate::boundary::{
+    guard, guard_str, non_null, read, read_struct, write_message, MessageWriter,
+};
 use crate::engine;
 use crate::status::*;
 use crate::types::{rps3_output, rps3_params};
@@ -16,15 +19,18 @@ use crate::types::{rps3_output, rps3_params};
 /// functions call this on every call (the batch once): a struct is plain data that the caller
 /// may have edited since it was validated. See `check` for what is checked, and why not all.
 fn checked(p: &rps3_params) -> Result<engine::Prepared, c_int> {
-    let flat = p.to_array();
-    if !crate::check::evaluable(p, &flat) {
-        return Err(RPS3_ERR_INVALID_PARAMS);
-    }
-    engine::prepare(&flat)
+    engine::prepare(p)
 }
 
-fn state(q: [f64; 3], qd: [f64; 3], qdd: [f64; 3]) -> State {
-    State { q, qd, qdd }
+/// The state's flat layout (`State::to_array`).
+fn state(q: [f64; 3], qd: [f64; 3], qdd: [f64; 3]) -> [f64; 9] {
+    [
+        q[0], q[1], q[2], qd[0], qd[1], qd[2], qdd[0], qdd[1], qdd[2],
+    ]
+}
+
+fn status_of(e: EvalError) -> c_int {
+    eval_status(&e)
 }
 
 /// Writes `v` to C memory.
@@ -36,7 +42,9 @@ unsafe fn write<const N: usize>(ptr: *mut f64, v: [f64; N]) {
     unsafe { ptr.cast::<[f64; N]>().write(v) }
 }
 
-/// Fills `*out` with the paper's robot (MODEL.md section 8, the embedded default).
+/// Fills `*out` with the paper's robot (MODEL.md section 8, the embedded default), with its
+/// limits: leg_length = {0.30, 0.60} m, no coordinate ranges, home {0.516, 0, 0},
+/// det_ja_ratio 0.05.
 ///
 /// Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL.
 ///
@@ -54,7 +62,8 @@ pub unsafe extern "C" fn rps3_params_paper(out: *mut rps3_params) -> c_int {
 }
 
 /// Reads and validates a parameter file (TOML or JSON, chosen by the extension .toml or
-/// .json) into `*out`.
+/// .json) into `*out`, its `[limits]` table resolved: every absent key gets its default (see
+/// rps3_limits), so `out->limits` holds the limits the evaluation functions will apply.
 ///
 /// `err` receives a NUL-terminated message on failure, cut to `err_len - 1` bytes (at a UTF-8
 /// character boundary); on success it receives "". With `err` NULL or `err_len` 0 nothing is
@@ -128,7 +137,11 @@ fn path_from_bytes(bytes: &[u8]) -> Option<PathBuf> {
 
 /// Checks a parameter set against every rule of the parameter file (finite values, positive
 /// masses, non-negative offsets and inertias, a symmetric positive definite platform inertia
-/// satisfying the triangle inequalities, the mirror geometry of legs 2 and 3).
+/// satisfying the triangle inequalities, the mirror geometry of legs 2 and 3) and of its
+/// limits (MODEL.md section 14: `0 < leg_length min < max`, finite; coordinate ranges with
+/// `min < max`, no NaN, an infinite end only on its own side; `det_ja_ratio` in (0, 1]; a
+/// finite home pose away from singular poses, inside the coordinate ranges, with every leg
+/// length inside `leg_length`).
 ///
 /// Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
 /// one per line, each naming the key path (e.g. `leg[2].platform[1]`), the value and what was
@@ -149,10 +162,12 @@ pub unsafe extern "C" fn rps3_params_validate(
         let p = unsafe { read_struct(p) }.inspect_err(|_| {
             message = "rps3_params_validate: p is NULL".into();
         })?;
-        Params::from_array(&p.to_array()).map(drop).map_err(|e| {
-            message = e.to_string();
-            RPS3_ERR_INVALID_PARAMS
-        })
+        Params::from_arrays(&p.to_array(), &p.limits_array())
+            .map(drop)
+            .map_err(|e| {
+                message = e.to_string();
+                RPS3_ERR_INVALID_PARAMS
+            })
     });
     if status == RPS3_ERR_INTERNAL && message.is_empty() {
         message = "rps3_params_validate: internal error (a bug in librps3)".into();
@@ -169,8 +184,11 @@ pub unsafe extern "C" fn rps3_params_validate(
 ///
 /// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`p` fails the cheap
 /// check described at the top of this header; rps3_params_validate gives the message);
-/// RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_LEG_LENGTH;
-/// RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in that order.
+/// RPS3_ERR_NON_FINITE_INPUT; RPS3_ERR_WORKSPACE (the state is outside `p->limits`: z, beta,
+/// gamma, then each leg length, then det JA / det JA(home));
+/// RPS3_ERR_LEG_LENGTH; RPS3_ERR_SINGULAR_POSE; RPS3_ERR_NON_FINITE_OUTPUT. Checks run in
+/// that order. No force is ever returned for a state outside the limits.
+/// rps3_inverse_dynamics_explain returns the same status with a message saying why.
 ///
 /// # Safety
 /// Every pointer is NULL or points to the documented number of aligned doubles (`p` to a
@@ -187,7 +205,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics(
         // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
         let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
         let force = non_null(force)?;
-        let out = engine::inverse(&checked(&p)?, &state(q, qd, qdd))?;
+        let out = engine::inverse(&checked(&p)?, &state(q, qd, qdd)).map_err(status_of)?;
         // SAFETY: non-null, 3 writable doubles by the caller's contract.
         unsafe { write(force, out.force) };
         Ok(())
@@ -212,7 +230,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_full(
         // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
         let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
         let out = non_null(out)?;
-        let result = engine::inverse(&checked(&p)?, &state(q, qd, qdd))?;
+        let result = engine::inverse(&checked(&p)?, &state(q, qd, qdd)).map_err(status_of)?;
         // SAFETY: non-null, writable by the caller's contract.
         unsafe { out.write(rps3_output::from(&result)) };
         Ok(())
@@ -223,7 +241,11 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_full(
 /// forces `force` (3 doubles, N) at the pose `q` moving with `qd`. `qdd` receives 3 doubles
 /// (may alias an input).
 ///
-/// Returns the codes of rps3_inverse_dynamics, plus RPS3_ERR_SINGULAR_MASS.
+/// Returns the codes of rps3_inverse_dynamics (RPS3_ERR_WORKSPACE for a pose outside
+/// `p->limits`), plus RPS3_ERR_SINGULAR_MASS; in the order: NULL pointers, parameters,
+/// non-finite force, q, qd, the workspace, leg lengths, singular pose, non-finite M or h,
+/// singular M, non-finite result. rps3_forward_dynamics_explain returns the same status with
+/// a message saying why.
 ///
 /// # Safety
 /// As for rps3_inverse_dynamics.
@@ -239,7 +261,7 @@ pub unsafe extern "C" fn rps3_forward_dynamics(
         // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
         let (p, q, qd, f) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(force)?) };
         let qdd = non_null(qdd)?;
-        let out = engine::forward(&checked(&p)?, &q, &qd, &f)?;
+        let out = engine::forward(&checked(&p)?, &q, &qd, &f).map_err(status_of)?;
         // SAFETY: non-null, 3 writable doubles by the caller's contract.
         unsafe { write(qdd, out.qdd) };
         Ok(())
@@ -249,10 +271,11 @@ pub unsafe extern "C" fn rps3_forward_dynamics(
 /// Inverse dynamics of `n` states: `states` is n rows of 9 doubles (z, beta, gamma, zd,
 /// betad, gammad, zdd, betadd, gammadd), `forces` receives n rows of 3 doubles (F1..F3).
 ///
-/// Stops at the first state that fails and returns its status; rows before it are written,
-/// that row and the ones after it are not. `*first_failed` (if `first_failed` is not NULL)
-/// receives the index of that row, `n` when all succeed, and 0 for an error in the arguments
-/// (a NULL pointer, invalid parameters, a too large `n`). With `n == 0`, `states` and
+/// Stops at the first state that fails and returns its status (RPS3_ERR_WORKSPACE for a
+/// state outside `p->limits`); rows before it are written, that row and the ones after it
+/// are not; rps3_inverse_dynamics_explain on that row says why. `*first_failed` (if
+/// `first_failed` is not NULL) receives the index of that row, `n` when all succeed, and 0
+/// for an error in the arguments (a NULL pointer, invalid parameters, a too large `n`). With `n == 0`, `states` and
 /// `forces` may be NULL. The parameter set is checked once for the whole batch.
 ///
 /// Returns the codes of rps3_inverse_dynamics, and RPS3_ERR_BAD_ARGUMENT when `n` rows of 9
@@ -289,13 +312,17 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
         // The usual case, aligned and separate arrays, goes through the vectorised batch
         // kernel; overlapping or misaligned ones (legal C) row by row, reading before writing.
         let (s_addr, f_addr) = (states as usize, forces as usize);
-        let aligned = s_addr % std::mem::align_of::<f64>() == 0 && f_addr % std::mem::align_of::<f64>() == 0;
+        let aligned =
+            s_addr % std::mem::align_of::<f64>() == 0 && f_addr % std::mem::align_of::<f64>() == 0;
         let disjoint = f_addr + 3 * n * 8 <= s_addr || s_addr + 9 * n * 8 <= f_addr;
         if aligned && disjoint {
             // SAFETY: non-null, aligned, 9n readable and 3n writable doubles by the caller's
             // contract, and the two ranges do not overlap.
             let (s, f) = unsafe {
-                (std::slice::from_raw_parts(states, 9 * n), std::slice::from_raw_parts_mut(forces, 3 * n))
+                (
+                    std::slice::from_raw_parts(states, 9 * n),
+                    std::slice::from_raw_parts_mut(forces, 3 * n),
+                )
             };
             return match engine::inverse_batch(&params, s, f) {
                 Ok(()) => {
@@ -312,7 +339,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
             failed = i;
             // SAFETY: row i of 9 doubles lies within the caller's 9n doubles.
             let row: [f64; 9] = unsafe { read(states.add(9 * i)) }?;
-            let out = engine::inverse(&params, &State::from_array(&row))?;
+            let out = engine::inverse(&params, &row).map_err(status_of)?;
             // SAFETY: row i of 3 doubles lies within the caller's 3n doubles.
             unsafe { write(forces.add(3 * i), out.force) };
         }
@@ -323,6 +350,128 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
         // SAFETY: non-null, writable by the caller's contract.
         unsafe { first_failed.write(failed) };
     }
+    status
+}
+
+/// Why rps3_inverse_dynamics refuses a state: takes its arguments (without `force`),
+/// returns the status it returns for them (with a non-NULL `force`), and writes the reason
+/// into `err`: "" for RPS3_OK, else a NUL-terminated message cut to `err_len - 1` bytes (at
+/// a UTF-8 character boundary; NULL `err` or `err_len` 0 write nothing). 256 bytes hold
+/// every message about values of ordinary size (numbers are printed in full decimal, so a
+/// value like z = 1e300 makes a long one). For RPS3_ERR_WORKSPACE the message names the
+/// limit's key in the parameter file, the value and the bound, e.g. "leg 2 length 0.027 m
+/// is below limits.leg_length min 0.3 m", "z = 0.3 m is below limits.z min 0.4 m",
+/// "det JA / det JA(home) = 0.01 is below limits.det_ja_ratio 0.05 (near a singular pose or
+/// on another assembly branch)"; the other statuses name the value too ("non-finite input:
+/// zd = NaN", "singular pose: |det JA| = 3e-7 m^2 is below the threshold 1e-6", ...), a
+/// NULL pointer names the argument.
+///
+/// Allocates nothing, except for RPS3_ERR_INVALID_PARAMS: the message is then that of
+/// rps3_params_validate (every rule broken), whose full validation allocates.
+///
+/// # Safety
+/// As for rps3_inverse_dynamics; `err` is NULL or points to `err_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_inverse_dynamics_explain(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    const NAME: &str = "rps3_inverse_dynamics_explain";
+    // SAFETY: NULL or err_len writable bytes by the caller's contract; nothing else touches
+    // the buffer while the writer lives.
+    let mut msg = unsafe { MessageWriter::new(err, err_len) };
+    let status = guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, qdd) = unsafe {
+            (
+                read_struct(p).inspect_err(|_| null_message(&mut msg, NAME, "p"))?,
+                read(q).inspect_err(|_| null_message(&mut msg, NAME, "q"))?,
+                read(qd).inspect_err(|_| null_message(&mut msg, NAME, "qd"))?,
+                read(qdd).inspect_err(|_| null_message(&mut msg, NAME, "qdd"))?,
+            )
+        };
+        let params = checked(&p).inspect_err(|_| params_message(&mut msg, &p))?;
+        engine::inverse(&params, &state(q, qd, qdd))
+            .map(drop)
+            .map_err(|e| eval_message(&mut msg, e))
+    });
+    finish_explained(msg, status, NAME)
+}
+
+/// Why rps3_forward_dynamics refuses a state: as rps3_inverse_dynamics_explain, for the
+/// arguments of rps3_forward_dynamics without `qdd` (a non-finite force, for example, is
+/// "non-finite input: F2 = NaN", a singular mass matrix gives "singular mass matrix: det M =
+/// 0e0").
+///
+/// # Safety
+/// As for rps3_forward_dynamics; `err` is NULL or points to `err_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_forward_dynamics_explain(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    force: *const f64,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    const NAME: &str = "rps3_forward_dynamics_explain";
+    // SAFETY: as in rps3_inverse_dynamics_explain.
+    let mut msg = unsafe { MessageWriter::new(err, err_len) };
+    let status = guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, f) = unsafe {
+            (
+                read_struct(p).inspect_err(|_| null_message(&mut msg, NAME, "p"))?,
+                read(q).inspect_err(|_| null_message(&mut msg, NAME, "q"))?,
+                read(qd).inspect_err(|_| null_message(&mut msg, NAME, "qd"))?,
+                read(force).inspect_err(|_| null_message(&mut msg, NAME, "force"))?,
+            )
+        };
+        let params = checked(&p).inspect_err(|_| params_message(&mut msg, &p))?;
+        engine::forward(&params, &q, &qd, &f)
+            .map(drop)
+            .map_err(|e| eval_message(&mut msg, e))
+    });
+    finish_explained(msg, status, NAME)
+}
+
+fn null_message(msg: &mut MessageWriter, function: &str, arg: &str) {
+    let _ = write!(msg, "{function}: {arg} is NULL");
+}
+
+/// The evaluation error's own text (no allocation: the numbers are formatted on the stack).
+fn eval_message(msg: &mut MessageWriter, e: EvalError) -> c_int {
+    let _ = write!(msg, "{e}");
+    eval_status(&e)
+}
+
+/// The full validation's problems (it allocates; the only path of the explain functions
+/// that does). The cheap check is never stricter than validation, so there are some.
+fn params_message(msg: &mut MessageWriter, p: &rps3_params) {
+    match Params::from_arrays(&p.to_array(), &p.limits_array()) {
+        Err(e) => {
+            let _ = write!(msg, "{e}");
+        }
+        Ok(_) => {
+            let _ = write!(
+                msg,
+                "the parameter set fails the evaluation functions' check"
+            );
+        }
+    }
+}
+
+/// Terminates the message; a caught panic replaces whatever was written.
+fn finish_explained(mut msg: MessageWriter, status: c_int, function: &str) -> c_int {
+    if status == RPS3_ERR_INTERNAL {
+        msg.clear();
+        let _ = write!(msg, "{function}: internal error (a bug in librps3)");
+    }
+    msg.finish();
     status
 }
 

@@ -3,6 +3,7 @@
 //! memory, and the error-message buffer.
 
 use std::ffi::{c_char, c_int};
+use std::fmt;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::status::{RPS3_ERR_INTERNAL, RPS3_ERR_NULL_POINTER};
@@ -72,18 +73,77 @@ pub(crate) fn non_null<T>(ptr: *mut T) -> Result<*mut T, c_int> {
 /// # Safety
 /// `err` is NULL or points to `err_len` writable bytes.
 pub(crate) unsafe fn write_message(err: *mut c_char, err_len: usize, msg: &str) {
-    if err.is_null() || err_len == 0 {
-        return;
+    // SAFETY: passed on from the caller.
+    let mut w = unsafe { MessageWriter::new(err, err_len) };
+    // Writing into the buffer never fails (it truncates).
+    let _ = fmt::Write::write_str(&mut w, msg);
+    w.finish();
+}
+
+/// Formats a message straight into the caller's buffer (no heap, no intermediate copy), with
+/// the truncation of [`write_message`]: once a piece does not fit, it is cut at a character
+/// boundary and everything after it is dropped, so the text is always a prefix of the whole
+/// message. [`finish`](Self::finish) writes the terminating NUL.
+pub(crate) struct MessageWriter {
+    buf: *mut u8,
+    /// Bytes of text that fit (err_len - 1), 0 without a buffer.
+    cap: usize,
+    len: usize,
+    full: bool,
+    present: bool,
+}
+
+impl MessageWriter {
+    /// # Safety
+    /// `err` is NULL or points to `err_len` writable bytes, which stay valid and are not
+    /// accessed otherwise while the writer lives.
+    pub(crate) unsafe fn new(err: *mut c_char, err_len: usize) -> MessageWriter {
+        let present = !err.is_null() && err_len > 0;
+        MessageWriter {
+            buf: err.cast(),
+            cap: if present { err_len - 1 } else { 0 },
+            len: 0,
+            full: false,
+            present,
+        }
     }
-    let mut n = msg.len().min(err_len - 1);
-    while !msg.is_char_boundary(n) {
-        n -= 1;
+
+    /// Starts the message again from the beginning (for a message that replaces another).
+    pub(crate) fn clear(&mut self) {
+        self.len = 0;
+        self.full = false;
     }
-    // SAFETY: n + 1 <= err_len bytes are writable; the source is a live &str, which cannot
-    // overlap a buffer the caller handed us for writing.
-    unsafe {
-        std::ptr::copy_nonoverlapping(msg.as_ptr(), err.cast::<u8>(), n);
-        *err.add(n) = 0;
+
+    /// Terminates the text with NUL (nothing without a buffer).
+    pub(crate) fn finish(self) {
+        if self.present {
+            // SAFETY: len <= cap = err_len - 1, so byte len lies inside the buffer.
+            unsafe { *self.buf.add(self.len) = 0 };
+        }
+    }
+}
+
+impl fmt::Write for MessageWriter {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        if self.full {
+            return Ok(());
+        }
+        let room = self.cap - self.len;
+        let mut n = s.len();
+        if n > room {
+            self.full = true;
+            n = room;
+            while !s.is_char_boundary(n) {
+                n -= 1;
+            }
+        }
+        if n > 0 {
+            // SAFETY: len + n <= cap bytes lie inside the caller's buffer; the source is a
+            // live &str, which cannot overlap a buffer the caller handed us for writing.
+            unsafe { std::ptr::copy_nonoverlapping(s.as_ptr(), self.buf.add(self.len), n) };
+            self.len += n;
+        }
+        Ok(())
     }
 }
 
@@ -122,5 +182,59 @@ mod tests {
         // "é" is two bytes: a cut inside it backs off to the boundary before it.
         assert_eq!(&written(3, "aé")[..2], b"a\0");
         unsafe { write_message(std::ptr::null_mut(), 10, "ignored") };
+    }
+
+    fn formatted(err_len: usize, f: impl FnOnce(&mut MessageWriter)) -> Vec<u8> {
+        let mut buf = vec![0xAAu8; err_len + 4];
+        let mut w = unsafe { MessageWriter::new(buf.as_mut_ptr().cast(), err_len) };
+        f(&mut w);
+        w.finish();
+        assert!(
+            buf[err_len..].iter().all(|&b| b == 0xAA),
+            "wrote past err_len"
+        );
+        buf.truncate(err_len);
+        buf
+    }
+
+    #[test]
+    fn formatted_messages_are_prefixes_cut_at_characters() {
+        use std::fmt::Write;
+        let tail = String::from("xyz");
+        let msg =
+            |w: &mut MessageWriter| write!(w, "leg {} length {} m é{}", 2, 0.027, tail).unwrap();
+        let whole = "leg 2 length 0.027 m éxyz";
+        assert_eq!(
+            &formatted(64, msg)[..whole.len() + 1],
+            format!("{whole}\0").as_bytes()
+        );
+        for len in 1..whole.len() + 2 {
+            let got = formatted(len, msg);
+            let end = got.iter().position(|&b| b == 0).expect("terminated");
+            let text = std::str::from_utf8(&got[..end]).expect("UTF-8");
+            let want = (len - 1).min(whole.len());
+            assert!(whole.starts_with(text), "{text:?}");
+            assert!(
+                text.len() == want || (text.len() + 1 == want && !whole.is_char_boundary(want)),
+                "err_len {len}: {text:?}"
+            );
+        }
+        // A piece that does not fit drops everything after it, even what would fit.
+        let two = |w: &mut MessageWriter| {
+            w.write_str("abcdef").unwrap();
+            w.write_str("g").unwrap();
+        };
+        assert_eq!(formatted(5, two), b"abcd\0");
+        // clear() starts again.
+        let again = |w: &mut MessageWriter| {
+            w.write_str("first").unwrap();
+            w.clear();
+            w.write_str("2nd").unwrap();
+        };
+        assert_eq!(&formatted(16, again)[..4], b"2nd\0");
+        assert_eq!(formatted(0, msg), b"");
+        let mut w = unsafe { MessageWriter::new(std::ptr::null_mut(), 10) };
+        write!(w, "ignored {}", 1).unwrap();
+        w.finish();
     }
 }

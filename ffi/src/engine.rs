@@ -1,108 +1,84 @@
 //! The one place that names the engine behind the C ABI: the generated kernels of
-//! `rps3_generated`, called through their raw, flat-array form.
+//! `rps3_generated`, through their flat-array API (`inverse_flat`, `forward_flat`,
+//! `batch::inverse_forces_flat`).
 //!
-//! Why the raw kernels and not `rps3_generated::inverse_dynamics(&Params, ..)`: a `Params`
-//! is built by validation, which allocates and costs more than the kernel (see `check`); the
-//! flat array of the C struct goes straight in, so the evaluation path allocates nothing.
-//! The checks after the kernel are those of rps3_generated's safe API, in its order (which is
-//! the reference solver's); the tests below compare both on many states and every error.
+//! Why the flat API and not `rps3_generated::inverse_dynamics(&Params, ..)`: a `Params` is
+//! built by validation, which allocates and costs more than the kernel (see `check`); the
+//! flat arrays of the C struct and the workspace built by the cheap check go straight in, so
+//! the evaluation path allocates nothing. The checks after the kernel, the workspace of
+//! MODEL.md section 14 among them, are then rps3_generated's own, in its order (which is the
+//! reference solver's): nothing here re-implements them. The tests below compare the C ABI's
+//! path with the safe APIs of rps3_generated and of the reference on many states.
 //!
 //! To run the reference solver instead (for a comparison), `prepare` would build a `Params`
-//! with `Params::from_array` and the two functions call `rps3_reference::inverse_dynamics`
+//! with `Params::from_arrays` and the two functions call `rps3_reference::inverse_dynamics`
 //! and `rps3_reference::forward_dynamics`; the C ABI does not depend on which.
 
 use std::ffi::c_int;
 
 use rps3_generated::batch::{inverse_forces_flat, BatchError, Parallel};
-use rps3_generated::{forward_kernel, inverse_kernel, FORWARD_OUT_NAMES, INVERSE_OUT_NAMES};
-use rps3_model::{
-    check_finite, check_output, check_pose, EvalError, ForwardOutput, InverseOutput, State, N_PARAMS, STATE_NAMES,
-};
+use rps3_generated::{forward_flat, inverse_flat, Flat};
+use rps3_model::{EvalError, ForwardOutput, InverseOutput};
 
-use crate::status::eval_status;
+use crate::status::{eval_status, RPS3_ERR_BAD_ARGUMENT, RPS3_ERR_INVALID_PARAMS};
+use crate::types::rps3_params;
 
-/// A parameter set in the form the engine takes: the flat layout, after `check::evaluable`.
-pub(crate) struct Prepared([f64; N_PARAMS]);
+/// A parameter set in the form the engine takes: the flat layout and the workspace (limits
+/// and det JA(home)), after `check::evaluable`.
+pub(crate) type Prepared = Flat;
 
-pub(crate) fn prepare(flat: &[f64; N_PARAMS]) -> Result<Prepared, c_int> {
-    Ok(Prepared(*flat))
+/// The engine's form of a C struct, or RPS3_ERR_INVALID_PARAMS when the cheap check refuses
+/// it. The evaluation functions call this on every call (the batch once): a struct is plain
+/// data that the caller may have edited since it was validated.
+pub(crate) fn prepare(p: &rps3_params) -> Result<Prepared, c_int> {
+    let (params, limits) = (p.to_array(), p.limits_array());
+    let workspace = crate::check::evaluable(p, &params, &limits).ok_or(RPS3_ERR_INVALID_PARAMS)?;
+    Ok(Flat { params, workspace })
 }
 
 /// Inverse dynamics of rows of 9 state values into rows of 3 forces, through the 4-lane batch
 /// kernel on the calling thread (bit for bit the single call's results). `Err((index,
 /// status))` names the first failing row: the rows before it are written, it and the rows
 /// after it are not.
-pub(crate) fn inverse_batch(p: &Prepared, states: &[f64], forces: &mut [f64]) -> Result<(), (usize, c_int)> {
-    inverse_forces_flat(&p.0, states, forces, Parallel::Never).map_err(|e| match e {
+pub(crate) fn inverse_batch(
+    p: &Prepared,
+    states: &[f64],
+    forces: &mut [f64],
+) -> Result<(), (usize, c_int)> {
+    inverse_forces_flat(p, states, forces, Parallel::Never).map_err(|e| match e {
         BatchError::Row { index, error } => (index, eval_status(&error)),
         // The caller builds both slices from the same row count, so no other error arises;
         // should one, nothing was evaluated.
-        _ => (0, crate::status::RPS3_ERR_BAD_ARGUMENT),
+        _ => (0, RPS3_ERR_BAD_ARGUMENT),
     })
 }
 
-pub(crate) fn inverse(p: &Prepared, s: &State) -> Result<InverseOutput, c_int> {
-    inverse_checked(&p.0, s).map_err(|e| eval_status(&e))
+/// Inverse dynamics of one state (`State::to_array` layout), with rps3_generated's errors.
+pub(crate) fn inverse(p: &Prepared, s: &[f64; 9]) -> Result<InverseOutput, EvalError> {
+    inverse_flat(p, s)
 }
 
+/// Forward dynamics at (q, qd) under `force`, with rps3_generated's errors.
 pub(crate) fn forward(
     p: &Prepared,
     q: &[f64; 3],
     qd: &[f64; 3],
     force: &[f64; 3],
-) -> Result<ForwardOutput, c_int> {
-    forward_checked(&p.0, q, qd, force).map_err(|e| eval_status(&e))
-}
-
-/// Inverse dynamics with the errors of `rps3_generated::inverse_dynamics`.
-pub(crate) fn inverse_checked(p: &[f64; N_PARAMS], s: &State) -> Result<InverseOutput, EvalError> {
-    let sa = s.to_array();
-    let mut out = [0.0; 17];
-    inverse_kernel(p, &sa, &mut out);
-    check_finite(&sa, &STATE_NAMES)?;
-    let o = InverseOutput::from_array(&out);
-    check_pose(o.det_ja, &o.leg_len)?;
-    check_output(&out, &INVERSE_OUT_NAMES)?;
-    Ok(o)
-}
-
-/// Forward dynamics with the errors of `rps3_generated::forward_dynamics`.
-pub(crate) fn forward_checked(
-    p: &[f64; N_PARAMS],
-    q: &[f64; 3],
-    qd: &[f64; 3],
-    force: &[f64; 3],
 ) -> Result<ForwardOutput, EvalError> {
-    let mut o = [0.0; 20];
-    forward_kernel(p, q, qd, force, &mut o);
-    let m = [[o[3], o[4], o[5]], [o[6], o[7], o[8]], [o[9], o[10], o[11]]];
-    let (h, leg_len, det_ja, det_m) = ([o[12], o[13], o[14]], [o[15], o[16], o[17]], o[18], o[19]);
-    check_finite(force, &["F1", "F2", "F3"])?;
-    check_finite(q, &STATE_NAMES[..3])?;
-    check_finite(qd, &STATE_NAMES[3..6])?;
-    check_pose(det_ja, &leg_len)?;
-    check_output(&o[3..12], &["M"; 9])?;
-    check_output(&h, &["h"; 3])?;
-    // Written so that a NaN determinant is singular too.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    if !(det_m.abs() > 0.0) {
-        return Err(EvalError::SingularMass { det_m });
-    }
-    check_output(&o[..3], &FORWARD_OUT_NAMES[..3])?;
-    Ok(ForwardOutput {
-        qdd: [o[0], o[1], o[2]],
-        mass_matrix: m,
-        bias: h,
-    })
+    forward_flat(p, q, qd, force)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rps3_model::Params;
+    use rps3_model::{Params, State};
+
+    /// The paper robot's singular pose at beta = gamma = 0 (see tests/c/harness.c).
+    const Z_SINGULAR: f64 = 0.086 - 0.416 * 0.101868 / 1.729312;
 
     /// States inside and far outside the workspace, with NaN, infinities, a singular pose,
-    /// coincident joints and overflowing velocities mixed in.
+    /// coincident joints and overflowing velocities mixed in, and a scan in z through the
+    /// singular pose down to z = 0.
     fn states() -> Vec<State> {
         let mut seed = 0x9E37_79B9_7F4A_7C15u64;
         let mut uniform = |lo: f64, hi: f64| {
@@ -125,11 +101,21 @@ mod tests {
             }
             v.push(s);
         }
-        let singular = 0.086 - 0.416 * 0.101868 / 1.729312;
-        v.push(State {
-            q: [singular, 0.0, 0.0],
-            ..State::default()
-        });
+        for k in 0..=600 {
+            let z = 0.6 - k as f64 * 1e-3;
+            v.push(State {
+                q: [z, 0.0, 0.0],
+                qd: [0.01, 0.0, 0.0],
+                ..State::default()
+            });
+        }
+        // Through the singular pose in steps of 1e-8 m: |det JA| < 1e-6 on both sides.
+        for k in -100..=100 {
+            v.push(State {
+                q: [Z_SINGULAR + k as f64 * 1e-8, 0.0, 0.0],
+                ..State::default()
+            });
+        }
         v.push(State {
             q: [0.516, 0.0, 0.0],
             qd: [0.0, 1e160, 0.0],
@@ -148,9 +134,24 @@ mod tests {
         v
     }
 
+    /// The paper robot, h2 (default limits), and the paper robot with coordinate ranges, a
+    /// stricter ratio and its singular limit checks reachable (a tiny det_ja_ratio).
     fn robots() -> Vec<Params> {
         let h2 = Params::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../params/h2.toml")).unwrap();
-        vec![Params::paper(), h2]
+        let paper = Params::paper();
+        let mut ranged = paper.limits_array();
+        ranged[2..8].copy_from_slice(&[0.45, 0.56, -0.04, 0.05, -1.0, 0.03]);
+        ranged[11] = 0.5;
+        let mut loose = paper.limits_array();
+        loose[..2].copy_from_slice(&[0.01, 3.0]);
+        loose[11] = 1e-300;
+        let ranged = Params::from_arrays(&paper.to_array(), &ranged).unwrap();
+        let loose = Params::from_arrays(&paper.to_array(), &loose).unwrap();
+        vec![paper, h2, ranged, loose]
+    }
+
+    fn prepared(p: &Params) -> Prepared {
+        prepare(&rps3_params::from_params(p)).expect("a valid set passes the check")
     }
 
     /// Debug text compares NaN payloads of errors as equal, which `==` would not.
@@ -159,34 +160,51 @@ mod tests {
     }
 
     #[test]
-    fn inverse_is_rps3_generated_exactly() {
-        let mut errors = 0;
+    fn prepared_is_rps3_generated_flat() {
         for p in robots() {
-            let flat = p.to_array();
+            assert_eq!(prepared(&p), Flat::new(&p));
+        }
+    }
+
+    #[test]
+    fn inverse_is_rps3_generated_exactly() {
+        let mut errors = std::collections::BTreeMap::new();
+        for p in robots() {
+            let flat = prepared(&p);
             for s in states() {
-                let ours = inverse_checked(&flat, &s);
+                let ours = inverse(&flat, &s.to_array());
                 let theirs = rps3_generated::inverse_dynamics(&p, &s);
                 assert!(same(&ours, &theirs), "{s:?}: {ours:?} vs {theirs:?}");
-                errors += ours.is_err() as usize;
+                if let Err(e) = ours {
+                    *errors.entry(eval_status(&e)).or_insert(0) += 1;
+                }
             }
         }
-        assert!(
-            errors > 50,
-            "the states must reach the error paths ({errors})"
-        );
+        use crate::status::*;
+        for status in [
+            RPS3_ERR_WORKSPACE,
+            RPS3_ERR_NON_FINITE_INPUT,
+            RPS3_ERR_NON_FINITE_OUTPUT,
+            RPS3_ERR_SINGULAR_POSE,
+        ] {
+            assert!(
+                errors.get(&status).copied().unwrap_or(0) > 0,
+                "the states must reach status {status}: {errors:?}"
+            );
+        }
     }
 
     #[test]
     fn forward_is_rps3_generated_exactly() {
         let mut errors = 0;
         for p in robots() {
-            let flat = p.to_array();
+            let flat = prepared(&p);
             for (k, s) in states().into_iter().enumerate() {
                 let mut force = [8600.0, 4700.0, 4700.0];
                 if k % 50 == 7 {
                     force[k % 3] = f64::NAN;
                 }
-                let ours = forward_checked(&flat, &s.q, &s.qd, &force);
+                let ours = forward(&flat, &s.q, &s.qd, &force);
                 let theirs = rps3_generated::forward_dynamics(&p, &s.q, &s.qd, &force);
                 assert!(same(&ours, &theirs), "{s:?}: {ours:?} vs {theirs:?}");
                 errors += ours.is_err() as usize;
@@ -198,22 +216,43 @@ mod tests {
         );
     }
 
-    /// And the reference solver agrees inside the workspace (the golden files check 1e-10
-    /// from C; this is the same property without the files).
+    /// And the reference solver agrees: the same verdict on every state (the same error
+    /// variant, the workspace limit named identically), and inside the workspace the same
+    /// numbers (the golden files check 1e-10 from C; this is the same property without the
+    /// files).
     #[test]
     fn agrees_with_the_reference_solver() {
+        let (mut accepted, mut refused) = (0, 0);
         for p in robots() {
-            let flat = p.to_array();
-            for s in states().iter().skip(1).step_by(3).take(500) {
-                let ours = inverse_checked(&flat, s).unwrap();
-                let reference = rps3_reference::inverse_dynamics(&p, s).unwrap();
-                for (a, b) in ours.to_array().iter().zip(reference.to_array()) {
-                    assert!(
-                        (a - b).abs() <= 1e-10 * b.abs().max(1e-3),
-                        "{s:?}: {a} vs {b}"
-                    );
+            let flat = prepared(&p);
+            for s in states().iter().step_by(2) {
+                let ours = inverse(&flat, &s.to_array());
+                let reference = rps3_reference::inverse_dynamics(&p, s);
+                match (&ours, &reference) {
+                    (Ok(ours), Ok(reference)) => {
+                        accepted += 1;
+                        for (a, b) in ours.to_array().iter().zip(reference.to_array()) {
+                            assert!(
+                                (a - b).abs() <= 1e-10 * b.abs().max(1e-3),
+                                "{s:?}: {a} vs {b}"
+                            );
+                        }
+                    }
+                    (Err(EvalError::Workspace(a)), Err(EvalError::Workspace(b))) => {
+                        refused += 1;
+                        assert_eq!((a.limit, a.bound), (b.limit, b.bound), "{s:?}");
+                    }
+                    (Err(a), Err(b)) => {
+                        refused += 1;
+                        assert_eq!(eval_status(a), eval_status(b), "{s:?}: {a} vs {b}");
+                    }
+                    _ => panic!("{s:?}: C ABI {ours:?}, reference {reference:?}"),
                 }
             }
         }
+        assert!(
+            accepted > 1000 && refused > 1000,
+            "accepted {accepted}, refused {refused}"
+        );
     }
 }

@@ -6,7 +6,9 @@
 //! `RPS3_ERR_INTERNAL`), checks every pointer before doing any work, returns a status code,
 //! writes its outputs only on success, and touches no global mutable state, so any number of
 //! threads may call it at once. The evaluation functions run the generated kernels
-//! (`rps3_generated`) on the flat parameter array and allocate nothing (tests/no_alloc.rs).
+//! (`rps3_generated`) on the flat parameter array and allocate nothing (tests/no_alloc.rs);
+//! they refuse every state outside the workspace limits of MODEL.md section 14 carried in the
+//! parameter struct (`RPS3_ERR_WORKSPACE`, explained by `rps3_*_dynamics_explain`).
 //!
 //! # Example (from Rust, through the same entry points C uses)
 //! ```

@@ -11,7 +11,9 @@ pub const RPS3_OK: c_int = 0;
 pub const RPS3_ERR_NULL_POINTER: c_int = 1;
 /// An input value (state or force) was NaN or infinite.
 pub const RPS3_ERR_NON_FINITE_INPUT: c_int = 2;
-/// The pose is singular: |det JA| is below 1e-6 m^2.
+/// The pose is singular: |det JA| is below 1e-6 m^2 (with the default limits a pose near a
+/// singularity gets RPS3_ERR_WORKSPACE first; this code remains for a det JA(home) close to
+/// 1e-6 or a very small limits.det_ja_ratio).
 pub const RPS3_ERR_SINGULAR_POSE: c_int = 3;
 /// The parameter set (or parameter file) is invalid; the message says which value and why.
 pub const RPS3_ERR_INVALID_PARAMS: c_int = 4;
@@ -19,7 +21,9 @@ pub const RPS3_ERR_INVALID_PARAMS: c_int = 4;
 pub const RPS3_ERR_IO: c_int = 5;
 /// A bug in the library (a caught panic); please report it.
 pub const RPS3_ERR_INTERNAL: c_int = 6;
-/// A leg length is not positive at this pose.
+/// A leg length is not positive at this pose. Limits that pass the evaluation functions'
+/// check (leg_length min > 0) refuse such a pose first, with RPS3_ERR_WORKSPACE; the code is
+/// kept so that existing callers' switch statements stay valid.
 pub const RPS3_ERR_LEG_LENGTH: c_int = 7;
 /// Forward dynamics: the mass matrix M is singular at this pose.
 pub const RPS3_ERR_SINGULAR_MASS: c_int = 8;
@@ -28,10 +32,16 @@ pub const RPS3_ERR_NON_FINITE_OUTPUT: c_int = 9;
 /// An argument is outside its documented range (a file name without .toml or .json, a
 /// batch size whose arrays cannot exist, a path that is not valid text on this system).
 pub const RPS3_ERR_BAD_ARGUMENT: c_int = 10;
+/// The state is outside the workspace limits (rps3_params.limits, MODEL.md section 14): a
+/// leg length, z, beta or gamma outside its range, or det JA / det JA(home) below
+/// limits.det_ja_ratio (near a singular pose, or another assembly branch).
+/// rps3_inverse_dynamics_explain / rps3_forward_dynamics_explain say which limit, the value
+/// and the bound.
+pub const RPS3_ERR_WORKSPACE: c_int = 11;
 
 /// Every code with its description, NUL-terminated for C. Kept as one table so that
 /// rps3_status_string and the tests cannot disagree about which codes exist.
-pub(crate) const STATUS_TABLE: [(c_int, &str); 11] = [
+pub(crate) const STATUS_TABLE: [(c_int, &str); 12] = [
     (RPS3_OK, "success\0"),
     (
         RPS3_ERR_NULL_POINTER,
@@ -70,6 +80,10 @@ pub(crate) const STATUS_TABLE: [(c_int, &str); 11] = [
         RPS3_ERR_BAD_ARGUMENT,
         "an argument is outside its documented range\0",
     ),
+    (
+        RPS3_ERR_WORKSPACE,
+        "the state is outside the workspace limits (the explain functions say which)\0",
+    ),
 ];
 
 const UNKNOWN_STATUS: &str = "unknown rps3 status code\0";
@@ -90,6 +104,7 @@ pub(crate) fn eval_status(e: &EvalError) -> c_int {
         EvalError::LegLength { .. } => RPS3_ERR_LEG_LENGTH,
         EvalError::SingularMass { .. } => RPS3_ERR_SINGULAR_MASS,
         EvalError::NonFiniteOutput { .. } => RPS3_ERR_NON_FINITE_OUTPUT,
+        EvalError::Workspace(_) => RPS3_ERR_WORKSPACE,
     }
 }
 

@@ -1,13 +1,14 @@
 //! The C structs of the ABI: the parameter set, mirroring the parameter file of MODEL.md
-//! section 8 field by field, and the full inverse-dynamics output.
+//! sections 8 and 14 field by field, and the full inverse-dynamics output.
 //!
 //! Every struct holds only `double`s, so `rps3_params` is exactly the 45 values of the flat
-//! layout (`rps3_model::PARAM_NAMES`) in the same order, with no padding; the conversions
-//! below are nonetheless written field by field so that they do not depend on that.
+//! parameter layout (`rps3_model::PARAM_NAMES`) followed by the 12 of the limits
+//! (`rps3_model::LIMIT_NAMES`), in the same order, with no padding; the conversions below are
+//! nonetheless written field by field so that they do not depend on that.
 
 #![allow(non_camel_case_types)]
 
-use rps3_model::{InverseOutput, Params, N_PARAMS};
+use rps3_model::{InverseOutput, Params, N_LIMITS, N_PARAMS};
 
 /// The platform: mass (kg), inertia about its centre of mass in frame B (kg m^2, symmetric),
 /// external force (N) and torque (N m), both given in B and applied at the centre of mass.
@@ -55,12 +56,41 @@ pub struct rps3_leg {
     pub platform: [f64; 3],
 }
 
-/// A robot parameter set: the parameter file of MODEL.md section 8 as a plain struct.
+/// The workspace limits (the `[limits]` table of the parameter file, MODEL.md section 14):
+/// every evaluation function refuses a state outside them with RPS3_ERR_WORKSPACE, and
+/// rps3_inverse_dynamics_explain / rps3_forward_dynamics_explain name the limit, the value
+/// and the bound. Each range is `[min, max]`, both ends included.
+///
+/// rps3_params_load fills in the defaults of an absent key; rps3_params_paper gives the
+/// paper robot's `leg_length = [0.30, 0.60]` with the other defaults.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct rps3_limits {
+    /// Pin-to-pin length range of every actuator (m), `0 < min < max`. Default (no
+    /// `limits.leg_length` in the file): `[0.5 x shortest, 2 x longest]` leg length at `home`.
+    pub leg_length: [f64; 2],
+    /// Range of z (m). Unbounded (the default): `{-INFINITY, INFINITY}`; one end may be
+    /// infinite.
+    pub z: [f64; 2],
+    /// Range of beta (rad); unbounded as for `z` (the default).
+    pub beta: [f64; 2],
+    /// Range of gamma (rad); unbounded as for `z` (the default).
+    pub gamma: [f64; 2],
+    /// The home pose (z m, beta rad, gamma rad), default `{0.516, 0, 0}`: it fixes the
+    /// assembly branch and the reference det JA(home). It must lie inside every limit.
+    pub home: [f64; 3],
+    /// Smallest admitted det JA(q) / det JA(home), in (0, 1], default 0.05: refuses poses near
+    /// a singularity and poses on another assembly branch (where the ratio is negative).
+    pub det_ja_ratio: f64,
+}
+
+/// A robot parameter set: the parameter file of MODEL.md sections 8 and 14 as a plain struct.
 ///
 /// `leg[0]` is the file's first `[[leg]]` (leg 1, revolute axis along global X). The struct is
-/// the 45 values of the flat parameter layout in order, without padding. Fill it with
-/// rps3_params_paper() or rps3_params_load(); after editing fields by hand, call
-/// rps3_params_validate() once (see the evaluation functions for what they re-check).
+/// the 45 values of the flat parameter layout followed by the 12 of the limits, in order,
+/// without padding (57 doubles). Fill it with rps3_params_paper() or rps3_params_load(); after
+/// editing fields by hand, call rps3_params_validate() once (see the evaluation functions for
+/// what they re-check).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct rps3_params {
@@ -70,6 +100,8 @@ pub struct rps3_params {
     pub cylinder: rps3_cylinder,
     pub piston: rps3_piston,
     pub leg: [rps3_leg; 3],
+    /// Where the model is valid (MODEL.md section 14); the last field.
+    pub limits: rps3_limits,
 }
 
 /// The full result of one inverse-dynamics evaluation.
@@ -95,7 +127,8 @@ pub struct rps3_output {
 
 // The C side relies on this (the header documents it); a change of the structs that breaks
 // it fails the build.
-const _: () = assert!(std::mem::size_of::<rps3_params>() == N_PARAMS * 8);
+const _: () = assert!(std::mem::size_of::<rps3_params>() == (N_PARAMS + N_LIMITS) * 8);
+const _: () = assert!(std::mem::size_of::<rps3_limits>() == N_LIMITS * 8);
 const _: () = assert!(std::mem::size_of::<rps3_output>() == rps3_model::N_INVERSE_OUT * 8);
 
 impl rps3_params {
@@ -135,8 +168,27 @@ impl rps3_params {
         v
     }
 
-    /// The struct holding the flat-layout values `v`.
-    pub fn from_array(v: &[f64; N_PARAMS]) -> rps3_params {
+    /// The limits in the flat layout of `rps3_model::LIMIT_NAMES`.
+    pub fn limits_array(&self) -> [f64; N_LIMITS] {
+        let l = &self.limits;
+        [
+            l.leg_length[0],
+            l.leg_length[1],
+            l.z[0],
+            l.z[1],
+            l.beta[0],
+            l.beta[1],
+            l.gamma[0],
+            l.gamma[1],
+            l.home[0],
+            l.home[1],
+            l.home[2],
+            l.det_ja_ratio,
+        ]
+    }
+
+    /// The struct holding the flat-layout values `v` (parameters) and `l` (limits).
+    pub fn from_arrays(v: &[f64; N_PARAMS], l: &[f64; N_LIMITS]) -> rps3_params {
         let v3 = |i: usize| [v[i], v[i + 1], v[i + 2]];
         rps3_params {
             gravity: v3(0),
@@ -162,12 +214,20 @@ impl rps3_params {
                 base: v3(27 + 6 * k),
                 platform: v3(30 + 6 * k),
             }),
+            limits: rps3_limits {
+                leg_length: [l[0], l[1]],
+                z: [l[2], l[3]],
+                beta: [l[4], l[5]],
+                gamma: [l[6], l[7]],
+                home: [l[8], l[9], l[10]],
+                det_ja_ratio: l[11],
+            },
         }
     }
 
-    /// The struct of a validated parameter set.
+    /// The struct of a validated parameter set, with its resolved limits.
     pub fn from_params(p: &Params) -> rps3_params {
-        rps3_params::from_array(&p.to_array())
+        rps3_params::from_arrays(&p.to_array(), &p.limits_array())
     }
 }
 
@@ -190,13 +250,14 @@ impl From<&InverseOutput> for rps3_output {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rps3_model::{param_index, PARAM_NAMES};
+    use rps3_model::{param_index, LIMIT_NAMES, PAPER_LIMITS, PARAM_NAMES};
 
     /// Every field, reached by name, holds the value the flat layout puts at its key path.
     #[test]
     fn fields_follow_the_flat_layout() {
         let flat: [f64; N_PARAMS] = std::array::from_fn(|i| i as f64);
-        let p = rps3_params::from_array(&flat);
+        let lim: [f64; N_LIMITS] = std::array::from_fn(|i| (N_PARAMS + i) as f64);
+        let p = rps3_params::from_arrays(&flat, &lim);
         let at = |name: &str| param_index(name).unwrap() as f64;
         let mut checked = 0;
         let mut check = |name: &str, value: f64| {
@@ -236,6 +297,35 @@ mod tests {
         check("piston.inertia_axial", p.piston.inertia_axial);
         assert_eq!(checked, PARAM_NAMES.len());
         assert_eq!(p.to_array(), flat);
+
+        // The limits, by name, hold the value at their key path in LIMIT_NAMES.
+        let at_limit =
+            |name: &str| (N_PARAMS + LIMIT_NAMES.iter().position(|n| *n == name).unwrap()) as f64;
+        let l = &p.limits;
+        let mut by_name = vec![("limits.det_ja_ratio".to_string(), l.det_ja_ratio)];
+        for k in 0..2 {
+            for (key, range) in [
+                ("leg_length", l.leg_length),
+                ("z", l.z),
+                ("beta", l.beta),
+                ("gamma", l.gamma),
+            ] {
+                by_name.push((format!("limits.{key}[{}]", k + 1), range[k]));
+            }
+        }
+        for k in 0..3 {
+            by_name.push((format!("limits.home[{}]", k + 1), l.home[k]));
+        }
+        for (name, value) in &by_name {
+            assert_eq!(*value, at_limit(name), "field for {name}");
+        }
+        assert_eq!(by_name.len(), LIMIT_NAMES.len());
+        assert_eq!(p.limits_array(), lim);
+
+        // In memory, the struct is the two flat layouts one after the other.
+        let raw: [f64; N_PARAMS + N_LIMITS] = unsafe { std::mem::transmute(p) };
+        let both: Vec<f64> = flat.iter().chain(&lim).copied().collect();
+        assert_eq!(raw.as_slice(), both.as_slice());
     }
 
     #[test]
@@ -244,6 +334,11 @@ mod tests {
         let s = rps3_params::from_params(&paper);
         assert_eq!(s.platform.mass, 1821.55);
         assert_eq!(s.leg[1].platform, [-0.208, 2.057, -0.056]);
-        assert_eq!(Params::from_array(&s.to_array()).unwrap(), paper);
+        assert_eq!(s.limits.leg_length, [0.30, 0.60]);
+        assert_eq!(s.limits.z, [f64::NEG_INFINITY, f64::INFINITY]);
+        assert_eq!(s.limits_array(), PAPER_LIMITS);
+        let back = Params::from_arrays(&s.to_array(), &s.limits_array()).unwrap();
+        assert_eq!(back.to_array(), paper.to_array());
+        assert_eq!(back.workspace(), paper.workspace());
     }
 }

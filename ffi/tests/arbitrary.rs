@@ -1,8 +1,13 @@
-//! Arbitrary inputs through the C entry points: whatever the bits of the parameters and the
-//! state, a call returns a documented status, never the internal-error code (a caught
-//! panic), and a success never carries a non-finite number.
+//! Arbitrary inputs through the C entry points: whatever the bits of the parameters, their
+//! limits and the state, a call returns a documented status, never the internal-error code
+//! (a caught panic); a success never carries a non-finite number nor a state outside the
+//! workspace limits (MODEL.md section 14); the explain functions return the same status,
+//! with a message that says why.
+
+use std::ffi::{c_char, CStr};
 
 use rps3::*;
+use rps3_model::{Workspace, N_LIMITS, N_PARAMS};
 
 struct Bits(u64);
 
@@ -36,7 +41,7 @@ impl Bits {
     }
 }
 
-const DOCUMENTED: [i32; 11] = [
+const DOCUMENTED: [i32; 12] = [
     RPS3_OK,
     RPS3_ERR_NULL_POINTER,
     RPS3_ERR_NON_FINITE_INPUT,
@@ -48,7 +53,18 @@ const DOCUMENTED: [i32; 11] = [
     RPS3_ERR_SINGULAR_MASS,
     RPS3_ERR_NON_FINITE_OUTPUT,
     RPS3_ERR_BAD_ARGUMENT,
+    RPS3_ERR_WORKSPACE,
 ];
+
+/// The message an explain function wrote into `buf`.
+fn text(buf: &[c_char]) -> String {
+    let bytes: Vec<u8> = buf.iter().map(|&c| c as u8).collect();
+    CStr::from_bytes_until_nul(&bytes)
+        .expect("NUL-terminated")
+        .to_str()
+        .expect("UTF-8")
+        .to_string()
+}
 
 #[test]
 // `u64::is_multiple_of` needs Rust 1.87; the workspace's rust-version is 1.80.
@@ -56,21 +72,33 @@ const DOCUMENTED: [i32; 11] = [
 fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
     let mut paper = rps3_params::default();
     assert_eq!(unsafe { rps3_params_paper(&mut paper) }, RPS3_OK);
-    let paper_flat = paper.to_array();
+    let mut all = [0.0; N_PARAMS + N_LIMITS];
+    all[..N_PARAMS].copy_from_slice(&paper.to_array());
+    all[N_PARAMS..].copy_from_slice(&paper.limits_array());
     let nominal = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let mut bits = Bits(0x0DDB_A11C_AFE5_EED5);
     let mut seen = std::collections::BTreeMap::new();
+    let mut workspace_keys = std::collections::BTreeMap::new();
+    let mut seen_validation = std::collections::BTreeMap::new();
     for k in 0..20_000 {
-        // Mostly the paper robot, sometimes with a few fields replaced.
-        let mut flat = paper_flat;
+        // Mostly the paper robot, sometimes with a few fields (parameters or limits) replaced.
+        let mut v = all;
         if k % 4 == 0 {
             for _ in 0..1 + bits.next() % 3 {
-                let i = (bits.next() % flat.len() as u64) as usize;
-                flat[i] = bits.value(flat[i]);
+                // Every other edit is of a limit, so that the 12 limits are reached as often
+                // as the 45 parameters.
+                let i = if bits.next() % 2 == 0 {
+                    N_PARAMS + (bits.next() % N_LIMITS as u64) as usize
+                } else {
+                    (bits.next() % N_PARAMS as u64) as usize
+                };
+                v[i] = bits.value(v[i]);
             }
         }
-        let p = rps3_params::from_array(&flat);
-        let s: Vec<f64> = nominal
+        let flat: [f64; N_PARAMS] = v[..N_PARAMS].try_into().unwrap();
+        let lim: [f64; N_LIMITS] = v[N_PARAMS..].try_into().unwrap();
+        let p = rps3_params::from_arrays(&flat, &lim);
+        let mut s: Vec<f64> = nominal
             .iter()
             .map(|&v| {
                 if bits.next() % 3 == 0 {
@@ -80,6 +108,10 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
                 }
             })
             .collect();
+        if k % 5 == 1 {
+            // Down through the singular pose (z = 0.0615 m) to below z = 0.
+            s[0] = 0.7 - 0.8 * (bits.next() % 1000) as f64 / 1000.0;
+        }
         let (mut out, mut qdd) = (rps3_output::default(), [0.0; 3]);
         let force = [bits.value(8600.0), bits.value(4700.0), bits.value(4700.0)];
         let inv = unsafe {
@@ -97,10 +129,90 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
         for status in [inv, fwd] {
             assert!(
                 DOCUMENTED.contains(&status) && status != RPS3_ERR_INTERNAL,
-                "status {status} for {flat:?} {s:?}"
+                "status {status} for {flat:?} {lim:?} {s:?}"
             );
         }
+        // Validation: exactly the full rules of rps3_model, on the parameters and the limits;
+        // a set it accepts is never refused by the evaluation functions' cheap check.
+        let validated = unsafe { rps3_params_validate(&p, std::ptr::null_mut(), 0) };
+        let valid = rps3_model::Params::from_arrays(&flat, &lim).is_ok();
+        assert_eq!(
+            validated == RPS3_OK,
+            valid,
+            "rps3_params_validate {validated} for {lim:?}"
+        );
+        assert!(validated == RPS3_OK || validated == RPS3_ERR_INVALID_PARAMS);
+        if valid {
+            assert_ne!(
+                inv, RPS3_ERR_INVALID_PARAMS,
+                "refused a valid set: {flat:?} {lim:?}"
+            );
+            assert_ne!(
+                fwd, RPS3_ERR_INVALID_PARAMS,
+                "refused a valid set: {flat:?} {lim:?}"
+            );
+        }
+        *seen_validation.entry(valid).or_insert(0) += 1;
+        // The explain functions: the same status, "" on success, else a message; for the
+        // workspace, one that names a limit's key.
+        let mut buf = [0x55 as c_char; 512];
+        let inv_explained = unsafe {
+            rps3_inverse_dynamics_explain(
+                &p,
+                s.as_ptr(),
+                s[3..].as_ptr(),
+                s[6..].as_ptr(),
+                buf.as_mut_ptr(),
+                buf.len(),
+            )
+        };
+        let inv_msg = text(&buf);
+        let fwd_explained = unsafe {
+            rps3_forward_dynamics_explain(
+                &p,
+                s.as_ptr(),
+                s[3..].as_ptr(),
+                force.as_ptr(),
+                buf.as_mut_ptr(),
+                buf.len(),
+            )
+        };
+        let fwd_msg = text(&buf);
+        for (status, explained, msg) in [
+            (inv, inv_explained, &inv_msg),
+            (fwd, fwd_explained, &fwd_msg),
+        ] {
+            assert_eq!(
+                status, explained,
+                "explained status ({msg:?}) for {lim:?} {s:?}"
+            );
+            assert_eq!(
+                status == RPS3_OK,
+                msg.is_empty(),
+                "status {status}, message {msg:?}"
+            );
+            if status == RPS3_ERR_WORKSPACE {
+                let key = [
+                    "limits.leg_length",
+                    "limits.z",
+                    "limits.beta",
+                    "limits.gamma",
+                    "limits.det_ja_ratio",
+                ]
+                .into_iter()
+                .find(|key| msg.contains(&format!(" {key} ")))
+                .unwrap_or_else(|| panic!("workspace message names no limit: {msg:?}"));
+                *workspace_keys.entry(key).or_insert(0) += 1;
+            }
+        }
         if inv == RPS3_OK {
+            // The accepted state lies inside the limits of the struct.
+            let ws = Workspace::from_flat(&flat, &lim);
+            let q = [s[0], s[1], s[2]];
+            assert!(
+                ws.check(&q, &out.leg_len, out.det_ja).is_ok(),
+                "accepted a state outside the workspace: {out:?} for {lim:?} {s:?}"
+            );
             let o = [
                 out.force,
                 out.leg_len,
@@ -116,6 +228,12 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
         }
         if fwd == RPS3_OK {
             assert!(qdd.iter().all(|v| v.is_finite()), "non-finite qdd {qdd:?}");
+            // Forward dynamics accepts the pose only inside the workspace: the inverse
+            // dynamics at the same pose (whatever qdd) is not refused for the workspace.
+            assert_ne!(
+                inv, RPS3_ERR_WORKSPACE,
+                "forward accepted a pose that inverse refuses: {lim:?} {s:?}"
+            );
         }
         *seen.entry(inv).or_insert(0) += 1;
         *seen.entry(fwd).or_insert(0) += 1;
@@ -126,11 +244,22 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
         RPS3_ERR_NON_FINITE_INPUT,
         RPS3_ERR_INVALID_PARAMS,
         RPS3_ERR_NON_FINITE_OUTPUT,
+        RPS3_ERR_WORKSPACE,
     ] {
         assert!(
             seen.get(&status).copied().unwrap_or(0) > 20,
             "status {status} reached rarely: {seen:?}"
         );
     }
-    println!("statuses: {seen:?}");
+    for key in ["limits.leg_length", "limits.det_ja_ratio"] {
+        assert!(
+            workspace_keys.get(key).copied().unwrap_or(0) > 20,
+            "{key} named rarely: {workspace_keys:?}"
+        );
+    }
+    assert!(
+        seen_validation.get(&false).copied().unwrap_or(0) > 1000,
+        "invalid sets reached rarely: {seen_validation:?}"
+    );
+    println!("statuses: {seen:?}; workspace refusals by limit: {workspace_keys:?}; valid sets: {seen_validation:?}");
 }

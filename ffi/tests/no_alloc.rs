@@ -1,9 +1,12 @@
 //! The evaluation functions allocate nothing (issue 4): a counting global allocator sees no
-//! allocation during any of them, on success and on every error path.
+//! allocation during any of them, on success and on every error path, the refusal of a
+//! state outside the workspace included; nor do the explain functions, whose messages are
+//! formatted straight into the caller's buffer (except for invalid parameters, whose message
+//! comes from the full validation).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::ffi::c_int;
+use std::ffi::{c_char, c_int};
 
 use rps3::*;
 
@@ -44,10 +47,20 @@ fn evaluation_allocates_nothing() {
     assert_eq!(unsafe { rps3_params_paper(&mut p) }, RPS3_OK);
     let mut bad = p;
     bad.platform.mass = -1.0;
-    let singular = [0.086 - 0.416 * 0.101868 / 1.729312, 0.0, 0.0];
+    let z_singular = 0.086 - 0.416 * 0.101868 / 1.729312;
+    let singular = [z_singular, 0.0, 0.0];
+    // Limits that let a pose get within 1e-6 of det JA = 0 (a tiny ratio, wide leg range),
+    // so that the absolute singularity check is reached.
+    let mut loose = p;
+    loose.limits.leg_length = [0.01, 3.0];
+    loose.limits.det_ja_ratio = 1e-300;
+    assert_eq!(
+        unsafe { rps3_params_validate(&loose, std::ptr::null_mut(), 0) },
+        RPS3_OK
+    );
     // (q, qd, qdd, parameters, expected status)
     type Case<'a> = ([f64; 3], [f64; 3], [f64; 3], &'a rps3_params, c_int);
-    let cases: [Case; 5] = [
+    let cases: [Case; 8] = [
         (
             [0.516, 0.01, 0.03],
             [0.0, 0.03, 0.0],
@@ -62,7 +75,22 @@ fn evaluation_allocates_nothing() {
             &p,
             RPS3_ERR_NON_FINITE_INPUT,
         ),
-        (singular, [0.0; 3], [0.0; 3], &p, RPS3_ERR_SINGULAR_POSE),
+        (singular, [0.0; 3], [0.0; 3], &p, RPS3_ERR_WORKSPACE),
+        ([0.0; 3], [0.0; 3], [0.0; 3], &p, RPS3_ERR_WORKSPACE),
+        (
+            [0.516, 0.3, 0.0],
+            [0.0; 3],
+            [0.0; 3],
+            &p,
+            RPS3_ERR_WORKSPACE,
+        ),
+        (
+            [z_singular + 2e-8, 0.0, 0.0],
+            [0.0; 3],
+            [0.0; 3],
+            &loose,
+            RPS3_ERR_SINGULAR_POSE,
+        ),
         (
             [0.516, 0.0, 0.0],
             [0.0, 1e160, 0.0],
@@ -105,6 +133,41 @@ fn evaluation_allocates_nothing() {
             n, 0,
             "{n} allocations evaluating {q:?} {qd:?} (status {want})"
         );
+        // The explain functions: the same statuses, a message, and no allocation.
+        let mut msg = [[0 as c_char; 256]; 2];
+        let mut explained = [0; 2];
+        let n = allocations_in(|| unsafe {
+            explained[0] = rps3_inverse_dynamics_explain(
+                params,
+                q.as_ptr(),
+                qd.as_ptr(),
+                qdd.as_ptr(),
+                msg[0].as_mut_ptr(),
+                256,
+            );
+            explained[1] = rps3_forward_dynamics_explain(
+                params,
+                q.as_ptr(),
+                qd.as_ptr(),
+                f.as_ptr(),
+                msg[1].as_mut_ptr(),
+                256,
+            );
+        });
+        assert_eq!(explained, [statuses[0], statuses[2]], "{q:?} {qd:?}");
+        for m in &msg {
+            let text = unsafe { std::ffi::CStr::from_ptr(m.as_ptr()) }.to_string_lossy();
+            assert_eq!(text.is_empty(), want == RPS3_OK, "{q:?}: {text:?}");
+            if want == RPS3_ERR_WORKSPACE {
+                assert!(text.contains("limits."), "{q:?}: {text:?}");
+            }
+        }
+        if want != RPS3_ERR_INVALID_PARAMS {
+            assert_eq!(
+                n, 0,
+                "{n} allocations explaining {q:?} {qd:?} (status {want})"
+            );
+        }
     }
 
     let states: Vec<f64> = (0..100)
@@ -124,6 +187,27 @@ fn evaluation_allocates_nothing() {
     });
     assert_eq!(first_failed, 100);
     assert_eq!(n, 0, "{n} allocations in a batch of 100");
+
+    // A batch that leaves the workspace at row 60 (z below the leg-length limit).
+    let mut states = states;
+    for k in 0..100 {
+        states[9 * k] = 0.5 - 0.004 * k as f64;
+    }
+    let n = allocations_in(|| unsafe {
+        let status = rps3_inverse_dynamics_batch(
+            &p,
+            100,
+            states.as_ptr(),
+            forces.as_mut_ptr(),
+            &mut first_failed,
+        );
+        assert_eq!(status, RPS3_ERR_WORKSPACE);
+    });
+    assert!(
+        first_failed > 0 && first_failed < 100,
+        "first_failed {first_failed}"
+    );
+    assert_eq!(n, 0, "{n} allocations in a batch refused for the workspace");
     // The counter does count: the parameter file reader allocates.
     assert!(allocations_in(|| drop(vec![1u8; 16])) > 0);
 }

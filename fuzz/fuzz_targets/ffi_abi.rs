@@ -8,11 +8,17 @@
 //! - every status is one of the documented codes, never RPS3_ERR_INTERNAL;
 //! - the documented order of checks: a NULL pointer gives RPS3_ERR_NULL_POINTER; then the
 //!   evaluation functions' cheap parameter check, which must refuse a non-finite field and
-//!   must never refuse a set that rps3_params_validate accepts (sets that only the full
-//!   validation refuses may go either way, as the header says); then a non-finite input
-//!   gives RPS3_ERR_NON_FINITE_INPUT;
+//!   limits that would make the workspace check meaningless (non-finite leg lengths, home or
+//!   ratio, NaN range ends, min >= max, a ratio outside (0, 1], a zero or non-finite
+//!   det JA(home)), and must never refuse a set that rps3_params_validate accepts (sets that
+//!   only the full validation refuses may go either way, as the header says); then a
+//!   non-finite input gives RPS3_ERR_NON_FINITE_INPUT;
 //! - outputs are written only on success (sentinels elsewhere stay as they were), and then
-//!   they are finite;
+//!   they are finite and the state lies inside the workspace limits of MODEL.md section 14
+//!   (the full output exactly by the check's own numbers; the plain and forward calls by
+//!   leg lengths and det JA computed apart, to 1e-9);
+//! - the explain functions return the status of the call they explain, with "" on success
+//!   and a message otherwise (naming the limit's key for RPS3_ERR_WORKSPACE);
 //! - the batch writes exactly the rows before `*first_failed`, and its rows, the full output
 //!   and outputs written over their own inputs (aliasing) equal the single call bit for bit;
 //! - error messages are NUL-terminated inside the caller's buffer, "" on success;
@@ -27,7 +33,7 @@ use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
 use rps3::*;
 use rps3_fuzz::{paper_state, same_bits, values, Num};
-use rps3_model::{Format, Params, N_PARAMS};
+use rps3_model::{home_pose, Format, Limits, Params, Workspace, N_LIMITS, N_PARAMS};
 
 /// Bit pattern of the sentinel written into output buffers before a call.
 const SENTINEL: f64 = -7.777e77;
@@ -36,10 +42,12 @@ const ERR_SENTINEL: c_char = 0x55;
 #[derive(Arbitrary, Debug)]
 enum ParamsSource {
     Paper,
-    /// The paper's robot with some fields changed (by index into the flat layout).
+    /// The paper's robot with some fields changed (by index into the flat layout of the 45
+    /// parameters followed by the 12 limits).
     Edited(Vec<(u8, Num)>),
-    /// Every field from the input.
-    Raw(Box<[f64; N_PARAMS]>),
+    /// Every parameter from the input, the limits relative to the paper's (`Num::Raw` gives
+    /// any bit pattern there too).
+    Raw(Box<[f64; N_PARAMS]>, [Num; N_LIMITS]),
 }
 
 #[derive(Arbitrary, Debug)]
@@ -73,6 +81,7 @@ enum Call {
     Forward { nulls: Nulls, state: StateIn, force: [Num; 3], alias: bool },
     Batch { rows: Vec<StateIn>, nulls: Nulls, oversize: Option<bool> },
     Load { text: Vec<u8>, ext: u8, err_len: u16, null_out: bool },
+    Explain { forward: bool, nulls: Nulls, state: StateIn, force: [Num; 3], err_len: u16, null_err: bool },
     StatusString(c_int),
     Version,
 }
@@ -83,7 +92,7 @@ struct Input {
     calls: Vec<Call>,
 }
 
-const CODES: [c_int; 11] = [
+const CODES: [c_int; 12] = [
     RPS3_OK,
     RPS3_ERR_NULL_POINTER,
     RPS3_ERR_NON_FINITE_INPUT,
@@ -95,6 +104,7 @@ const CODES: [c_int; 11] = [
     RPS3_ERR_SINGULAR_MASS,
     RPS3_ERR_NON_FINITE_OUTPUT,
     RPS3_ERR_BAD_ARGUMENT,
+    RPS3_ERR_WORKSPACE,
 ];
 
 fn check_status(status: c_int, what: &str) {
@@ -116,14 +126,18 @@ fn build_params(src: &ParamsSource) -> rps3_params {
     match src {
         ParamsSource::Paper => *paper_struct(),
         ParamsSource::Edited(edits) => {
-            let mut flat = paper_struct().to_array();
+            let (mut flat, mut lim) = (paper_struct().to_array(), paper_struct().limits_array());
             for (i, num) in edits {
-                let i = usize::from(*i) % N_PARAMS;
-                flat[i] = num.value(flat[i]);
+                let i = usize::from(*i) % (N_PARAMS + N_LIMITS);
+                if i < N_PARAMS {
+                    flat[i] = num.value(flat[i]);
+                } else {
+                    lim[i - N_PARAMS] = num.value(lim[i - N_PARAMS]);
+                }
             }
-            rps3_params::from_array(&flat)
+            rps3_params::from_arrays(&flat, &lim)
         }
-        ParamsSource::Raw(flat) => rps3_params::from_array(flat),
+        ParamsSource::Raw(flat, lim) => rps3_params::from_arrays(flat, &values(lim, &paper_struct().limits_array())),
     }
 }
 
@@ -167,14 +181,62 @@ enum Validity {
 }
 
 fn validity(p: &rps3_params) -> Validity {
-    let flat = p.to_array();
-    if Params::from_array(&flat).is_ok() {
+    let (flat, lim) = (p.to_array(), p.limits_array());
+    if Params::from_arrays(&flat, &lim).is_ok() {
         Validity::Valid
-    } else if flat.iter().any(|v| !v.is_finite()) {
+    } else if flat.iter().any(|v| !v.is_finite()) || limits_meaningless(&flat, &Limits::from_array(&lim)) {
         Validity::Refused
     } else {
         Validity::Either
     }
+}
+
+/// Limits under which the workspace check would mean nothing (written here from MODEL.md
+/// section 14, not from the library's check); the physical parameters are finite.
+fn limits_meaningless(flat: &[f64; N_PARAMS], l: &Limits) -> bool {
+    let [lo, hi] = l.leg_length;
+    let legs = !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi);
+    let ranges = [l.z, l.beta, l.gamma].iter().any(|r| r[0].is_nan() || r[1].is_nan() || !(r[0] < r[1]));
+    let ratio = !(l.det_ja_ratio > 0.0 && l.det_ja_ratio <= 1.0);
+    let home = l.home.iter().any(|v| !v.is_finite());
+    if legs || ranges || ratio || home {
+        return true;
+    }
+    let det_home = home_pose(flat, &l.home).det_ja;
+    !det_home.is_finite() || det_home == 0.0
+}
+
+/// A state accepted by a call: inside the limits by the leg lengths and det JA computed here
+/// at `q` (position level only, `rps3_model::home_pose`), within 1e-9 of each bound, since the
+/// kernels compute the same numbers by other operations. Skipped when that computation is
+/// not finite (huge parameters can overflow one way and not the other).
+fn assert_inside(p: &rps3_params, q: &[f64; 3], what: &str) {
+    let (flat, lim) = (p.to_array(), p.limits_array());
+    let l = Limits::from_array(&lim);
+    let kin = home_pose(&flat, q);
+    let home = home_pose(&flat, &l.home).det_ja;
+    let ratio = kin.det_ja / home;
+    if !(kin.leg_len.iter().all(|v| v.is_finite()) && ratio.is_finite()) {
+        return;
+    }
+    let slack = |b: f64| 1e-9 * b.abs().max(1e-3);
+    for (k, r) in [l.z, l.beta, l.gamma].iter().enumerate() {
+        assert!(q[k] >= r[0] && q[k] <= r[1], "{what}: accepted q[{k}] = {} outside {r:?}", q[k]);
+    }
+    for (i, len) in kin.leg_len.iter().enumerate() {
+        let [lo, hi] = l.leg_length;
+        assert!(
+            *len >= lo - slack(lo) && *len <= hi + slack(hi),
+            "{what}: accepted leg {} length {len} outside {:?} at {q:?}",
+            i + 1,
+            l.leg_length
+        );
+    }
+    assert!(
+        ratio >= l.det_ja_ratio - slack(l.det_ja_ratio),
+        "{what}: accepted det JA / det JA(home) = {ratio} below {} at {q:?}",
+        l.det_ja_ratio
+    );
 }
 
 /// The documented order of the checks before the engine looks at the motion.
@@ -240,6 +302,7 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
             let written: [f64; 3] = if *alias { [buf[0], buf[1], buf[2]] } else { f };
             if status == RPS3_OK {
                 assert!(written.iter().all(|v| v.is_finite()), "rps3_inverse_dynamics: OK with {written:?}");
+                assert_inside(p, &[s[0], s[1], s[2]], "rps3_inverse_dynamics");
                 if *alias {
                     let (st, plain) = single_inverse(p, &s);
                     assert_eq!(st, RPS3_OK);
@@ -285,6 +348,11 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
                 let v = [out.force, out.leg_len, out.leg_rate, out.leg_acc, [out.x, out.y, out.xd], [out.yd, out.det_ja, 0.0]];
                 assert!(v.as_flattened().iter().all(|x| x.is_finite()), "rps3_inverse_dynamics_full: OK with {out:?}");
                 assert!(out.det_ja.abs() >= rps3_model::DET_JA_MIN, "accepted a singular pose: {out:?}");
+                // Exactly inside, by the numbers the check itself saw.
+                let ws = Workspace::from_flat(&p.to_array(), &p.limits_array());
+                if let Err(e) = ws.check(&[s[0], s[1], s[2]], &out.leg_len, out.det_ja) {
+                    panic!("rps3_inverse_dynamics_full accepted a state outside the workspace: {e}");
+                }
                 assert!(same_bits(&out.force, &single_f), "full force {:?} vs plain {single_f:?}", out.force);
             } else {
                 assert_eq!(out, sentinel, "rps3_inverse_dynamics_full: output written on failure");
@@ -315,6 +383,7 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
             let written = if *alias { fbuf } else { qdd };
             if status == RPS3_OK {
                 assert!(written.iter().all(|v| v.is_finite()), "rps3_forward_dynamics: OK with {written:?}");
+                assert_inside(p, &q, "rps3_forward_dynamics");
                 if *alias {
                     let mut plain = [SENTINEL; 3];
                     let st = unsafe { rps3_forward_dynamics(p, q.as_ptr(), qd.as_ptr(), f.as_ptr(), plain.as_mut_ptr()) };
@@ -410,7 +479,7 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
             let path = scratch.join(format!("params.{ext}"));
             std::fs::write(&path, text).expect("write the scratch parameter file");
             let c_path = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("no NUL in the path");
-            let mut out = rps3_params::from_array(&[SENTINEL; N_PARAMS]);
+            let mut out = rps3_params::from_arrays(&[SENTINEL; N_PARAMS], &[SENTINEL; N_LIMITS]);
             let untouched = out;
             let out_ptr = mut_or_null(*null_out, &mut out);
             let (status, msg) =
@@ -440,6 +509,7 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
                 Err(code) => {
                     assert_eq!(status, code, "rps3_params_load");
                     assert!(same_bits(&out.to_array(), &untouched.to_array()), "rps3_params_load wrote *out on failure");
+                    assert!(same_bits(&out.limits_array(), &untouched.limits_array()), "rps3_params_load wrote the limits on failure");
                 }
             }
             // A NULL path is refused, and a missing file is an I/O error.
@@ -447,6 +517,47 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
             assert_eq!(unsafe { rps3_params_load(null(), &mut p2, null_mut(), 0) }, RPS3_ERR_NULL_POINTER);
             let missing = std::ffi::CString::new(scratch.join("missing.toml").into_os_string().into_encoded_bytes()).unwrap();
             assert_eq!(unsafe { rps3_params_load(missing.as_ptr(), &mut p2, null_mut(), 0) }, RPS3_ERR_IO);
+        }
+        Call::Explain { forward, nulls, state, force, err_len, null_err } => {
+            let s = state.array();
+            let f = values(force, &[8600.0, 8600.0, 8600.0]);
+            let third = if *forward { f.as_ptr() } else { s[6..].as_ptr() };
+            let (pp, qp, qdp, tp) = (
+                ptr_or_null(nulls.is(0), p as *const rps3_params),
+                ptr_or_null(nulls.is(1), s.as_ptr()),
+                ptr_or_null(nulls.is(2), s[3..].as_ptr()),
+                ptr_or_null(nulls.is(3), third),
+            );
+            let what = if *forward { "rps3_forward_dynamics_explain" } else { "rps3_inverse_dynamics_explain" };
+            let (status, msg) = with_err_buf(*err_len, *null_err, |e, n| unsafe {
+                if *forward {
+                    rps3_forward_dynamics_explain(pp, qp, qdp, tp, e, n)
+                } else {
+                    rps3_inverse_dynamics_explain(pp, qp, qdp, tp, e, n)
+                }
+            });
+            check_status(status, what);
+            let mut out = [SENTINEL; 3];
+            let plain = unsafe {
+                if *forward {
+                    rps3_forward_dynamics(pp, qp, qdp, tp, out.as_mut_ptr())
+                } else {
+                    rps3_inverse_dynamics(pp, qp, qdp, tp, out.as_mut_ptr())
+                }
+            };
+            assert_eq!(status, plain, "{what}: status vs the call it explains ({msg:?})");
+            check_message(status, msg.clone(), *err_len, what);
+            if let Some(m) = msg {
+                // A message that fits names the limit (one cut to the buffer, by a value
+                // printed with hundreds of digits, may end before it).
+                let fits = m.len() + 1 < usize::from(*err_len % 600);
+                if status == RPS3_ERR_WORKSPACE && fits {
+                    assert!(m.contains(" limits."), "{what}: workspace message without the limit: {m:?}");
+                }
+                if status == RPS3_ERR_NULL_POINTER && usize::from(*err_len % 600) >= 64 {
+                    assert!(m.contains(" is NULL"), "{what}: {m:?}");
+                }
+            }
         }
         Call::StatusString(code) => {
             let s = rps3_status_string(*code);
