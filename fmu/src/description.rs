@@ -12,10 +12,18 @@ use crate::variables::{output_dependencies, table, Causality, Role, VarType, Var
 use crate::FmuKind;
 
 /// Log categories offered to `fmi2SetDebugLogging`.
-pub const LOG_CATEGORIES: [(&str, &str); 2] = [
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     (
         "logStatusError",
-        "errors: illegal call sequences, bad arguments, failed evaluations (always reported)",
+        "errors (fmi2Error): illegal call sequences, bad arguments, invalid parameters, a refused start state (always reported)",
+    ),
+    (
+        "logStatusDiscard",
+        "refused states (fmi2Discard): a state outside the workspace limits (limits.*) or one that cannot be evaluated, with the limit, the value and the bound (always reported)",
+    ),
+    (
+        "logStatusWarning",
+        "warnings (fmi2Warning): e.g. unknown log categories in fmi2SetDebugLogging (always reported)",
     ),
     ("logCalls", "a trace of every FMI call with its arguments"),
 ];
@@ -52,9 +60,14 @@ fn xml_escape(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A start value as written in the XML: the shortest text that reads back as the same f64.
+/// A start value as written in the XML: the shortest text that reads back as the same f64;
+/// infinities (unbounded limits) in the spelling of xs:double, `INF` and `-INF`.
 fn number(v: f64) -> String {
-    format!("{v:?}")
+    match v {
+        f64::INFINITY => "INF".into(),
+        f64::NEG_INFINITY => "-INF".into(),
+        _ => format!("{v:?}"),
+    }
 }
 
 fn start_text(v: &Variable) -> Option<String> {
@@ -227,10 +240,12 @@ pub fn documentation(kind: FmuKind, params: &Params) -> String {
         env!("CARGO_PKG_VERSION")
     );
     let behaviour = match kind {
-        FmuKind::Inverse => "With trajectory = 1 (the default) the outputs follow the built-in trajectory z = paper.z0, beta = paper.beta_amplitude sin(paper.omega t), gamma = paper.gamma_amplitude cos(paper.omega t) at the current time; with trajectory = 0 they are computed from the current inputs (direct feedthrough). Parameters are validated when initialization ends; an invalid set is an error whose log message names the parameter. A singular pose is an error with a logged reason.",
-        FmuKind::Forward => "fmi2DoStep integrates (q, qd) with fixed-step RK4 (step integrator_step, the last sub-step shortened to land on the communication point), qdd = M^-1 (F - h). Input derivatives of order 1 and 2 set with fmi2SetRealInputDerivatives extrapolate the forces within the next step (they are cleared after it). A singular or non-finite state is an error with a logged reason.",
+        FmuKind::Inverse => "With trajectory = 1 (the default) the outputs follow the built-in trajectory z = paper.z0, beta = paper.beta_amplitude sin(paper.omega t), gamma = paper.gamma_amplitude cos(paper.omega t) at the current time; with trajectory = 0 they are computed from the current inputs (direct feedthrough; the inputs start at rest at the home pose limits.home). Parameters are validated when initialization ends; an invalid set is an error whose log message names the parameter.",
+        FmuKind::Forward => "fmi2DoStep integrates (q, qd) with fixed-step RK4 (step integrator_step, the last sub-step shortened to land on the communication point), qdd = M^-1 (F - h). Input derivatives of order 1 and 2 set with fmi2SetRealInputDerivatives extrapolate the forces within the next step (they are cleared after it). The default start state is the home pose limits.home at rest, and the force inputs start at the forces that hold it there (the inverse dynamics of that state, computed for this robot when the FMU was built), so the default experiment (0 to 5 s) stays at rest. Driven by forces alone the robot is open-loop unstable (MODEL.md section 13): the linearization of the force-driven dynamics has eigenvalues with positive real part, up to about +2.2 1/s at the paper pose, so any deviation from a held pose grows by about a factor of 9 per second; for more than a few seconds, close the loop (a controller, a hydraulic model) around this FMU.",
     };
+    let workspace = "Workspace limits (MODEL.md section 14), parameters like the others (limits.leg_length[1..2], limits.z[1..2], limits.beta[1..2], limits.gamma[1..2], limits.home[1..3], limits.det_ja_ratio; start values: this robot's [limits] table with its defaults, an unbounded coordinate range is -INF .. INF): every evaluated state is checked, and one outside is refused, naming the limit, the value and the bound in the log (category logStatusDiscard). A leg length outside limits.leg_length, a coordinate outside its range, or det JA / det JA(home) below limits.det_ja_ratio (a near-singular pose; a negative ratio is the other assembly branch) is refused. fmi2DoStep then returns fmi2Discard: the FMU keeps the time and state of the communication point the step started from (fmi2GetRealStatus(fmi2LastSuccessfulTime)), goes to StepFailed and reports fmi2GetBooleanStatus(fmi2Terminated) = fmi2True; a master that saved an FMU state (fmi2GetFMUstate) can restore it with fmi2SetFMUstate and go on with other inputs. The forward FMU checks every RK4 stage state and the state each step ends in (so a sign change of det JA between two checked states is refused too). fmi2GetReal of outputs whose state is refused returns fmi2Discard and delivers the outputs' last valid values, never values of the refused state. fmi2Error is reserved for what breaks the instance: illegal call sequences, bad arguments, invalid parameters, a start state outside the workspace. Unknown log categories in fmi2SetDebugLogging are a warning (fmi2Warning); the known ones are set.";
     let _ = writeln!(h, "<p>{}</p>", xml_escape(behaviour));
+    let _ = writeln!(h, "<p>{}</p>", xml_escape(workspace));
     let _ = writeln!(h, "<table border=\"1\">\n<tr><th>valueReference</th><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>");
     for (vr, v) in vars.iter().enumerate() {
         let causality = match v.causality {
@@ -313,6 +328,39 @@ mod tests {
     }
 
     #[test]
+    fn the_limits_are_parameters_with_infinities_spelled_as_xs_double() {
+        let p = Params::paper();
+        for kind in FmuKind::ALL {
+            let vars = table(kind, &p);
+            let limits = p.limits_array();
+            for (i, name) in rps3_model::LIMIT_NAMES.iter().enumerate() {
+                let v = vars.iter().find(|v| v.name == *name).expect(name);
+                assert_eq!(v.role, Role::Limit(i));
+                assert_eq!(
+                    v.start.map(f64::to_bits),
+                    Some(limits[i].to_bits()),
+                    "{name}"
+                );
+            }
+            let xml = model_description(kind, &p);
+            assert!(
+                xml.contains(r#"name="limits.z[1]""#)
+                    && xml.contains(r#"<Real start="-INF" unit="m"/>"#),
+                "{xml}"
+            );
+            assert!(xml.contains(r#"<Real start="INF" unit="rad"/>"#));
+            assert!(
+                !xml.contains("inf\""),
+                "Rust's spelling of infinity is not xs:double"
+            );
+            let doc = documentation(kind, &p);
+            assert!(doc.contains("fmi2Discard") && doc.contains("limits.det_ja_ratio"));
+        }
+        assert!(documentation(FmuKind::Forward, &p)
+            .contains("open-loop unstable (MODEL.md section 13)"));
+    }
+
+    #[test]
     fn forward_force_inputs_start_at_the_forces_that_hold_the_start_state() {
         let p = Params::paper();
         let vars = table(FmuKind::Forward, &p);
@@ -325,7 +373,7 @@ mod tests {
                     .unwrap()
             })
             .collect();
-        let s = crate::variables::default_start_state();
+        let s = crate::variables::default_start_state(&p);
         let qdd = crate::model::accel(
             &p,
             &[s[0], s[1], s[2]],
@@ -334,5 +382,10 @@ mod tests {
         )
         .unwrap();
         assert!(qdd.iter().all(|a| a.abs() < 1e-9), "{qdd:?}");
+        // The start state is the home pose at rest, and the forces are the inverse dynamics
+        // of exactly that state.
+        assert_eq!(s, [0.516, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let want = rps3_generated::inverse_dynamics(&p, &rps3_model::State::nominal()).unwrap();
+        assert_eq!(f, want.force.to_vec());
     }
 }

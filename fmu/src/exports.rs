@@ -6,13 +6,19 @@
 //! in `Instance`. Any `fmi2Error` puts the instance into the Error state, as the standard
 //! says (only inspection, `fmi2SetFMUstate`, `fmi2Reset` and `fmi2FreeInstance` remain).
 //! A panic (a bug) is logged and returned as `fmi2Error`; it never unwinds into C.
+//!
+//! A state the model refuses (outside the workspace limits of MODEL.md section 14, or not
+//! evaluable) is not an error: `fmi2DoStep` returns `fmi2Discard` and moves to StepFailed
+//! (the instance keeps the state of the last communication point; `fmi2SetFMUstate` rolls
+//! back), `fmi2GetReal` returns `fmi2Discard` with the outputs' last valid values. The
+//! reason is logged under `logStatusDiscard`. Unknown log categories are an `fmi2Warning`.
 
 use std::any::Any;
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::fmi2::*;
-use crate::instance::{Fallible, Instance, INSTANCE_MAGIC};
+use crate::instance::{Fallible, Instance, Verdict, INSTANCE_MAGIC};
 use crate::logging::Logger;
 use crate::snapshot::{Snapshot, SNAPSHOT_MAGIC};
 use crate::state_machine::{self as sm, Call, Mode};
@@ -76,6 +82,18 @@ fn run(
     }));
     // Only a panic inside the logger itself can get here.
     result.unwrap_or(Fmi2Status::Error)
+}
+
+/// The status of a call that evaluated the model: a discarded one is logged (with the
+/// reason) and returns `fmi2Discard`.
+fn status_of(inst: &Instance, verdict: Verdict) -> Fmi2Status {
+    match verdict {
+        Verdict::Done => Fmi2Status::Ok,
+        Verdict::Discarded(why) => {
+            inst.log.discard(&why);
+            Fmi2Status::Discard
+        }
+    }
 }
 
 /// # Safety
@@ -152,13 +170,17 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
                     .ok_or_else(|| format!("fmi2SetDebugLogging: categories[{i}] is NULL"))?,
             );
         }
-        inst.log
-            .configure(logging_on != FMI2_FALSE, &names)
-            .map_err(|e| format!("fmi2SetDebugLogging: {e}"))?;
+        let unknown = inst.log.configure(logging_on != FMI2_FALSE, &names);
         inst.log.call(|| {
             format!("fmi2SetDebugLogging(loggingOn = {logging_on}, categories = {names:?})")
         });
-        Ok(Fmi2Status::Ok)
+        match unknown {
+            None => Ok(Fmi2Status::Ok),
+            Some(why) => {
+                inst.log.warning(&format!("fmi2SetDebugLogging: {why}"));
+                Ok(Fmi2Status::Warning)
+            }
+        }
     })
 }
 
@@ -339,10 +361,10 @@ pub unsafe extern "C" fn fmi2GetReal(
     run(c, sm::GET_REAL, |inst| {
         let vrs = slice(vr, nvr, "fmi2GetReal: vr")?;
         let values = slice_mut(value, nvr, "fmi2GetReal: value")?;
-        inst.get_values(vrs, values, VarType::Real, "fmi2GetReal")?;
+        let verdict = inst.get_values(vrs, values, VarType::Real, "fmi2GetReal")?;
         inst.log
             .call(|| format!("fmi2GetReal(vr = {vrs:?}) -> {values:?}"));
-        Ok(Fmi2Status::Ok)
+        Ok(status_of(inst, verdict))
     })
 }
 
@@ -359,13 +381,14 @@ pub unsafe extern "C" fn fmi2GetInteger(
         let vrs = slice(vr, nvr, "fmi2GetInteger: vr")?;
         let values = slice_mut(value, nvr, "fmi2GetInteger: value")?;
         let mut tmp = vec![0.0; nvr];
-        inst.get_values(vrs, &mut tmp, VarType::Integer, "fmi2GetInteger")?;
+        // No output is an Integer: this reads stored values and never evaluates the model.
+        let verdict = inst.get_values(vrs, &mut tmp, VarType::Integer, "fmi2GetInteger")?;
         for (o, v) in values.iter_mut().zip(&tmp) {
             *o = *v as Fmi2Integer;
         }
         inst.log
             .call(|| format!("fmi2GetInteger(vr = {vrs:?}) -> {values:?}"));
-        Ok(Fmi2Status::Ok)
+        Ok(status_of(inst, verdict))
     })
 }
 
@@ -673,8 +696,13 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> Fmi2Status {
     run(c, sm::DO_STEP, |inst| {
         inst.log.call(|| format!("fmi2DoStep(currentCommunicationPoint = {current_communication_point}, communicationStepSize = {communication_step_size})"));
-        inst.do_step(current_communication_point, communication_step_size)?;
-        Ok(Fmi2Status::Ok)
+        let verdict = inst.do_step(current_communication_point, communication_step_size)?;
+        let status = status_of(inst, verdict);
+        if status == Fmi2Status::Discard {
+            // FMI 2.0, 4.2.4: a discarded step leads to slaveStepFailed.
+            inst.mode = Mode::StepFailed;
+        }
+        Ok(status)
     })
 }
 
@@ -705,13 +733,18 @@ pub unsafe extern "C" fn fmi2GetStatus(
     kind: c_int,
     value: *mut Fmi2Status,
 ) -> Fmi2Status {
-    run(c, sm::GET_STATUS, |_| {
+    run(c, sm::GET_STATUS, |inst| {
         let v = out(value, "fmi2GetStatus: value")?;
         match kind {
-            // Steps are synchronous: the last one is complete, and it succeeded (or the
-            // instance would be in the Error state, where this call is illegal).
+            // Steps are synchronous: the last one is complete; it was discarded in
+            // StepFailed and succeeded otherwise (after an error the instance is in the
+            // Error state, where this call is illegal).
             FMI2_DO_STEP_STATUS => {
-                *v = Fmi2Status::Ok;
+                *v = if inst.mode == Mode::StepFailed {
+                    Fmi2Status::Discard
+                } else {
+                    Fmi2Status::Ok
+                };
                 Ok(Fmi2Status::Ok)
             }
             k => Err(format!("fmi2GetStatus: {} is not available (no asynchronous steps; see the standard's table of status kinds)", status_kind_name(k))),
@@ -767,12 +800,18 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     kind: c_int,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    run(c, sm::GET_BOOLEAN_STATUS, |_| {
+    run(c, sm::GET_BOOLEAN_STATUS, |inst| {
         let v = out(value, "fmi2GetBooleanStatus: value")?;
         match kind {
-            // The FMU never asks the master to end the simulation.
+            // After a discarded step (StepFailed) the slave cannot go on from its state with
+            // its inputs: it asks the master to end the simulation at fmi2LastSuccessfulTime
+            // (a master that saved an FMU state may still roll back with fmi2SetFMUstate).
             FMI2_TERMINATED => {
-                *v = FMI2_FALSE;
+                *v = if inst.mode == Mode::StepFailed {
+                    FMI2_TRUE
+                } else {
+                    FMI2_FALSE
+                };
                 Ok(Fmi2Status::Ok)
             }
             k => Err(format!(

@@ -4,13 +4,13 @@
 
 use std::ffi::CString;
 
-use rps3_model::{Params, State};
+use rps3_model::{InverseOutput, Params, State};
 
 use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
 use crate::model::{self, ForceSignal};
 use crate::state_machine::Mode;
-use crate::variables::{table, Causality, Output, Role, VarType, Variable};
+use crate::variables::{limit_value_admissible, table, Causality, Output, Role, VarType, Variable};
 use crate::FmuKind;
 
 /// Marks a live instance, so that a pointer that is not one is refused (best effort).
@@ -29,10 +29,28 @@ pub struct ModelData {
     pub x: [f64; 6],
     /// Forward FMU: input derivatives of order 1 and 2 of F1..F3 for the next step.
     pub input_derivs: [[f64; 3]; 2],
+    /// The outputs of the last state that was evaluated successfully, by [`output_slot`]:
+    /// what `fmi2GetReal` delivers (with `fmi2Discard`) when the current state is refused.
+    /// Before the first evaluation: the outputs at the home pose at rest.
+    pub last_outputs: [f64; N_OUTPUT_SLOTS],
 }
 
 /// An error message for the log; the caller returns `fmi2Error`.
 pub type Fallible<T> = Result<T, String>;
+
+/// The outcome of a call that evaluates the model: done, or the state it met was refused
+/// (outside the workspace of MODEL.md section 14, or not evaluable): the caller logs the
+/// reason and returns `fmi2Discard`; the instance is unchanged and still usable.
+#[derive(Debug, Clone, PartialEq)]
+#[must_use]
+pub enum Verdict {
+    Done,
+    Discarded(String),
+}
+
+/// Evaluation of the outputs: `Err` for what breaks the instance (invalid parameters, an
+/// `fmi2Error`), `Ok(Err(reason))` for a refused state (an `fmi2Discard`).
+type Evaluated = Fallible<Result<[f64; N_OUTPUT_SLOTS], String>>;
 
 pub struct Instance {
     pub magic: u64,
@@ -62,6 +80,7 @@ impl Instance {
             values,
             x: [0.0; 6],
             input_derivs: [[0.0; 3]; 2],
+            last_outputs: home_outputs(params),
         };
         let mut inst = Instance {
             magic: INSTANCE_MAGIC,
@@ -121,15 +140,18 @@ impl Instance {
         Ok(v)
     }
 
-    /// The parameters as currently set, validated.
+    /// The parameters and workspace limits as currently set, validated.
     pub fn params(&self) -> Fallible<Params> {
         let mut flat = [0.0; rps3_model::N_PARAMS];
+        let mut limits = [0.0; rps3_model::N_LIMITS];
         for (vr, v) in self.table.iter().enumerate() {
-            if let Role::Model(i) = v.role {
-                flat[i] = self.data.values[vr];
+            match v.role {
+                Role::Model(i) => flat[i] = self.data.values[vr],
+                Role::Limit(i) => limits[i] = self.data.values[vr],
+                _ => {}
             }
         }
-        Params::from_array(&flat).map_err(|e| {
+        Params::from_arrays(&flat, &limits).map_err(|e| {
             let lines: Vec<String> =
                 e.0.iter()
                     .map(|p| format!("{} = {}: expected {}", p.key, p.value, p.expected))
@@ -175,11 +197,26 @@ impl Instance {
             }
             _ => {}
         }
-        if !value.is_finite() {
-            return Err(format!(
-                "{func}: {} = {value}: expected a finite number",
-                v.name
-            ));
+        match v.role {
+            Role::Limit(i) if !limit_value_admissible(i, value) => {
+                return Err(format!(
+                    "{func}: {} = {value}: expected {}",
+                    v.name,
+                    if value.is_nan() {
+                        "a number (-INF or INF for no bound)"
+                    } else {
+                        "a finite number"
+                    }
+                ))
+            }
+            Role::Limit(_) => {}
+            _ if !value.is_finite() => {
+                return Err(format!(
+                    "{func}: {} = {value}: expected a finite number",
+                    v.name
+                ))
+            }
+            _ => {}
         }
         if v.role == Role::Trajectory && value != 0.0 && value != 1.0 {
             return Err(format!("{func}: trajectory = {value}: expected 0 (motion from the inputs) or 1 (built-in paper trajectory)"));
@@ -205,36 +242,52 @@ impl Instance {
         Ok(())
     }
 
+    /// `fmi2GetReal` / `fmi2GetInteger`. Outputs are evaluated at the current time, state and
+    /// inputs; when that state is refused, they keep their last valid values and the verdict
+    /// says why (`fmi2Discard`).
     pub fn get_values(
-        &self,
+        &mut self,
         vrs: &[u32],
         out: &mut [f64],
         ty: VarType,
         func: &str,
-    ) -> Fallible<()> {
+    ) -> Fallible<Verdict> {
         let mut vars = Vec::with_capacity(vrs.len());
         for &vr in vrs {
-            vars.push((vr as usize, self.typed(vr, ty, func)?));
+            let v = self.typed(vr, ty, func)?;
+            vars.push((vr as usize, v.role, v.causality));
         }
-        let outputs = if vars.iter().any(|(_, v)| v.causality == Causality::Output) {
-            Some(self.outputs()?)
+        let mut verdict = Verdict::Done;
+        let outputs = if vars.iter().any(|(_, _, c)| *c == Causality::Output) {
+            match self.outputs()? {
+                Ok(values) => {
+                    self.data.last_outputs = values;
+                    values
+                }
+                Err(why) => {
+                    verdict = Verdict::Discarded(format!(
+                        "{func}: {why}; the outputs keep their last valid values"
+                    ));
+                    self.data.last_outputs
+                }
+            }
         } else {
-            None
+            self.data.last_outputs
         };
-        for (o, (vr, v)) in out.iter_mut().zip(vars) {
-            *o = match (v.role, &outputs) {
-                (Role::Out(which), Some(values)) => values[output_slot(which)],
+        for (o, (vr, role, _)) in out.iter_mut().zip(vars) {
+            *o = match role {
+                Role::Out(which) => outputs[output_slot(which)],
                 _ => self.data.values[vr],
             };
         }
-        Ok(())
+        Ok(verdict)
     }
 
-    /// The motion the inverse FMU evaluates now.
-    fn inverse_state(&self) -> State {
+    /// The motion the inverse FMU evaluates at time `t` (the inputs are held).
+    fn inverse_state(&self, t: f64) -> State {
         if self.value(Role::Trajectory) == 1.0 {
             let p = |i| self.value(Role::Paper(i));
-            model::paper(p(0), p(1), p(2), p(3), self.data.time)
+            model::paper(p(0), p(1), p(2), p(3), t)
         } else {
             State::from_array(&std::array::from_fn(|i| self.value(Role::Motion(i))))
         }
@@ -252,54 +305,47 @@ impl Instance {
         std::array::from_fn(|i| self.value(Role::Force(i)))
     }
 
-    /// All outputs, by [`output_slot`], consistent with the current time, state and inputs.
-    pub fn outputs(&self) -> Fallible<[f64; N_OUTPUT_SLOTS]> {
+    /// All outputs, by [`output_slot`], consistent with the current time, state and inputs;
+    /// `Ok(Err(reason))` when that state is refused (outside the workspace of MODEL.md
+    /// section 14, or not evaluable).
+    pub fn outputs(&self) -> Evaluated {
         let params = self.params()?;
         self.check_own_parameters()?;
-        let t = self.data.time;
-        let (s, out) = match self.kind {
+        Ok(self.outputs_at(&params, self.data.time))
+    }
+
+    /// The outputs at time `t` with the current state and inputs (the inverse FMU's built-in
+    /// trajectory is evaluated at `t`).
+    fn outputs_at(&self, params: &Params, t: f64) -> Result<[f64; N_OUTPUT_SLOTS], String> {
+        match self.kind {
             FmuKind::Inverse => {
-                let s = self.inverse_state();
-                let out = model::inverse(&params, &s).map_err(|e| {
+                let s = self.inverse_state(t);
+                let source = if self.value(Role::Trajectory) == 1.0 {
+                    "the built-in trajectory (trajectory = 1) gives the motion"
+                } else {
+                    "the inputs give the motion"
+                };
+                let out = model::inverse(params, &s).map_err(|e| {
                     format!(
-                        "t = {t} s: cannot evaluate the motion {:?}: {e}",
+                        "at t = {t} s {source} (z, beta, gamma, zd, betad, gammad, zdd, betadd, gammadd) = {:?}, which is refused: {e}",
                         s.to_array()
                     )
                 })?;
-                (s, out)
+                slots(&s, &out, t)
             }
             FmuKind::Forward => {
                 let x = self.forward_state();
                 let (q, qd) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
                 let f = self.forces();
-                let qdd = model::accel(&params, &q, &qd, &f).map_err(|e| {
-                    format!("t = {t} s: forward dynamics at (q, qd) = {x:?}, F = {f:?}: {e}")
+                let out = model::check_state(params, &x).map_err(|e| {
+                    format!("at t = {t} s the state (z, beta, gamma, zd, betad, gammad) = {x:?} is refused: {e}")
                 })?;
-                let s = State { q, qd, qdd };
-                let out = model::inverse(&params, &s)
-                    .map_err(|e| format!("t = {t} s: state (q, qd) = {x:?}: {e}"))?;
-                (s, out)
+                let qdd = model::accel(params, &q, &qd, &f).map_err(|e| {
+                    format!("at t = {t} s the forward dynamics at (q, qd) = {x:?}, F = {f:?} cannot be evaluated: {e}")
+                })?;
+                slots(&State { q, qd, qdd }, &out, t)
             }
-        };
-        let mut slots = [0.0; N_OUTPUT_SLOTS];
-        let st = s.to_array();
-        for which in ALL_OUTPUTS {
-            slots[output_slot(which)] = match which {
-                Output::Force(i) => out.force[i],
-                Output::LegLen(i) => out.leg_len[i],
-                Output::LegRate(i) => out.leg_rate[i],
-                Output::X => out.x,
-                Output::Y => out.y,
-                Output::DetJa => out.det_ja,
-                Output::State(i) => st[i],
-            };
         }
-        if let Some(bad) = slots.iter().position(|v| !v.is_finite()) {
-            return Err(format!(
-                "t = {t} s: output slot {bad} is not finite; the state is out of range"
-            ));
-        }
-        Ok(slots)
     }
 
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fallible<()> {
@@ -319,33 +365,34 @@ impl Instance {
         Ok(())
     }
 
-    /// End of initialization: the parameters are validated and the start state must be a
-    /// pose the model can evaluate.
+    /// End of initialization: the parameters are validated, and a start state that the
+    /// parameters fix (the forward FMU's start values, the inverse FMU's built-in trajectory at
+    /// the start time) must be inside the workspace: otherwise the run cannot start (an
+    /// error). The inverse FMU's inputs are not judged here: they can still change, and a
+    /// refused motion is an `fmi2Discard` of the call that meets it.
     pub fn exit_initialization(&mut self) -> Fallible<()> {
         let params = self.params();
         let own = self.check_own_parameters();
-        match (params, own) {
+        let params = match (params, own) {
             (Err(a), Err(b)) => return Err(format!("{a}; {b}")),
             (Err(e), _) | (_, Err(e)) => return Err(e),
-            _ => {}
-        }
+            (Ok(p), Ok(())) => p,
+        };
         let x = self.start_state();
         if self.kind == FmuKind::Forward {
-            let p = self.params()?;
-            let s = State {
-                q: [x[0], x[1], x[2]],
-                qd: [x[3], x[4], x[5]],
-                qdd: [0.0; 3],
-            };
-            model::inverse(&p, &s).map_err(|e| {
+            model::check_state(&params, &x).map_err(|e| {
                 format!("the start state (z_start .. gammad_start) = {x:?} is refused: {e}")
             })?;
         }
+        let t = self.data.time;
+        let from_inputs = self.kind == FmuKind::Inverse && self.value(Role::Trajectory) == 0.0;
         self.data.x = x;
         self.mode = Mode::StepComplete;
-        // Outputs at the start time must be computable too (a singular start is an error now,
-        // not at the first fmi2GetReal).
-        self.outputs()?;
+        match self.outputs_at(&params, t) {
+            Ok(values) => self.data.last_outputs = values,
+            Err(_) if from_inputs => self.data.last_outputs = home_outputs(&params),
+            Err(why) => return Err(format!("the run cannot start: {why}")),
+        }
         Ok(())
     }
 
@@ -385,7 +432,11 @@ impl Instance {
         Ok(())
     }
 
-    pub fn do_step(&mut self, tc: f64, h: f64) -> Fallible<()> {
+    /// `fmi2DoStep`. Bad arguments are errors. A step that meets a refused state (outside
+    /// the workspace, or not evaluable) is discarded: the instance keeps the time and state of
+    /// the communication point `tc` (`fmi2LastSuccessfulTime`), and the verdict says which
+    /// state and which limit.
+    pub fn do_step(&mut self, tc: f64, h: f64) -> Fallible<Verdict> {
         const F: &str = "fmi2DoStep";
         let t = self.data.time;
         let tol = 1e-9 * (1.0 + t.abs());
@@ -410,8 +461,15 @@ impl Instance {
                 ));
             }
         }
+        let p = self.params()?;
+        let discarded = |why: String| {
+            Verdict::Discarded(format!(
+                "{F}: the step from {tc} s by {h} s is discarded: {why}; the FMU stays at t = {t} s \
+                 (fmi2LastSuccessfulTime) with its state unchanged; restore an FMU state saved \
+                 with fmi2GetFMUstate (fmi2SetFMUstate) to go on"
+            ))
+        };
         if self.kind == FmuKind::Forward {
-            let p = self.params()?;
             let max_step = self.value(Role::IntegratorStep);
             // A step of more sub-steps than this would hang the host (or, past 2^64, wrap
             // the count); such a ratio is a mistake in the settings, named in the error.
@@ -428,38 +486,71 @@ impl Instance {
                 value: self.forces(),
                 derivs: self.data.input_derivs,
             };
-            let x = model::rk4(&p, &self.data.x, tc, h, max_step, &signal).map_err(|e| {
-                format!(
-                    "{F}: the step from {tc} s by {h} s failed at t = {} s: {}",
-                    e.t, e.error
-                )
-            })?;
-            if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-                return Err(format!(
-                    "{F}: the state became non-finite ({} = {}) in the step from {tc} s",
-                    rps3_model::STATE_NAMES[i],
-                    x[i]
-                ));
-            }
-            let s = State {
-                q: [x[0], x[1], x[2]],
-                qd: [x[3], x[4], x[5]],
-                qdd: [0.0; 3],
+            let x = match model::rk4(&p, &self.data.x, tc, h, max_step, &signal) {
+                Ok(x) => x,
+                Err(e) => {
+                    let which = match e.stage {
+                        5 => "the state the step ends in".to_string(),
+                        k => format!("RK4 stage {k}"),
+                    };
+                    return Ok(discarded(format!(
+                        "at t = {} s ({which}) the state (z, beta, gamma, zd, betad, gammad) = {:?} is refused: {}",
+                        e.t, e.x, e.error
+                    )));
+                }
             };
-            let out = model::inverse(&p, &s).map_err(|e| {
-                format!(
-                    "{F}: the state {x:?} reached at t = {} s is refused: {e}",
-                    tc + h
-                )
-            })?;
-            // model::inverse applied the workspace check (MODEL.md section 14) to this state.
-            let _ = out;
             self.data.x = x;
             self.data.input_derivs = [[0.0; 3]; 2];
+        } else if let Err(why) = self.outputs_at(&p, tc + h) {
+            // The inverse FMU holds its inputs over the step (or follows its trajectory to
+            // the end of the step): the motion at the end must be inside the workspace.
+            return Ok(discarded(why));
         }
         self.data.time = tc + h;
-        Ok(())
+        if let Ok(values) = self.outputs_at(&p, self.data.time) {
+            self.data.last_outputs = values;
+        }
+        Ok(Verdict::Done)
     }
+}
+
+/// The output slots of an evaluated state; a refusal if any is not finite.
+fn slots(s: &State, out: &InverseOutput, t: f64) -> Result<[f64; N_OUTPUT_SLOTS], String> {
+    let mut slots = [0.0; N_OUTPUT_SLOTS];
+    let st = s.to_array();
+    for which in ALL_OUTPUTS {
+        slots[output_slot(which)] = match which {
+            Output::Force(i) => out.force[i],
+            Output::LegLen(i) => out.leg_len[i],
+            Output::LegRate(i) => out.leg_rate[i],
+            Output::X => out.x,
+            Output::Y => out.y,
+            Output::DetJa => out.det_ja,
+            Output::State(i) => st[i],
+        };
+    }
+    match slots.iter().position(|v| !v.is_finite()) {
+        Some(bad) => Err(format!(
+            "at t = {t} s output slot {bad} is not finite; the state is out of range"
+        )),
+        None => Ok(slots),
+    }
+}
+
+/// The outputs at the home pose at rest (the forward FMU: with the holding forces, so
+/// qdd = 0): the "last valid values" before anything was evaluated. The home pose of a
+/// valid parameter set is inside its workspace, so this evaluation succeeds; zeros are only
+/// a guard that valid parameters never reach.
+fn home_outputs(p: &Params) -> [f64; N_OUTPUT_SLOTS] {
+    let h = p.limits().home;
+    let s = State {
+        q: h,
+        ..State::default()
+    };
+    model::inverse(p, &s)
+        .ok()
+        .and_then(|out| slots(&s, &out, 0.0).ok())
+        .unwrap_or([0.0; N_OUTPUT_SLOTS])
 }
 
 /// Every output kind, each with its own slot in [`Instance::outputs`].

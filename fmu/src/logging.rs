@@ -1,5 +1,10 @@
 //! Messages to the importer through its `fmi2CallbackLogger`.
 //!
+//! The status categories (`logStatusError`, `logStatusDiscard`, `logStatusWarning`) are
+//! always reported: an importer must learn why a call did not return `fmi2OK` (the standard
+//! leaves it to the importer's logger whether to show them). `logCalls` needs debug logging
+//! on and the category enabled.
+//!
 //! The logger is `printf`-like; a message is always passed as the argument of a `"%s"`
 //! format, so a '%' in it (a value, a file name) is printed as it is and never read as a
 //! conversion.
@@ -13,15 +18,19 @@ use crate::fmi2::{Fmi2CallbackFunctions, Fmi2Status};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Category {
     Error = 0,
-    Calls = 1,
+    Discard = 1,
+    Warning = 2,
+    Calls = 3,
 }
+
+const N_CATEGORIES: usize = LOG_CATEGORIES.len();
 
 pub struct Logger {
     callbacks: Fmi2CallbackFunctions,
     instance_name: CString,
-    category_names: [CString; 2],
+    category_names: [CString; N_CATEGORIES],
     logging_on: bool,
-    enabled: [bool; 2],
+    enabled: [bool; N_CATEGORIES],
 }
 
 impl Logger {
@@ -36,35 +45,39 @@ impl Logger {
             category_names: LOG_CATEGORIES
                 .map(|(n, _)| CString::new(n).expect("category names have no NUL")),
             logging_on,
-            enabled: [true; 2],
+            enabled: [true; N_CATEGORIES],
         }
     }
 
     /// `fmi2SetDebugLogging`: an empty list enables every category, otherwise exactly the
-    /// listed ones. Returns the unknown names (nothing changes then).
-    pub fn configure(&mut self, logging_on: bool, categories: &[String]) -> Result<(), String> {
-        let mut enabled = [categories.is_empty(); 2];
+    /// listed ones that are known. Unknown names are ignored; they are returned in a message
+    /// for a warning (`fmi2Warning`: the call did what it could).
+    pub fn configure(&mut self, logging_on: bool, categories: &[String]) -> Option<String> {
+        let mut enabled = [categories.is_empty(); N_CATEGORIES];
+        let mut unknown = Vec::new();
         for c in categories {
             match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
                 Some(i) => enabled[i] = true,
-                None => {
-                    let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
-                    return Err(format!(
-                        "unknown log category {c:?} (known: {})",
-                        known.join(", ")
-                    ));
-                }
+                None => unknown.push(format!("{c:?}")),
             }
         }
         self.logging_on = logging_on;
         self.enabled = enabled;
-        Ok(())
+        (!unknown.is_empty()).then(|| {
+            let known: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+            format!(
+                "unknown log categor{} {} ignored (known: {}); the known ones listed are set",
+                if unknown.len() == 1 { "y" } else { "ies" },
+                unknown.join(", "),
+                known.join(", ")
+            )
+        })
     }
 
-    /// Errors are always reported: an importer must learn why a call failed. Other
-    /// categories need debug logging on and the category enabled.
+    /// The status categories are always reported: an importer must learn why a call did not
+    /// return fmi2OK. `logCalls` needs debug logging on and the category enabled.
     fn wants(&self, category: Category) -> bool {
-        category == Category::Error || (self.logging_on && self.enabled[category as usize])
+        category != Category::Calls || (self.logging_on && self.enabled[category as usize])
     }
 
     pub fn log(&self, status: Fmi2Status, category: Category, message: &str) {
@@ -93,6 +106,14 @@ impl Logger {
 
     pub fn error(&self, message: &str) {
         self.log(Fmi2Status::Error, Category::Error, message);
+    }
+
+    pub fn discard(&self, message: &str) {
+        self.log(Fmi2Status::Discard, Category::Discard, message);
+    }
+
+    pub fn warning(&self, message: &str) {
+        self.log(Fmi2Status::Warning, Category::Warning, message);
     }
 
     pub fn call(&self, message: impl FnOnce() -> String) {

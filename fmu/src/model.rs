@@ -64,14 +64,19 @@ impl ForceSignal {
     }
 }
 
-/// Why a step failed, with the time at which it happened.
+/// Why a step failed: the state that was refused, where in the step it was met, and why.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepError {
+    /// The time of the refused state.
     pub t: f64,
+    /// 1 to 4: that RK4 stage of a sub-step; 5: the state at the end of the last sub-step.
+    pub stage: u8,
+    /// The refused (q, qd).
+    pub x: X,
     pub error: EvalError,
 }
 
-type X = [f64; 6];
+pub type X = [f64; 6];
 
 fn rhs(p: &Params, x: &X, f: &[f64; 3]) -> Result<X, EvalError> {
     let q = [x[0], x[1], x[2]];
@@ -93,6 +98,13 @@ pub const MAX_SUB_STEPS: f64 = 1e7;
 ///
 /// A sub-step remainder below 1e-9 `max_step` is merged into the previous sub-step instead
 /// of producing a degenerate step of a few ulps.
+///
+/// Every state the integrator evaluates is checked against the workspace (MODEL.md section
+/// 14): the four stage states of every sub-step (the kernels check each evaluation) and the
+/// state the step ends in. The first refused one ends the step with a [`StepError`]. Since
+/// every checked state has `det JA / det JA(home) >= limits.det_ja_ratio > 0`, a sign change
+/// of det JA between two checked states (a jump across a singular pose onto another
+/// assembly branch) is refused by the ratio check of the state after it.
 pub fn rk4(
     p: &Params,
     x0: &X,
@@ -118,15 +130,43 @@ pub fn rk4(
             t0 + k as f64 * max_step
         };
         let dt = t_next - t;
-        let err = |error| StepError { t, error };
-        let k1 = rhs(p, &x, &force.at(t)).map_err(err)?;
-        let k2 = rhs(p, &axpy(&x, dt / 2.0, &k1), &force.at(t + dt / 2.0)).map_err(err)?;
-        let k3 = rhs(p, &axpy(&x, dt / 2.0, &k2), &force.at(t + dt / 2.0)).map_err(err)?;
-        let k4 = rhs(p, &axpy(&x, dt, &k3), &force.at(t_next)).map_err(err)?;
+        let stage = |stage: u8, ts: f64, xs: X| {
+            rhs(p, &xs, &force.at(ts)).map_err(|error| StepError {
+                t: ts,
+                stage,
+                x: xs,
+                error,
+            })
+        };
+        let k1 = stage(1, t, x)?;
+        let k2 = stage(2, t + dt / 2.0, axpy(&x, dt / 2.0, &k1))?;
+        let k3 = stage(3, t + dt / 2.0, axpy(&x, dt / 2.0, &k2))?;
+        let k4 = stage(4, t_next, axpy(&x, dt, &k3))?;
         x = std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
         t = t_next;
     }
+    // The end state: the next step's first stage would check it too, but the communication
+    // point must not hold a state outside the workspace.
+    check_state(p, &x).map_err(|error| StepError {
+        t: t_end,
+        stage: 5,
+        x,
+        error,
+    })?;
     Ok(x)
+}
+
+/// Checks `(q, qd)` the way every evaluation does (finite values, the workspace of MODEL.md
+/// section 14) by evaluating its kinematics and forces at rest.
+pub fn check_state(p: &Params, x: &X) -> Result<InverseOutput, EvalError> {
+    inverse(
+        p,
+        &State {
+            q: [x[0], x[1], x[2]],
+            qd: [x[3], x[4], x[5]],
+            qdd: [0.0; 3],
+        },
+    )
 }
 
 #[cfg(test)]
@@ -153,6 +193,33 @@ mod tests {
                 x0[i]
             );
         }
+    }
+
+    /// A sub-step whose middle stages are inside the workspace and whose last stage is past
+    /// the singular pose near beta = 0.245 rad (det JA of the other sign) is refused there.
+    #[test]
+    fn a_stage_state_across_the_singularity_is_refused_by_its_negative_ratio() {
+        let p = Params::paper();
+        let home = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let sig = ForceSignal {
+            t0: 0.0,
+            value: holding_forces(&p, &home),
+            derivs: [[0.0; 3]; 2],
+        };
+        let x0 = [0.516, 0.165, 0.0, 0.0, 1.0, 0.0];
+        let e = rk4(&p, &x0, 0.0, 0.1, 0.1, &sig).unwrap_err();
+        assert_eq!((e.stage, e.t), (4, 0.1), "{e:?}");
+        let EvalError::Workspace(w) = e.error else {
+            panic!("{e:?}")
+        };
+        assert_eq!(w.limit, rps3_model::Limit::DetJaRatio);
+        assert!(w.value < 0.0, "{w}");
+        // The same step in ten sub-steps meets the ratio limit before the sign change.
+        let e = rk4(&p, &x0, 0.0, 0.1, 0.01, &sig).unwrap_err();
+        let EvalError::Workspace(w) = e.error else {
+            panic!("{e:?}")
+        };
+        assert!(w.value > 0.0 && w.value < 0.05 && e.t < 0.1, "{e:?}");
     }
 
     #[test]

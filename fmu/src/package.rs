@@ -18,9 +18,14 @@ use crate::{documentation, guid, model_description, FmuKind};
 /// The archive is written to a temporary file in the folder of `out` and renamed into
 /// place, so `out` is either the old file or the complete new one, never half written.
 pub fn write_fmu(kind: FmuKind, shared_lib: &Path, params: &Params, out: &Path) -> io::Result<()> {
+    // Start values are finite, except unbounded coordinate limits (-INF, INF).
+    let admissible = |v: &crate::variables::Variable, s: f64| match v.role {
+        crate::variables::Role::Limit(i) => crate::variables::limit_value_admissible(i, s),
+        _ => s.is_finite(),
+    };
     if let Some(v) = table(kind, params)
         .iter()
-        .find(|v| v.start.is_some_and(|s| !s.is_finite()))
+        .find(|v| v.start.is_some_and(|s| !admissible(v, s)))
     {
         return Err(io::Error::new(
             io::ErrorKind::InvalidInput,

@@ -3,18 +3,19 @@
 //! A snapshot is the mode plus [`ModelData`]: values only, so a serialized state can be
 //! restored into another instance of the same model (even in another process).
 //!
-//! Byte layout (little endian): magic `RPS3FMU` + format version 1 (8 bytes), kind (u8),
+//! Byte layout (little endian): magic `RPS3FMU` + format version 2 (8 bytes), kind (u8),
 //! mode (u8), stop time defined (u8), reserved (u8), number of values n (u32), then f64s:
-//! time, start time, stop time, x[6], input derivatives[6], values[n].
+//! time, start time, stop time, x[6], input derivatives[6], the last valid outputs[21],
+//! values[n].
 
-use crate::instance::{Fallible, Instance, ModelData};
+use crate::instance::{Fallible, Instance, ModelData, N_OUTPUT_SLOTS};
 use crate::state_machine::Mode;
 use crate::FmuKind;
 
 pub const SNAPSHOT_MAGIC: u64 = 0x5250_5333_5354_4154; // "RPS3STAT"
-const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x01";
+const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x02";
 const HEADER: usize = 16;
-const FIXED_F64: usize = 3 + 6 + 6;
+const FIXED_F64: usize = 3 + 6 + 6 + N_OUTPUT_SLOTS;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
@@ -72,7 +73,12 @@ impl Snapshot {
         b.extend_from_slice(&(d.values.len() as u32).to_le_bytes());
         let fixed = [d.time, d.start_time, d.stop_time.unwrap_or(0.0)];
         let derivs = d.input_derivs.as_flattened();
-        for v in fixed.iter().chain(&d.x).chain(derivs).chain(&d.values) {
+        let all = fixed
+            .iter()
+            .chain(&d.x)
+            .chain(derivs)
+            .chain(&d.last_outputs);
+        for v in all.chain(&d.values) {
             b.extend_from_slice(&v.to_le_bytes());
         }
         b
@@ -82,7 +88,7 @@ impl Snapshot {
         const F: &str = "fmi2DeSerializeFMUstate";
         if b.len() < HEADER || b[..8] != BYTES_MAGIC {
             return Err(format!(
-                "{F}: the {} bytes are not a serialized rps3-fmu state (format 1)",
+                "{F}: the {} bytes are not a serialized rps3-fmu state (format 2)",
                 b.len()
             ));
         }
@@ -112,12 +118,15 @@ impl Snapshot {
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect();
-        // The times, the integrator state and the input derivatives of a state this FMU
-        // serialized are finite (variable values may be NaN before they are first computed);
-        // anything else is corrupt and would surface as NaN outputs later.
+        // The times, the integrator state, the input derivatives and the last valid outputs
+        // of a state this FMU serialized are finite (variable values may be NaN before they
+        // are first computed); anything else is corrupt and would surface as NaN outputs later.
         let has_stop = b[10] != 0;
         if let Some(i) = (0..FIXED_F64).find(|&i| (i != 2 || has_stop) && !f[i].is_finite()) {
-            return Err(format!("{F}: value {i} of the serialized state is {}: expected a finite number", f[i]));
+            return Err(format!(
+                "{F}: value {i} of the serialized state is {}: expected a finite number",
+                f[i]
+            ));
         }
         let data = ModelData {
             time: f[0],
@@ -128,6 +137,7 @@ impl Snapshot {
                 std::array::from_fn(|i| f[9 + i]),
                 std::array::from_fn(|i| f[12 + i]),
             ],
+            last_outputs: std::array::from_fn(|i| f[15 + i]),
             values: f[FIXED_F64..].to_vec(),
         };
         Ok(Snapshot {

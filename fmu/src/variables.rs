@@ -5,7 +5,9 @@
 //! Value references are the positions in the table (0-based), and the table order is the
 //! order of `ModelVariables` in the XML (whose 1-based indices `ModelStructure` uses).
 
-use rps3_model::{PaperTrajectory, Params, State, N_PARAMS, PARAM_NAMES, STATE_NAMES};
+use rps3_model::{
+    PaperTrajectory, Params, LIMIT_NAMES, N_LIMITS, N_PARAMS, PARAM_NAMES, STATE_NAMES,
+};
 
 use crate::FmuKind;
 
@@ -31,6 +33,8 @@ pub enum VarType {
 pub enum Role {
     /// Index into the flat parameter layout of `rps3_model::PARAM_NAMES`.
     Model(usize),
+    /// Index into the flat limits layout of `rps3_model::LIMIT_NAMES` (MODEL.md section 14).
+    Limit(usize),
     /// Inverse FMU: 1 = built-in paper trajectory, 0 = motion from the inputs.
     Trajectory,
     /// Inverse FMU: z0, beta_amplitude, gamma_amplitude, omega of the built-in trajectory.
@@ -170,6 +174,71 @@ fn param_vars(params: &Params) -> Vec<Variable> {
         .collect()
 }
 
+/// Unit and description of a workspace limit (MODEL.md section 14), by its index in
+/// `rps3_model::LIMIT_NAMES`.
+fn limit_doc(i: usize) -> (&'static str, String) {
+    let end = ["smallest", "largest"][i % 2];
+    let (unit, what) = match i {
+        0 | 1 => (
+            "m",
+            format!("{end} admitted pin-to-pin length of every actuator"),
+        ),
+        2..=7 => {
+            let (unit, coord) = [("m", "z"), ("rad", "beta"), ("rad", "gamma")][(i - 2) / 2];
+            let side = ["-INF", "INF"][i % 2];
+            (
+                unit,
+                format!("{end} admitted {coord}; {side} = unbounded"),
+            )
+        }
+        8..=10 => (
+            ["m", "rad", "rad"][i - 8],
+            format!(
+                "home pose {}: fixes the assembly branch and det JA(home)",
+                ["z", "beta", "gamma"][i - 8]
+            ),
+        ),
+        _ => (
+            "1",
+            "smallest admitted det JA / det JA(home): near-singular poses and the other assembly branch (negative ratio) are refused".to_string(),
+        ),
+    };
+    (
+        unit,
+        format!(
+            "workspace limit, MODEL.md section 14: {what}; a state outside the limits is refused (fmi2Discard) (parameter file key {})",
+            LIMIT_NAMES[i]
+        ),
+    )
+}
+
+fn limit_vars(params: &Params) -> Vec<Variable> {
+    let values = params.limits_array();
+    (0..N_LIMITS)
+        .map(|i| {
+            let (unit, description) = limit_doc(i);
+            real(
+                LIMIT_NAMES[i],
+                Causality::Parameter,
+                unit,
+                description,
+                Some(values[i]),
+                Role::Limit(i),
+            )
+        })
+        .collect()
+}
+
+/// Whether `x` is an admissible value of the limit `i` as a number: every limit is finite,
+/// except the coordinate ranges, whose lower bounds may be -INF and upper bounds INF (the
+/// rest of the rules is the validation of the parameter set).
+pub fn limit_value_admissible(i: usize, x: f64) -> bool {
+    match i {
+        2..=7 => !x.is_nan(),
+        _ => x.is_finite(),
+    }
+}
+
 fn leg_outputs(v: &mut Vec<Variable>) {
     for i in 0..3 {
         v.push(real(
@@ -211,19 +280,17 @@ fn leg_outputs(v: &mut Vec<Variable>) {
         "detJA",
         Causality::Output,
         "m2",
-        format!(
-            "det JA; |det JA| < {:e} m2 is a singular pose (an error)",
-            rps3_model::DET_JA_MIN
-        ),
+        "det JA; a state with det JA / det JA(home) < limits.det_ja_ratio is refused".into(),
         None,
         Role::Out(Output::DetJa),
     ));
 }
 
-/// Forward FMU defaults: the start state is the paper trajectory at t = 0.
-pub fn default_start_state() -> [f64; 6] {
-    let s = rps3_model::paper_state(0.0);
-    [s.q[0], s.q[1], s.q[2], s.qd[0], s.qd[1], s.qd[2]]
+/// The default start state of the forward FMU (and the default motion of the inverse FMU's
+/// inputs): at rest at the home pose `limits.home` of `params`.
+pub fn default_start_state(params: &Params) -> [f64; 6] {
+    let h = params.limits().home;
+    [h[0], h[1], h[2], 0.0, 0.0, 0.0]
 }
 
 /// Forward FMU default RK4 step (s).
@@ -231,10 +298,11 @@ pub const DEFAULT_INTEGRATOR_STEP: f64 = 1e-3;
 
 /// The variables of `kind`, start values taken from `params`.
 ///
-/// The forward FMU's force inputs start at the forces that hold the start state
-/// (zero acceleration), so that an unconnected FMU does not move off at once.
+/// The forward FMU's force inputs start at the forces that hold the start state (the home
+/// pose at rest) with zero acceleration, so that an unconnected FMU stays where it is.
 pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
     let mut v = param_vars(params);
+    v.extend(limit_vars(params));
     match kind {
         FmuKind::Inverse => {
             v.push(Variable {
@@ -278,7 +346,8 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                     Role::Paper(i),
                 ));
             }
-            let nominal = State::nominal().to_array();
+            let home = default_start_state(params);
+            let nominal: [f64; 9] = std::array::from_fn(|i| if i < 6 { home[i] } else { 0.0 });
             for i in 0..9 {
                 v.push(real(
                     STATE_NAMES[i],
@@ -305,7 +374,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             leg_outputs(&mut v);
         }
         FmuKind::Forward => {
-            let start = default_start_state();
+            let start = default_start_state(params);
             for i in 0..6 {
                 v.push(real(
                     format!("{}_start", STATE_NAMES[i]),

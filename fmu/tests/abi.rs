@@ -3,6 +3,7 @@
 //! serialization, logging, and instances in parallel threads.
 
 mod common;
+mod limits;
 
 use std::ffi::{c_char, c_int, CString};
 
@@ -482,15 +483,16 @@ fn reset_restores_the_start_values() {
     );
 }
 
-/// Steps the forward FMU with a slowly varying force, returning all outputs after each step.
+/// Steps the forward FMU with a slowly varying force near the holding forces of the home
+/// pose (8525.55, 4777.65, 4777.65 N), returning all outputs after each step.
 fn run_forward(i: &Inst, t0: f64, n: usize, h: f64) -> Vec<Vec<f64>> {
     let mut rows = Vec::new();
     for k in 0..n {
         let t = t0 + k as f64 * h;
         let f = [
-            8603.0 + 30.0 * (3.0 * t).sin(),
-            4696.0 + 50.0 * t,
-            4696.0 - 20.0 * t,
+            8525.0 + 30.0 * (3.0 * t).sin(),
+            4777.0 + 50.0 * t,
+            4777.0 - 20.0 * t,
         ];
         assert_eq!(i.set(&["F1", "F2", "F3"], &f), St::Ok);
         assert_eq!(i.step(t, h), St::Ok, "{}", i.log.dump());
@@ -634,13 +636,34 @@ fn logging_honours_debug_logging_and_categories_and_keeps_percent_signs() {
     unsafe { assert_eq!((a.set_debug_logging)(i.c, 1, 1, cats.as_ptr()), St::Ok) };
     assert_eq!(i.step(0.5, 0.5), St::Ok);
     assert_eq!(i.log.count("logCalls"), 0);
-    // Unknown categories are errors naming the known ones.
-    let cats = [c"logEverything".as_ptr()];
-    unsafe { assert_eq!((a.set_debug_logging)(i.c, 1, 1, cats.as_ptr()), St::Error) };
-    assert!(i.log.contains(
-        "logStatusError",
-        "unknown log category \"logEverything\" (known: logStatusError, logCalls)"
-    ));
+    // Unknown categories are a warning naming the known ones, not an error state: the known
+    // categories of the same call are set, and the instance goes on.
+    let cats = [c"logEverything".as_ptr(), c"logCalls".as_ptr()];
+    unsafe { assert_eq!((a.set_debug_logging)(i.c, 1, 2, cats.as_ptr()), St::Warning) };
+    assert!(
+        i.log.contains(
+            "logStatusWarning",
+            "fmi2SetDebugLogging: unknown log category \"logEverything\" ignored (known: logStatusError, logStatusDiscard, logStatusWarning, logCalls)"
+        ),
+        "{}",
+        i.log.dump()
+    );
+    assert!(
+        i.log
+            .0
+            .lock()
+            .unwrap()
+            .iter()
+            .any(|(st, c, _)| c == "logStatusWarning" && *st == St::Warning as c_int),
+        "a warning is logged with the status fmi2Warning"
+    );
+    i.log.clear();
+    assert_eq!(i.step(1.0, 0.5), St::Ok, "{}", i.log.dump());
+    assert_eq!(
+        i.log.count("logCalls"),
+        1,
+        "logCalls, listed with the unknown name, is on"
+    );
 
     // '%' arrives verbatim (the FMU passes messages through "%s", checked in `record`).
     let dir = std::env::temp_dir().join(format!("rps3 100%done {}", std::process::id()));
@@ -713,30 +736,6 @@ fn parameters_come_from_the_resources_folder() {
         refused.dump()
     );
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-#[test]
-fn a_runaway_state_is_an_error_with_a_reason_never_nan_outputs() {
-    let i = Inst::new(Forward);
-    i.init();
-    assert_eq!(i.set(&["F1", "F2", "F3"], &[1e300, -1e300, 1e300]), St::Ok);
-    let mut failed = false;
-    for k in 0..100 {
-        if i.step(k as f64 * 0.1, 0.1) == St::Error {
-            failed = true;
-            break;
-        }
-        assert!(i.get(&FORWARD_OUTPUTS).iter().all(|v| v.is_finite()));
-    }
-    assert!(
-        failed,
-        "a force of 1e300 N must drive the platform out of range"
-    );
-    assert!(
-        i.log.contains("logStatusError", "fmi2DoStep: "),
-        "{}",
-        i.log.dump()
-    );
 }
 
 #[test]
@@ -838,11 +837,23 @@ fn absurd_step_ratios_and_end_times_are_errors_not_hangs() {
     assert_eq!(i.set(&["integrator_step"], &[1e-300]), St::Ok);
     i.init();
     assert_eq!(i.step(0.0, 1e-3), St::Error);
-    assert!(i.log.contains("logStatusError", "integrator_step = 1e-300 s needs 1e297 RK4 sub-steps: at most 1e7"), "{}", i.log.dump());
+    assert!(
+        i.log.contains(
+            "logStatusError",
+            "integrator_step = 1e-300 s needs 1e297 RK4 sub-steps: at most 1e7"
+        ),
+        "{}",
+        i.log.dump()
+    );
     let j = Inst::new(Forward);
     j.init();
     assert_eq!(j.step(0.0, 1e6), St::Error);
-    assert!(j.log.contains("logStatusError", "RK4 sub-steps: at most 1e7"), "{}", j.log.dump());
+    assert!(
+        j.log
+            .contains("logStatusError", "RK4 sub-steps: at most 1e7"),
+        "{}",
+        j.log.dump()
+    );
     // 1e4 s at the default 1 ms step is 1e7 sub-steps: still allowed by the bound.
     let k = Inst::new(Inverse);
     unsafe {
@@ -851,5 +862,10 @@ fn absurd_step_ratios_and_end_times_are_errors_not_hangs() {
         assert_eq!((a.exit_init)(k.c), St::Ok);
     }
     assert_eq!(k.step(f64::MAX, f64::MAX), St::Error);
-    assert!(k.log.contains("logStatusError", "expected a finite end time"), "{}", k.log.dump());
+    assert!(
+        k.log
+            .contains("logStatusError", "expected a finite end time"),
+        "{}",
+        k.log.dump()
+    );
 }

@@ -7,13 +7,22 @@
 //! predicts for each call whether it must succeed or must fail. What must hold, beyond "no
 //! panic" (libFuzzer's panic hook aborts even inside the FMU's catch_unwind, so a caught
 //! panic is found too):
-//! - every status is fmi2OK or fmi2Error (the FMU has no asynchronous steps, no warnings);
+//! - every status is fmi2OK or fmi2Error, except: fmi2Warning from fmi2SetDebugLogging exactly
+//!   when it names an unknown category (the known ones are set), and fmi2Discard from
+//!   fmi2DoStep and from fmi2GetReal of outputs (a state outside the workspace limits or one
+//!   that cannot be evaluated; the FMU has no asynchronous steps);
 //! - a call that is illegal in the current state fails, and any failure moves the instance
-//!   to the Error state (Fatal stays Fatal); success moves it as the standard says;
-//! - every fmi2Error is reported through the logger (category "logStatusError"), every message is
-//!   passed as the argument of a "%s" format with the instance's name;
+//!   to the Error state (Fatal stays Fatal); success moves it as the standard says; a
+//!   discarded fmi2DoStep moves it to StepFailed and keeps its time
+//!   (fmi2LastSuccessfulTime), where fmi2DoStepStatus is fmi2Discard and fmi2Terminated true;
+//!   a discarded fmi2GetReal changes no state;
+//! - every fmi2Error, fmi2Discard and fmi2Warning is reported through the logger (categories
+//!   "logStatusError", "logStatusDiscard", "logStatusWarning"), every message is passed as
+//!   the argument of a "%s" format with the instance's name;
 //! - the predicted outcome (for calls whose outcome the arguments decide) is the real one;
-//! - fmi2GetReal values are finite, and reading twice without a change gives the same bits;
+//! - fmi2GetReal values are finite (the workspace limits of z, beta, gamma may be -INF or
+//!   INF), and reading twice without a change gives the same bits (a discarded read gives
+//!   the outputs' last valid values);
 //! - nothing leaks (LeakSanitizer): every instance and FMU state is freed at the end.
 #![no_main]
 #![feature(c_variadic)]
@@ -68,6 +77,8 @@ const STATUS_QUERY: &[Mode] = &[StepComplete, StepFailed, Terminated];
 struct Sink {
     name: CString,
     errors: Cell<u32>,
+    discards: Cell<u32>,
+    warnings: Cell<u32>,
     messages: Cell<u32>,
     last: RefCell<String>,
 }
@@ -93,10 +104,17 @@ unsafe extern "C" fn logger(
         rps3_fmu::LOG_CATEGORIES.iter().any(|(n, _)| *n == category),
         "category {category:?} is not declared in modelDescription.xml"
     );
-    if status == Fmi2Status::Error {
-        let error_category = rps3_fmu::LOG_CATEGORIES[0].0;
-        assert_eq!(category, error_category, "an error logged under {category}: {text}");
-        sink.errors.set(sink.errors.get() + 1);
+    // The category of each status, by name (written out here, not taken from the FMU).
+    let (counter, expected) = match status {
+        Fmi2Status::Error => (Some(&sink.errors), "logStatusError"),
+        Fmi2Status::Discard => (Some(&sink.discards), "logStatusDiscard"),
+        Fmi2Status::Warning => (Some(&sink.warnings), "logStatusWarning"),
+        Fmi2Status::Ok => (None, "logCalls"),
+        other => panic!("a message logged with status {other:?}: {text}"),
+    };
+    assert_eq!(category, expected, "a {status:?} message logged under {category}: {text}");
+    if let Some(c) = counter {
+        c.set(c.get() + 1);
     }
     assert!(!text.is_empty(), "an empty log message");
     sink.messages.set(sink.messages.get() + 1);
@@ -473,10 +491,13 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
     };
     let c = inst.c;
     let mode = inst.mode;
-    let errors_before = inst.sink.errors.get();
+    let before = Counts::of(&inst.sink);
     let table = inst.table;
     let mut changes_values = true;
     let mut new_mode_on_ok = mode;
+    // The statuses other than fmi2Error that the call may return.
+    let mut also: &[Fmi2Status] = &[Fmi2Status::Ok];
+    let mut new_mode_on_discard = mode;
     let (status, exp): (Fmi2Status, Expect) = match op {
         Op::Instantiate(_) | Op::Free => unreachable!(),
         Op::SetDebugLogging { on, categories, null_list } => {
@@ -484,8 +505,8 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let names: Vec<CString> = categories
                 .iter()
                 .take(4)
-                .map(|k| match usize::from(*k) % 3 {
-                    i @ (0 | 1) => CString::new(rps3_fmu::LOG_CATEGORIES[i].0).unwrap(),
+                .map(|k| match usize::from(*k) % 5 {
+                    i @ 0..=3 => CString::new(rps3_fmu::LOG_CATEGORIES[i].0).unwrap(),
                     _ => CString::new("logBogus").unwrap(),
                 })
                 .collect();
@@ -493,7 +514,10 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let n = ptrs.len();
             let list = if *null_list { null() } else { ptrs.as_ptr() };
             let st = unsafe { fmi2SetDebugLogging(c, Fmi2Boolean::from(*on), n, list) };
-            let args_ok = (n == 0 || !null_list) && names.iter().all(|n| n.to_bytes() != b"logBogus");
+            let args_ok = n == 0 || !null_list;
+            // Unknown categories are a warning, not a failure.
+            let bogus = args_ok && names.iter().any(|n| n.to_bytes() == b"logBogus");
+            also = if bogus { &[Fmi2Status::Warning] } else { &[Fmi2Status::Ok] };
             (st, expect(mode, ALIVE, Some(args_ok)))
         }
         Op::SetupExperiment { start, stop_defined, stop } => {
@@ -533,10 +557,15 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let vars: Option<Vec<&Variable>> = a.vrs.iter().map(|&vr| var(table, vr)).collect();
             let typed = vars.as_ref().is_some_and(|vs| vs.iter().all(|v| v.var_type == VarType::Real));
             let any_output = vars.as_ref().is_some_and(|vs| vs.iter().any(|v| v.causality == Causality::Output));
-            // Outputs need a state the model can evaluate; everything else is stored.
+            // Outputs need a state the model can evaluate (a refused one is a discard, with
+            // the last valid values); everything else is stored.
             let args_ok = if !(a.nulls_ok && typed) { Some(false) } else if any_output { None } else { Some(true) };
-            if st == Fmi2Status::Ok {
-                assert!(inst.tainted || out.iter().all(|x| x.is_finite()), "fmi2GetReal({:?}) = {out:?}", a.vrs);
+            if any_output {
+                also = &[Fmi2Status::Ok, Fmi2Status::Discard];
+            }
+            if matches!(st, Fmi2Status::Ok | Fmi2Status::Discard) {
+                let finite = a.vrs.iter().zip(&out).all(|(&vr, x)| x.is_finite() || (unbounded_limit(table, vr) && x.is_infinite()));
+                assert!(inst.tainted || finite, "fmi2GetReal({:?}) = {out:?}", a.vrs);
                 if let Some((vrs, vals)) = &inst.last_read {
                     if *vrs == a.vrs {
                         assert!(same_bits(vals, &out), "fmi2GetReal({vrs:?}) changed without a call in between: {vals:?} then {out:?}");
@@ -589,7 +618,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                     v.var_type == VarType::Real
                         && v.causality != Causality::Output
                         && (v.causality != Causality::Parameter || matches!(mode, Instantiated | Init))
-                        && x.is_finite()
+                        && (x.is_finite() || (unbounded_limit(table, vr) && x.is_infinite()))
                 })
             });
             (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
@@ -655,9 +684,9 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let mut size = usize::MAX;
             let st = unsafe { fmi2SerializedFMUstateSize(c, s.state, &mut size) };
             let exp_size = expect(mode, ALIVE, Some(!s.state.is_null()));
-            check(inst, mode, errors_before, st, exp_size, "fmi2SerializedFMUstateSize");
+            check(inst, mode, &before, st, exp_size, &[Fmi2Status::Ok], "fmi2SerializedFMUstateSize");
             if st != Fmi2Status::Ok {
-                return finish(inst, mode, st, mode, true);
+                return finish(inst, mode, st, mode, mode, true);
             }
             let given = size.saturating_sub(usize::from(*shrink % 4));
             let mut buf = vec![0u8; given];
@@ -761,6 +790,15 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                 let st = unsafe { fmi2DoStep(c, tc, step, FMI2_FALSE) };
                 let tol = 1e-9 * (1.0 + time.abs());
                 let bad_args = !tc.is_finite() || (tc - time).abs() > tol || !(step > 0.0 && step.is_finite());
+                // A state outside the workspace (or not evaluable) in the step: a discard.
+                also = &[Fmi2Status::Ok, Fmi2Status::Discard];
+                new_mode_on_discard = StepFailed;
+                if st == Fmi2Status::Discard {
+                    let mut after = f64::NAN;
+                    let q = unsafe { fmi2GetRealStatus(c, FMI2_LAST_SUCCESSFUL_TIME, &mut after) };
+                    assert_eq!(q, Fmi2Status::Ok, "fmi2GetRealStatus(fmi2LastSuccessfulTime) after a discarded step");
+                    assert_eq!(after.to_bits(), time.to_bits(), "a discarded step must keep the time");
+                }
                 (st, if bad_args { Some(false) } else { None })
             }
         }
@@ -773,7 +811,9 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                     let p = if *null_value { null_mut() } else { &mut v };
                     let st = unsafe { fmi2GetStatus(c, k, p) };
                     if st == Fmi2Status::Ok {
-                        assert_eq!(v, Fmi2Status::Ok);
+                        // The last (synchronous) step: discarded in StepFailed, done otherwise.
+                        let last = if mode == StepFailed { Fmi2Status::Discard } else { Fmi2Status::Ok };
+                        assert_eq!(v, last, "fmi2DoStepStatus in {mode:?}");
                     }
                     (st, k == FMI2_DO_STEP_STATUS)
                 }
@@ -796,7 +836,9 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                     let p = if *null_value { null_mut() } else { &mut v };
                     let st = unsafe { fmi2GetBooleanStatus(c, k, p) };
                     if st == Fmi2Status::Ok {
-                        assert_eq!(v, FMI2_FALSE);
+                        // After a discarded step the slave asks to end the simulation.
+                        let want = if mode == StepFailed { FMI2_TRUE } else { FMI2_FALSE };
+                        assert_eq!(v, want, "fmi2Terminated in {mode:?}");
                     }
                     (st, k == FMI2_TERMINATED)
                 }
@@ -809,8 +851,27 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             (st, expect(mode, STATUS_QUERY, Some(ok && !null_value)))
         }
     };
-    check(inst, mode, errors_before, status, exp, op_name(op));
-    finish(inst, mode, status, new_mode_on_ok, changes_values);
+    check(inst, mode, &before, status, exp, also, op_name(op));
+    finish(inst, mode, status, new_mode_on_ok, new_mode_on_discard, changes_values);
+}
+
+/// Whether `vr` is one of the workspace limits that may be unbounded (-INF / INF): the
+/// ranges of z, beta and gamma (MODEL.md section 14; written out here by name).
+fn unbounded_limit(table: &[Variable], vr: u32) -> bool {
+    var(table, vr).is_some_and(|v| ["limits.z[", "limits.beta[", "limits.gamma["].iter().any(|p| v.name.starts_with(p)))
+}
+
+/// How many messages of each status an instance's logger has received.
+struct Counts {
+    errors: u32,
+    discards: u32,
+    warnings: u32,
+}
+
+impl Counts {
+    fn of(sink: &Sink) -> Counts {
+        Counts { errors: sink.errors.get(), discards: sink.discards.get(), warnings: sink.warnings.get() }
+    }
 }
 
 fn op_name(op: &Op) -> &'static str {
@@ -851,32 +912,37 @@ fn trace() -> bool {
     *T.get_or_init(|| std::env::var_os("RPS3_FUZZ_TRACE").is_some())
 }
 
-fn check(inst: &Inst, mode: Mode, errors_before: u32, status: Fmi2Status, exp: Expect, what: &str) {
+/// `also`: the statuses besides fmi2Error the call may return; `exp` predicts whether it
+/// fails (fmi2Error) or not.
+fn check(inst: &Inst, mode: Mode, before: &Counts, status: Fmi2Status, exp: Expect, also: &[Fmi2Status], what: &str) {
     if trace() {
         eprintln!("{} {:?}: {what} in {mode:?} -> {status:?} (predicted {exp:?})", inst.sink.name.to_string_lossy(), inst.kind);
     }
-    assert!(matches!(status, Fmi2Status::Ok | Fmi2Status::Error), "{what}: status {status:?}");
+    assert!(status == Fmi2Status::Error || also.contains(&status), "{what} in state {mode:?}: status {status:?}, expected fmi2Error or one of {also:?}; last log message: {}", inst.sink.last.borrow());
     if let Some(ok) = exp {
         assert_eq!(
-            status == Fmi2Status::Ok,
+            status != Fmi2Status::Error,
             ok,
             "{what} in state {mode:?} returned {status:?}, expected {}; last log message: {}",
-            if ok { "fmi2OK" } else { "fmi2Error" },
+            if ok { format!("{also:?}") } else { "fmi2Error".into() },
             inst.sink.last.borrow()
         );
     }
-    if status == Fmi2Status::Error {
-        assert!(inst.sink.errors.get() > errors_before, "{what} failed without logging an error");
+    let now = Counts::of(&inst.sink);
+    match status {
+        Fmi2Status::Error => assert!(now.errors > before.errors, "{what} failed without logging an error"),
+        Fmi2Status::Discard => assert!(now.discards > before.discards, "{what} was discarded without logging why"),
+        Fmi2Status::Warning => assert!(now.warnings > before.warnings, "{what} warned without logging why"),
+        _ => {}
     }
 }
 
-fn finish(inst: &mut Inst, mode: Mode, status: Fmi2Status, new_mode_on_ok: Mode, changes_values: bool) {
-    inst.mode = if status == Fmi2Status::Ok {
-        new_mode_on_ok
-    } else if mode == Fatal {
-        Fatal
-    } else {
-        Error
+fn finish(inst: &mut Inst, mode: Mode, status: Fmi2Status, new_mode_on_ok: Mode, new_mode_on_discard: Mode, changes_values: bool) {
+    inst.mode = match status {
+        Fmi2Status::Ok | Fmi2Status::Warning => new_mode_on_ok,
+        Fmi2Status::Discard => new_mode_on_discard,
+        _ if mode == Fatal => Fatal,
+        _ => Error,
     };
     if changes_values || inst.mode != mode {
         inst.last_read = None;

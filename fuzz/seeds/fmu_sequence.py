@@ -39,6 +39,10 @@ def num_special(k):
     return tag(3, 5) + b(k)  # Num::Special(k): SPECIAL[k] in fuzz/src/lib.rs
 
 
+def num_offset(k):
+    return tag(2, 5) + struct.pack("<h", k)  # Num::Offset(k): base + k / 256
+
+
 def vec(items):
     return b"".join(b(1) + i for i in items) + b(0)
 
@@ -56,8 +60,17 @@ def sequence(first_forward, ops):
 
 
 DO_STEP = op(24) + num_base() + num_base()  # fmi2DoStep(current time, 1e-3 s)
-FORWARD_OUTPUTS = [55, 58, 61, 72]  # z, zd, zdd, detJA of the forward FMU
-INVERSE_OUTPUTS = [59, 60, 61, 70]  # F1, F2, F3, detJA of the inverse FMU
+# Value references (the 45 robot parameters, then the 12 workspace limits limits.*, then
+# each model's own variables; see fmu/src/variables.rs).
+LEG_LENGTH_MAX, Z_MIN = 46, 47  # limits.leg_length[2], limits.z[1]
+FORWARD_OUTPUTS = [67, 70, 73, 84]  # z, zd, zdd, detJA of the forward FMU
+FORWARD_F2, INTEGRATOR_STEP = 65, 63
+INVERSE_OUTPUTS = [71, 72, 73, 82]  # F1, F2, F3, detJA of the inverse FMU
+TRAJECTORY, INVERSE_Z = 57, 62
+GET_STATE, SET_STATE = op(16) + b(0) + b(0), op(17) + b(0)  # slot 0
+TERMINATED = op(26) + b(3) + b(0) + b(3)  # fmi2GetBooleanStatus(fmi2Terminated)
+DO_STEP_STATUS = op(26) + b(0) + b(0) + b(0)  # fmi2GetStatus(fmi2DoStepStatus)
+LAST_TIME = op(26) + b(2) + b(0) + b(1)  # fmi2GetRealStatus(fmi2LastSuccessfulTime)
 
 
 def happy_path():
@@ -76,7 +89,7 @@ def integrator_step_overflow():
     """integrator_step = 1e-300 (finite and positive, so accepted), then a 1 ms step: more
     than 2^64 RK4 sub-steps."""
     return sequence(1, [on(0, o) for o in [
-        op(12) + values([51], [num_special(9)]), op(4), op(5), DO_STEP]])
+        op(12) + values([INTEGRATOR_STEP], [num_special(9)]), op(4), op(5), DO_STEP]])
 
 
 def time_overflow():
@@ -87,10 +100,42 @@ def time_overflow():
         op(26) + b(2) + b(0) + b(1)]])  # fmi2GetRealStatus(fmi2LastSuccessfulTime)
 
 
+def inverse_input_outside_the_workspace():
+    """Inverse FMU in input mode, z set to 0.266 m (legs below limits.leg_length): fmi2GetReal
+    and fmi2DoStep are discarded, fmi2Terminated is true; the saved state rolls back."""
+    return sequence(0, [on(0, o) for o in [
+        op(4), op(13) + values([TRAJECTORY]) + vec([struct.pack("<i", 0)]), op(5), GET_STATE,
+        op(12) + values([INVERSE_Z], [num_offset(-64)]),
+        op(8) + values(INVERSE_OUTPUTS), DO_STEP, TERMINATED, DO_STEP_STATUS, LAST_TIME,
+        op(8) + values(INVERSE_OUTPUTS), SET_STATE, DO_STEP, op(8) + values(INVERSE_OUTPUTS)]])
+
+
+def forward_discard_and_rollback():
+    """Forward FMU with F2 = 1e300 N: the step is discarded (StepFailed, time kept); the
+    saved state is restored and the run goes on with the holding force."""
+    return sequence(1, [on(0, o) for o in [
+        op(3) + num_base() + b(0) + num_base(), op(4), op(5), DO_STEP, GET_STATE,
+        op(12) + values([FORWARD_F2], [num_special(10)]), DO_STEP, op(8) + values(FORWARD_OUTPUTS),
+        DO_STEP_STATUS, TERMINATED, LAST_TIME, SET_STATE,
+        op(12) + values([FORWARD_F2], [num_base()]), DO_STEP, op(8) + values(FORWARD_OUTPUTS)]])
+
+
+def limits_and_log_categories():
+    """An unknown log category (a warning) next to a known one; an infinite leg-length limit
+    (refused) and an unbounded z range (accepted, read back as -INF)."""
+    return sequence(1, [on(0, o) for o in [
+        op(2) + b(1) + vec([b(4), b(3)]) + b(0),
+        op(12) + values([LEG_LENGTH_MAX], [num_special(1)]), op(7),
+        op(12) + values([Z_MIN], [num_special(2)]), op(4), op(5), op(8) + values([Z_MIN]), DO_STEP]])
+
+
 if __name__ == "__main__":
     out = Path("fuzz/corpus/fmu_sequence")
     out.mkdir(parents=True, exist_ok=True)
     for name, data in [("happy_path", happy_path()),
                        ("integrator_step_overflow", integrator_step_overflow()),
-                       ("time_overflow", time_overflow())]:
+                       ("time_overflow", time_overflow()),
+                       ("inverse_input_outside_the_workspace", inverse_input_outside_the_workspace()),
+                       ("forward_discard_and_rollback", forward_discard_and_rollback()),
+                       ("limits_and_log_categories", limits_and_log_categories())]:
         (out / name).write_bytes(data)

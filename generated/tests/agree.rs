@@ -115,82 +115,13 @@ fn forward_of_inverse_recovers_qdd() {
 #[test]
 fn model_checkpoints() {
     let p = Params::paper();
-    let cases = [
-        (0.0, [8603.855443215, 4696.157586098, 4696.157586098]),
-        (
-            std::f64::consts::FRAC_PI_2,
-            [8498.678683949, 2470.346309658, 7152.317121138],
-        ),
-        (2.0, [8473.619479031, 2291.498561751, 7397.340424732]),
-    ];
-    for (t, f) in cases {
-        let out = rps3_generated::inverse_dynamics(&p, &paper_state(t)).unwrap();
-        #[allow(clippy::needless_range_loop)]
-        for i in 0..3 {
-            // The table has 9 decimals.
-            assert_close(
-                out.force[i],
-                f[i],
-                1e-12,
-                1.0,
-                &format!("t = {t}: F{}", i + 1),
-            );
-            assert!(
-                (out.force[i] - f[i]).abs() < 2e-9 * 1e4,
-                "t = {t}: F{}",
-                i + 1
-            );
-        }
-    }
-    let out = rps3_generated::inverse_dynamics(&p, &paper_state(0.0)).unwrap();
-    for (i, l) in [0.36869987, 0.49172594, 0.49172594].iter().enumerate() {
-        assert!(
-            (out.leg_len[i] - l).abs() < 5e-9,
-            "L{} = {}",
-            i + 1,
-            out.leg_len[i]
-        );
-    }
-    assert!(
-        out.x.abs() < 5e-9 && (out.y - 0.07724583).abs() < 5e-9,
-        "(x, y) = ({}, {})",
-        out.x,
-        out.y
+    rps3_model::testing::assert_checkpoints(
+        "generated Rust",
+        |s| rps3_generated::inverse_dynamics(&p, s).unwrap(),
+        |s| rps3_generated::mass_and_bias(&p, &s.q, &s.qd).unwrap().0,
     );
-    let out = rps3_generated::inverse_dynamics(&p, &State::nominal()).unwrap();
-    for (i, f) in [8525.551092122, 4777.652493743, 4777.652493743]
-        .iter()
-        .enumerate()
-    {
-        assert!(
-            (out.force[i] - f).abs() < 1e-6,
-            "static F{} = {}",
-            i + 1,
-            out.force[i]
-        );
-    }
-    let s = paper_state(0.0);
-    let (m, _) = rps3_generated::mass_and_bias(&p, &s.q, &s.qd).unwrap();
-    let want = [
-        [874.358083712, 0.0, -880.717133258],
-        [480.047706725, 8357.200523449, 440.165063124],
-        [480.047706725, -8357.200523449, 440.165063124],
-    ];
-    for i in 0..3 {
-        for j in 0..3 {
-            assert!(
-                (m[i][j] - want[i][j]).abs() < 1e-6,
-                "M{}{} = {} expected {}",
-                i + 1,
-                j + 1,
-                m[i][j],
-                want[i][j]
-            );
-        }
-    }
 }
 
-/// Reads a CSV with a header line into rows of numbers.
 fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut lines = text.lines();

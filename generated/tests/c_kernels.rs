@@ -11,7 +11,7 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 
 use common::*;
-use rps3_model::{paper_state, Params, State};
+use rps3_model::{ForwardKernelOutput, InverseOutput, Params, State, N_FORWARD_OUT};
 
 const STRICT: [&str; 5] = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"];
 
@@ -239,57 +239,15 @@ fn c_forward_agrees_with_reference_and_round_trips() {
 #[test]
 fn c_model_checkpoints() {
     let p = Params::paper().to_array();
-    let states = [
-        paper_state(0.0),
-        paper_state(std::f64::consts::FRAC_PI_2),
-        paper_state(2.0),
-        State::nominal(),
-    ];
-    let want = [
-        [8603.855443215, 4696.157586098, 4696.157586098],
-        [8498.678683949, 2470.346309658, 7152.317121138],
-        [8473.619479031, 2291.498561751, 7397.340424732],
-        [8525.551092122, 4777.652493743, 4777.652493743],
-    ];
-    let mut input: String = states
-        .iter()
-        .map(|s| fmt_line('I', &[&p, &s.to_array()]))
-        .collect();
-    let s0 = paper_state(0.0);
-    input.push_str(&fmt_line('F', &[&p, &s0.q, &s0.qd, &[0.0; 3]]));
-    let outs = run_driver(&input);
-    for (k, w) in want.iter().enumerate() {
-        for i in 0..3 {
-            assert!(
-                (outs[k][i] - w[i]).abs() < 1e-6,
-                "C state {k}: F{} = {} expected {}",
-                i + 1,
-                outs[k][i],
-                w[i]
-            );
-        }
-    }
-    for (i, l) in [0.36869987, 0.49172594, 0.49172594].iter().enumerate() {
-        assert!((outs[0][3 + i] - l).abs() < 5e-9, "C L{}", i + 1);
-    }
-    let m = [
-        874.358083712,
-        0.0,
-        -880.717133258,
-        480.047706725,
-        8357.200523449,
-        440.165063124,
-        480.047706725,
-        -8357.200523449,
-        440.165063124,
-    ];
-    for (k, v) in m.iter().enumerate() {
-        assert!(
-            (outs[4][3 + k] - v).abs() < 1e-6,
-            "C M[{k}] = {} expected {v}",
-            outs[4][3 + k]
-        );
-    }
+    rps3_model::testing::assert_checkpoints(
+        "generated C",
+        |s| InverseOutput::from_array(&run_driver(&fmt_line('I', &[&p, &s.to_array()]))[0].clone().try_into().unwrap()),
+        |s| {
+            let out: [f64; N_FORWARD_OUT] =
+                run_driver(&fmt_line('F', &[&p, &s.q, &s.qd, &[0.0; 3]]))[0].clone().try_into().unwrap();
+            ForwardKernelOutput::from_array(&out).out.mass_matrix
+        },
+    );
 }
 
 #[test]

@@ -22,6 +22,8 @@ mod output;
 mod params;
 mod registry;
 mod state;
+#[cfg(feature = "testing")]
+pub mod testing;
 mod validate;
 
 pub use layout::{param_index, N_PARAMS, PARAM_NAMES};

@@ -1,8 +1,6 @@
 //! MODEL.md section 9 checkpoints and the h2 fixtures (tests/fixtures), to 1e-9 relative.
 
-use std::f64::consts::FRAC_PI_2;
-
-use rps3_model::{paper_state, Params, State};
+use rps3_model::{Params, State};
 use rps3_reference::{inverse_dynamics, mass_and_bias};
 
 const TOL: f64 = 1e-9;
@@ -13,56 +11,13 @@ fn close(got: f64, want: f64, what: &str) {
 }
 
 #[test]
-fn paper_forces_at_three_times() {
+fn model_checkpoints() {
     let p = Params::paper();
-    let cases = [
-        (0.0, [8603.855443215, 4696.157586098, 4696.157586098]),
-        (FRAC_PI_2, [8498.678683949, 2470.346309658, 7152.317121138]),
-        (2.0, [8473.619479031, 2291.498561751, 7397.340424732]),
-    ];
-    for (t, want) in cases {
-        let out = inverse_dynamics(&p, &paper_state(t)).unwrap();
-        for i in 0..3 {
-            close(out.force[i], want[i], &format!("F{} at t = {t}", i + 1));
-        }
-    }
-}
-
-#[test]
-fn paper_kinematics_at_zero() {
-    let out = inverse_dynamics(&Params::paper(), &paper_state(0.0)).unwrap();
-    // MODEL.md prints these to 8 digits.
-    for (got, want) in out.leg_len.iter().zip([0.36869987, 0.49172594, 0.49172594]) {
-        assert!((got - want).abs() < 5e-9, "leg length {got} vs {want}");
-    }
-    assert!(out.x.abs() < 1e-15, "x = {}", out.x);
-    assert!((out.y - 0.07724583).abs() < 5e-9, "y = {}", out.y);
-}
-
-#[test]
-fn static_nominal_pose() {
-    let out = inverse_dynamics(&Params::paper(), &State::nominal()).unwrap();
-    for (i, want) in [8525.551092122, 4777.652493743, 4777.652493743].into_iter().enumerate() {
-        close(out.force[i], want, &format!("static F{}", i + 1));
-    }
-}
-
-#[test]
-fn mass_matrix_at_zero() {
-    let s = paper_state(0.0);
-    let (m, _) = mass_and_bias(&Params::paper(), &s.q, &s.qd).unwrap();
-    let want = [
-        [874.358083712, 0.0, -880.717133258],
-        [480.047706725, 8357.200523449, 440.165063124],
-        [480.047706725, -8357.200523449, 440.165063124],
-    ];
-    for i in 0..3 {
-        for j in 0..3 {
-            // Zero entries: absolute tolerance scaled by the matrix.
-            let err = (m[i][j] - want[i][j]).abs() / want[i][j].abs().max(8357.0);
-            assert!(err <= TOL, "M[{i}][{j}] = {} vs {}", m[i][j], want[i][j]);
-        }
-    }
+    rps3_model::testing::assert_checkpoints(
+        "reference",
+        |s| inverse_dynamics(&p, s).unwrap(),
+        |s| mass_and_bias(&p, &s.q, &s.qd).unwrap().0,
+    );
 }
 
 fn read_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -105,4 +60,22 @@ fn home_determinant_matches_the_chain() {
             assert!((kin.leg_len[i] - c.leg_len[i]).abs() <= 1e-14, "leg {i}");
         }
     }
+}
+
+/// The checkpoint check has teeth: an engine off by 2e-9 of one force fails it.
+#[test]
+fn checkpoints_catch_a_small_error() {
+    let p = Params::paper();
+    let off = std::panic::catch_unwind(|| {
+        rps3_model::testing::assert_checkpoints(
+            "reference, F2 scaled by 1 + 2e-9",
+            |s| {
+                let mut o = inverse_dynamics(&p, s).unwrap();
+                o.force[1] *= 1.0 + 2e-9;
+                o
+            },
+            |s| mass_and_bias(&p, &s.q, &s.qd).unwrap().0,
+        )
+    });
+    assert!(off.is_err());
 }

@@ -7,7 +7,12 @@
   through `start_values`, with params/h2.toml, against the reference's random states
   (tests/golden/random_paper.csv, random_h2.csv) and against `rpsgen solve --params h2`;
 - closing the loop: the forward FMU driven by the reference forces of the golden file
-  recovers the paper trajectory over 5 s.
+  recovers the paper trajectory over 5 s;
+- the workspace limits (MODEL.md section 14): the limits are parameters (unbounded ranges
+  as -INF / INF, accepted by validate_fmu), the forward FMU's default experiment stays at rest
+  at the home pose, and under simulate_fmu a state outside the limits is refused with
+  fmi2Discard naming the limit (a forward run or a built-in trajectory ends at the last valid
+  communication point; input mode raises).
 
 Run: `.venv/bin/python -m pytest tests/python/test_fmu.py -rP` (-rP prints the measured numbers).
 """
@@ -22,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.util import read_csv
 from fmpy.validation import validate_fmu
@@ -56,6 +62,15 @@ CLOSED_LOOP_DT = 0.001
 CLOSED_LOOP_ZOH_T_END = 1.0
 CLOSED_LOOP_ZOH_TOL = 2e-4
 CLOSED_LOOP_T_END = 5.0
+
+#: The forward FMU's start values that put it on the paper trajectory at t = 0 (its default
+#: start is the home pose at rest).
+PAPER_START = {"z_start": 0.516, "beta_start": 0.0, "gamma_start": 0.03,
+               "zd_start": 0.0, "betad_start": 0.03, "gammad_start": 0.0}
+
+LIMIT_NAMES = ["limits.leg_length[1]", "limits.leg_length[2]", "limits.z[1]", "limits.z[2]",
+               "limits.beta[1]", "limits.beta[2]", "limits.gamma[1]", "limits.gamma[2]",
+               "limits.home[1]", "limits.home[2]", "limits.home[3]", "limits.det_ja_ratio"]
 
 
 def load_csv(path: Path) -> dict:
@@ -95,7 +110,7 @@ def model_parameter_names(fmu: Path) -> list:
     md = read_model_description(fmu)
     own = {"trajectory", "integrator_step"}
     return [v.name for v in md.modelVariables if v.causality == "parameter" and v.name not in own
-            and not v.name.startswith("paper.") and not v.name.endswith("_start")]
+            and not v.name.startswith(("paper.", "limits.")) and not v.name.endswith("_start")]
 
 
 def start_values_from(toml_path: Path, fmu: Path) -> dict:
@@ -104,6 +119,29 @@ def start_values_from(toml_path: Path, fmu: Path) -> dict:
     names = model_parameter_names(fmu)
     assert len(names) == 45, names
     return {n: param_value(tree, n) for n in names}
+
+
+def resolved_limits(toml_path: Path, rpsgen: Path, tmp_path: Path) -> dict:
+    """The FMU parameters limits.* of a parameter file, its defaults filled in as MODEL.md
+    section 14 says: home (0.516, 0, 0), det_ja_ratio 0.05, unbounded coordinates, and
+    leg_length [0.5 min, 2 max] of the leg lengths at home (from `rpsgen solve` at home)."""
+    with open(toml_path, "rb") as f:
+        table = tomllib.load(f).get("limits", {})
+    home = table.get("home", [0.516, 0.0, 0.0])
+    leg = table.get("leg_length")
+    if leg is None:
+        row = tmp_path / "home.csv"
+        row.write_text("t,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd\n0," + ",".join(map(repr, home)) + ",0,0,0,0,0,0\n")
+        out = tmp_path / "home_out.csv"
+        subprocess.run([str(rpsgen), "solve", "--params", str(toml_path), "--trajectory", str(row),
+                        "--output", str(out)], check=True)
+        legs = [float(load_csv(out)[f"L{i}"][0]) for i in (1, 2, 3)]
+        leg = [0.5 * min(legs), 2.0 * max(legs)]
+    values = list(leg)
+    for name in ("z", "beta", "gamma"):
+        values += table.get(name, [-math.inf, math.inf])
+    values += list(home) + [table.get("det_ja_ratio", 0.05)]
+    return dict(zip(LIMIT_NAMES, map(float, values)))
 
 
 def states_input_csv(states: dict, path: Path, t_scale: float = 1.0) -> np.ndarray:
@@ -173,7 +211,9 @@ def test_inverse_input_mode_from_a_csv_file(fmu_dist, tmp_path):
 
 
 def test_changed_parameters_through_start_values_match_the_reference(fmu_dist, tmp_path, rpsgen):
-    start = start_values_from(H2, fmu_dist["inverse"])
+    # The 45 values of the robot and its workspace limits (h2 has no [limits] table: its
+    # defaults, wider than the paper robot's, hold its random states).
+    start = {**start_values_from(H2, fmu_dist["inverse"]), **resolved_limits(H2, rpsgen, tmp_path)}
     # Random states with the h2 robot (external wrench, tilted gravity).
     ref = load_csv(GOLDEN / "random_h2.csv")
     signals = states_input_csv(ref, tmp_path / "input.csv")
@@ -223,6 +263,7 @@ def test_forward_fmu_driven_by_the_reference_forces_recovers_the_trajectory(fmu_
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
+    fmu.setReal([vr[n] for n in PAPER_START], list(PAPER_START.values()))
     fmu.exitInitializationMode()
     force_vrs = [vr["F1"], vr["F2"], vr["F3"]]
     q_vrs = [vr[n] for n in ("z", "beta", "gamma", "zd", "betad", "gammad")]
@@ -259,7 +300,8 @@ def test_forward_fmu_under_fmpys_master_with_a_force_input(fmu_dist, rpsgen, tmp
     signals = np.array(list(zip(ref["t"], ref["F1"], ref["F2"], ref["F3"])),
                        dtype=[("time", float), ("F1", float), ("F2", float), ("F3", float)])
     res = simulate_fmu(str(fmu_dist["forward"]), input=signals, stop_time=CLOSED_LOOP_ZOH_T_END,
-                       output_interval=CLOSED_LOOP_DT, output=["z", "beta", "gamma", "detJA"])
+                       start_values=PAPER_START, output_interval=CLOSED_LOOP_DT,
+                       output=["z", "beta", "gamma", "detJA"])
     err = np.abs(np.stack([res["z"], res["beta"], res["gamma"]]) - paper_q(res["time"]))
     print(f"forward FMU under simulate_fmu (zero-order hold, {CLOSED_LOOP_DT} s): max |error| over "
           f"{CLOSED_LOOP_ZOH_T_END} s {err.max():.3e}")
@@ -290,3 +332,99 @@ def test_archive_layout_and_documentation(fmu_dist, kind, model):
         assert v.description, f"{v.name} has no description"
         if v.type == "Real":
             assert v.unit, f"{v.name} has no unit"
+
+
+def discards(messages):
+    return [m for s, c, m in messages if c == "logStatusDiscard" and s == 2]
+
+
+def recording_logger(messages):
+    def logger(component, instance, status, category, message):
+        messages.append((status, category.decode(), message.decode()))
+    return logger
+
+
+@pytest.mark.parametrize("kind", ["inverse", "forward"])
+def test_the_limits_are_parameters_with_the_robots_values(fmu_dist, kind):
+    md = read_model_description(fmu_dist[kind])
+    start = {v.name: v.start for v in md.modelVariables}
+    # The paper robot's [limits] table (params/paper.toml) and the defaults of MODEL.md section 14.
+    assert [start[n] for n in LIMIT_NAMES] == ["0.3", "0.6", "-INF", "INF", "-INF", "INF", "-INF", "INF",
+                                                "0.516", "0.0", "0.0", "0.05"]
+    units = {v.name: v.unit for v in md.modelVariables}
+    assert units["limits.leg_length[1]"] == "m" and units["limits.beta[2]"] == "rad" and units["limits.det_ja_ratio"] == "1"
+    assert {c.name for c in md.logCategories} >= {"logStatusError", "logStatusDiscard", "logStatusWarning", "logCalls"}
+
+
+def test_the_forward_default_experiment_stays_at_rest_at_home(fmu_dist):
+    md = read_model_description(fmu_dist["forward"])
+    start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None}
+    assert [start[f"{n}_start"] for n in STATE_NAMES[:6]] == [start["limits.home[1]"], start["limits.home[2]"],
+                                                             start["limits.home[3]"], 0.0, 0.0, 0.0]
+    messages = []
+    # Nothing but the FMU: its DefaultExperiment, start values and default inputs.
+    res = simulate_fmu(str(fmu_dist["forward"]), logger=recording_logger(messages))
+    assert res["time"][-1] == pytest.approx(float(md.defaultExperiment.stopTime))
+    dev = max(float(np.max(np.abs(res["z"] - 0.516))),
+              *(float(np.max(np.abs(res[n]))) for n in ["beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd"]))
+    final = {n: float(res[n][-1]) for n in STATE_NAMES[:6]}
+    print(f"forward FMU, default experiment (0..{res['time'][-1]} s): final state {final}; largest deviation from home at rest {dev:.2e}")
+    assert dev < 1e-6, final
+    assert not [m for m in messages if m[0] != 0], messages
+
+
+def test_a_forward_run_out_of_the_workspace_ends_at_the_last_valid_point_under_simulate_fmu(fmu_dist):
+    """Driven by forces alone the robot is open-loop unstable; pushed by +-500 N on legs 2
+    and 3 it tilts into the singularity near beta = 0.245 rad. The step that would leave the
+    workspace returns fmi2Discard, fmi2Terminated is true, and FMPy ends the run at
+    fmi2LastSuccessfulTime with every recorded output inside the limits."""
+    md = read_model_description(fmu_dist["forward"])
+    start = {v.name: float(v.start) for v in md.modelVariables if v.name in ("F1", "F2", "F3")}
+    push = {"F1": start["F1"], "F2": start["F2"] + 500.0, "F3": start["F3"] - 500.0}
+    messages = []
+    res = simulate_fmu(str(fmu_dist["forward"]), start_values=push, stop_time=5.0, output_interval=0.01,
+                       logger=recording_logger(messages))
+    found = discards(messages)
+    assert len(found) == 1 and "limits.det_ja_ratio" in found[0], messages
+    assert not [m for m in messages if m[0] == 3], messages
+    t_end = float(res["time"][-1])
+    assert 1.0 < t_end < 2.0, t_end
+    det_home = float(res["detJA"][0])
+    assert np.all(res["detJA"] / det_home >= 0.05)
+    for leg in ("L1", "L2", "L3"):
+        assert np.all((res[leg] >= 0.3) & (res[leg] <= 0.6))
+    print(f"forward FMU pushed into the singularity: simulate_fmu ended at t = {t_end} s, beta = {res['beta'][-1]:.4f} rad, "
+          f"det JA / det JA(home) = {res['detJA'][-1] / det_home:.4f}; the FMU logged: {found[0]}")
+
+
+def test_a_trajectory_into_the_singularity_ends_at_the_last_valid_point_under_simulate_fmu(fmu_dist):
+    messages = []
+    res = simulate_fmu(str(fmu_dist["inverse"]), start_values={"paper.beta_amplitude": 0.3, "paper.gamma_amplitude": 0.0},
+                       stop_time=5.0, output_interval=0.01, logger=recording_logger(messages))
+    found = discards(messages)
+    assert len(found) == 1 and "is below limits.det_ja_ratio 0.05" in found[0], messages
+    t_end = float(res["time"][-1])
+    # The ratio passes 0.05 near beta = 0.235 rad (t = 0.9 s); the singular pose is at 0.245 rad.
+    assert 0.85 < t_end < 0.95 and 0.3 * math.sin(t_end) < 0.236, t_end
+    assert np.all(np.isfinite(res["F1"])) and np.max(np.abs(res["F1"])) < 1e6
+    print(f"inverse FMU, beta = 0.3 sin t: simulate_fmu ended at t = {t_end} s (beta = {0.3 * math.sin(t_end):.4f} rad), "
+          f"forces there {res['F1'][-1]:.1f}, {res['F2'][-1]:.1f}, {res['F3'][-1]:.1f} N")
+
+
+def test_input_mode_refuses_a_state_outside_the_workspace_under_simulate_fmu(fmu_dist, tmp_path):
+    """Inputs outside the workspace are refused: fmi2DoStep and fmi2GetReal return fmi2Discard
+    (FMPy raises it), the log names the limit, and no forces of that state are produced."""
+    rows = {s: [0.0] * 4 for s in STATE_NAMES}
+    rows["z"] = [0.516, 0.5, 0.45, 0.35]  # leg lengths 0.437 .. 0.264 m; the last is below 0.30 m
+    signals = states_input_csv(rows, tmp_path / "input.csv")
+    messages = []
+    recorded = []
+    with pytest.raises(FMICallException) as e:
+        simulate_fmu(str(fmu_dist["inverse"]), start_values={"trajectory": 0}, input=signals, stop_time=5.0,
+                     output_interval=1.0, logger=recording_logger(messages),
+                     step_finished=lambda time, recorder: recorded.append(time) or True)
+    assert e.value.status == 2, e.value
+    found = discards(messages)
+    assert found and "m is below limits.leg_length min 0.3 m" in found[0], messages
+    assert found[0].startswith("fmi2DoStep: the step from 3 s by 1 s is discarded: "), found
+    assert not [m for m in messages if m[0] == 3], messages

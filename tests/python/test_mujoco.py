@@ -16,6 +16,7 @@ A missing rpsgen binary is a test failure, not a skip.
 
 import math
 import sys
+import tomllib
 from pathlib import Path
 
 import mujoco
@@ -257,30 +258,27 @@ def test_inconsistent_state_is_visible_in_the_residuals(paper_sim):
 
 
 def test_mujoco_matches_model_md_checkpoints(paper_sim):
-    """MODEL.md section 9 (paper parameters), derived there by Lagrange and by the chain."""
-    expected = {0.0: [8603.855443215, 4696.157586098, 4696.157586098],
-                math.pi / 2: [8498.678683949, 2470.346309658, 7152.317121138],
-                2.0: [8473.619479031, 2291.498561751, 7397.340424732]}
+    """MODEL.md section 9 (paper parameters), from tests/fixtures/checkpoints.toml."""
+    with open(REPO / "tests" / "fixtures" / "checkpoints.toml", "rb") as f:
+        c = tomllib.load(f)
     worst = 0.0
-    for t, F in expected.items():
-        sol = paper_sim.solve(*rm.paper_state(t))
-        worst = max(worst, rm.relative_force_error([sol.force], [F])[0])
-    static = paper_sim.solve([0.516, 0.0, 0.0], [0.0] * 3, [0.0] * 3)
-    worst = max(worst, rm.relative_force_error([static.force], [[8525.551092122, 4777.652493743, 4777.652493743]])[0])
+    for cp in c["forces"]:
+        sol = paper_sim.solve(*rm.paper_state(cp["t"]))
+        worst = max(worst, rm.relative_force_error([sol.force], [cp["force"]])[0])
+    static = paper_sim.solve(c["static"]["q"], [0.0] * 3, [0.0] * 3)
+    worst = max(worst, rm.relative_force_error([static.force], [c["static"]["force"]])[0])
     print(f"MODEL.md section 9 forces: max relative difference {worst:.3e}")
     assert worst < FORCE_RTOL
 
     at0 = paper_sim.solve(*rm.paper_state(0.0))
-    assert np.max(np.abs(at0.leg_len - [0.36869987, 0.49172594, 0.49172594])) < 5e-9
-    assert abs(at0.x) < 5e-9 and abs(at0.y - 0.07724583) < 5e-9
+    assert np.max(np.abs(at0.leg_len - c["t0"]["leg_len"])) < 5e-9
+    assert abs(at0.x - c["t0"]["x"]) < 5e-9 and abs(at0.y - c["t0"]["y"]) < 5e-9
 
     # M = dF/dqdd at t = 0: F is affine in qdd, so columns are F(qdd = e_j) - F(qdd = 0).
     q, qd, _ = rm.paper_state(0.0)
     f0 = paper_sim.solve(q, qd, [0.0] * 3).force
     M = np.column_stack([paper_sim.solve(q, qd, np.eye(3)[j]).force - f0 for j in range(3)])
-    M_expected = np.array([[874.358083712, 0.0, -880.717133258],
-                           [480.047706725, 8357.200523449, 440.165063124],
-                           [480.047706725, -8357.200523449, 440.165063124]])
+    M_expected = np.array(c["t0"]["mass_matrix"])
     err = np.max(np.abs(M - M_expected)) / np.max(np.abs(M_expected))
     print(f"MODEL.md section 9 mass matrix: max relative difference {err:.3e}")
     assert err < FORCE_RTOL

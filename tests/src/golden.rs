@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use rps3_model::{paper_state, Group, InverseOutput, Params, State, STATE_NAMES};
 
-use crate::rng::SplitMix64;
+use rps3_model::testing::{random_state, SplitMix64};
 
 /// The output groups of the golden files (the registry's, in its column order: the
 /// columns of `rpsgen solve`).
@@ -30,40 +30,6 @@ pub const RANDOM_SETS: [(&str, &str, u64); 2] = [
 /// Where the golden files live in the repository.
 pub fn golden_dir() -> PathBuf {
     crate::repo_root().join("tests").join("golden")
-}
-
-/// A random state inside `p`'s workspace (MODEL.md section 14): poses drawn from the box
-/// z in [0.45, 0.58] m, |beta|, |gamma| <= 0.06 rad and kept only when they pass the limits,
-/// with velocities and accelerations of the size the paper trajectory reaches and more.
-pub fn random_state(rng: &mut SplitMix64, p: &Params) -> State {
-    let flat = p.to_array();
-    loop {
-        let s = random_box_state(rng);
-        let kin = rps3_model::home_pose(&flat, &s.q);
-        if p.workspace().check(&s.q, &kin.leg_len, kin.det_ja).is_ok() {
-            return s;
-        }
-    }
-}
-
-fn random_box_state(rng: &mut SplitMix64) -> State {
-    State {
-        q: [
-            rng.uniform(0.45, 0.58),
-            rng.uniform(-0.06, 0.06),
-            rng.uniform(-0.06, 0.06),
-        ],
-        qd: [
-            rng.uniform(-0.1, 0.1),
-            rng.uniform(-0.1, 0.1),
-            rng.uniform(-0.1, 0.1),
-        ],
-        qdd: [
-            rng.uniform(-0.5, 0.5),
-            rng.uniform(-0.5, 0.5),
-            rng.uniform(-0.5, 0.5),
-        ],
-    }
 }
 
 /// Output values in the registry's column order.

@@ -8,7 +8,6 @@
 pub mod cbuild;
 pub mod csv;
 pub mod golden;
-pub mod rng;
 
 pub use golden::{golden_dir, golden_files, write_golden};
 

@@ -15,11 +15,11 @@ fn example_c() -> PathBuf {
         .join("example.c")
 }
 
-/// MODEL.md section 9, t = 0.
-const F_T0: [f64; 3] = [8603.855443215, 4696.157586098, 4696.157586098];
-
 fn check_output(stdout: &str) {
-    for (i, want) in F_T0.iter().enumerate() {
+    // MODEL.md section 9, t = 0.
+    let f_t0 = rps3_model::testing::checkpoints().forces[0].clone();
+    assert_eq!(f_t0.t, 0.0);
+    for (i, want) in f_t0.force.iter().enumerate() {
         let prefix = format!("F{} = ", i + 1);
         let line = stdout
             .lines()

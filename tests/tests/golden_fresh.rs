@@ -54,40 +54,52 @@ fn golden_files_are_fresh() {
     }
 }
 
-/// The golden paper trajectory holds the checkpoints of MODEL.md section 9 (t = 0 and
-/// t = 2 s are rows 0 and 200), so the files are tied to the specification, not only to
-/// the solver that wrote them.
+/// The golden paper trajectory holds the checkpoints of MODEL.md section 9 (those on its
+/// 0.01 s grid: t = 0 and t = 2 s, rows 0 and 200), so the files are tied to the
+/// specification, not only to the solver that wrote them.
 #[test]
 fn golden_trajectory_matches_the_model_checkpoints() {
     let t = Table::read(&golden_dir().join("paper_trajectory.csv")).unwrap();
     let col = |name: &str| t.header.iter().position(|h| h == name).unwrap();
-    let checkpoints = [
-        (0, [8603.855443215, 4696.157586098, 4696.157586098]),
-        (200, [8473.619479031, 2291.498561751, 7397.340424732]),
-    ];
-    for (row, forces) in checkpoints {
-        for (i, want) in forces.iter().enumerate() {
+    let c = rps3_model::testing::checkpoints();
+    let mut on_grid = 0;
+    for f in &c.forces {
+        let row = (f.t * 100.0).round() as usize;
+        if (row as f64 * 0.01 - f.t).abs() > 1e-12 {
+            continue;
+        }
+        on_grid += 1;
+        for (i, want) in f.force.iter().enumerate() {
             let got = t.rows[row][col(&format!("F{}", i + 1))];
             assert!(
-                (got - want).abs() <= 1e-9 * want.abs(),
+                (got - want).abs() <= rps3_model::testing::CHECKPOINT_RTOL * want.abs(),
                 "row {row}: F{} = {got}, MODEL.md {want}",
                 i + 1
             );
         }
     }
+    assert_eq!(on_grid, 2);
     let row0 = &t.rows[0];
-    for (name, want) in [
-        ("L1", 0.36869987),
-        ("L2", 0.49172594),
-        ("x", 0.0),
-        ("y", 0.07724583),
-    ] {
+    for (name, want) in [("L1", c.t0.leg_len[0]), ("L2", c.t0.leg_len[1]), ("x", c.t0.x), ("y", c.t0.y)] {
         assert!(
-            (row0[col(name)] - want).abs() < 5e-9,
+            (row0[col(name)] - want).abs() < rps3_model::testing::CHECKPOINT_LENGTH_ATOL,
             "t = 0: {name} = {}, MODEL.md {want}",
             row0[col(name)]
         );
     }
     assert_eq!(t.rows.len(), 2001);
     assert_eq!(t.rows[2000][0], 20.0);
+}
+
+/// The golden random states come from rps3_model's SplitMix64: its published first output,
+/// and its range.
+#[test]
+fn the_generator_is_splitmix64() {
+    use rps3_model::testing::SplitMix64;
+    assert_eq!(SplitMix64::new(0).next_u64(), 0xE220_A839_7B1D_CDAF);
+    let mut r = SplitMix64::new(7);
+    for _ in 0..10_000 {
+        let x = r.uniform(-0.06, 0.06);
+        assert!((-0.06..0.06).contains(&x));
+    }
 }

@@ -280,6 +280,60 @@ impl Inst {
         out
     }
 
+    /// fmi2GetReal that may be discarded: the status and the values written.
+    pub fn try_get(&self, names: &[&str]) -> (St, Vec<f64>) {
+        let vrs: Vec<Vr> = names.iter().map(|n| self.vr(n)).collect();
+        let mut out = vec![f64::NAN; vrs.len()];
+        let st = unsafe { (api().get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (st, out)
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> f64 {
+        let mut t = f64::NAN;
+        let st = unsafe { (api().get_real_status)(self.c, 2, &mut t) };
+        assert_eq!(st, St::Ok, "{}", self.log.dump());
+        t
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated).
+    pub fn terminated(&self) -> bool {
+        let mut v = 7;
+        let st = unsafe { (api().get_boolean_status)(self.c, 3, &mut v) };
+        assert_eq!(st, St::Ok, "{}", self.log.dump());
+        v != 0
+    }
+
+    /// fmi2GetFMUstate into a new state object (freed with [`Inst::free_state`]).
+    pub fn save(&self) -> C {
+        let mut s: C = std::ptr::null_mut();
+        let st = unsafe { (api().get_fmu_state)(self.c, &mut s) };
+        assert_eq!(st, St::Ok, "{}", self.log.dump());
+        s
+    }
+
+    pub fn restore(&self, s: C) {
+        let st = unsafe { (api().set_fmu_state)(self.c, s) };
+        assert_eq!(st, St::Ok, "{}", self.log.dump());
+    }
+
+    pub fn free_state(&self, mut s: C) {
+        let st = unsafe { (api().free_fmu_state)(self.c, &mut s) };
+        assert_eq!(st, St::Ok, "{}", self.log.dump());
+    }
+
+    /// The last message logged under `category`.
+    pub fn last(&self, category: &str) -> Option<String> {
+        self.log
+            .0
+            .lock()
+            .unwrap()
+            .iter()
+            .rev()
+            .find(|(_, c, _)| c == category)
+            .map(|(_, _, m)| m.clone())
+    }
+
     pub fn set(&self, names: &[&str], values: &[f64]) -> St {
         let vrs: Vec<Vr> = names.iter().map(|n| self.vr(n)).collect();
         unsafe { (api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
