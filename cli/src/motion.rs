@@ -94,6 +94,8 @@ impl Motion {
         Motion::parse(&text, &name)
     }
 
+    // NaN must fail the ordering test: written as a negation on purpose.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn parse(text: &str, name: &str) -> Result<Motion, String> {
         let file: FileRepr = toml::from_str(text).map_err(|e| {
             let at = e.span().map(|s| {

@@ -106,6 +106,8 @@ impl Source {
     /// a spline of `kind` is fitted through each coordinate against t, and the velocities and
     /// accelerations are its exact derivatives at the rows. Rows must be strictly increasing
     /// in t.
+    // NaN must fail the ordering test: written as a negation on purpose.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn csv_derived(path: &Path, format: CsvFormat, kind: Derive) -> Result<Source, String> {
         let name = path.display().to_string();
         let file = File::open(path).map_err(|e| format!("{name}: cannot read the trajectory: {e}"))?;

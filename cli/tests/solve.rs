@@ -126,7 +126,7 @@ fn bad_trajectories() -> Vec<(&'static str, String, Vec<&'static str>)> {
         ("NaN", format!("{TRAJ_HEADER}\n{}\n", row.replacen("0.03", "NaN", 1)), vec![":2: column 4 (gamma): NaN is not finite"]),
         ("infinity", format!("{TRAJ_HEADER}\n{}\n", row.replacen("0.516", "inf", 1)), vec![":2: column 2 (z): inf is not finite"]),
         ("singular pose", format!("{TRAJ_HEADER}\n{row}\n{}\n", good(singular_state())), vec![":3: t = 0 s: leg 1 length 0.08", "is below limits.leg_length min 0.3 m"]),
-        ("duplicate column", format!("t,z,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd\n"), vec![":1: column 'z' appears twice"]),
+        ("duplicate column", "t,z,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd\n".to_string(), vec![":1: column 'z' appears twice"]),
     ]
 }
 

@@ -436,6 +436,8 @@ impl Instance {
     /// the workspace, or not evaluable) is discarded: the instance keeps the time and state of
     /// the communication point `tc` (`fmi2LastSuccessfulTime`), and the verdict says which
     /// state and which limit.
+    // NaN must fail the comparison: written as a negation on purpose.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn do_step(&mut self, tc: f64, h: f64) -> Fallible<Verdict> {
         const F: &str = "fmi2DoStep";
         let t = self.data.time;

@@ -409,7 +409,7 @@ impl From<&ParamFile> for FileRepr {
         let p = &f.piston;
         FileRepr {
             gravity: f.gravity,
-            platform: f.platform.clone(),
+            platform: f.platform,
             cylinder: CylinderRepr {
                 mass: c.mass,
                 com_from_base: c.com,

@@ -185,6 +185,8 @@ pub fn check_output(values: &[f64], names: &[&'static str]) -> Result<(), EvalEr
 /// MODEL.md section 14 (coordinate ranges, leg lengths, `det JA / det JA(home)`), then, as a
 /// safety net that valid limits make unreachable, positive leg lengths and
 /// `|det JA| >= DET_JA_MIN`. A NaN fails every one of them.
+// NaN must fail these comparisons: written as negations on purpose.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn check_pose(ws: &Workspace, q: &[f64; 3], det_ja: f64, leg_len: &[f64; 3]) -> Result<(), EvalError> {
     ws.check(q, leg_len, det_ja).map_err(EvalError::Workspace)?;
     for (i, &l) in leg_len.iter().enumerate() {

@@ -120,6 +120,8 @@ pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<Workspace,
 
 /// The rules of the `[limits]` table, and its defaults. Returns the resolved workspace when
 /// the limits are sound and the physical parameters (`params`) could be used.
+// NaN must fail these comparisons: written as negations on purpose.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn limits(c: &mut Checker, f: &ParamFile, params: Option<&[f64; N_PARAMS]>) -> Option<Workspace> {
     let spec = &f.limits;
     let n_before = c.errors.len();

@@ -164,7 +164,7 @@ fn limits_defaults_follow_section_14() {
 #[test]
 fn home_determinant_is_positive_and_known() {
     // det JA at the home pose sets the branch; the paper robot's is about +1.80 m^2.
-    let ws = Params::paper().workspace().clone();
+    let ws = *Params::paper().workspace();
     assert!((ws.det_ja_home - 1.7985).abs() < 1e-3, "{}", ws.det_ja_home);
 }
 
