@@ -49,6 +49,7 @@ const NAMES: ParamFile<&str> = ParamFile {
         },
     ],
     limits: LimitSpec::NONE,
+    hydraulics: None,
 };
 
 /// Key path of every scalar, in layout order (the names of [`ParamFile::to_array`]).
@@ -95,6 +96,7 @@ impl<T: Copy> ParamFile<T> {
             piston: part(23),
             legs: [leg(0), leg(1), leg(2)],
             limits: LimitSpec::NONE,
+            hydraulics: None,
         }
     }
 
@@ -102,6 +104,7 @@ impl<T: Copy> ParamFile<T> {
     pub fn map<U: Copy>(&self, f: impl FnMut(T) -> U) -> ParamFile<U> {
         let mut out = ParamFile::from_array(&self.to_array().map(f));
         out.limits = self.limits;
+        out.hydraulics = self.hydraulics;
         out
     }
 }

@@ -14,6 +14,7 @@
 //! assert_eq!(s.q, [0.516, 0.0, 0.03]);
 //! ```
 
+mod design;
 mod layout;
 mod limits;
 #[cfg(feature = "files")]
@@ -26,6 +27,10 @@ mod state;
 pub mod testing;
 mod validate;
 
+pub use design::{
+    DesignOutput, HydraulicOutput, Hydraulics, Reactions, DESIGN_OUT_NAMES, HYDRAULIC_NAMES, N_DESIGN_OUT, N_HYDRAULIC_OUT,
+    N_REACTIONS, REACTION_NAMES,
+};
 pub use layout::{param_index, N_PARAMS, PARAM_NAMES};
 pub use limits::{
     home_pose, Bound, Limit, LimitSpec, Limits, PoseKinematics, Workspace, WorkspaceError, DEFAULT_DET_JA_RATIO,

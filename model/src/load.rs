@@ -236,6 +236,19 @@ impl Walker<'_> {
         out
     }
 
+    /// The optional `[hydraulics]` table (MODEL.md section 12).
+    fn hydraulics(&mut self, node: Option<&Node>) -> Option<crate::Hydraulics> {
+        let node = node?;
+        let keys = ["bore_diameter", "rod_diameter", "return_pressure", "supply_pressure"];
+        let v = self.lookup(node, "hydraulics", &keys, &["return_pressure", "supply_pressure"]);
+        Some(crate::Hydraulics {
+            bore_diameter: self.number(v[0], "hydraulics.bore_diameter"),
+            rod_diameter: self.number(v[1], "hydraulics.rod_diameter"),
+            return_pressure: v[2].map_or(0.0, |n| self.number(Some(n), "hydraulics.return_pressure")),
+            supply_pressure: v[3].map(|n| self.number(Some(n), "hydraulics.supply_pressure")),
+        })
+    }
+
     /// The optional `[limits]` table (MODEL.md section 14); absent keys keep their defaults.
     fn limits(&mut self, node: Option<&Node>) -> LimitSpec {
         let Some(node) = node else { return LimitSpec::default() };
@@ -296,8 +309,8 @@ impl Walker<'_> {
     }
 
     fn file(&mut self, root: &Node) -> ParamFile {
-        let keys = ["gravity", "platform", "cylinder", "piston", "leg", "limits"];
-        let top = self.lookup(root, "", &keys, &["limits"]);
+        let keys = ["gravity", "platform", "cylinder", "piston", "leg", "limits", "hydraulics"];
+        let top = self.lookup(root, "", &keys, &["limits", "hydraulics"]);
         let gravity = self.vec3(top[0], "gravity");
         let p = match top[1] {
             Some(n) => self.table(n, "platform", &["mass", "inertia", "external_force", "external_torque"]),
@@ -336,7 +349,8 @@ impl Walker<'_> {
         // A count other than 3 was reported above; the missing legs are NaN (never used).
         let nan = LegGeometry { base: [f64::NAN; 3], platform: [f64::NAN; 3] };
         let legs = [0, 1, 2].map(|i| legs.get(i).copied().unwrap_or(nan));
-        ParamFile { gravity, platform, cylinder, piston, legs, limits }
+        let hydraulics = self.hydraulics(top[6]);
+        ParamFile { gravity, platform, cylinder, piston, legs, limits, hydraulics }
     }
 }
 
@@ -358,6 +372,17 @@ pub(crate) struct FileRepr {
     leg: Vec<LegGeometry>,
     #[serde(skip_serializing_if = "LimitsRepr::is_empty", default)]
     limits: LimitsRepr,
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    hydraulics: Option<HydraulicsRepr>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct HydraulicsRepr {
+    bore_diameter: f64,
+    rod_diameter: f64,
+    return_pressure: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    supply_pressure: Option<f64>,
 }
 
 #[derive(Serialize, Deserialize, Default)]
@@ -431,6 +456,12 @@ impl From<&ParamFile> for FileRepr {
                 home: f.limits.home,
                 det_ja_ratio: f.limits.det_ja_ratio,
             },
+            hydraulics: f.hydraulics.map(|h| HydraulicsRepr {
+                bore_diameter: h.bore_diameter,
+                rod_diameter: h.rod_diameter,
+                return_pressure: h.return_pressure,
+                supply_pressure: h.supply_pressure,
+            }),
         }
     }
 }

@@ -43,7 +43,7 @@ pub struct InverseOutput<T = f64> {
 
 /// The name of every value of [`InverseOutput`] (CSV columns, C harness columns, FMU
 /// variables): the one declaration the name list and the registry derive from.
-const INVERSE_NAMES: InverseOutput<&str> = InverseOutput {
+pub(crate) const INVERSE_NAMES: InverseOutput<&str> = InverseOutput {
     force: ["F1", "F2", "F3"],
     leg_len: ["L1", "L2", "L3"],
     leg_rate: ["Ld1", "Ld2", "Ld3"],

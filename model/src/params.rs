@@ -55,6 +55,8 @@ pub struct ParamFile<T = f64> {
     /// validated [`Params`] every default is filled in (only unbounded coordinate ranges stay
     /// `None`).
     pub limits: LimitSpec,
+    /// The optional `[hydraulics]` table (MODEL.md section 12), not part of the flat layout.
+    pub hydraulics: Option<crate::Hydraulics>,
 }
 
 /// A parameter set that passed every rule of [`validate`](crate::ParamErrors): it cannot be
@@ -100,6 +102,11 @@ impl Params {
     /// The workspace limits with their defaults filled in, and `det JA(home)`.
     pub fn workspace(&self) -> &Workspace {
         &self.workspace
+    }
+
+    /// The cylinder sizes of the `[hydraulics]` table, if the file has one.
+    pub fn hydraulics(&self) -> Option<&crate::Hydraulics> {
+        self.file.hydraulics.as_ref()
     }
 
     /// The resolved limits (shorthand for `workspace().limits`).

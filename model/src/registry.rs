@@ -3,23 +3,34 @@
 //! harnesses and the FMU variables are all read off this table, so an output group is a set
 //! of rows here (and its mathematics), not code spread over the exports.
 
-use crate::output::{INVERSE_OUT_NAMES, N_INVERSE_OUT};
+use crate::design::{DESIGN_OUT_NAMES, N_DESIGN_OUT};
 
 /// An output group, as `rpsgen solve --outputs` names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Group {
     /// Forces and leg kinematics: the columns of `rpsgen solve` by default.
     Motion,
+    /// The joint reactions of MODEL.md section 11.
+    Reactions,
+    /// The hydraulic quantities of MODEL.md section 12 (needs a `[hydraulics]` table).
+    Hydraulics,
 }
 
 impl Group {
-    pub const ALL: [Group; 1] = [Group::Motion];
+    pub const ALL: [Group; 3] = [Group::Motion, Group::Reactions, Group::Hydraulics];
 
     /// The name on the command line.
     pub const fn name(self) -> &'static str {
         match self {
             Group::Motion => "motion",
+            Group::Reactions => "reactions",
+            Group::Hydraulics => "hydraulics",
         }
+    }
+
+    /// The group of a command-line name.
+    pub fn from_name(name: &str) -> Option<Group> {
+        Group::ALL.into_iter().find(|g| g.name() == name)
     }
 }
 
@@ -45,13 +56,17 @@ pub struct OutputDef {
     pub description: &'static str,
     pub group: Group,
     pub depends_on: DependsOn,
-    /// Position in `InverseOutput::to_array` (found by name at compile time).
+    /// Position in `DesignOutput::to_array` (found by name at compile time); the motion
+    /// outputs come first, at their `InverseOutput::to_array` positions.
     pub index: usize,
+    /// Only with a supply pressure (the hydraulic margins).
+    pub needs_supply_pressure: bool,
 }
 
 impl OutputDef {
-    /// This output's value in an `InverseOutput::to_array`.
-    pub fn of(&self, values: &[f64; N_INVERSE_OUT]) -> f64 {
+    /// This output's value in a `DesignOutput::to_array` (or, for the motion group, an
+    /// `InverseOutput::to_array`).
+    pub fn of(&self, values: &[f64]) -> f64 {
         values[self.index]
     }
 }
@@ -71,26 +86,48 @@ const fn same(a: &str, b: &str) -> bool {
     true
 }
 
-/// The position of `name` in [`INVERSE_OUT_NAMES`]; a name that is not there stops the build.
-const fn inverse_index(name: &str) -> usize {
+/// The position of `name` in [`DESIGN_OUT_NAMES`]; a name that is not there stops the build.
+const fn design_index(name: &str) -> usize {
     let mut i = 0;
-    while i < N_INVERSE_OUT {
-        if same(INVERSE_OUT_NAMES[i], name) {
+    while i < N_DESIGN_OUT {
+        if same(DESIGN_OUT_NAMES[i], name) {
             return i;
         }
         i += 1;
     }
-    panic!("an output of the registry is not an InverseOutput value")
+    panic!("an output of the registry is not a DesignOutput value")
+}
+
+const fn def(group: Group, name: &'static str, unit: &'static str, depends_on: DependsOn, description: &'static str) -> OutputDef {
+    OutputDef { name, unit, description, group, depends_on, index: design_index(name), needs_supply_pressure: false }
 }
 
 const fn motion(name: &'static str, unit: &'static str, depends_on: DependsOn, description: &'static str) -> OutputDef {
-    OutputDef { name, unit, description, group: Group::Motion, depends_on, index: inverse_index(name) }
+    def(Group::Motion, name, unit, depends_on, description)
 }
+
+const fn reaction(name: &'static str, unit: &'static str, description: &'static str) -> OutputDef {
+    def(Group::Reactions, name, unit, DependsOn::Acceleration, description)
+}
+
+const fn hydraulic(name: &'static str, unit: &'static str, depends_on: DependsOn, description: &'static str) -> OutputDef {
+    def(Group::Hydraulics, name, unit, depends_on, description)
+}
+
+/// A hydraulic output that exists only with `hydraulics.supply_pressure`.
+const fn margin(name: &'static str, description: &'static str) -> OutputDef {
+    let mut d = def(Group::Hydraulics, name, "Pa", DependsOn::Acceleration, description);
+    d.needs_supply_pressure = true;
+    d
+}
+
+/// Number of registered outputs.
+pub const N_OUTPUTS: usize = N_DESIGN_OUT;
 
 use DependsOn::{Acceleration as A, Position as P, Velocity as V};
 
 /// Every output, in the order of `rpsgen solve`'s columns (after `t`).
-pub const OUTPUTS: [OutputDef; N_INVERSE_OUT] = [
+pub const OUTPUTS: [OutputDef; N_OUTPUTS] = [
     motion("F1", "N", A, "driving force of actuator 1 along its leg (positive extends the leg)"),
     motion("F2", "N", A, "driving force of actuator 2 along its leg (positive extends the leg)"),
     motion("F3", "N", A, "driving force of actuator 3 along its leg (positive extends the leg)"),
@@ -108,6 +145,48 @@ pub const OUTPUTS: [OutputDef; N_INVERSE_OUT] = [
     motion("Ldd3", "m/s2", A, "second derivative of the length of leg 3"),
     motion("xd", "m/s", V, "platform velocity along x"),
     motion("yd", "m/s", V, "platform velocity along y"),
+    reaction("fS1x", "N", "spherical joint 1: force of the platform on piston 1, x (frame A)"),
+    reaction("fS1y", "N", "spherical joint 1: force of the platform on piston 1, y (frame A)"),
+    reaction("fS1z", "N", "spherical joint 1: force of the platform on piston 1, z (frame A)"),
+    reaction("fS2x", "N", "spherical joint 2: force of the platform on piston 2, x (frame A)"),
+    reaction("fS2y", "N", "spherical joint 2: force of the platform on piston 2, y (frame A)"),
+    reaction("fS2z", "N", "spherical joint 2: force of the platform on piston 2, z (frame A)"),
+    reaction("fS3x", "N", "spherical joint 3: force of the platform on piston 3, x (frame A)"),
+    reaction("fS3y", "N", "spherical joint 3: force of the platform on piston 3, y (frame A)"),
+    reaction("fS3z", "N", "spherical joint 3: force of the platform on piston 3, z (frame A)"),
+    reaction("fR1x", "N", "revolute joint 1: force of the base on cylinder 1, x (frame A)"),
+    reaction("fR1y", "N", "revolute joint 1: force of the base on cylinder 1, y (frame A)"),
+    reaction("fR1z", "N", "revolute joint 1: force of the base on cylinder 1, z (frame A)"),
+    reaction("fR2x", "N", "revolute joint 2: force of the base on cylinder 2, x (frame A)"),
+    reaction("fR2y", "N", "revolute joint 2: force of the base on cylinder 2, y (frame A)"),
+    reaction("fR2z", "N", "revolute joint 2: force of the base on cylinder 2, z (frame A)"),
+    reaction("fR3x", "N", "revolute joint 3: force of the base on cylinder 3, x (frame A)"),
+    reaction("fR3y", "N", "revolute joint 3: force of the base on cylinder 3, y (frame A)"),
+    reaction("fR3z", "N", "revolute joint 3: force of the base on cylinder 3, z (frame A)"),
+    reaction("nR1x", "N.m", "revolute joint 1: moment of the base on cylinder 1 about a_1, x (frame A)"),
+    reaction("nR1y", "N.m", "revolute joint 1: moment of the base on cylinder 1 about a_1, y (frame A)"),
+    reaction("nR1z", "N.m", "revolute joint 1: moment of the base on cylinder 1 about a_1, z (frame A)"),
+    reaction("nR2x", "N.m", "revolute joint 2: moment of the base on cylinder 2 about a_2, x (frame A)"),
+    reaction("nR2y", "N.m", "revolute joint 2: moment of the base on cylinder 2 about a_2, y (frame A)"),
+    reaction("nR2z", "N.m", "revolute joint 2: moment of the base on cylinder 2 about a_2, z (frame A)"),
+    reaction("nR3x", "N.m", "revolute joint 3: moment of the base on cylinder 3 about a_3, x (frame A)"),
+    reaction("nR3y", "N.m", "revolute joint 3: moment of the base on cylinder 3 about a_3, y (frame A)"),
+    reaction("nR3z", "N.m", "revolute joint 3: moment of the base on cylinder 3 about a_3, z (frame A)"),
+    hydraulic("p1", "Pa", A, "load pressure of cylinder 1 (the chamber side1 names)"),
+    hydraulic("p2", "Pa", A, "load pressure of cylinder 2 (the chamber side2 names)"),
+    hydraulic("p3", "Pa", A, "load pressure of cylinder 3 (the chamber side3 names)"),
+    hydraulic("side1", "1", A, "loaded chamber of cylinder 1: +1 cap side (F1 >= 0), -1 rod side"),
+    hydraulic("side2", "1", A, "loaded chamber of cylinder 2: +1 cap side (F2 >= 0), -1 rod side"),
+    hydraulic("side3", "1", A, "loaded chamber of cylinder 3: +1 cap side (F3 >= 0), -1 rod side"),
+    hydraulic("Q1", "m3/s", V, "flow into cylinder 1"),
+    hydraulic("Q2", "m3/s", V, "flow into cylinder 2"),
+    hydraulic("Q3", "m3/s", V, "flow into cylinder 3"),
+    hydraulic("P1", "W", A, "mechanical power F1 Ld1 of cylinder 1 (negative: the load drives it)"),
+    hydraulic("P2", "W", A, "mechanical power F2 Ld2 of cylinder 2 (negative: the load drives it)"),
+    hydraulic("P3", "W", A, "mechanical power F3 Ld3 of cylinder 3 (negative: the load drives it)"),
+    margin("margin1", "supply pressure minus p1 (negative: the supply cannot hold the load)"),
+    margin("margin2", "supply pressure minus p2 (negative: the supply cannot hold the load)"),
+    margin("margin3", "supply pressure minus p3 (negative: the supply cannot hold the load)"),
 ];
 
 /// The outputs of `groups`, in registry order.
@@ -131,12 +210,15 @@ mod tests {
 
     #[test]
     fn every_kernel_output_is_registered_once() {
-        let mut seen = [0; N_INVERSE_OUT];
+        let mut seen = [0; N_DESIGN_OUT];
         for o in &OUTPUTS {
             seen[o.index] += 1;
-            assert_eq!(INVERSE_OUT_NAMES[o.index], o.name);
+            assert_eq!(DESIGN_OUT_NAMES[o.index], o.name);
         }
-        assert_eq!(seen, [1; N_INVERSE_OUT]);
+        assert_eq!(seen, [1; N_DESIGN_OUT]);
+        let margins: Vec<&str> = OUTPUTS.iter().filter(|o| o.needs_supply_pressure).map(|o| o.name).collect();
+        assert_eq!(margins, ["margin1", "margin2", "margin3"]);
+        assert!(outputs_of(&[Group::Motion]).all(|o| o.index < crate::N_INVERSE_OUT));
         assert_eq!(csv_header(&[Group::Motion]), "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd");
     }
 }

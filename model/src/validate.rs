@@ -108,6 +108,9 @@ pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<Workspace,
     }
     platform_inertia(&mut c, &f.platform.inertia);
     geometry(&mut c, f);
+    if let Some(h) = &f.hydraulics {
+        hydraulics(&mut c, h);
+    }
     // The home pose's kinematics need a sound geometry; the limits are checked either way.
     let physical_ok = c.errors.is_empty();
     let workspace = limits(&mut c, f, physical_ok.then_some(&values));
@@ -115,6 +118,26 @@ pub(crate) fn validate(f: &ParamFile, source: Option<&str>) -> Result<Workspace,
     match workspace {
         Some(ws) if c.errors.is_empty() => Ok(ws),
         _ => Err(ParamErrors(c.errors)),
+    }
+}
+
+/// The rules of the `[hydraulics]` table (MODEL.md section 12).
+fn hydraulics(c: &mut Checker, h: &crate::Hydraulics) {
+    let (bore, rod) = (h.bore_diameter, h.rod_diameter);
+    if !(bore.is_finite() && bore > 0.0) {
+        c.fail("hydraulics.bore_diameter", bore, "a finite diameter > 0 (m)");
+    }
+    if !(rod.is_finite() && rod > 0.0) {
+        c.fail("hydraulics.rod_diameter", rod, "a finite diameter > 0 (m)");
+    } else if bore.is_finite() && bore > 0.0 && rod >= bore {
+        c.fail("hydraulics.rod_diameter", rod, format!("< hydraulics.bore_diameter = {bore} (the rod fits in the bore)"));
+    }
+    for (key, p) in [("hydraulics.return_pressure", Some(h.return_pressure)), ("hydraulics.supply_pressure", h.supply_pressure)] {
+        if let Some(p) = p {
+            if !(p.is_finite() && p >= 0.0) {
+                c.fail(key, p, "a finite pressure >= 0 (Pa)");
+            }
+        }
     }
 }
 

@@ -50,6 +50,15 @@ const CASES: &[(&str, &str, &str, &[&str])] = &[
     ("zero ratio", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = 0", &["limits.det_ja_ratio = 0", "a ratio in (0, 1]"]),
     ("ratio above one", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = 1.5", &["limits.det_ja_ratio = 1.5", "(0, 1]"]),
     ("ratio wrong type", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = true", &["limits.det_ja_ratio = true", "a number, found a boolean"]),
+    // The [hydraulics] table (MODEL.md section 12).
+    ("rod not below bore", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.1\n[limits]", &["hydraulics.rod_diameter = 0.1", "< hydraulics.bore_diameter = 0.1"]),
+    ("non-positive bore", "[limits]", "[hydraulics]\nbore_diameter = -0.1\nrod_diameter = 0.05\n[limits]", &["hydraulics.bore_diameter = -0.1", "a finite diameter > 0"]),
+    ("zero rod", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.0\n[limits]", &["hydraulics.rod_diameter = 0", "> 0"]),
+    ("negative return pressure", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.05\nreturn_pressure = -1e5\n[limits]", &["hydraulics.return_pressure = -100000", "a finite pressure >= 0"]),
+    ("infinite supply pressure", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.05\nsupply_pressure = inf\n[limits]", &["hydraulics.supply_pressure = inf", "a finite pressure"]),
+    ("missing bore", "[limits]", "[hydraulics]\nrod_diameter = 0.05\n[limits]", &["hydraulics.bore_diameter = missing", "required"]),
+    ("hydraulics wrong type", "[limits]", "[hydraulics]\nbore_diameter = \"wide\"\nrod_diameter = 0.05\n[limits]", &["hydraulics.bore_diameter = \"wide\"", "a number, found a string"]),
+    ("unknown hydraulics key", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.05\npump = 1.0\n[limits]", &["hydraulics.pump", "no such key"]),
     ("unknown limit", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nstroke = 1.0", &["limits.stroke", "no such key"]),
 ];
 
@@ -219,4 +228,15 @@ fn a_singular_home_is_refused() {
 fn limits_must_be_a_table() {
     let text = format!("limits = 3\n{}", PAPER_TOML.split("\n[limits]").next().unwrap());
     assert_eq!(errors_of(&text, Format::Toml), ["robot.toml: limits = 3: expected a table, found a number"]);
+}
+
+#[test]
+fn hydraulics_table_round_trips_and_defaults() {
+    let text = PAPER_TOML.replacen("[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.056\n[limits]", 1);
+    let p = Params::parse(&text, Format::Toml, "h.toml").unwrap();
+    let h = *p.hydraulics().unwrap();
+    assert_eq!((h.bore_diameter, h.rod_diameter, h.return_pressure, h.supply_pressure), (0.1, 0.056, 0.0, None));
+    assert_eq!(Params::parse(&p.get().to_toml_string(), Format::Toml, "t").unwrap(), p);
+    assert_eq!(Params::parse(&p.get().to_json_string(), Format::Json, "j").unwrap(), p);
+    assert!(Params::paper().hydraulics().is_none());
 }
