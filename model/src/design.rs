@@ -84,6 +84,10 @@ impl<T: Copy> HydraulicOutput<T> {
         let (p, s, q, w, m) = (&self.pressure, &self.side, &self.flow, &self.power, &self.margin);
         [p[0], p[1], p[2], s[0], s[1], s[2], q[0], q[1], q[2], w[0], w[1], w[2], m[0], m[1], m[2]]
     }
+    pub fn from_array(a: &[T; N_HYDRAULIC_OUT]) -> HydraulicOutput<T> {
+        let v3 = |i: usize| [a[i], a[i + 1], a[i + 2]];
+        HydraulicOutput { pressure: v3(0), side: v3(3), flow: v3(6), power: v3(9), margin: v3(12) }
+    }
 }
 
 const HYDRAULICS_NAMED: HydraulicOutput<&str> = HydraulicOutput {

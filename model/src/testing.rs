@@ -110,11 +110,24 @@ pub struct Static {
     pub force: [f64; 3],
 }
 
-/// MODEL.md section 9, as `tests/fixtures/checkpoints.toml` holds it.
+/// The joint reactions of one leg at one time (MODEL.md section 11).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReactionCheckpoint {
+    pub t: f64,
+    /// 1, 2 or 3.
+    pub leg: usize,
+    pub f_s: [f64; 3],
+    pub f_r: [f64; 3],
+    pub n_r: [f64; 3],
+}
+
+/// MODEL.md sections 9 and 11, as `tests/fixtures/checkpoints.toml` holds them.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Checkpoints {
     pub forces: Vec<ForceCheckpoint>,
+    pub reactions: Vec<ReactionCheckpoint>,
     pub t0: AtZero,
     #[serde(rename = "static")]
     pub static_pose: Static,

@@ -17,8 +17,10 @@
 
 pub mod chain;
 pub mod dual;
+pub mod reactions;
 
 pub use chain::{Chain, Loads};
+pub use reactions::joint_reactions;
 
 use nalgebra::{Matrix3, Vector3};
 use rps3_model::{
@@ -84,6 +86,19 @@ pub fn forward_dynamics(
     Ok(ForwardOutput { qdd, mass_matrix: m, bias: h })
 }
 
+
+/// Every design output of one state (MODEL.md sections 6, 11 and 12): the motion outputs,
+/// the joint reactions and, when `p` has a `[hydraulics]` table, the hydraulic quantities (NaN
+/// otherwise; and the margins are NaN without a supply pressure).
+pub fn design_outputs(p: &Params, s: &State) -> Result<rps3_model::DesignOutput, EvalError> {
+    let motion = inverse_dynamics(p, s)?;
+    let reactions = joint_reactions(p, s)?;
+    let hydraulics = p.hydraulics().map_or(
+        rps3_model::HydraulicOutput::from_array(&[f64::NAN; rps3_model::N_HYDRAULIC_OUT]),
+        |h| h.evaluate(&motion.force, &motion.leg_rate),
+    );
+    Ok(rps3_model::DesignOutput { motion, reactions, hydraulics })
+}
 
 impl Chain {
     /// The pose checks shared by all engines (`rps3_model::check_pose`): the workspace of

@@ -79,3 +79,32 @@ fn checkpoints_catch_a_small_error() {
     });
     assert!(off.is_err());
 }
+
+/// MODEL.md section 11: the F of the 12x12 solve equals section 6's, and the reactions hold
+/// the section's checkpoints (printed to 9 significant digits).
+#[test]
+fn joint_reaction_checkpoints() {
+    let p = Params::paper();
+    let c = rps3_model::testing::checkpoints();
+    for cp in &c.reactions {
+        let s = rps3_model::paper_state(cp.t);
+        let chain = rps3_reference::Chain::evaluate(&p, &s, rps3_reference::Loads::All);
+        let (r, f) = rps3_reference::reactions::solve(&p, &chain).unwrap();
+        for i in 0..3 {
+            close(f[i], chain.force[i], &format!("F{} of the solve at t = {}", i + 1, cp.t));
+        }
+        let leg = cp.leg - 1;
+        let scale = cp.f_s.iter().chain(&cp.f_r).fold(0.0f64, |m, v| m.max(v.abs()));
+        for (what, got, want) in [("f_S", r.f_s[leg], cp.f_s), ("f_R", r.f_r[leg], cp.f_r), ("n_R", r.n_r[leg], cp.n_r)] {
+            for k in 0..3 {
+                let err = (got[k] - want[k]).abs() / scale;
+                assert!(err <= 1e-8, "t = {}, leg {}: {what}[{k}] = {} vs {} (relative {err:e})", cp.t, cp.leg, got[k], want[k]);
+            }
+        }
+        // The frictionless revolute joint transmits no moment about its axis.
+        let u = rps3_reference::reactions::REVOLUTE_AXES[leg];
+        let nu: f64 = (0..3).map(|k| r.n_r[leg][k] * u[k]).sum();
+        assert!(nu.abs() <= 1e-9 * scale, "n_R . u = {nu}");
+    }
+    assert!(c.reactions.len() >= 5);
+}
