@@ -34,7 +34,7 @@ use crate::matrix::{self as mx, Mat3, Mat6x3, Vec3};
 /// names' order by construction. (Without its file readers, the model crate costs the
 /// proc-macro nothing.)
 pub use rps3_model::{FORWARD_OUT_NAMES, INVERSE_OUT_NAMES, N_PARAMS, PARAM_NAMES, STATE_NAMES};
-use rps3_model::{ForwardKernelOutput, ForwardOutput, InverseOutput, ParamFile};
+use rps3_model::{ForwardKernelOutput, ForwardOutput, InverseOutput, ParamFile, Reactions, REACTION_NAMES};
 
 /// How the model reads its parameter symbols.
 struct P(ParamFile<NodeId>);
@@ -81,9 +81,33 @@ impl P {
     }
 }
 
+/// What the joint reactions need of one leg (nodes the chain already has).
+#[derive(Clone, Copy)]
+pub struct LegTerms {
+    pub r: Vec3,
+    pub s: Vec3,
+    pub l: NodeId,
+    /// d/dt (w_i x s_i): the cylinder's centre of mass accelerates at h_c du.
+    pub du: Vec3,
+    /// W_pi,force = m_p (g - a_pi).
+    pub f_p: Vec3,
+}
+
+/// What the joint reactions need of the platform and the parameters.
+pub struct DesignTerms {
+    pub legs: Vec<LegTerms>,
+    /// W_B,force (in A).
+    pub f_b: Vec3,
+    /// R and the platform torque in frame B (W_B,torque = R n_body).
+    pub rot: Mat3,
+    pub n_body: Vec3,
+    pub params: ParamFile<NodeId>,
+}
+
 /// Everything the inverse dynamics computes, as nodes of one graph.
 pub struct Chain {
     pub out: InverseOutput<NodeId>,
+    pub design: DesignTerms,
     /// The known time derivatives used (node, its derivative), for the test that checks
     /// each against the plain differentiation rules.
     pub known: Vec<(NodeId, NodeId)>,
@@ -189,6 +213,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         u: Vec3,
     }
     let mut legs = Vec::with_capacity(3);
+    let mut leg_terms = Vec::with_capacity(3);
     let mut ja: Mat3 = [[zero; 3]; 3];
     for i in 0..3 {
         let r = rb[i];
@@ -304,6 +329,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         leg_len[i] = l;
         leg_rate[i] = ld;
         leg_acc[i] = ldd;
+        leg_terms.push(LegTerms { r, s, l, du, f_p });
     }
 
     // Section 5: the platform wrench. The torque is formed in frame B and rotated back.
@@ -344,8 +370,97 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
 
     Chain {
         out: InverseOutput { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja },
+        design: DesignTerms { legs: leg_terms, f_b, rot: r, n_body, params: p.0 },
         known: seed.known,
     }
+}
+
+/// The joint reactions of MODEL.md section 11 in closed form, from the chain's wrenches and
+/// forces. Per leg, in the orthonormal basis (s_i, c_i = s_i x u_i, u_i) with u_i the
+/// revolute axis (X for leg 1, Y for legs 2 and 3; s_i is orthogonal to it):
+/// the piston's axial equilibrium gives `s_i . f_S,i = -F_i - s_i . W_pi,force`; the leg's
+/// moment about u_i gives `c_i . f_S,i = u_i . T_i / l_i` (T_i: the leg's wrench moment about
+/// a_i); the components along u_i follow from the platform's force equilibrium (x: leg 1;
+/// y: legs 2 + 3) and its moment about z (splitting legs 2 and 3, whose arms differ in x by
+/// cos(beta) (b_2x - b_3x), never zero in the workspace). Then
+/// `f_R,i = -(W_ci,force + W_pi,force + f_S,i)`, `n_R,i = -(T_i + L_i x f_S,i)`.
+pub fn build_reactions(g: &mut Graph, c: &Chain) -> Reactions<NodeId> {
+    let d = &c.design;
+    let p = &d.params;
+    let zero = g.c(0.0);
+    let one = g.c(1.0);
+    let grav = p.gravity;
+    let (m_c, h_c, it_c) = (p.cylinder.mass, p.cylinder.com, p.cylinder.inertia_transverse);
+    let (h_p, it_p) = (p.piston.com, p.piston.inertia_transverse);
+    let hm_c = g.mul(h_c, m_c);
+    let m_c_g = mx::scale(g, m_c, grav);
+    let axes = [[one, zero, zero], [zero, one, zero], [zero, one, zero]];
+    let mut known = [[zero; 3]; 3];
+    let mut lever = [[zero; 3]; 3];
+    let mut w_cp = [[zero; 3]; 3];
+    for (i, leg) in d.legs.iter().enumerate() {
+        let LegTerms { s, l, du, f_p, .. } = *leg;
+        let hdu = mx::scale(g, hm_c, du);
+        let w_cf = mx::sub(g, m_c_g, hdu);
+        let e = mx::cross(g, s, du);
+        let it = g.add(it_c, it_p);
+        let n = mx::scale(g, it, e);
+        let sxc = mx::cross(g, s, w_cf);
+        let sxp = mx::cross(g, s, f_p);
+        let lhp = g.sub(l, h_p);
+        let a = mx::scale(g, h_c, sxc);
+        let b = mx::scale(g, lhp, sxp);
+        let ab = mx::add(g, a, b);
+        let t = mx::sub(g, ab, n);
+        let sfp = mx::dot(g, s, f_p);
+        let f_plus = g.add(c.out.force[i], sfp);
+        let alpha = g.neg(f_plus);
+        let ut = mx::dot(g, axes[i], t);
+        let il = g.recip(l);
+        let beta = g.mul(ut, il);
+        let cdir = mx::cross(g, s, axes[i]);
+        let as_ = mx::scale(g, alpha, s);
+        let bc = mx::scale(g, beta, cdir);
+        known[i] = mx::add(g, as_, bc);
+        lever[i] = t;
+        w_cp[i] = mx::add(g, w_cf, f_p);
+    }
+    // Platform force equilibrium: sum f_S,i = W_B,force.
+    let k01 = mx::add(g, known[0], known[1]);
+    let k = mx::add(g, k01, known[2]);
+    let rest = mx::sub(g, d.f_b, k);
+    let gamma1 = rest[0];
+    let c_y = rest[1];
+    // Its moment about z: sum r_i x f_S,i = R n_body; (r x X)_z = -r_y, (r x Y)_z = r_x.
+    let w_bt = mx::mat_vec(g, &d.rot, d.n_body);
+    let mut tz = w_bt[2];
+    for i in 0..3 {
+        let rk = mx::cross(g, d.legs[i].r, known[i]);
+        tz = g.sub(tz, rk[2]);
+    }
+    let g1r = g.mul(gamma1, d.legs[0].r[1]);
+    let c_z = g.add(tz, g1r);
+    let (r2x, r3x) = (d.legs[1].r[0], d.legs[2].r[0]);
+    let r3cy = g.mul(r3x, c_y);
+    let num = g.sub(c_z, r3cy);
+    let den = g.sub(r2x, r3x);
+    let iden = g.recip(den);
+    let gamma2 = g.mul(num, iden);
+    let gamma3 = g.sub(c_y, gamma2);
+    let mut out = Reactions { f_s: [[zero; 3]; 3], f_r: [[zero; 3]; 3], n_r: [[zero; 3]; 3] };
+    for (i, gamma) in [gamma1, gamma2, gamma3].into_iter().enumerate() {
+        let along = mx::scale(g, gamma, axes[i]);
+        let f_s = mx::add(g, known[i], along);
+        let total = mx::add(g, w_cp[i], f_s);
+        let LegTerms { s, l, .. } = d.legs[i];
+        let sxf = mx::cross(g, s, f_s);
+        let lsxf = mx::scale(g, l, sxf);
+        let moment = mx::add(g, lever[i], lsxf);
+        out.f_s[i] = f_s;
+        out.f_r[i] = mx::neg(g, total);
+        out.n_r[i] = mx::neg(g, moment);
+    }
+    out
 }
 
 fn input(name: &str, symbols: Vec<SymId>, labels: &[&str]) -> Input {
@@ -457,7 +572,29 @@ fn qdd_free(st: &StateSyms, from: usize) -> Vec<SymId> {
     st.ids[from..from + 3].to_vec()
 }
 
+/// The design kernel: `(p[45], s[9]) -> out[44]`, the inverse kernel's 17 outputs followed
+/// by the 27 joint reactions of MODEL.md section 11 (`rps3_model::Reactions::to_array`).
+pub fn design_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let c = build_chain(&mut g, &ps, &st);
+    let reactions = build_reactions(&mut g, &c);
+    let mut out = c.out.to_array().to_vec();
+    out.extend(reactions.to_array());
+    let labels: Vec<&str> = INVERSE_OUT_NAMES.iter().chain(REACTION_NAMES.iter()).copied().collect();
+    let mut k = Kernel {
+        name: "design".into(),
+        doc: "Inverse dynamics with the joint reactions (MODEL.md section 11) of one state.".into(),
+        graph: g,
+        inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
+        outputs: vec![output("out", out, &labels)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
 /// All kernels, in emission order.
 pub fn all_kernels() -> Vec<Kernel> {
-    vec![inverse_kernel(), forward_kernel()]
+    vec![inverse_kernel(), forward_kernel(), design_kernel()]
 }

@@ -184,6 +184,114 @@ void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]);
 #define RPS3_KERNEL_FORWARD_OUT_LEN 20
 void rps3_kernel_forward(const double p[45], const double q[3], const double qd[3], const double force[3], double out[20]);
 
+/* Inverse dynamics with the joint reactions (MODEL.md section 11) of one state.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * s[9] (in):
+ *   s[0] = z
+ *   s[1] = beta
+ *   s[2] = gamma
+ *   s[3] = zd
+ *   s[4] = betad
+ *   s[5] = gammad
+ *   s[6] = zdd
+ *   s[7] = betadd
+ *   s[8] = gammadd
+ * out[44] (out):
+ *   out[0] = F1
+ *   out[1] = F2
+ *   out[2] = F3
+ *   out[3] = L1
+ *   out[4] = L2
+ *   out[5] = L3
+ *   out[6] = Ld1
+ *   out[7] = Ld2
+ *   out[8] = Ld3
+ *   out[9] = Ldd1
+ *   out[10] = Ldd2
+ *   out[11] = Ldd3
+ *   out[12] = x
+ *   out[13] = y
+ *   out[14] = xd
+ *   out[15] = yd
+ *   out[16] = detJA
+ *   out[17] = fS1x
+ *   out[18] = fS1y
+ *   out[19] = fS1z
+ *   out[20] = fS2x
+ *   out[21] = fS2y
+ *   out[22] = fS2z
+ *   out[23] = fS3x
+ *   out[24] = fS3y
+ *   out[25] = fS3z
+ *   out[26] = fR1x
+ *   out[27] = fR1y
+ *   out[28] = fR1z
+ *   out[29] = fR2x
+ *   out[30] = fR2y
+ *   out[31] = fR2z
+ *   out[32] = fR3x
+ *   out[33] = fR3y
+ *   out[34] = fR3z
+ *   out[35] = nR1x
+ *   out[36] = nR1y
+ *   out[37] = nR1z
+ *   out[38] = nR2x
+ *   out[39] = nR2y
+ *   out[40] = nR2z
+ *   out[41] = nR3x
+ *   out[42] = nR3y
+ *   out[43] = nR3z
+ */
+#define RPS3_KERNEL_DESIGN_P_LEN 45
+#define RPS3_KERNEL_DESIGN_S_LEN 9
+#define RPS3_KERNEL_DESIGN_OUT_LEN 44
+void rps3_kernel_design(const double p[45], const double s[9], double out[44]);
+
 /* The workspace check of MODEL.md section 14, to run on every evaluated state.
  * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
  *   limits[0] = limits.leg_length[1]

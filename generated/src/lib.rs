@@ -16,16 +16,17 @@
 //! ```
 
 use rps3_model::{
-    check_finite, check_output, check_pose, EvalError, ForwardKernelOutput, ForwardOutput, InverseOutput, Params,
-    State, Workspace, N_FORWARD_OUT, N_INVERSE_OUT, N_PARAMS, STATE_NAMES,
+    check_finite, check_output, check_pose, DesignOutput, EvalError, ForwardKernelOutput, ForwardOutput,
+    HydraulicOutput, Hydraulics, InverseOutput, Params, Reactions, State, Workspace, N_FORWARD_OUT, N_HYDRAULIC_OUT,
+    N_INVERSE_OUT, N_PARAMS, N_REACTIONS, REACTION_NAMES, STATE_NAMES,
 };
 
 pub mod batch;
 
 #[cfg(not(feature = "libm"))]
-rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward]);
+rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward, design]);
 #[cfg(feature = "libm")]
-rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward]);
+rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward, design]);
 
 /// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
 pub use rps3_model::INVERSE_OUT_NAMES;
@@ -87,6 +88,38 @@ pub(crate) fn check_inverse(ws: &Workspace, sa: &[f64; 9], out: &[f64; N_INVERSE
         check_output(out, &INVERSE_OUT_NAMES)?;
     }
     Ok(())
+}
+
+/// Number of values of the design kernel's `out`: the inverse outputs, then the reactions.
+pub const N_DESIGN_KERNEL_OUT: usize = N_INVERSE_OUT + N_REACTIONS;
+
+/// Every design output of one state (MODEL.md sections 6, 11, 12): the motion outputs and
+/// the joint reactions from the design kernel, checked like [`inverse_dynamics`], and, when
+/// `p` has a `[hydraulics]` table, the hydraulic quantities (NaN otherwise; the margins are
+/// NaN without a supply pressure).
+pub fn design_outputs(p: &Params, s: &State) -> Result<DesignOutput, EvalError> {
+    design_flat(&Flat::new(p), p.hydraulics(), &s.to_array())
+}
+
+/// [`design_outputs`] on the flat layouts.
+pub fn design_flat(p: &Flat, hydraulics: Option<&Hydraulics>, sa: &[f64; 9]) -> Result<DesignOutput, EvalError> {
+    let mut out = [0.0; N_DESIGN_KERNEL_OUT];
+    design_kernel(&p.params, sa, &mut out);
+    let (motion, reactions) = out.split_at(N_INVERSE_OUT);
+    let motion: &[f64; N_INVERSE_OUT] = motion.try_into().expect("the inverse outputs come first");
+    check_inverse(&p.workspace, sa, motion)?;
+    if !all_finite(reactions) {
+        check_output(reactions, &REACTION_NAMES)?;
+    }
+    let motion = InverseOutput::from_array(motion);
+    let hydraulics = hydraulics.map_or(HydraulicOutput::from_array(&[f64::NAN; N_HYDRAULIC_OUT]), |h| {
+        h.evaluate(&motion.force, &motion.leg_rate)
+    });
+    Ok(DesignOutput {
+        motion,
+        reactions: Reactions::from_array(reactions.try_into().expect("27 reactions follow")),
+        hydraulics,
+    })
 }
 
 /// The forward kernel's output, unpacked.

@@ -310,3 +310,39 @@ fn errors_match_the_reference() {
         assert_eq!(got, rps3_reference::inverse_dynamics(&p, &s).map(|o| o.force).map(|_| unreachable!()));
     }
 }
+
+/// The design kernel's joint reactions and hydraulics against the reference (its 12x12
+/// solve of MODEL.md section 11) on 5,000 random states of 20 parameter sets, 1e-9 relative
+/// to the largest reaction; the motion outputs equal the inverse kernel's bit for bit.
+#[test]
+fn design_outputs_agree_with_reference() {
+    let mut r = Rng::new(31);
+    let hyd = rps3_model::PAPER_TOML
+        .replacen("[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.056\nreturn_pressure = 3e5\nsupply_pressure = 2e7\n[limits]", 1);
+    let mut params = vec![Params::paper(), Params::parse(&hyd, rps3_model::Format::Toml, "hyd.toml").unwrap()];
+    for _ in 0..18 {
+        params.push(random_params(&mut r));
+    }
+    let mut worst = 0.0f64;
+    for case in 0..5_000 {
+        let p = &params[case % params.len()];
+        let s = random_state(&mut r, p);
+        let want = rps3_reference::design_outputs(p, &s).unwrap();
+        let got = rps3_generated::design_outputs(p, &s).unwrap();
+        assert_eq!(got.motion, rps3_generated::inverse_dynamics(p, &s).unwrap(), "case {case}");
+        let (g, w) = (got.reactions.to_array(), want.reactions.to_array());
+        let scale = w.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 0..g.len() {
+            let err = (g[k] - w[k]).abs() / scale;
+            worst = worst.max(err);
+            assert!(err <= 1e-9, "case {case}: {} = {} vs {} ({err:e})", rps3_model::REACTION_NAMES[k], g[k], w[k]);
+        }
+        let (gh, wh) = (got.hydraulics.to_array(), want.hydraulics.to_array());
+        for k in 0..gh.len() {
+            let same = (gh[k].is_nan() && wh[k].is_nan()) || (gh[k] - wh[k]).abs() <= 1e-9 * wh[k].abs().max(1.0);
+            assert!(same, "case {case}: {} = {} vs {}", rps3_model::HYDRAULIC_NAMES[k], gh[k], wh[k]);
+        }
+        assert_eq!(p.hydraulics().is_some(), !gh[0].is_nan());
+    }
+    println!("design outputs: largest reaction difference {worst:e} of the largest reaction");
+}

@@ -355,3 +355,26 @@ fn c_workspace_check_agrees_with_rps3_model() {
         assert!(*n > 0, "verdict {code} never tested: {seen:?}");
     }
 }
+
+/// The C design kernel: its reactions against the reference's 12x12 solve (1e-9 of the
+/// largest reaction) and against the Rust design kernel (1e-13), on 2,000 random states.
+#[test]
+fn c_design_agrees_with_reference_and_rust() {
+    let mut r = Rng::new(32);
+    let params: Vec<Params> = std::iter::once(Params::paper()).chain((0..9).map(|_| random_params(&mut r))).collect();
+    let cases: Vec<(usize, State)> =
+        (0..2_000).map(|i| (i % params.len(), random_state(&mut r, &params[i % params.len()]))).collect();
+    let input: String = cases.iter().map(|(k, s)| fmt_line('D', &[&params[*k].to_array(), &s.to_array()])).collect();
+    let outs = run_driver(&input);
+    for (n, ((k, s), c_out)) in cases.iter().zip(&outs).enumerate() {
+        let want = rps3_reference::joint_reactions(&params[*k], s).unwrap().to_array();
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut rust = [0.0; rps3_generated::N_DESIGN_KERNEL_OUT];
+        rps3_generated::design_kernel(&params[*k].to_array(), &s.to_array(), &mut rust);
+        for j in 0..want.len() {
+            let c = c_out[17 + j];
+            assert!((c - want[j]).abs() <= 1e-9 * scale, "C case {n}: {} = {c} vs {}", rps3_model::REACTION_NAMES[j], want[j]);
+            assert!((c - rust[17 + j]).abs() <= 1e-13 * scale, "C vs Rust case {n}: {}", rps3_model::REACTION_NAMES[j]);
+        }
+    }
+}

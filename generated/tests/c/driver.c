@@ -2,6 +2,7 @@
  * prints the outputs with 17 significant digits (exact round trip).
  *   I p[45] s[9]                      -> 17 values of rps3_kernel_inverse
  *   F p[45] q[3] qd[3] force[3]       -> 20 values of rps3_kernel_forward
+ *   D p[45] s[9]                      -> 44 values of rps3_kernel_design
  *   W p[45] limits[12] s[9]           -> the verdict of rps3_kernel_workspace on the inverse
  *                                        kernel's outputs, det JA(home) from the same kernel */
 #include <stdio.h>
@@ -28,7 +29,7 @@ static void print_n(const double *v, int n) {
 
 int main(void) {
     char kind[2];
-    double p[45], a[9], out[20], limits[12], home[9] = {0}, at_home[17];
+    double p[45], a[9], out[44], limits[12], home[9] = {0}, at_home[17];
     while (scanf("%1s", kind) == 1) {
         if (!read_n(p, 45)) {
             return 2;
@@ -45,6 +46,12 @@ int main(void) {
             }
             rps3_kernel_forward(p, a, a + 3, a + 6, out);
             print_n(out, 20);
+        } else if (kind[0] == 'D') {
+            if (!read_n(a, 9)) {
+                return 2;
+            }
+            rps3_kernel_design(p, a, out);
+            print_n(out, 44);
         } else if (kind[0] == 'W') {
             if (!read_n(limits, 12) || !read_n(a, 9)) {
                 return 2;
