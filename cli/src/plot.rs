@@ -1,37 +1,60 @@
-//! The forces-against-time picture (like the paper's Fig. 8), drawn with plotters.
+//! The pictures of `rpsgen solve --plot`: one panel per output group asked for (the forces
+//! against time, like the paper's Fig. 8; the joint loads; the load pressures), drawn with
+//! plotters.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-/// Draws F1..F3 against t into an SVG string.
-pub fn forces_svg(title: &str, t: &[f64], forces: &[[f64; 3]]) -> Result<String, String> {
+/// One panel: curves against time.
+pub struct Panel {
+    /// The y axis' description, with its unit.
+    pub y_desc: String,
+    /// One (label, values at every time) per curve.
+    pub series: Vec<(String, Vec<f64>)>,
+}
+
+/// Panel height in pixels.
+const PANEL_HEIGHT: u32 = 540;
+
+/// Draws `panels` one above the other against `t` into an SVG string.
+pub fn panels_svg(title: &str, t: &[f64], panels: &[Panel]) -> Result<String, String> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 540)).into_drawing_area();
-        draw(&root, title, t, forces).map_err(|e| format!("cannot draw the plot: {e}"))?;
-        root.present().map_err(|e| format!("cannot draw the plot: {e}"))?;
+        let height = PANEL_HEIGHT * panels.len().max(1) as u32;
+        let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
+        let fail = |e: DrawingAreaErrorKind<_>| format!("cannot draw the plot: {e}");
+        root.fill(&WHITE).map_err(fail)?;
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        for (k, (area, panel)) in areas.iter().zip(panels).enumerate() {
+            let caption = if k == 0 { title } else { "" };
+            draw(area, caption, t, panel).map_err(fail)?;
+        }
+        root.present().map_err(fail)?;
     }
     Ok(svg)
 }
 
 fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, plotters::coord::Shift>,
+    area: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     t: &[f64],
-    forces: &[[f64; 3]],
+    panel: &Panel,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    root.fill(&WHITE)?;
     let (t0, t1) = match (t.first(), t.last()) {
         (Some(a), Some(b)) if b > a => (*a, *b),
         (Some(a), _) => (*a, *a + 1.0),
         _ => (0.0, 1.0),
     };
-    let (lo, hi) = forces.iter().flatten().fold((f64::MAX, f64::MIN), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
+    let values = panel.series.iter().flat_map(|(_, v)| v.iter()).filter(|v| v.is_finite());
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(lo, hi), f| (lo.min(*f), hi.max(*f)));
     let (lo, hi) = if lo <= hi { (lo, hi) } else { (0.0, 1.0) };
-    let pad = ((hi - lo) * 0.08).max(1.0);
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 22))
+    let pad = ((hi - lo) * 0.08).max(1e-9 * hi.abs().max(1.0));
+    let mut builder = ChartBuilder::on(area);
+    if !title.is_empty() {
+        builder.caption(title, ("sans-serif", 22));
+    }
+    let mut chart = builder
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(75)
@@ -42,14 +65,15 @@ fn draw<DB: DrawingBackend>(
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .x_desc("time t (s)")
-        .y_desc("driving force (N)")
+        .y_desc(panel.y_desc.as_str())
         .draw()?;
-    let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44)];
-    for (i, colour) in colours.into_iter().enumerate() {
-        let series = t.iter().zip(forces).map(|(t, f)| (*t, f[i]));
+    let colours = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+    for (i, (label, values)) in panel.series.iter().enumerate() {
+        let colour = colours[i % colours.len()];
+        let series = t.iter().zip(values).map(|(t, v)| (*t, *v));
         chart
             .draw_series(LineSeries::new(series, colour.stroke_width(2)))?
-            .label(format!("F{} (leg {})", i + 1, i + 1))
+            .label(label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(2)));
     }
     chart
