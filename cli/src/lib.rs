@@ -1,6 +1,7 @@
 //! The library behind the `rpsgen` command (also used by the fuzz targets and tests).
 
 pub mod emit;
+pub mod input;
 pub mod motion;
 pub mod plot;
 pub mod solve;

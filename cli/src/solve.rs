@@ -9,9 +9,8 @@ use rps3_atomic::AtomicFile;
 use rayon::prelude::*;
 use rps3_generated::batch::{BatchError, Parallel};
 
-use crate::motion::Motion;
-use crate::spline::Derive;
-use crate::trajectory::{CsvFormat, Origin, Row, Source};
+use crate::input::InputArgs;
+use crate::trajectory::{Row, Source};
 
 /// The output header; the first 13 columns are fixed by the CLI contract.
 /// The output groups of a run and their columns (the registry's rows, in its order).
@@ -89,38 +88,9 @@ fn plot_values(group: Group, d: &DesignOutput) -> [f64; 3] {
 }
 
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("source").required(true).args(["trajectory", "paper", "motion"])))]
 pub struct SolveArgs {
-    /// Robot parameter file (.toml or .json); default: the paper's robot.
-    #[arg(long, value_name = "FILE")]
-    pub params: Option<PathBuf>,
-    /// Trajectory CSV with columns t,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd (any
-    /// order); with --derive, t,z,beta,gamma are enough.
-    #[arg(long, value_name = "FILE.csv")]
-    pub trajectory: Option<PathBuf>,
-    /// Use the paper's trajectory: z = 0.516 m, beta = 0.03 sin t, gamma = 0.03 cos t.
-    #[arg(long)]
-    pub paper: bool,
-    /// A motion file (TOML) of waypoints joined by rest-to-rest moves (see README.md).
-    #[arg(long, value_name = "FILE.toml")]
-    pub motion: Option<PathBuf>,
-    /// Take the velocities and accelerations of a positions-only trajectory from an
-    /// interpolating spline through z, beta, gamma against t.
-    #[arg(long, value_enum, value_name = "SPLINE", requires = "trajectory")]
-    pub derive: Option<Derive>,
-    /// The character between the cells of the trajectory CSV (e.g. ';').
-    #[arg(long, value_name = "CHAR", default_value_t = ',', requires = "trajectory")]
-    pub delimiter: char,
-    /// Numbers in the trajectory CSV use a decimal comma (0,516); needs --delimiter.
-    #[arg(long, requires = "trajectory")]
-    pub decimal_comma: bool,
-    /// End time of the paper trajectory (s).
-    #[arg(long, value_name = "S", default_value_t = 20.0, requires = "paper")]
-    pub t_end: f64,
-    /// Time step of the paper trajectory or of the motion's samples (s); default 0.01, or the
-    /// motion file's `dt`.
-    #[arg(long, value_name = "S")]
-    pub dt: Option<f64>,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// Output CSV; default: standard output.
     #[arg(long, value_name = "FILE.csv")]
     pub output: Option<PathBuf>,
@@ -136,8 +106,6 @@ pub struct SolveArgs {
     pub engine: Engine,
 }
 
-/// The default time step of sampled motion (s).
-pub const DEFAULT_DT: f64 = 0.01;
 
 /// Which implementation evaluates the states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -182,16 +150,9 @@ type Formatted = Result<(Vec<u8>, Vec<(f64, Vec<[f64; 3]>)>), String>;
 /// and the output file is then discarded.
 pub fn run(args: &SolveArgs) -> Result<(), String> {
     let engine = args.engine;
-    let params = match &args.params {
-        Some(path) => Params::load(path).map_err(|e| e.to_string())?,
-        None => Params::paper(),
-    };
-    let params_name = args
-        .params
-        .as_ref()
-        .map_or("the embedded paper robot's parameters (give --params FILE)".into(), |p| p.display().to_string());
-    let selection = Selection::parse(&args.outputs, &params, &params_name)?;
-    let (source, name) = open_source(args, &params)?;
+    let params = args.input.load_params()?;
+    let selection = Selection::parse(&args.outputs, &params, &args.input.params_name())?;
+    let (source, name) = args.input.open_source(&params)?;
 
     let mut file = match &args.output {
         Some(path) => Some(
@@ -238,7 +199,7 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
         f.commit().map_err(write_err)?;
     }
     if let Some(path) = &args.plot {
-        let title = match args.paper {
+        let title = match args.input.paper {
             false => format!("3-RPS driving forces along {name}"),
             true => "3-RPS driving forces, paper trajectory (Table 3)".to_string(),
         };
@@ -259,43 +220,6 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
         crate::plot::write(path, &crate::plot::panels_svg(&title, &t, &panels)?)?;
     }
     Ok(())
-}
-
-/// The rows to solve and the name that labels them in messages.
-fn open_source(args: &SolveArgs, params: &Params) -> Result<(Source, String), String> {
-    if args.dt.is_some() && args.trajectory.is_some() {
-        return Err("--dt samples the paper trajectory or a motion file; a trajectory CSV has its own rows".into());
-    }
-    if let Some(path) = &args.trajectory {
-        let format = CsvFormat::new(args.delimiter, args.decimal_comma)?;
-        let source = match args.derive {
-            Some(kind) => Source::csv_derived(path, format, kind)?,
-            None => Source::csv(path, format)?,
-        };
-        return Ok((source, path.display().to_string()));
-    }
-    if let Some(path) = &args.motion {
-        let motion = Motion::load(path)?;
-        return Ok((motion_source(&motion, params, args.dt)?, motion.name));
-    }
-    Ok((Source::paper(args.t_end, args.dt.unwrap_or(DEFAULT_DT))?, String::new()))
-}
-
-/// The samples of a motion. Its waypoints are checked against the workspace first, so that
-/// a waypoint outside it is named as such (every sample is checked by the engine anyway).
-pub fn motion_source(motion: &Motion, params: &Params, dt: Option<f64>) -> Result<Source, String> {
-    let flat = params.to_array();
-    for (i, (t, q)) in motion.waypoints.iter().enumerate() {
-        let kin = rps3_model::home_pose(&flat, q);
-        params
-            .workspace()
-            .check(q, &kin.leg_len, kin.det_ja)
-            .map_err(|e| format!("{}: waypoint[{}] (t = {t} s) is outside the workspace: {e}", motion.name, i + 1))?;
-    }
-    let times = motion.sample_times(dt.or(motion.dt).unwrap_or(DEFAULT_DT))?;
-    let rows: Vec<Row> =
-        times.into_iter().map(|t| Row { t, state: motion.state(t), origin: Origin::MotionTime(t) }).collect();
-    Ok(Source::Rows(rows.into_iter()))
 }
 
 /// The reader stage: parses rows into chunks until the end or the first error.
@@ -321,11 +245,7 @@ fn read_chunks(mut source: Source, tx: std::sync::mpsc::SyncSender<Parsed>) {
 /// The middle stage: evaluates a chunk (the generated engine's motion outputs in one batch;
 /// the design outputs state by state) and formats it.
 fn solve_chunk(engine: Engine, p: &Params, name: &str, rows: &[Row], selection: &Selection, want_plot: bool) -> Formatted {
-    let origin = |row: &Row, e: EvalError| match row.origin {
-        Origin::Line(n) => format!("{name}:{n}: t = {} s: {e}", row.t),
-        Origin::PaperTime(t) => format!("paper trajectory at t = {t} s: {e}"),
-        Origin::MotionTime(t) => format!("{name}: the move at t = {t} s: {e}"),
-    };
+    let origin = |row: &Row, e: EvalError| row.origin.message(name, row.t, &e);
     let mut outputs = vec![DesignOutput::default(); rows.len()];
     match (engine, selection.design()) {
         (Engine::Generated, false) => {

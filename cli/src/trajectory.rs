@@ -73,6 +73,17 @@ pub enum Origin {
     MotionTime(f64),
 }
 
+impl Origin {
+    /// The message of an engine's refusal of the row at time `t` from source `name`.
+    pub fn message(&self, name: &str, t: f64, e: &dyn std::fmt::Display) -> String {
+        match self {
+            Origin::Line(n) => format!("{name}:{n}: t = {t} s: {e}"),
+            Origin::PaperTime(t) => format!("paper trajectory at t = {t} s: {e}"),
+            Origin::MotionTime(t) => format!("{name}: the move at t = {t} s: {e}"),
+        }
+    }
+}
+
 /// A source of rows.
 pub enum Source {
     Csv(CsvReader<BufReader<File>>),
