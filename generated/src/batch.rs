@@ -132,6 +132,33 @@ impl fmt::Display for BatchError {
 
 impl std::error::Error for BatchError {}
 
+/// Inverse dynamics of every state, each with its own verdict: a refused state does not stop
+/// the others (for maps over a grid of poses, where many lie outside the workspace). On the
+/// thread pool for large batches ([`Parallel::Auto`]); each row is what
+/// [`crate::inverse_dynamics`] gives for it.
+pub fn inverse_dynamics_each(
+    p: &Params,
+    states: &[State],
+    out: &mut [Result<InverseOutput, EvalError>],
+    parallel: Parallel,
+) -> Result<(), BatchError> {
+    if states.len() != out.len() {
+        return Err(BatchError::LengthMismatch { states: states.len(), outputs: out.len() });
+    }
+    let flat = Flat::new(p);
+    let block = |s: &[State], o: &mut [Result<InverseOutput, EvalError>]| {
+        for (s, o) in s.iter().zip(o) {
+            *o = inverse_flat(&flat, &s.to_array());
+        }
+    };
+    if parallel == Parallel::Auto && states.len() >= PARALLEL_MIN_ROWS {
+        states.par_chunks(BLOCK_ROWS).zip(out.par_chunks_mut(BLOCK_ROWS)).for_each(|(s, o)| block(s, o));
+    } else {
+        block(states, out);
+    }
+    Ok(())
+}
+
 /// Inverse dynamics of every state of `states` into `out` (one row per state), on the thread
 /// pool for large batches ([`Parallel::Auto`]).
 pub fn inverse_dynamics_batch(

@@ -387,3 +387,25 @@ fn forward_batch_first_failed_index_and_lengths() {
         })
     );
 }
+
+/// Every row of `inverse_dynamics_each` is the scalar API's verdict for it, refused rows
+/// included (a grid through and past the workspace), on one thread and on the pool.
+#[test]
+fn each_row_gets_its_own_verdict() {
+    let p = Params::paper();
+    let states: Vec<State> = (0..5_000)
+        .map(|k| State { q: [0.2 + 1e-4 * k as f64, 0.03 * ((k % 7) as f64 - 3.0), 0.01], ..State::default() })
+        .collect();
+    for par in [Parallel::Never, Parallel::Auto] {
+        let mut out = vec![Ok(InverseOutput::default()); states.len()];
+        rps3_generated::batch::inverse_dynamics_each(&p, &states, &mut out, par).unwrap();
+        let (mut ok, mut refused) = (0, 0);
+        for (s, o) in states.iter().zip(&out) {
+            assert_eq!(*o, inverse_dynamics(&p, s));
+            if o.is_ok() { ok += 1 } else { refused += 1 }
+        }
+        assert!(ok > 500 && refused > 500, "{ok} {refused}");
+    }
+    let mut short = vec![Ok(InverseOutput::default()); 3];
+    assert!(rps3_generated::batch::inverse_dynamics_each(&p, &states[..4], &mut short, Parallel::Never).is_err());
+}
