@@ -4,6 +4,7 @@ pub mod emit;
 pub mod input;
 pub mod motion;
 pub mod plot;
+pub mod report;
 pub mod solve;
 pub mod spline;
 pub mod trajectory;

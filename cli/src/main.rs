@@ -18,6 +18,17 @@ enum Command {
     Solve(rpsgen::solve::SolveArgs),
     /// Emit the generated kernels as standalone C99 or readable Rust.
     Emit(rpsgen::emit::EmitArgs),
+    /// Write a design report (one self-contained HTML page): peak loads, margins, plots and a
+    /// workspace map.
+    Report(rpsgen::report::ReportArgs),
+}
+
+/// The command as typed, for the report's footer (arguments with spaces quoted).
+fn command_line() -> String {
+    std::env::args()
+        .map(|a| if a.contains(' ') || a.is_empty() { format!("'{a}'") } else { a })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn main() -> ExitCode {
@@ -25,6 +36,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Solve(args) => rpsgen::solve::run(args),
         Command::Emit(args) => rpsgen::emit::run(args),
+        Command::Report(args) => rpsgen::report::run(args, &command_line()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
