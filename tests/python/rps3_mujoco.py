@@ -26,10 +26,38 @@ Instead, for a state (q, qd, qdd):
    show that the state handed to MuJoCo is consistent.
 
 `lambda_i` is the force (in frame A) that leg i exerts on the platform at b_i; the piston
-receives `-lambda_i`. With these forces in `efc_force`, `mj_rnePostConstraint` gives the
-interaction wrench of every joint (`cfrc_int`), hence the revolute-joint reactions (force and
-moment about a_i that the base exerts on cylinder i). Spherical and revolute reactions are what
-a future rpsgen output of joint reactions must match.
+receives `-lambda_i`, which is MODEL.md section 11's spherical-joint force
+`f_S,i = -lambda_i` (force on the piston by the platform). The sign is MuJoCo's own: for a
+`connect` between site1 (b_i on the platform) and site2 (the piston tip), efc_J is
+J(site1) - J(site2), and `mj_rnePostConstraint` adds `+efc_force` to the external force of
+body 1 and `-efc_force` to body 2.
+
+How the revolute-joint reactions are obtained from MuJoCo
+---------------------------------------------------------
+The hinges are joints of the tree, so their reaction is not a constraint force MuJoCo solves
+for; it is the interaction wrench between the world and the cylinder body. With the solved
+`lambda` put into `efc_force` and the exact `qacc` into `qacc`, MuJoCo's own
+`mj_rnePostConstraint` computes the body accelerations `cacc`, adds the connect forces (and
+`xfrc_applied`) to `cfrc_ext`, and returns in `cfrc_int[cylinder_i]` the spatial force the
+parent (the world) exerts on cylinder i through its hinge: (torque; force), world-oriented,
+the torque about `subtree_com` of the leg's root body. This is the primary method:
+`f_R,i` = its force, `n_R,i` = its torque moved to the hinge point a_i,
+`n_c + (subtree_com - a_i) x f_R,i`.
+
+Two checks come with it, both from MuJoCo's numbers only:
+- `n_R,i . u_i` (u_i the hinge axis) must be ~0: it is the generalised force the open tree
+  needs at the unactuated hinge minus what the connect force supplies, so it vanishes only if
+  the 12x12 solve and the efc_force sign are right and the moment is taken about a point of
+  the hinge axis (`hinge_axis_moment`);
+- the same reactions from the Newton-Euler equations of each whole leg (cylinder + piston)
+  about a_i, assembled here from MuJoCo's per-body quantities: com accelerations and angular
+  velocities/accelerations from `mj_objectAcceleration` / `mj_objectVelocity` (whose linear
+  part contains -g, as MuJoCo's world acceleration is -g), inertias from `ximat` and
+  `body_inertia`, com positions `xipos`, and the connect force `-lambda_i` at the tip site:
+  `f_R = sum_b m_b (a_b - g) - f_S`,
+  `n_R = sum_b [(x_b - a) x m_b (a_b - g) + I_b alpha_b + w_b x I_b w_b] - (b - a) x f_S`
+  (`revolute_method_mismatch`: the largest difference of the two methods).
+rpsgen's formulas (MODEL.md section 11's wrenches and 12x12 equations) are not used.
 
 The parameter file is the TOML (or JSON) format of MODEL.md section 8.
 """
@@ -391,9 +419,10 @@ class Solution:
     """The result of one inverse-dynamics solve on the MuJoCo model."""
 
     force: np.ndarray  # F_i, actuator force on the piston along s_i (positive extends)
-    joint_force: np.ndarray  # 3x3: row i = force of leg i on the platform at b_i, in A
-    revolute_force: np.ndarray  # 3x3: row i = force of the base on cylinder i at a_i, in A
-    revolute_moment: np.ndarray  # 3x3: row i = its moment about a_i, in A (zero along the hinge axis)
+    joint_force: np.ndarray  # 3x3: row i = force of leg i on the platform at b_i, in A (lambda_i)
+    spherical_force: np.ndarray  # 3x3: row i = f_S,i = -lambda_i, force of the platform on piston i
+    revolute_force: np.ndarray  # 3x3: row i = f_R,i, force of the base on cylinder i at a_i, in A
+    revolute_moment: np.ndarray  # 3x3: row i = n_R,i, its moment about a_i, in A (zero along the hinge axis)
     leg_len: np.ndarray
     leg_rate: np.ndarray
     leg_acc: np.ndarray
@@ -410,6 +439,7 @@ class Solution:
     jacobian_mismatch: float  # max |efc_J - (J_site1 - J_site2)|: what efc_J means
     rne_mismatch: float  # max |mj_rne - (M qacc + qfrc_bias)| / max |tau_open|
     hinge_axis_moment: float  # max |revolute moment . hinge axis| (N m): the hinges are free
+    revolute_method_mismatch: float  # max |cfrc_int reaction - leg Newton-Euler reaction| (N, N m)
     piston_axial_mismatch: float  # max |(slide-joint force on piston) . s_i - F_i| (N)
 
 
@@ -520,7 +550,7 @@ class Rps3MuJoCo:
         rank = int(np.sum(sv > sv[0] * A.shape[0] * np.finfo(float).eps))
         residual = np.linalg.norm(A @ u - rhs) / np.linalg.norm(rhs)
         return Solution(
-            force=u[:3].copy(), joint_force=u[3:].reshape(3, 3).copy(),
+            force=u[:3].copy(), joint_force=u[3:].reshape(3, 3).copy(), spherical_force=-u[3:].reshape(3, 3),
             leg_len=k.leg_len, leg_rate=k.leg_rate, leg_acc=k.leg_acc,
             x=float(k.P[0]), y=float(k.P[1]), xd=float(k.P_dot[0]), yd=float(k.P_dot[1]),
             solve_residual=float(residual), rank=rank, cond=float(sv[0] / sv[-1]),
@@ -529,7 +559,9 @@ class Rps3MuJoCo:
             **self._joint_reactions(qacc, eq_rows, u[3:], u[:3]))
 
     def _joint_reactions(self, qacc, eq_rows, lam, force) -> dict:
-        """Revolute reactions from MuJoCo's cfrc_int, given the solved constraint forces.
+        """Revolute reactions from MuJoCo's cfrc_int, given the solved constraint forces
+        (primary), and again from the Newton-Euler equations of each leg with MuJoCo's body
+        accelerations (the check `revolute_method_mismatch`); see the module docstring.
 
         cfrc_int[b] is the spatial force (torque; force) the parent exerts on body b through
         its joint, in world orientation, with the torque taken about subtree_com of the root."""
@@ -539,17 +571,36 @@ class Rps3MuJoCo:
         d.efc_force[eq_rows] = lam
         mujoco.mj_rnePostConstraint(m, d)
         rev_f, rev_m = np.zeros((3, 3)), np.zeros((3, 3))
-        axial_mismatch, axis_moment = 0.0, 0.0
+        axial_mismatch, axis_moment, method_mismatch = 0.0, 0.0, 0.0
+        acc, vel = np.zeros(6), np.zeros(6)
         for i in range(3):
             cyl, pis = self.cylinder_body[i], self.piston_body[i]
+            a_i = self.params.a[i]
             centre = d.subtree_com[m.body_rootid[cyl]]
             rev_f[i] = d.cfrc_int[cyl, 3:]
-            rev_m[i] = d.cfrc_int[cyl, :3] + np.cross(centre - self.params.a[i], rev_f[i])
+            rev_m[i] = d.cfrc_int[cyl, :3] + np.cross(centre - a_i, rev_f[i])
             axis_moment = max(axis_moment, abs(rev_m[i] @ HINGE_AXES[i]))
             s = d.xmat[pis].reshape(3, 3)[:, 2]  # the slide axis, local z of the piston
             axial_mismatch = max(axial_mismatch, abs(d.cfrc_int[pis, 3:] @ s - force[i]))
+
+            # The same from Newton-Euler of the whole leg about a_i (fixed), MuJoCo's numbers.
+            f_on_tip = -lam[3 * i:3 * i + 3]  # the connect force on body 2, the piston
+            tip = d.site_xpos[self.sites[i][1]]
+            ne_f = -f_on_tip
+            ne_m = -np.cross(tip - a_i, f_on_tip)
+            for body in (cyl, pis):
+                mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_BODY, body, acc, 0)
+                mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, body, vel, 0)
+                rot = d.ximat[body].reshape(3, 3)
+                inertia = rot @ np.diag(m.body_inertia[body]) @ rot.T
+                w, alpha, lin = vel[:3], acc[:3], m.body_mass[body] * acc[3:]  # acc[3:] = a_b - g
+                ne_f = ne_f + lin
+                ne_m = ne_m + np.cross(d.xipos[body] - a_i, lin) + inertia @ alpha + np.cross(w, inertia @ w)
+            method_mismatch = max(method_mismatch, float(np.max(np.abs(ne_f - rev_f[i]))),
+                                  float(np.max(np.abs(ne_m - rev_m[i]))))
         return dict(revolute_force=rev_f, revolute_moment=rev_m,
-                    hinge_axis_moment=float(axis_moment), piston_axial_mismatch=float(axial_mismatch))
+                    hinge_axis_moment=float(axis_moment), piston_axial_mismatch=float(axial_mismatch),
+                    revolute_method_mismatch=float(method_mismatch))
 
 
 # --------------------------------------------------------------------------------------------
@@ -633,3 +684,31 @@ def relative_force_error(forces_a, forces_b) -> np.ndarray:
     """Per state: max_i |F_a,i - F_b,i| / max_i |F_b,i| (the force vector's relative error)."""
     forces_a, forces_b = np.asarray(forces_a), np.asarray(forces_b)
     return np.max(np.abs(forces_a - forces_b), axis=1) / np.max(np.abs(forces_b), axis=1)
+
+
+#: The joint-reaction columns of `rpsgen solve --outputs reactions` (MODEL.md section 11),
+#: in N and N m, frame A: f_S,1..3, f_R,1..3, n_R,1..3 (moments about a_i), x, y, z each.
+REACTION_COLUMNS = tuple(f"{name}{i}{axis}" for name in ("fS", "fR", "nR") for i in (1, 2, 3) for axis in "xyz")
+
+
+def reactions_of(solutions) -> np.ndarray:
+    """n x 27: per solution, f_S (platform on piston), f_R, n_R (base on cylinder, about a_i),
+    in the order of REACTION_COLUMNS."""
+    return np.array([np.concatenate([s.spherical_force.ravel(), s.revolute_force.ravel(), s.revolute_moment.ravel()])
+                     for s in solutions])
+
+
+def reactions_from_columns(cols: dict) -> np.ndarray:
+    """n x 27 from an rpsgen CSV read by `read_csv`, in the order of REACTION_COLUMNS."""
+    missing = [c for c in REACTION_COLUMNS if c not in cols]
+    if missing:
+        raise RpsgenError(f"rpsgen output lacks reaction column(s) {missing}; header: {list(cols)}")
+    return np.column_stack([cols[c] for c in REACTION_COLUMNS])
+
+
+def relative_reaction_error(reactions_a, reactions_b) -> np.ndarray:
+    """Per state (row of 27): max |a - b| over the 27 components, divided by the largest
+    magnitude |v| of the nine reaction vectors of b (forces in N and moments in N m alike)."""
+    a, b = np.asarray(reactions_a, dtype=float), np.asarray(reactions_b, dtype=float)
+    scale = np.max(np.linalg.norm(b.reshape(len(b), 9, 3), axis=2), axis=1)
+    return np.max(np.abs(a - b), axis=1) / scale

@@ -8,7 +8,13 @@ rps3_mujoco.py. These tests check, in this order:
 - MuJoCo against the normative numbers of MODEL.md section 9 and tests/fixtures/h2_expected.csv;
 - MuJoCo against `rpsgen solve` (binary: $RPSGEN, default target/release/rpsgen) on the paper
   trajectory, on random states, and on h2 (external wrench, tilted gravity): 1e-9 relative;
-- that the comparison has teeth: a piston mass changed by 1% fails it.
+- that the comparison has teeth: a piston mass changed by 1% fails it;
+- the joint reactions of MODEL.md section 11 (`rpsgen solve --outputs motion,reactions`):
+  MuJoCo's own consistency (hinge-axis moments ~0, two ways of getting the revolute reaction),
+  MuJoCo against the section's checkpoint table, MuJoCo against rpsgen on the same state sets
+  (1e-9 relative to the largest reaction magnitude of the state), and the teeth of that
+  comparison (a piston com offset changed by 1%, and convention errors: the sign of f_S, the
+  point the moment is taken about).
 
 Run: `.venv/bin/python -m pytest tests/python/test_mujoco.py -rP` (-rP prints the measured numbers).
 A missing rpsgen binary is a test failure, not a skip.
@@ -37,6 +43,15 @@ H2_EXPECTED = REPO / "tests" / "fixtures" / "h2_expected.csv"
 FORCE_RTOL = 1e-9
 #: Leg lengths, rates and x, y are pure kinematics; both sides evaluate closed forms.
 KINEMATICS_ATOL = 1e-12
+#: Joint reactions (MODEL.md section 11), per state: max |difference| over the 27 components
+#: divided by the largest magnitude of the state's nine reaction vectors (N and N m alike).
+REACTION_RTOL = 1e-9
+#: The section 11 checkpoint table prints 8 to 9 significant digits (9995.1244, 1520.9566):
+#: its rounding alone is up to 6e-9 of the row's largest reaction.
+REACTION_CHECKPOINT_RTOL = 1e-8
+#: MuJoCo's own consistency, relative to the same scale: |n_R . u| (hinge axis) and the
+#: difference of the two MuJoCo methods for the revolute reaction (cfrc_int, leg Newton-Euler).
+MUJOCO_REACTION_CHECK = 1e-13
 #: Paper trajectory for the rpsgen comparison (Table 3, 0..20 s as in the paper's Fig. 8).
 PAPER_T_END, PAPER_DT = 20.0, 0.01
 
@@ -318,8 +333,8 @@ def test_bad_parameter_file_is_reported(tmp_path):
 # --------------------------------------------------------------------------------------------
 
 
-def paper_run(rpsgen, tmp_path):
-    cols = run_rpsgen(rpsgen, ["--paper", "--t-end", PAPER_T_END, "--dt", PAPER_DT], tmp_path)
+def paper_run(rpsgen, tmp_path, extra=()):
+    cols = run_rpsgen(rpsgen, ["--paper", "--t-end", PAPER_T_END, "--dt", PAPER_DT, *extra], tmp_path)
     n = int(round(PAPER_T_END / PAPER_DT)) + 1
     assert len(cols["t"]) == n, f"rpsgen --paper wrote {len(cols['t'])} rows, expected {n}"
     assert np.max(np.abs(cols["t"] - PAPER_DT * np.arange(n))) < 1e-9
@@ -378,3 +393,179 @@ def test_committed_verification_svg_is_current(rpsgen, tmp_path):
         "verify_plot: rpsgen and MuJoCo disagree beyond 1e-9"
     assert verify_plot.read_fingerprint(fresh) is not None
     assert verify_plot.read_fingerprint(committed) == verify_plot.read_fingerprint(fresh), stale
+
+
+# --------------------------------------------------------------------------------------------
+# Joint reactions (MODEL.md section 11)
+# --------------------------------------------------------------------------------------------
+
+#: `rpsgen solve` output groups for the reaction comparisons: the motion columns (forces,
+#: compared as before) and the 27 reaction columns.
+REACTION_OUTPUTS = ["--outputs", "motion,reactions"]
+
+
+def reaction_scale(reactions):
+    """Per state: the largest magnitude of the nine reaction vectors (the relative errors' scale)."""
+    reactions = np.asarray(reactions)
+    return np.max(np.linalg.norm(reactions.reshape(len(reactions), 9, 3), axis=2), axis=1)
+
+
+def hinge_axis_moments(reactions):
+    """n x 3: n_R,i . u_i for each leg, from a reaction array in the order of REACTION_COLUMNS."""
+    n_r = np.asarray(reactions)[:, 18:27].reshape(-1, 3, 3)
+    return np.einsum("kij,ij->ki", n_r, rm.HINGE_AXES)
+
+
+def mujoco_reaction_checks(solutions):
+    """Per state, relative to reaction_scale: MuJoCo's max |n_R . u| and the max difference of
+    its two revolute-reaction methods."""
+    scale = reaction_scale(rm.reactions_of(solutions))
+    axis = np.array([s.hinge_axis_moment for s in solutions]) / scale
+    methods = np.array([s.revolute_method_mismatch for s in solutions]) / scale
+    return axis, methods
+
+
+def compare_reactions_with_rpsgen(label, solutions, cols):
+    """Asserts joint-reaction agreement (REACTION_RTOL) between rpsgen's 27 columns and MuJoCo,
+    that both have no moment about the hinge axes, and MuJoCo's two methods agree; returns the
+    max relative difference."""
+    n = len(solutions)
+    assert len(cols["t"]) == n, f"{label}: rpsgen wrote {len(cols['t'])} rows, expected {n}"
+    try:
+        theirs = rm.reactions_from_columns(cols)
+    except rm.RpsgenError as e:
+        pytest.fail(f"{label}: {e}", pytrace=False)
+    ours = rm.reactions_of(solutions)
+    scale = reaction_scale(ours)
+    rel = rm.relative_reaction_error(theirs, ours)
+    worst = int(np.argmax(rel))
+    col = int(np.argmax(np.abs(theirs[worst] - ours[worst])))
+    per_group = {g: float(np.max(np.max(np.abs(theirs - ours)[:, 9 * j:9 * j + 9], axis=1) / scale))
+                 for j, g in enumerate(("f_S", "f_R", "n_R"))}
+    axis_rpsgen = float(np.max(np.max(np.abs(hinge_axis_moments(theirs)), axis=1) / scale))
+    axis_mujoco, methods = (float(v.max()) for v in mujoco_reaction_checks(solutions))
+    print(f"{label}: {n} states, max relative reaction difference {rel.max():.3e} (row {worst}, {rm.REACTION_COLUMNS[col]}; "
+          + ", ".join(f"{g} {v:.2e}" for g, v in per_group.items())
+          + f"), largest reaction {scale.min():.4g}..{scale.max():.4g}; |n_R . u| / scale: "
+          f"MuJoCo {axis_mujoco:.2e}, rpsgen {axis_rpsgen:.2e}; MuJoCo cfrc_int vs leg Newton-Euler {methods:.2e}")
+    assert rel.max() <= REACTION_RTOL, (
+        f"{label}: rpsgen and MuJoCo joint reactions differ by {rel.max():.3e} relative at row {worst}, "
+        f"column {rm.REACTION_COLUMNS[col]} (rpsgen {theirs[worst, col]!r}, MuJoCo {ours[worst, col]!r}), "
+        f"tolerance {REACTION_RTOL}")
+    assert axis_mujoco <= MUJOCO_REACTION_CHECK, f"{label}: MuJoCo's hinge reactions have a moment about the axis"
+    assert axis_rpsgen <= MUJOCO_REACTION_CHECK, f"{label}: rpsgen's n_R has a component along the hinge axis"
+    assert methods <= MUJOCO_REACTION_CHECK, f"{label}: MuJoCo's two revolute-reaction methods disagree"
+    return float(rel.max())
+
+
+@pytest.mark.parametrize("which", ["paper", "h2", "random"])
+def test_mujoco_reactions_are_consistent(which, paper_sim, h2_sim, h2_states):
+    """MuJoCo alone: no moment about the hinge axes (the hinges are free, so this checks the
+    solve, the efc_force sign and the moment's reference point), and the revolute reaction from
+    cfrc_int equals the one from the legs' Newton-Euler equations with MuJoCo's accelerations."""
+    sim = h2_sim if which == "h2" else paper_sim
+    if which == "paper":
+        states = paper_states(np.linspace(0.0, 20.0, 41))
+    elif which == "h2":
+        states = h2_states
+    else:
+        states = random_states(8, 40)
+    sols = rm.solve_many(sim, *states)
+    axis, methods = mujoco_reaction_checks(sols)
+    print(f"{which}: {len(sols)} states, relative to the largest reaction: max |n_R . u| {axis.max():.2e}, "
+          f"max |cfrc_int - leg Newton-Euler| {methods.max():.2e}")
+    assert axis.max() <= MUJOCO_REACTION_CHECK
+    assert methods.max() <= MUJOCO_REACTION_CHECK
+
+
+def test_mujoco_matches_model_md_reaction_checkpoints(paper_sim):
+    """MODEL.md section 11's table (tests/fixtures/checkpoints.toml, [[reactions]]): f_S (platform
+    on piston), f_R and n_R (base on cylinder, about a_i); and leg 3 mirrors leg 2 in x at t = 0."""
+    with open(REPO / "tests" / "fixtures" / "checkpoints.toml", "rb") as f:
+        c = tomllib.load(f)
+    assert len(c["reactions"]) == 5, "the fixture should hold the five rows of MODEL.md section 11's table"
+    worst = 0.0
+    for cp in c["reactions"]:
+        sol = paper_sim.solve(*rm.paper_state(cp["t"]))
+        i = cp["leg"] - 1
+        ours = np.array([sol.spherical_force[i], sol.revolute_force[i], sol.revolute_moment[i]])
+        table = np.array([cp["f_s"], cp["f_r"], cp["n_r"]])
+        rel = np.max(np.abs(ours - table)) / np.max(np.linalg.norm(table, axis=1))
+        print(f"t = {cp['t']:.6f}, leg {cp['leg']}: max relative difference {rel:.2e}")
+        assert rel < REACTION_CHECKPOINT_RTOL, (
+            f"t = {cp['t']}, leg {cp['leg']}: MuJoCo f_S, f_R, n_R {ours.tolist()}, MODEL.md {table.tolist()}")
+        worst = max(worst, rel)
+    print(f"MODEL.md section 11 reactions: max relative difference {worst:.3e} (tolerance {REACTION_CHECKPOINT_RTOL})")
+
+    # Mirror x -> -x: forces transform with M = diag(-1, 1, 1), moments (pseudovectors) with -M.
+    at0 = paper_sim.solve(*rm.paper_state(0.0))
+    mirror = np.diag([-1.0, 1.0, 1.0])
+    err = max(np.max(np.abs(at0.spherical_force[2] - mirror @ at0.spherical_force[1])),
+              np.max(np.abs(at0.revolute_force[2] - mirror @ at0.revolute_force[1])),
+              np.max(np.abs(at0.revolute_moment[2] + mirror @ at0.revolute_moment[1])))
+    scale = reaction_scale(rm.reactions_of([at0]))[0]
+    print(f"t = 0: leg 3 mirrors leg 2 in x to {err / scale:.2e} relative")
+    assert err / scale < 1e-13
+
+
+@pytest.mark.parametrize("engine", ["generated", "reference"])
+def test_paper_trajectory_reactions_match_rpsgen(engine, rpsgen, paper_sim, tmp_path):
+    """Both of rpsgen's engines (the generated design kernel, the reference's 12x12 solve)."""
+    cols = paper_run(rpsgen, tmp_path, [*REACTION_OUTPUTS, "--engine", engine])
+    sols = rm.solve_many(paper_sim, *paper_states(cols["t"]))
+    compare_with_rpsgen(f"paper trajectory, {engine} engine (motion,reactions)", sols, cols)
+    compare_reactions_with_rpsgen(f"paper trajectory, {engine} engine", sols, cols)
+
+
+@pytest.mark.parametrize("which", ["paper", "h2"])
+def test_random_states_reactions_match_rpsgen(which, rpsgen, paper_sim, h2_sim, tmp_path):
+    sim, params = (paper_sim, PAPER_PARAMS) if which == "paper" else (h2_sim, H2_PARAMS)
+    q, qd, qdd = random_states(20261213 if which == "paper" else 42, 200)
+    traj = tmp_path / "random.csv"
+    rm.write_trajectory_csv(traj, np.arange(len(q), dtype=float), q, qd, qdd)
+    cols = run_rpsgen(rpsgen, ["--params", params, "--trajectory", traj, *REACTION_OUTPUTS], tmp_path)
+    sols = rm.solve_many(sim, q, qd, qdd)
+    compare_with_rpsgen(f"random states, {which} parameters (motion,reactions)", sols, cols)
+    compare_reactions_with_rpsgen(f"random states, {which} parameters", sols, cols)
+
+
+def test_h2_states_reactions_match_rpsgen(rpsgen, h2_sim, h2_states, tmp_path):
+    cols = run_rpsgen(rpsgen, ["--params", H2_PARAMS, "--trajectory", H2_STATES, *REACTION_OUTPUTS], tmp_path)
+    compare_reactions_with_rpsgen("h2 states", rm.solve_many(h2_sim, *h2_states), cols)
+
+
+def test_wrong_model_or_convention_fails_reaction_comparison(rpsgen, paper_sim, tmp_path):
+    """Teeth: a MuJoCo piston whose com is 1% further from the spherical joint fails the
+    reaction comparison by far, and so do convention errors on the correct model: f_S with the
+    sign of the force on the platform, n_R about b_i or about the cylinder com instead of a_i."""
+    cols = paper_run(rpsgen, tmp_path, REACTION_OUTPUTS)
+    states = paper_states(cols["t"])
+    theirs = rm.reactions_from_columns(cols)
+
+    wrong = rm.Rps3MuJoCo(paper_sim.params.replace(h_p=paper_sim.params.h_p * 1.01))
+    wrong_sols = rm.solve_many(wrong, *states)
+    rel = rm.relative_reaction_error(theirs, rm.reactions_of(wrong_sols))
+    rel_f = rm.relative_force_error(rpsgen_forces(cols), forces_of(wrong_sols))
+    print(f"paper trajectory, piston com offset h_p +1%: max relative reaction difference {rel.max():.3e}, "
+          f"min {rel.min():.3e} (tolerance {REACTION_RTOL}); forces {rel_f.max():.3e}")
+    assert rel.max() > 100 * REACTION_RTOL
+    with pytest.raises(AssertionError, match="rpsgen and MuJoCo joint reactions differ"):
+        compare_reactions_with_rpsgen("paper trajectory, h_p +1%", wrong_sols, cols)
+
+    sols = rm.solve_many(paper_sim, *states)
+    ours = rm.reactions_of(sols)
+    assert rm.relative_reaction_error(theirs, ours).max() <= REACTION_RTOL
+    p = paper_sim.params
+    f_r, n_r = ours[:, 9:18].reshape(-1, 3, 3), ours[:, 18:27].reshape(-1, 3, 3)
+    kins = [rm.exact_kinematics(p, *(a[k] for a in states)) for k in range(len(sols))]
+    b_world = np.array([kin.P + (kin.R @ p.b.T).T for kin in kins])  # n x 3 x 3, the points b_i
+    c_world = p.a + p.h_c * (b_world - p.a) / np.linalg.norm(b_world - p.a, axis=2, keepdims=True)
+    variants = {
+        "f_S as the force on the platform": np.hstack([-ours[:, :9], ours[:, 9:]]),
+        "n_R about b_i": np.hstack([ours[:, :18], (n_r + np.cross(p.a - b_world, f_r)).reshape(-1, 9)]),
+        "n_R about the cylinder com": np.hstack([ours[:, :18], (n_r + np.cross(p.a - c_world, f_r)).reshape(-1, 9)]),
+    }
+    for name, variant in variants.items():
+        rel = rm.relative_reaction_error(theirs, variant)
+        print(f"paper trajectory, {name}: max relative reaction difference {rel.max():.3e}")
+        assert rel.max() > 1e-3, name
