@@ -34,7 +34,10 @@ use crate::matrix::{self as mx, Mat3, Mat6x3, Vec3};
 /// names' order by construction. (Without its file readers, the model crate costs the
 /// proc-macro nothing.)
 pub use rps3_model::{FORWARD_OUT_NAMES, INVERSE_OUT_NAMES, N_PARAMS, PARAM_NAMES, STATE_NAMES};
-use rps3_model::{ForwardKernelOutput, ForwardOutput, InverseOutput, ParamFile, Reactions, REACTION_NAMES};
+use rps3_model::{
+    jacobian_names, linearization_names, ForwardKernelOutput, ForwardOutput, InverseJacobians, InverseOutput,
+    Linearization, ParamFile, Reactions, REACTION_NAMES,
+};
 
 /// How the model reads its parameter symbols.
 struct P(ParamFile<NodeId>);
@@ -594,7 +597,113 @@ pub fn design_kernel() -> Kernel {
     k
 }
 
+/// `dF/dq_j`, `dF/dqd_j`, `dF/dqdd_j` of the chain's forces (3x3 each, rows F1..F3).
+fn force_jacobians(g: &mut Graph, c: &Chain, st: &StateSyms) -> [Mat3; 3] {
+    let mut out = [[[c.out.force[0]; 3]; 3]; 3];
+    for (block, m) in out.iter_mut().enumerate() {
+        for j in 0..3 {
+            let col = differentiate(g, &c.out.force, &Partial(st.ids[3 * block + j]));
+            for i in 0..3 {
+                m[i][j] = col[i];
+            }
+        }
+    }
+    out
+}
+
+/// The inverse-dynamics Jacobians kernel: `(p[45], s[9]) -> out[31]`: dF/dq, dF/dqd and
+/// M = dF/dqdd (`rps3_model::InverseJacobians::to_array`), then the leg lengths and det JA
+/// for the workspace check. Exact symbolic derivatives of the same chain.
+pub fn jacobians_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let c = build_chain(&mut g, &ps, &st);
+    let [df_dq, df_dqd, mass_matrix] = force_jacobians(&mut g, &c, &st);
+    let mut out = InverseJacobians { df_dq, df_dqd, mass_matrix }.to_array().to_vec();
+    out.extend(c.out.leg_len);
+    out.push(c.out.det_ja);
+    let names = jacobian_names();
+    let mut labels: Vec<&str> = names.iter().map(String::as_str).collect();
+    labels.extend(["L1", "L2", "L3", "detJA"]);
+    let mut k = Kernel {
+        name: "jacobians".into(),
+        doc: "Inverse-dynamics Jacobians dF/dq, dF/dqd, M = dF/dqdd of one state (MODEL.md section 13).".into(),
+        graph: g,
+        inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
+        outputs: vec![output("out", out, &labels)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
+/// The linearization kernel: `(p[45], q[3], qd[3], force[3]) -> out[62]`: A (6x6) and B
+/// (6x3) of `xdot = (qd, M^-1 (u - h))` (`rps3_model::Linearization::to_array`), then qdd,
+/// the leg lengths, det JA and det M for the checks. With `F(q, qd, qdd) = M qdd + h`:
+/// `d qdd/dq = -M^-1 dF/dq` and `d qdd/dqd = -M^-1 dF/dqd`, both at the forward qdd, and
+/// `B = [0; M^-1]`. Exact: the Jacobians are symbolic and the forward qdd is substituted.
+pub fn linearize_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
+    let c = build_chain(&mut g, &ps, &st);
+    let [df_dq, df_dqd, m] = force_jacobians(&mut g, &c, &st);
+    let zero = g.c(0.0);
+    let one = g.c(1.0);
+    let qdd_syms = [st.ids[6], st.ids[7], st.ids[8]];
+    // h = F(qdd = 0), and M (which does not depend on qdd), at rest in qdd.
+    let at_rest: Vec<(SymId, NodeId)> = qdd_syms.iter().map(|&a| (a, zero)).collect();
+    let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
+    roots.extend(c.out.force);
+    let sub = substitute(&mut g, &roots, &at_rest);
+    let m: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
+    let h = [sub[9], sub[10], sub[11]];
+    let f_in = fsyms.map(|s| g.sym_node(s));
+    let rhs = mx::sub(&mut g, f_in, h);
+    let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
+    let acc = mx::mat_vec(&mut g, &minv, rhs);
+    // The Jacobians at the forward qdd.
+    let at_acc: Vec<(SymId, NodeId)> = qdd_syms.iter().copied().zip(acc).collect();
+    let roots: Vec<NodeId> = df_dq.iter().chain(&df_dqd).flatten().copied().collect();
+    let j = substitute(&mut g, &roots, &at_acc);
+    let jq: Mat3 = [[j[0], j[1], j[2]], [j[3], j[4], j[5]], [j[6], j[7], j[8]]];
+    let jqd: Mat3 = [[j[9], j[10], j[11]], [j[12], j[13], j[14]], [j[15], j[16], j[17]]];
+    let aq = mx::mat_mul(&mut g, &minv, &jq);
+    let aqd = mx::mat_mul(&mut g, &minv, &jqd);
+    let mut lin = Linearization { a: [[zero; 6]; 6], b: [[zero; 3]; 6] };
+    for r in 0..3 {
+        lin.a[r][3 + r] = one;
+        for k in 0..3 {
+            lin.a[3 + r][k] = g.neg(aq[r][k]);
+            lin.a[3 + r][3 + k] = g.neg(aqd[r][k]);
+            lin.b[3 + r][k] = minv[r][k];
+        }
+    }
+    let mut out = lin.to_array().to_vec();
+    out.extend(acc);
+    out.extend(c.out.leg_len);
+    out.extend([c.out.det_ja, det_m]);
+    let names = linearization_names();
+    let mut labels: Vec<&str> = names.iter().map(String::as_str).collect();
+    labels.extend(["zdd", "betadd", "gammadd", "L1", "L2", "L3", "detJA", "detM"]);
+    let mut k = Kernel {
+        name: "linearize".into(),
+        doc: "Linearization A = df/dx, B = df/du of the force-driven forward dynamics (MODEL.md section 13).".into(),
+        graph: g,
+        inputs: vec![
+            input("p", ps, &PARAM_NAMES),
+            input("q", qdd_free(&st, 0), &STATE_NAMES[..3]),
+            input("qd", qdd_free(&st, 3), &STATE_NAMES[3..6]),
+            input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
+        ],
+        outputs: vec![output("out", out, &labels)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
 /// All kernels, in emission order.
 pub fn all_kernels() -> Vec<Kernel> {
-    vec![inverse_kernel(), forward_kernel(), design_kernel()]
+    vec![inverse_kernel(), forward_kernel(), design_kernel(), jacobians_kernel(), linearize_kernel()]
 }

@@ -292,6 +292,231 @@ void rps3_kernel_forward(const double p[45], const double q[3], const double qd[
 #define RPS3_KERNEL_DESIGN_OUT_LEN 44
 void rps3_kernel_design(const double p[45], const double s[9], double out[44]);
 
+/* Inverse-dynamics Jacobians dF/dq, dF/dqd, M = dF/dqdd of one state (MODEL.md section 13).
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * s[9] (in):
+ *   s[0] = z
+ *   s[1] = beta
+ *   s[2] = gamma
+ *   s[3] = zd
+ *   s[4] = betad
+ *   s[5] = gammad
+ *   s[6] = zdd
+ *   s[7] = betadd
+ *   s[8] = gammadd
+ * out[31] (out):
+ *   out[0] = dF1_dz
+ *   out[1] = dF1_dbeta
+ *   out[2] = dF1_dgamma
+ *   out[3] = dF2_dz
+ *   out[4] = dF2_dbeta
+ *   out[5] = dF2_dgamma
+ *   out[6] = dF3_dz
+ *   out[7] = dF3_dbeta
+ *   out[8] = dF3_dgamma
+ *   out[9] = dF1_dzd
+ *   out[10] = dF1_dbetad
+ *   out[11] = dF1_dgammad
+ *   out[12] = dF2_dzd
+ *   out[13] = dF2_dbetad
+ *   out[14] = dF2_dgammad
+ *   out[15] = dF3_dzd
+ *   out[16] = dF3_dbetad
+ *   out[17] = dF3_dgammad
+ *   out[18] = M11
+ *   out[19] = M12
+ *   out[20] = M13
+ *   out[21] = M21
+ *   out[22] = M22
+ *   out[23] = M23
+ *   out[24] = M31
+ *   out[25] = M32
+ *   out[26] = M33
+ *   out[27] = L1
+ *   out[28] = L2
+ *   out[29] = L3
+ *   out[30] = detJA
+ */
+#define RPS3_KERNEL_JACOBIANS_P_LEN 45
+#define RPS3_KERNEL_JACOBIANS_S_LEN 9
+#define RPS3_KERNEL_JACOBIANS_OUT_LEN 31
+void rps3_kernel_jacobians(const double p[45], const double s[9], double out[31]);
+
+/* Linearization A = df/dx, B = df/du of the force-driven forward dynamics (MODEL.md section 13).
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * q[3] (in):
+ *   q[0] = z
+ *   q[1] = beta
+ *   q[2] = gamma
+ * qd[3] (in):
+ *   qd[0] = zd
+ *   qd[1] = betad
+ *   qd[2] = gammad
+ * force[3] (in):
+ *   force[0] = F1
+ *   force[1] = F2
+ *   force[2] = F3
+ * out[62] (out):
+ *   out[0] = A11
+ *   out[1] = A12
+ *   out[2] = A13
+ *   out[3] = A14
+ *   out[4] = A15
+ *   out[5] = A16
+ *   out[6] = A21
+ *   out[7] = A22
+ *   out[8] = A23
+ *   out[9] = A24
+ *   out[10] = A25
+ *   out[11] = A26
+ *   out[12] = A31
+ *   out[13] = A32
+ *   out[14] = A33
+ *   out[15] = A34
+ *   out[16] = A35
+ *   out[17] = A36
+ *   out[18] = A41
+ *   out[19] = A42
+ *   out[20] = A43
+ *   out[21] = A44
+ *   out[22] = A45
+ *   out[23] = A46
+ *   out[24] = A51
+ *   out[25] = A52
+ *   out[26] = A53
+ *   out[27] = A54
+ *   out[28] = A55
+ *   out[29] = A56
+ *   out[30] = A61
+ *   out[31] = A62
+ *   out[32] = A63
+ *   out[33] = A64
+ *   out[34] = A65
+ *   out[35] = A66
+ *   out[36] = B11
+ *   out[37] = B12
+ *   out[38] = B13
+ *   out[39] = B21
+ *   out[40] = B22
+ *   out[41] = B23
+ *   out[42] = B31
+ *   out[43] = B32
+ *   out[44] = B33
+ *   out[45] = B41
+ *   out[46] = B42
+ *   out[47] = B43
+ *   out[48] = B51
+ *   out[49] = B52
+ *   out[50] = B53
+ *   out[51] = B61
+ *   out[52] = B62
+ *   out[53] = B63
+ *   out[54] = zdd
+ *   out[55] = betadd
+ *   out[56] = gammadd
+ *   out[57] = L1
+ *   out[58] = L2
+ *   out[59] = L3
+ *   out[60] = detJA
+ *   out[61] = detM
+ */
+#define RPS3_KERNEL_LINEARIZE_P_LEN 45
+#define RPS3_KERNEL_LINEARIZE_Q_LEN 3
+#define RPS3_KERNEL_LINEARIZE_QD_LEN 3
+#define RPS3_KERNEL_LINEARIZE_FORCE_LEN 3
+#define RPS3_KERNEL_LINEARIZE_OUT_LEN 62
+void rps3_kernel_linearize(const double p[45], const double q[3], const double qd[3], const double force[3], double out[62]);
+
 /* The workspace check of MODEL.md section 14, to run on every evaluated state.
  * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
  *   limits[0] = limits.leg_length[1]

@@ -17,16 +17,17 @@
 
 use rps3_model::{
     check_finite, check_output, check_pose, DesignOutput, EvalError, ForwardKernelOutput, ForwardOutput,
-    HydraulicOutput, Hydraulics, InverseOutput, Params, Reactions, State, Workspace, N_FORWARD_OUT, N_HYDRAULIC_OUT,
-    N_INVERSE_OUT, N_PARAMS, N_REACTIONS, REACTION_NAMES, STATE_NAMES,
+    HydraulicOutput, Hydraulics, InverseJacobians, InverseOutput, Linearization, Params, Reactions, State, Workspace,
+    N_FORWARD_OUT, N_HYDRAULIC_OUT, N_INVERSE_OUT, N_JACOBIANS, N_LINEARIZATION, N_PARAMS, N_REACTIONS, REACTION_NAMES,
+    STATE_NAMES,
 };
 
 pub mod batch;
 
 #[cfg(not(feature = "libm"))]
-rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward, design]);
+rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward, design, jacobians, linearize]);
 #[cfg(feature = "libm")]
-rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward, design]);
+rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward, design, jacobians, linearize]);
 
 /// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
 pub use rps3_model::INVERSE_OUT_NAMES;
@@ -120,6 +121,41 @@ pub fn design_flat(p: &Flat, hydraulics: Option<&Hydraulics>, sa: &[f64; 9]) -> 
         reactions: Reactions::from_array(reactions.try_into().expect("27 reactions follow")),
         hydraulics,
     })
+}
+
+/// `dF/dq`, `dF/dqd` and `M = dF/dqdd` at a state (MODEL.md section 13), exact: the
+/// generator's symbolic derivatives of the same chain. Checked like [`inverse_dynamics`].
+pub fn inverse_jacobians(p: &Params, s: &State) -> Result<InverseJacobians, EvalError> {
+    let sa = s.to_array();
+    let mut out = [0.0; N_JACOBIANS + 4];
+    jacobians_kernel(&p.to_array(), &sa, &mut out);
+    if !all_finite(&sa) {
+        check_finite(&sa, &STATE_NAMES)?;
+    }
+    check_pose(p.workspace(), &s.q, out[N_JACOBIANS + 3], &[out[N_JACOBIANS], out[N_JACOBIANS + 1], out[N_JACOBIANS + 2]])?;
+    let j: &[f64; N_JACOBIANS] = out[..N_JACOBIANS].try_into().expect("the Jacobians come first");
+    check_output(j, &["dF"; N_JACOBIANS])?;
+    Ok(InverseJacobians::from_array(j))
+}
+
+/// `A = df/dx` (6x6) and `B = df/du` (6x3) of the force-driven forward dynamics
+/// `xdot = (qd, M^-1 (u - h))` at `x = (q, qd)`, `u = force` (MODEL.md section 13), exact.
+/// Checked like [`forward_dynamics`].
+pub fn linearize(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<Linearization, EvalError> {
+    let mut out = [0.0; N_LINEARIZATION + 8];
+    linearize_kernel(&p.to_array(), q, qd, force, &mut out);
+    check_finite(force, &FORCE_NAMES)?;
+    check_finite(q, &STATE_NAMES[..3])?;
+    check_finite(qd, &STATE_NAMES[3..6])?;
+    let n = N_LINEARIZATION;
+    check_pose(p.workspace(), q, out[n + 6], &[out[n + 3], out[n + 4], out[n + 5]])?;
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if !(out[n + 7].abs() > 0.0) {
+        return Err(EvalError::SingularMass { det_m: out[n + 7] });
+    }
+    let lin: &[f64; N_LINEARIZATION] = out[..n].try_into().expect("A and B come first");
+    check_output(lin, &["A, B"; N_LINEARIZATION])?;
+    Ok(Linearization::from_array(lin))
 }
 
 /// The forward kernel's output, unpacked.

@@ -346,3 +346,33 @@ fn design_outputs_agree_with_reference() {
     }
     println!("design outputs: largest reaction difference {worst:e} of the largest reaction");
 }
+
+/// The generator's exact Jacobians and A, B against the reference's dual numbers (the
+/// forward dynamics differentiated as a whole) on 2,000 random states of 20 parameter sets,
+/// 1e-9 relative to each matrix's largest entry.
+#[test]
+fn jacobians_and_linearization_agree_with_reference() {
+    let mut r = Rng::new(41);
+    let mut params = vec![Params::paper()];
+    for _ in 0..19 {
+        params.push(random_params(&mut r));
+    }
+    let close = |got: &[f64], want: &[f64], what: &str| {
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 0..got.len() {
+            assert!((got[k] - want[k]).abs() <= 1e-9 * scale, "{what}[{k}]: {} vs {}", got[k], want[k]);
+        }
+    };
+    for case in 0..2_000 {
+        let p = &params[case % params.len()];
+        let s = random_state(&mut r, p);
+        let (g, w) = (rps3_generated::inverse_jacobians(p, &s).unwrap(), rps3_reference::inverse_jacobians(p, &s).unwrap());
+        close(g.df_dq.as_flattened(), w.df_dq.as_flattened(), &format!("case {case}: dF/dq"));
+        close(g.df_dqd.as_flattened(), w.df_dqd.as_flattened(), &format!("case {case}: dF/dqd"));
+        close(g.mass_matrix.as_flattened(), w.mass_matrix.as_flattened(), &format!("case {case}: M"));
+        let force = rps3_reference::inverse_dynamics(p, &s).unwrap().force;
+        let (g, w) = (rps3_generated::linearize(p, &s.q, &s.qd, &force).unwrap(), rps3_reference::linearize(p, &s.q, &s.qd, &force).unwrap());
+        close(&g.to_array()[..36], &w.to_array()[..36], &format!("case {case}: A"));
+        close(&g.to_array()[36..], &w.to_array()[36..], &format!("case {case}: B"));
+    }
+}

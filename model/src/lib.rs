@@ -17,6 +17,7 @@
 mod design;
 mod layout;
 mod limits;
+mod linear;
 #[cfg(feature = "files")]
 mod load;
 mod output;
@@ -32,6 +33,9 @@ pub use design::{
     N_REACTIONS, REACTION_NAMES,
 };
 pub use layout::{param_index, N_PARAMS, PARAM_NAMES};
+pub use linear::{
+    jacobian_names, linearization_names, InverseJacobians, Linearization, N_JACOBIANS, N_LINEARIZATION,
+};
 pub use limits::{
     home_pose, Bound, Limit, LimitSpec, Limits, PoseKinematics, Workspace, WorkspaceError, DEFAULT_DET_JA_RATIO,
     DEFAULT_HOME, DEFAULT_LEG_LENGTH_FACTORS, LIMIT_NAMES, N_LIMITS,

@@ -17,9 +17,11 @@
 
 pub mod chain;
 pub mod dual;
+pub mod linear;
 pub mod reactions;
 
 pub use chain::{Chain, Loads};
+pub use linear::{inverse_jacobians, linearize};
 pub use reactions::joint_reactions;
 
 use nalgebra::{Matrix3, Vector3};

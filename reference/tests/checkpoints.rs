@@ -108,3 +108,28 @@ fn joint_reaction_checkpoints() {
     }
     assert!(c.reactions.len() >= 5);
 }
+
+/// MODEL.md section 13: at the paper state t = 0 with u = F(t = 0), the eigenvalues of A are
+/// +-1.99811470, +-2.17242414 and +-0.2521127i (1/s): the robot is open-loop unstable.
+#[test]
+fn linearization_eigenvalues_at_the_paper_checkpoint() {
+    let p = Params::paper();
+    let s = rps3_model::paper_state(0.0);
+    let f = inverse_dynamics(&p, &s).unwrap().force;
+    let lin = rps3_reference::linearize(&p, &s.q, &s.qd, &f).unwrap();
+    let a = nalgebra::Matrix6::from_fn(|r, c| lin.a[r][c]);
+    let mut ev: Vec<(f64, f64)> = a.complex_eigenvalues().iter().map(|z| (z.re, z.im)).collect();
+    ev.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
+    let want = [(-2.17242414, 0.0), (-1.99811470, 0.0), (0.0, -0.2521127), (0.0, 0.2521127), (1.99811470, 0.0), (2.17242414, 0.0)];
+    for (g, w) in ev.iter().zip(want) {
+        assert!((g.0 - w.0).abs() < 2e-8 && (g.1 - w.1).abs() < 2e-8, "eigenvalues {ev:?}");
+    }
+    // B = [0; M^-1]: M B_lower = I.
+    let (m, _) = mass_and_bias(&p, &s.q, &s.qd).unwrap();
+    for i in 0..3 {
+        for j in 0..3 {
+            let mb: f64 = (0..3).map(|k| m[i][k] * lin.b[3 + k][j]).sum();
+            assert!((mb - if i == j { 1.0 } else { 0.0 }).abs() < 1e-12, "M B[{i}][{j}] = {mb}");
+        }
+    }
+}
