@@ -2,6 +2,7 @@
 
 pub mod emit;
 pub mod input;
+pub mod linearize;
 pub mod motion;
 pub mod plot;
 pub mod report;

@@ -21,6 +21,9 @@ enum Command {
     /// Write a design report (one self-contained HTML page): peak loads, margins, plots and a
     /// workspace map.
     Report(rpsgen::report::ReportArgs),
+    /// The exact linearization (A, B, Jacobians, eigenvalues) at a state, or the eigenvalues
+    /// along a motion (MODEL.md section 13).
+    Linearize(rpsgen::linearize::LinearizeArgs),
 }
 
 /// The command as typed, for the report's footer (arguments with spaces quoted).
@@ -37,6 +40,7 @@ fn main() -> ExitCode {
         Command::Solve(args) => rpsgen::solve::run(args),
         Command::Emit(args) => rpsgen::emit::run(args),
         Command::Report(args) => rpsgen::report::run(args, &command_line()),
+        Command::Linearize(args) => rpsgen::linearize::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
