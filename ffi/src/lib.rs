@@ -1,6 +1,6 @@
 //! librps3: the 3-RPS inverse and forward dynamics behind a C ABI, for PLC runtimes and
 //! legacy C code. The declarations are in `include/rps3.h`, generated from this crate by
-//! cbindgen (`cargo run -p rps3-ffi --example write_header`).
+//! cbindgen (`cargo xtask codegen`).
 //!
 //! Contract of every exported function: it runs behind a panic boundary (a panic becomes
 //! `RPS3_ERR_INTERNAL`), checks every pointer before doing any work, returns a status code,

@@ -4,7 +4,7 @@
 
 use std::ffi::CString;
 
-use rps3_model::{InverseOutput, Params, State};
+use rps3_model::{InverseOutput, Params, State, INVERSE_OUT_NAMES, N_INVERSE_OUT, STATE_NAMES};
 
 use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
@@ -516,24 +516,17 @@ impl Instance {
     }
 }
 
-/// The output slots of an evaluated state; a refusal if any is not finite.
+/// The output slots of an evaluated state (see [`output_slot`]); a refusal if any is not
+/// finite.
 fn slots(s: &State, out: &InverseOutput, t: f64) -> Result<[f64; N_OUTPUT_SLOTS], String> {
     let mut slots = [0.0; N_OUTPUT_SLOTS];
-    let st = s.to_array();
-    for which in ALL_OUTPUTS {
-        slots[output_slot(which)] = match which {
-            Output::Force(i) => out.force[i],
-            Output::LegLen(i) => out.leg_len[i],
-            Output::LegRate(i) => out.leg_rate[i],
-            Output::X => out.x,
-            Output::Y => out.y,
-            Output::DetJa => out.det_ja,
-            Output::State(i) => st[i],
-        };
-    }
+    slots[..N_INVERSE_OUT].copy_from_slice(&out.to_array());
+    slots[N_INVERSE_OUT..].copy_from_slice(&s.to_array());
     match slots.iter().position(|v| !v.is_finite()) {
         Some(bad) => Err(format!(
-            "at t = {t} s output slot {bad} is not finite; the state is out of range"
+            "at t = {t} s {} = {} is not finite; the state is out of range",
+            INVERSE_OUT_NAMES.iter().chain(&STATE_NAMES).nth(bad).expect("one name per slot"),
+            slots[bad]
         )),
         None => Ok(slots),
     }
@@ -555,40 +548,14 @@ fn home_outputs(p: &Params) -> [f64; N_OUTPUT_SLOTS] {
         .unwrap_or([0.0; N_OUTPUT_SLOTS])
 }
 
-/// Every output kind, each with its own slot in [`Instance::outputs`].
-const ALL_OUTPUTS: [Output; 21] = [
-    Output::Force(0),
-    Output::Force(1),
-    Output::Force(2),
-    Output::LegLen(0),
-    Output::LegLen(1),
-    Output::LegLen(2),
-    Output::LegRate(0),
-    Output::LegRate(1),
-    Output::LegRate(2),
-    Output::X,
-    Output::Y,
-    Output::DetJa,
-    Output::State(0),
-    Output::State(1),
-    Output::State(2),
-    Output::State(3),
-    Output::State(4),
-    Output::State(5),
-    Output::State(6),
-    Output::State(7),
-    Output::State(8),
-];
-pub const N_OUTPUT_SLOTS: usize = ALL_OUTPUTS.len();
+/// The slots of [`Instance::outputs`]: the evaluated `InverseOutput::to_array` (the registry
+/// outputs' values, by their `index`), then the state `State::to_array` (q, qd, qdd).
+pub const N_OUTPUT_SLOTS: usize = N_INVERSE_OUT + N_STATE;
+const N_STATE: usize = STATE_NAMES.len();
 
 fn output_slot(o: Output) -> usize {
     match o {
-        Output::Force(i) => i,
-        Output::LegLen(i) => 3 + i,
-        Output::LegRate(i) => 6 + i,
-        Output::X => 9,
-        Output::Y => 10,
-        Output::DetJa => 11,
-        Output::State(i) => 12 + i,
+        Output::Registry(def) => def.index,
+        Output::State(i) => N_INVERSE_OUT + i,
     }
 }

@@ -6,7 +6,8 @@
 //! order of `ModelVariables` in the XML (whose 1-based indices `ModelStructure` uses).
 
 use rps3_model::{
-    PaperTrajectory, Params, LIMIT_NAMES, N_LIMITS, N_PARAMS, PARAM_NAMES, STATE_NAMES,
+    outputs_of, DependsOn, Group, InverseOutput, OutputDef, PaperTrajectory, Params, LIMIT_NAMES,
+    N_LIMITS, N_PARAMS, PARAM_NAMES, STATE_NAMES,
 };
 
 use crate::FmuKind;
@@ -54,14 +55,42 @@ pub enum Role {
 /// What an output shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Output {
-    Force(usize),
-    LegLen(usize),
-    LegRate(usize),
-    X,
-    Y,
-    DetJa,
+    /// A row of the output registry (`rps3_model::OUTPUTS`): name, unit, description and
+    /// dependencies are the row's, the value is the row's entry of `InverseOutput::to_array`.
+    Registry(&'static OutputDef),
     /// Forward FMU: index into `State::to_array` (q, qd, qdd).
     State(usize),
+}
+
+impl Output {
+    /// The highest time derivative of the motion this output depends on.
+    pub fn depends_on(self) -> DependsOn {
+        match self {
+            Output::Registry(o) => o.depends_on,
+            Output::State(i) => [DependsOn::Position, DependsOn::Velocity, DependsOn::Acceleration][i / 3],
+        }
+    }
+}
+
+/// The position of every value of `InverseOutput` in its `to_array` (the registry's `index`).
+fn positions() -> InverseOutput<usize> {
+    InverseOutput::from_array(&std::array::from_fn(|i| i))
+}
+
+/// The registry rows the FMUs show, in registry order: the motion group without the values it
+/// gained after the FMUs' interface was fixed (the leg accelerations and the platform
+/// velocities). The variables of an FMU keep their value references and their order, so a
+/// registry row becomes an FMU variable only by a decision here, and then after the others
+/// (the registry outputs are the last variables of both FMUs).
+pub fn fmu_outputs() -> impl Iterator<Item = &'static OutputDef> {
+    let p = positions();
+    outputs_of(&[Group::Motion])
+        .filter(move |o| !(p.leg_acc.contains(&o.index) || o.index == p.xd || o.index == p.yd))
+}
+
+/// The actuator force `F1..F3` a registry row is, if it is one (an input of the forward FMU).
+fn force_of(o: &OutputDef) -> Option<usize> {
+    positions().force.iter().position(|&i| i == o.index)
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -239,51 +268,18 @@ pub fn limit_value_admissible(i: usize, x: f64) -> bool {
     }
 }
 
-fn leg_outputs(v: &mut Vec<Variable>) {
-    for i in 0..3 {
-        v.push(real(
-            format!("L{}", i + 1),
-            Causality::Output,
-            "m",
-            format!("length of leg {}, joint centre to joint centre", i + 1),
-            None,
-            Role::Out(Output::LegLen(i)),
-        ));
+/// A registry row as a variable of `causality`.
+fn registry_var(o: &'static OutputDef, causality: Causality, start: Option<f64>, role: Role) -> Variable {
+    real(o.name, causality, o.unit, o.description.into(), start, role)
+}
+
+/// The registry outputs of `kind` (the forward FMU's forces are its inputs, not outputs).
+fn registry_outputs(kind: FmuKind, v: &mut Vec<Variable>) {
+    for o in fmu_outputs() {
+        if kind == FmuKind::Inverse || force_of(o).is_none() {
+            v.push(registry_var(o, Causality::Output, None, Role::Out(Output::Registry(o))));
+        }
     }
-    for i in 0..3 {
-        v.push(real(
-            format!("Ld{}", i + 1),
-            Causality::Output,
-            "m/s",
-            format!("rate of change of the length of leg {}", i + 1),
-            None,
-            Role::Out(Output::LegRate(i)),
-        ));
-    }
-    v.push(real(
-        "x",
-        Causality::Output,
-        "m",
-        "platform position x (follows from z, beta, gamma)".into(),
-        None,
-        Role::Out(Output::X),
-    ));
-    v.push(real(
-        "y",
-        Causality::Output,
-        "m",
-        "platform position y (follows from z, beta, gamma)".into(),
-        None,
-        Role::Out(Output::Y),
-    ));
-    v.push(real(
-        "detJA",
-        Causality::Output,
-        "m2",
-        "det JA; a state with det JA / det JA(home) < limits.det_ja_ratio is refused".into(),
-        None,
-        Role::Out(Output::DetJa),
-    ));
 }
 
 /// The default start state of the forward FMU (and the default motion of the inverse FMU's
@@ -358,20 +354,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                     Role::Motion(i),
                 ));
             }
-            for i in 0..3 {
-                v.push(real(
-                    format!("F{}", i + 1),
-                    Causality::Output,
-                    "N",
-                    format!(
-                        "actuator force of leg {} along the leg, positive extends it",
-                        i + 1
-                    ),
-                    None,
-                    Role::Out(Output::Force(i)),
-                ));
-            }
-            leg_outputs(&mut v);
+            registry_outputs(kind, &mut v);
         }
         FmuKind::Forward => {
             let start = default_start_state(params);
@@ -387,18 +370,10 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             }
             v.push(real("integrator_step", Causality::Parameter, "s", "largest RK4 step inside fmi2DoStep (the last one is shortened to land on the communication point)".into(), Some(DEFAULT_INTEGRATOR_STEP), Role::IntegratorStep));
             let hold = crate::model::holding_forces(params, &start);
-            for (i, f) in hold.into_iter().enumerate() {
-                v.push(real(
-                    format!("F{}", i + 1),
-                    Causality::Input,
-                    "N",
-                    format!(
-                        "actuator force of leg {} along the leg, positive extends it",
-                        i + 1
-                    ),
-                    Some(f),
-                    Role::Force(i),
-                ));
+            for o in fmu_outputs() {
+                if let Some(i) = force_of(o) {
+                    v.push(registry_var(o, Causality::Input, Some(hold[i]), Role::Force(i)));
+                }
             }
             for i in 0..9 {
                 v.push(real(
@@ -410,36 +385,98 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                     Role::Out(Output::State(i)),
                 ));
             }
-            leg_outputs(&mut v);
+            registry_outputs(kind, &mut v);
         }
     }
     v
 }
 
-/// Value references of the inputs an output depends on directly (its `dependencies`).
+/// Value references of the inputs an output depends on directly (its `dependencies`), from
+/// the registry's `depends_on` (the forward FMU's state outputs: q, qd, qdd).
+///
+/// Inverse FMU: the motion inputs up to that derivative (position: q; velocity: q, qd;
+/// acceleration: q, qd, qdd). Forward FMU: the motion is its state, so only what depends on
+/// the acceleration, `qdd = M^-1 (F - h)`, depends on an input: the forces.
 pub fn output_dependencies(kind: FmuKind, table: &[Variable], out: Output) -> Vec<usize> {
-    let inputs = |pred: &dyn Fn(Role) -> bool| -> Vec<usize> {
-        table
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| pred(v.role))
-            .map(|(i, _)| i)
-            .collect()
+    let order = match out.depends_on() {
+        DependsOn::Position => 1,
+        DependsOn::Velocity => 2,
+        DependsOn::Acceleration => 3,
     };
-    match kind {
-        FmuKind::Inverse => {
-            // Positions depend on q only, rates on q and qd, forces on everything.
-            let order = match out {
-                Output::LegLen(_) | Output::X | Output::Y | Output::DetJa => 1,
-                Output::LegRate(_) => 2,
-                Output::Force(_) | Output::State(_) => 3,
-            };
-            inputs(&|r| matches!(r, Role::Motion(i) if i < 3 * order))
+    let input = |role: Role| match kind {
+        FmuKind::Inverse => matches!(role, Role::Motion(i) if i < 3 * order),
+        FmuKind::Forward => order == 3 && matches!(role, Role::Force(_)),
+    };
+    table
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| input(v.role))
+        .map(|(i, _)| i)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(kind: FmuKind, pred: impl Fn(&Variable) -> bool) -> Vec<String> {
+        table(kind, &Params::paper()).into_iter().filter(|v| pred(v)).map(|v| v.name).collect()
+    }
+
+    /// The FMUs' interface is fixed: a registry row added to the motion group must not
+    /// become a variable (or move the value references) without a decision in `fmu_outputs`.
+    #[test]
+    fn the_interface_is_unchanged() {
+        let outputs = |kind| names(kind, |v| v.causality == Causality::Output);
+        let registry = ["L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"];
+        let forces = ["F1", "F2", "F3"];
+        assert_eq!(outputs(FmuKind::Inverse), [&forces[..], &registry].concat());
+        assert_eq!(outputs(FmuKind::Forward), [&STATE_NAMES[..], &registry].concat());
+        assert_eq!(names(FmuKind::Forward, |v| v.causality == Causality::Input), forces);
+        assert_eq!(names(FmuKind::Inverse, |v| v.causality == Causality::Input), STATE_NAMES);
+        // The registry outputs are the last variables of both FMUs (new ones go after them).
+        for kind in FmuKind::ALL {
+            let t = table(kind, &Params::paper());
+            assert!(matches!(t.last().unwrap().role, Role::Out(Output::Registry(_))), "{kind:?}");
         }
-        FmuKind::Forward => match out {
-            // qdd = M^-1 (F - h) feeds the forces through; everything else is the state.
-            Output::State(i) if i >= 6 => inputs(&|r| matches!(r, Role::Force(_))),
-            _ => Vec::new(),
-        },
+    }
+
+    /// Name, unit and description of every registry variable are its registry row's.
+    #[test]
+    fn registry_variables_are_the_registry_rows() {
+        let mut seen = 0;
+        for kind in FmuKind::ALL {
+            for v in table(kind, &Params::paper()) {
+                let row = rps3_model::output(&v.name);
+                let Some(o) = row else { continue };
+                seen += 1;
+                assert_eq!((v.unit, v.description.as_str()), (Some(o.unit), o.description), "{}", v.name);
+                match v.role {
+                    Role::Out(Output::Registry(def)) => assert_eq!(def, o),
+                    Role::Force(i) => assert_eq!(force_of(o), Some(i)),
+                    r => panic!("{} has role {r:?}", v.name),
+                }
+            }
+        }
+        assert_eq!(seen, 12 + 12);
+    }
+
+    /// Dependencies follow the registry's `depends_on`: positions on q, rates on q and qd,
+    /// forces on the whole motion (inverse); in the forward FMU only qdd on the forces.
+    #[test]
+    fn dependencies_follow_depends_on() {
+        let deps = |kind, name: &str| {
+            let t = table(kind, &Params::paper());
+            let v = t.iter().find(|v| v.name == name).unwrap();
+            let Role::Out(out) = v.role else { panic!("{name} is not an output") };
+            output_dependencies(kind, &t, out).into_iter().map(|i| t[i].name.clone()).collect::<Vec<_>>()
+        };
+        assert_eq!(deps(FmuKind::Inverse, "L2"), STATE_NAMES[..3]);
+        assert_eq!(deps(FmuKind::Inverse, "Ld3"), STATE_NAMES[..6]);
+        assert_eq!(deps(FmuKind::Inverse, "F1"), STATE_NAMES);
+        assert_eq!(deps(FmuKind::Inverse, "detJA"), STATE_NAMES[..3]);
+        assert!(deps(FmuKind::Forward, "Ld1").is_empty());
+        assert!(deps(FmuKind::Forward, "betad").is_empty());
+        assert_eq!(deps(FmuKind::Forward, "gammadd"), ["F1", "F2", "F3"]);
     }
 }

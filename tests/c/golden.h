@@ -5,7 +5,10 @@
 
 #include <stddef.h>
 
-#define GOLDEN_MAX_COLS 64
+#include "outputs.h"
+
+/* The widest golden file: the index, the state and every output. */
+#define GOLDEN_MAX_COLS (1 + RPS3_STATE_N + RPS3_OUT_N)
 
 /* A numeric CSV table: one header line, then n_rows rows of n_cols numbers. */
 typedef struct golden_table {

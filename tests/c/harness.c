@@ -13,6 +13,7 @@
 
 #include "rps3.h"
 #include "golden.h"
+#include "outputs.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -28,12 +29,6 @@
  * conditioning (F - h is a small difference of large forces) costs some digits. */
 #define ROUND_TRIP_RTOL 1e-9
 
-static const char *const OUT_NAMES[17] = {"F1",   "F2",   "F3",  "L1",  "L2",   "L3",
-                                          "Ld1",  "Ld2",  "Ld3", "x",   "y",    "detJA",
-                                          "Ldd1", "Ldd2", "Ldd3", "xd", "yd"};
-static const char *const STATE_NAMES[9] = {"z",  "beta",  "gamma",  "zd",     "betad",
-                                           "gammad", "zdd", "betadd", "gammadd"};
-
 static char root[4096];
 static char scratch[4096];
 
@@ -41,25 +36,12 @@ static void join(char *buf, size_t n, const char *dir, const char *rel) {
     snprintf(buf, n, "%s/%s", dir, rel);
 }
 
-/* rps3_output in the column order of the golden files. */
-static void out_values(const rps3_output *o, double v[17]) {
-    v[0] = o->force[0];
-    v[1] = o->force[1];
-    v[2] = o->force[2];
-    v[3] = o->leg_len[0];
-    v[4] = o->leg_len[1];
-    v[5] = o->leg_len[2];
-    v[6] = o->leg_rate[0];
-    v[7] = o->leg_rate[1];
-    v[8] = o->leg_rate[2];
-    v[9] = o->x;
-    v[10] = o->y;
-    v[11] = o->det_ja;
-    v[12] = o->leg_acc[0];
-    v[13] = o->leg_acc[1];
-    v[14] = o->leg_acc[2];
-    v[15] = o->xd;
-    v[16] = o->yd;
+/* rps3_output is the inverse kernel's RPS3_OUT_N doubles in its order (outputs.h; the
+ * golden comparison would catch a field out of place). */
+typedef char rps3_output_layout[sizeof(rps3_output) == RPS3_OUT_N * sizeof(double) ? 1 : -1];
+
+static void out_values(const rps3_output *o, double v[RPS3_OUT_N]) {
+    memcpy(v, o, sizeof *o);
 }
 
 /* The paper trajectory of MODEL.md section 8 at time t, as 9 state values. */
@@ -81,8 +63,8 @@ typedef struct case_set {
     rps3_params params;
     size_t n;
     double *states;      /* n x 9 */
-    double *want;        /* n x 17, golden outputs */
-    double scale[17];    /* column scales of the golden outputs */
+    double *want;        /* n x RPS3_OUT_N, golden outputs (kernel order; 0 where no column) */
+    double scale[RPS3_OUT_N]; /* column scales of the golden outputs */
     rps3_output *serial; /* the library's outputs, computed serially */
     double *qdd_serial;  /* n x 3, forward(q, qd, F_golden) */
 } case_set;
@@ -91,16 +73,22 @@ static int load_cases(case_set *cs, const char *label, const char *file, int pap
     char path[8192];
     golden_table t;
     size_t r;
-    int c, cols[17], state_cols[9], tcol = -1;
+    int c, cols[RPS3_OUT_N], state_cols[RPS3_STATE_N], tcol = -1;
     char rel[256];
     snprintf(rel, sizeof rel, "tests/golden/%s", file);
     join(path, sizeof path, root, rel);
     if (golden_load(path, &t) != 0) {
         return -1;
     }
-    for (c = 0; c < 17; c++) {
-        cols[c] = golden_col(&t, OUT_NAMES[c]);
-        if (cols[c] < 0) {
+    for (c = 0; c < RPS3_OUT_N; c++) {
+        cols[c] = rps3_out_golden[c] ? golden_col(&t, rps3_out_names[c]) : -1;
+        if (rps3_out_golden[c] && cols[c] < 0) {
+            return -1;
+        }
+    }
+    for (c = 0; c < 3; c++) {
+        if (cols[RPS3_OUT_F1 + c] < 0) {
+            fprintf(stderr, "%s: the forward round trip needs the golden forces\n", file);
             return -1;
         }
     }
@@ -111,7 +99,7 @@ static int load_cases(case_set *cs, const char *label, const char *file, int pap
         }
     } else {
         for (c = 0; c < 9; c++) {
-            state_cols[c] = golden_col(&t, STATE_NAMES[c]);
+            state_cols[c] = golden_col(&t, rps3_state_names[c]);
             if (state_cols[c] < 0) {
                 return -1;
             }
@@ -120,7 +108,7 @@ static int load_cases(case_set *cs, const char *label, const char *file, int pap
     cs->label = label;
     cs->n = t.n_rows;
     cs->states = (double *)malloc(t.n_rows * 9 * sizeof(double));
-    cs->want = (double *)malloc(t.n_rows * 17 * sizeof(double));
+    cs->want = (double *)malloc(t.n_rows * RPS3_OUT_N * sizeof(double));
     cs->serial = (rps3_output *)malloc(t.n_rows * sizeof(rps3_output));
     cs->qdd_serial = (double *)malloc(t.n_rows * 3 * sizeof(double));
     if (!cs->states || !cs->want || !cs->serial || !cs->qdd_serial) {
@@ -135,12 +123,12 @@ static int load_cases(case_set *cs, const char *label, const char *file, int pap
                 cs->states[9 * r + (size_t)c] = golden_at(&t, r, state_cols[c]);
             }
         }
-        for (c = 0; c < 17; c++) {
-            cs->want[17 * r + (size_t)c] = golden_at(&t, r, cols[c]);
+        for (c = 0; c < RPS3_OUT_N; c++) {
+            cs->want[RPS3_OUT_N * r + (size_t)c] = cols[c] < 0 ? 0.0 : golden_at(&t, r, cols[c]);
         }
     }
-    for (c = 0; c < 17; c++) {
-        cs->scale[c] = golden_scale(&t, cols[c]);
+    for (c = 0; c < RPS3_OUT_N; c++) {
+        cs->scale[c] = cols[c] < 0 ? 0.0 : golden_scale(&t, cols[c]);
     }
     golden_free(&t);
     return 0;
@@ -174,25 +162,29 @@ static void check_golden(case_set *cs) {
     }
     for (r = 0; r < cs->n; r++) {
         const double *s = cs->states + 9 * r;
-        const double *want = cs->want + 17 * r;
-        double got[17], force[3], qdd[3];
+        const double *want = cs->want + RPS3_OUT_N * r;
+        double got[RPS3_OUT_N], force[3], qdd[3];
         rps3_output *o = &cs->serial[r];
         status = rps3_inverse_dynamics_full(&cs->params, s, s + 3, s + 6, o);
         check(status == RPS3_OK, "%s row %lu: full status %d (%s)", cs->label, (unsigned long)r,
               status, rps3_status_string(status));
         out_values(o, got);
-        for (c = 0; c < 17; c++) {
-            double e = rel_err(got[c], want[c], cs->scale[c]);
+        for (c = 0; c < RPS3_OUT_N; c++) {
+            double e;
+            if (!rps3_out_golden[c]) {
+                continue;
+            }
+            e = rel_err(got[c], want[c], cs->scale[c]);
             max_err = e > max_err ? e : max_err;
             check(golden_close(got[c], want[c], GOLDEN_RTOL, cs->scale[c]),
                   "%s row %lu: %s = %.17g, golden %.17g", cs->label, (unsigned long)r,
-                  OUT_NAMES[c], got[c], want[c]);
+                  rps3_out_names[c], got[c], want[c]);
         }
         status = rps3_inverse_dynamics(&cs->params, s, s + 3, s + 6, force);
         check(status == RPS3_OK && memcmp(force, o->force, sizeof force) == 0,
               "%s row %lu: rps3_inverse_dynamics differs from _full", cs->label, (unsigned long)r);
         /* Forward dynamics with the golden forces recovers the state's qdd. */
-        status = rps3_forward_dynamics(&cs->params, s, s + 3, want, qdd);
+        status = rps3_forward_dynamics(&cs->params, s, s + 3, want + RPS3_OUT_F1, qdd);
         check(status == RPS3_OK, "%s row %lu: forward status %d", cs->label, (unsigned long)r,
               status);
         for (c = 0; c < 3; c++) {
@@ -200,7 +192,7 @@ static void check_golden(case_set *cs) {
             max_rt = e > max_rt ? e : max_rt;
             check(golden_close(qdd[c], s[6 + c], ROUND_TRIP_RTOL, qdd_scale),
                   "%s row %lu: forward %s = %.17g, state %.17g", cs->label, (unsigned long)r,
-                  STATE_NAMES[6 + c], qdd[c], s[6 + c]);
+                  rps3_state_names[6 + c], qdd[c], s[6 + c]);
             cs->qdd_serial[3 * r + (size_t)c] = qdd[c];
         }
     }
@@ -239,7 +231,8 @@ static void *thread_main(void *arg) {
             rps3_output o;
             double qdd[3];
             if (rps3_inverse_dynamics_full(&job->cs->params, s, s + 3, s + 6, &o) != RPS3_OK ||
-                rps3_forward_dynamics(&job->cs->params, s, s + 3, job->cs->want + 17 * r, qdd) !=
+                rps3_forward_dynamics(&job->cs->params, s, s + 3,
+                                      job->cs->want + RPS3_OUT_N * r + RPS3_OUT_F1, qdd) !=
                     RPS3_OK) {
                 job->errors++;
                 continue;
@@ -559,15 +552,15 @@ static void check_eval_errors(const rps3_params *paper) {
             fill(f, 3);
             status = rps3_inverse_dynamics(paper, st, st + 3, st + 6, f);
             check(status == RPS3_ERR_NON_FINITE_INPUT && untouched(f, 3),
-                  "inverse: %s = %g gives %d", STATE_NAMES[k], st[k], status);
+                  "inverse: %s = %g gives %d", rps3_state_names[k], st[k], status);
             status = rps3_inverse_dynamics_full(paper, st, st + 3, st + 6, &o);
-            check(status == RPS3_ERR_NON_FINITE_INPUT, "full: %s = %g gives %d", STATE_NAMES[k],
+            check(status == RPS3_ERR_NON_FINITE_INPUT, "full: %s = %g gives %d", rps3_state_names[k],
                   st[k], status);
             if (k < 6) {
                 double force[3] = {8000.0, 4000.0, 4000.0};
                 status = rps3_forward_dynamics(paper, st, st + 3, force, out_qdd);
                 check(status == RPS3_ERR_NON_FINITE_INPUT, "forward: %s = %g gives %d",
-                      STATE_NAMES[k], st[k], status);
+                      rps3_state_names[k], st[k], status);
             } else {
                 double force[3] = {8000.0, 4000.0, 4000.0};
                 force[k - 6] = nonfinite[j];

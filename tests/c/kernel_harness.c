@@ -9,6 +9,7 @@
  */
 #include "rps3_kernels.h"
 #include "golden.h"
+#include "outputs.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -19,12 +20,6 @@
 #define ROUND_TRIP_RTOL 1e-9
 #define DET_JA_MIN 1e-6
 
-/* The kernel's out[17] order (rps3_kernels.h) and the golden column of each entry. */
-static const char *const KERNEL_OUT[17] = {"F1",   "F2",   "F3",   "L1", "L2", "L3",
-                                           "Ld1",  "Ld2",  "Ld3",  "Ldd1", "Ldd2", "Ldd3",
-                                           "x",    "y",    "xd",   "yd", "detJA"};
-static const char *const STATE_NAMES[9] = {"z",  "beta",  "gamma",  "zd",     "betad",
-                                           "gammad", "zdd", "betadd", "gammadd"};
 
 static char root[4096];
 
@@ -41,7 +36,7 @@ static double rel_err(double got, double want, double scale) {
 }
 
 /* The paper trajectory of MODEL.md section 8 at time t. */
-static void paper_state(double t, double s[9]) {
+static void paper_state(double t, double s[RPS3_STATE_N]) {
     s[0] = 0.516;
     s[1] = 0.03 * sin(t);
     s[2] = 0.03 * cos(t);
@@ -55,77 +50,95 @@ static void paper_state(double t, double s[9]) {
 
 static void check_set(const char *label, const char *file, const double p[45], int paper_time) {
     golden_table t;
-    int cols[17], scols[9], c, tcol = -1;
-    double scales[17];
+    int cols[RPS3_OUT_N], scols[RPS3_STATE_N], c, tcol = -1;
+    double scales[RPS3_OUT_N];
     size_t r;
     double max_err = 0.0, max_rt = 0.0, qdd_scale = 0.0;
     if (load(file, &t) != 0) {
         check(0, "%s: cannot read %s", label, file);
         return;
     }
-    for (c = 0; c < 17; c++) {
-        cols[c] = golden_col(&t, KERNEL_OUT[c]);
+    for (c = 0; c < RPS3_OUT_N; c++) {
+        cols[c] = -1;
+        if (!rps3_out_golden[c]) {
+            continue;
+        }
+        cols[c] = golden_col(&t, rps3_out_names[c]);
         if (cols[c] < 0) {
-            check(0, "%s: no column %s", label, KERNEL_OUT[c]);
+            check(0, "%s: no column %s", label, rps3_out_names[c]);
             golden_free(&t);
             return;
         }
         scales[c] = golden_scale(&t, cols[c]);
     }
+    for (c = 0; c < 3; c++) {
+        if (cols[RPS3_OUT_F1 + c] < 0) {
+            check(0, "%s: the forward round trip needs the golden forces", label);
+            golden_free(&t);
+            return;
+        }
+    }
     if (paper_time) {
         tcol = golden_col(&t, "t");
     } else {
-        for (c = 0; c < 9; c++) {
-            scols[c] = golden_col(&t, STATE_NAMES[c]);
+        for (c = 0; c < RPS3_STATE_N; c++) {
+            scols[c] = golden_col(&t, rps3_state_names[c]);
         }
     }
     check(t.n_rows > 0, "%s: rows", label);
     for (r = 0; r < t.n_rows; r++) {
-        double s[9];
+        double s[RPS3_STATE_N];
         if (paper_time) {
             paper_state(golden_at(&t, r, tcol), s);
         } else {
-            for (c = 0; c < 9; c++) {
+            for (c = 0; c < RPS3_STATE_N; c++) {
                 s[c] = golden_at(&t, r, scols[c]);
             }
         }
-        for (c = 6; c < 9; c++) {
+        for (c = RPS3_STATE_ZDD; c < RPS3_STATE_N; c++) {
             qdd_scale = fabs(s[c]) > qdd_scale ? fabs(s[c]) : qdd_scale;
         }
     }
     for (r = 0; r < t.n_rows; r++) {
-        double s[9], out[17], force[3], fwd[20];
+        double s[RPS3_STATE_N], out[RPS3_OUT_N], force[3], fwd[RPS3_FWD_N];
         if (paper_time) {
             paper_state(golden_at(&t, r, tcol), s);
         } else {
-            for (c = 0; c < 9; c++) {
+            for (c = 0; c < RPS3_STATE_N; c++) {
                 s[c] = golden_at(&t, r, scols[c]);
             }
         }
         rps3_kernel_inverse(p, s, out);
-        for (c = 0; c < 17; c++) {
-            double want = golden_at(&t, r, cols[c]), scale = scales[c];
-            double e = rel_err(out[c], want, scale);
+        for (c = 0; c < RPS3_OUT_N; c++) {
+            double want, e;
+            if (cols[c] < 0) {
+                continue;
+            }
+            want = golden_at(&t, r, cols[c]);
+            e = rel_err(out[c], want, scales[c]);
             max_err = e > max_err ? e : max_err;
-            check(golden_close(out[c], want, GOLDEN_RTOL, scale), "%s row %lu: %s = %.17g, golden %.17g",
-                  label, (unsigned long)r, KERNEL_OUT[c], out[c], want);
+            check(golden_close(out[c], want, GOLDEN_RTOL, scales[c]),
+                  "%s row %lu: %s = %.17g, golden %.17g", label, (unsigned long)r,
+                  rps3_out_names[c], out[c], want);
         }
         for (c = 0; c < 3; c++) {
-            force[c] = golden_at(&t, r, cols[c]);
+            force[c] = golden_at(&t, r, cols[RPS3_OUT_F1 + c]);
         }
-        rps3_kernel_forward(p, s, s + 3, force, fwd);
+        rps3_kernel_forward(p, s, s + RPS3_STATE_ZD, force, fwd);
         for (c = 0; c < 3; c++) {
-            double e = rel_err(fwd[c], s[6 + c], qdd_scale);
+            double got = fwd[RPS3_FWD_ZDD + c];
+            double e = rel_err(got, s[RPS3_STATE_ZDD + c], qdd_scale);
             max_rt = e > max_rt ? e : max_rt;
-            check(golden_close(fwd[c], s[6 + c], ROUND_TRIP_RTOL, qdd_scale),
+            check(golden_close(got, s[RPS3_STATE_ZDD + c], ROUND_TRIP_RTOL, qdd_scale),
                   "%s row %lu: forward %s = %.17g, state %.17g", label, (unsigned long)r,
-                  STATE_NAMES[6 + c], fwd[c], s[6 + c]);
+                  rps3_fwd_names[RPS3_FWD_ZDD + c], got, s[RPS3_STATE_ZDD + c]);
         }
         /* The forward kernel's leg lengths and det JA are the inverse kernel's. */
-        check(golden_close(fwd[15], out[3], GOLDEN_RTOL, 1.0) &&
-                  golden_close(fwd[16], out[4], GOLDEN_RTOL, 1.0) &&
-                  golden_close(fwd[17], out[5], GOLDEN_RTOL, 1.0) &&
-                  golden_close(fwd[18], out[16], GOLDEN_RTOL, 1.0) && fabs(fwd[19]) > 0.0,
+        check(golden_close(fwd[RPS3_FWD_L1], out[RPS3_OUT_L1], GOLDEN_RTOL, 1.0) &&
+                  golden_close(fwd[RPS3_FWD_L2], out[RPS3_OUT_L2], GOLDEN_RTOL, 1.0) &&
+                  golden_close(fwd[RPS3_FWD_L3], out[RPS3_OUT_L3], GOLDEN_RTOL, 1.0) &&
+                  golden_close(fwd[RPS3_FWD_DETJA], out[RPS3_OUT_DETJA], GOLDEN_RTOL, 1.0) &&
+                  fabs(fwd[RPS3_FWD_DETM]) > 0.0,
               "%s row %lu: forward kernel's L, det JA, det M", label, (unsigned long)r);
     }
     printf("%s: %lu states, max relative error vs golden %.3g (tolerance %g), forward round trip "
@@ -136,11 +149,11 @@ static void check_set(const char *label, const char *file, const double p[45], i
 
 int main(int argc, char **argv) {
     golden_table pt;
-    double paper[45], h2[45], out[17];
+    double paper[45], h2[45], out[RPS3_OUT_N];
     int c_paper, c_h2;
     size_t i;
     /* The singular pose of the paper robot (derived in harness.c). */
-    const double s_sing[9] = {0.086 - 0.416 * 0.101868 / 1.729312, 0, 0, 0, 0, 0, 0, 0, 0};
+    const double s_sing[RPS3_STATE_N] = {0.086 - 0.416 * 0.101868 / 1.729312, 0, 0, 0, 0, 0, 0, 0, 0};
     if (argc != 2) {
         fprintf(stderr, "usage: %s ROOT\n", argv[0]);
         return 2;
@@ -165,7 +178,8 @@ int main(int argc, char **argv) {
 
     /* At a singular pose the kernel still returns numbers; det JA tells the caller. */
     rps3_kernel_inverse(paper, s_sing, out);
-    check(fabs(out[16]) < DET_JA_MIN, "kernel at the singular pose: det JA = %g", out[16]);
+    check(fabs(out[RPS3_OUT_DETJA]) < DET_JA_MIN, "kernel at the singular pose: det JA = %g",
+          out[RPS3_OUT_DETJA]);
 
     printf("kernel harness: %ld checks, %ld failures\n", checks, failures);
     return failures == 0 ? 0 : 1;

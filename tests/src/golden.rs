@@ -1,11 +1,12 @@
 //! The golden files of `tests/golden/`: the reference solver's answers that every other
 //! engine (generated Rust and C, the C ABI, the FMUs) is compared with.
 //!
-//! Regenerate with `cargo xtask golden` (which calls [`write_golden`]); the test
-//! `tests/tests/golden_fresh.rs` fails when the committed files differ from a fresh run.
+//! Regenerate with `cargo xtask codegen` (or only these with `cargo xtask golden`; both call
+//! [`crate::codegen`]); `tests/tests/generated_fresh.rs` fails when the committed files differ
+//! from a fresh run.
 
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use rps3_model::{paper_state, Group, InverseOutput, Params, State, STATE_NAMES};
 
@@ -13,7 +14,7 @@ use rps3_model::testing::{random_state, SplitMix64};
 
 /// The output groups of the golden files (the registry's, in its column order: the
 /// columns of `rpsgen solve`).
-const GROUPS: [Group; 1] = [Group::Motion];
+pub const GROUPS: [Group; 1] = [Group::Motion];
 
 /// The paper trajectory: 0 to 20 s in steps of 0.01 s (2001 rows), `t = k * 0.01`.
 pub const TRAJECTORY_STEPS: usize = 2000;
@@ -99,15 +100,4 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
     }
     files.push(("params_flat.csv", text));
     Ok(files)
-}
-
-/// Writes every golden file into `dir`, each to a temporary file in `dir` first and then
-/// renamed, so that a failed run leaves the previous files intact.
-pub fn write_golden(dir: &Path) -> io::Result<()> {
-    let files = golden_files()?;
-    std::fs::create_dir_all(dir)?;
-    for (name, text) in files {
-        rps3_atomic::write(&dir.join(name), text)?;
-    }
-    Ok(())
 }

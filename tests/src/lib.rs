@@ -2,14 +2,16 @@
 //! the C harness of `tests/c/` and the C example of `examples/c/`, built and run from
 //! `cargo test`.
 //!
-//! The library part is what the tests and the xtask share: [`write_golden`] regenerates the
-//! golden files, [`golden`] reads them back, [`cbuild`] builds librps3 and C programs.
+//! The library part is what the tests and the xtask share: [`codegen`] regenerates or checks
+//! every committed generated file (`cargo xtask codegen [--check]`), [`golden`] computes the
+//! golden files, [`cbuild`] builds librps3 and C programs.
 
 pub mod cbuild;
+pub mod codegen;
 pub mod csv;
 pub mod golden;
 
-pub use golden::{golden_dir, golden_files, write_golden};
+pub use golden::{golden_dir, golden_files};
 
 /// The repository root (the workspace directory), found from this crate's manifest.
 pub fn repo_root() -> std::path::PathBuf {

@@ -1,58 +1,8 @@
-//! The committed golden files are what the reference solver gives today.
-//!
-//! Compared numerically, not byte for byte: the values pass through the platform's sin and
-//! cos, which may differ in the last bit between C libraries; 1e-12 relative is far below
-//! any real change of the solver and far above such rounding.
+//! The golden files are tied to the specification, not only to the solver that wrote them.
+//! (That they are what the reference solver gives today is `generated_fresh.rs`.)
 
-use rps3_tests::csv::{close, Table};
-use rps3_tests::{golden_dir, golden_files};
-
-const STALE: &str = "run `cargo xtask golden` and commit";
-const FRESH_RTOL: f64 = 1e-12;
-
-#[test]
-fn golden_files_are_fresh() {
-    let fresh = golden_files().expect("the reference solver computes every golden state");
-    for (name, text) in &fresh {
-        let path = golden_dir().join(name);
-        let committed = Table::read(&path).unwrap_or_else(|e| panic!("{e}: {STALE}"));
-        let now = Table::parse(text, name).unwrap();
-        assert_eq!(
-            committed.header,
-            now.header,
-            "{}: the columns changed: {STALE}",
-            path.display()
-        );
-        assert_eq!(
-            committed.rows.len(),
-            now.rows.len(),
-            "{}: the row count changed: {STALE}",
-            path.display()
-        );
-        for c in 0..now.header.len() {
-            let scale = now.column_scale(c);
-            for (r, (a, b)) in committed.rows.iter().zip(&now.rows).enumerate() {
-                assert!(
-                    close(a[c], b[c], FRESH_RTOL, scale),
-                    "{}:{}: {} = {} but the reference solver now gives {}: {STALE}",
-                    path.display(),
-                    r + 2,
-                    now.header[c],
-                    a[c],
-                    b[c]
-                );
-            }
-        }
-    }
-    // Nothing in the folder that write_golden no longer writes.
-    for entry in std::fs::read_dir(golden_dir()).unwrap() {
-        let name = entry.unwrap().file_name().into_string().unwrap();
-        assert!(
-            name == "README.md" || fresh.iter().any(|(n, _)| *n == name),
-            "tests/golden/{name} is not written by write_golden: remove it or {STALE}"
-        );
-    }
-}
+use rps3_tests::csv::Table;
+use rps3_tests::golden_dir;
 
 /// The golden paper trajectory holds the checkpoints of MODEL.md section 9 (those on its
 /// 0.01 s grid: t = 0 and t = 2 s, rows 0 and 200), so the files are tied to the

@@ -3,22 +3,34 @@
 //! - `dist [--out DIR] [--params FILE]`: the main job. Builds everything a user takes away
 //!   into one folder (default `dist/`), atomically: built in a sibling temporary folder and
 //!   renamed over the old one only when every step succeeded.
-//! - `golden`: regenerates `tests/golden/` from the reference solver.
+//! - `codegen [--check]`: regenerates every committed generated file that is stale (the
+//!   emitted kernels, `ffi/include/rps3.h`, `tests/golden/`, `tests/c/outputs.h`:
+//!   `rps3_tests::codegen`); with `--check` it writes nothing and fails naming each stale file.
+//! - `golden`: the golden part of `codegen` only (`tests/golden/`, from the reference solver).
 //! - `test`: every test: `cargo test --workspace`, the distribution build, and the Python
 //!   tests (fmpy, MuJoCo) in a project-local virtual environment `.venv`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
+use rps3_tests::codegen::Part;
+
 type Result<T> = std::result::Result<T, String>;
+
+const USAGE: &str = "usage: cargo xtask dist [--out DIR] [--params FILE] | cargo xtask test | cargo xtask codegen [--check] | cargo xtask golden";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("dist") => parse_dist(&args[1..]).and_then(|(out, params)| dist(&out, params.as_deref())),
         Some("test") => test(),
-        Some("golden") => golden(),
-        _ => Err("usage: cargo xtask dist [--out DIR] [--params FILE] | cargo xtask test | cargo xtask golden".into()),
+        Some("codegen") => match &args[1..] {
+            [] => codegen(&Part::ALL),
+            [flag] if flag == "--check" => codegen_check(),
+            _ => Err(format!("unknown arguments {:?} (expected: cargo xtask codegen [--check])", &args[1..])),
+        },
+        Some("golden") if args.len() == 1 => codegen(&[Part::Golden]),
+        _ => Err(USAGE.into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -152,12 +164,27 @@ fn write(path: &Path, text: &str) -> Result<()> {
     rps3_atomic::write(path, text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Regenerates tests/golden/ from the reference solver.
-fn golden() -> Result<()> {
-    let dir = rps3_tests::golden_dir();
-    rps3_tests::write_golden(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    eprintln!("xtask: golden files written to {}", dir.display());
+/// Regenerates the stale generated files of `parts` (`rps3_tests::codegen::write`).
+fn codegen(parts: &[Part]) -> Result<()> {
+    let written = rps3_tests::codegen::write(&root(), parts)?;
+    for path in &written {
+        eprintln!("xtask: wrote {}", path.display());
+    }
+    if written.is_empty() {
+        eprintln!("xtask: every generated file is up to date");
+    }
     Ok(())
+}
+
+/// Fails naming every stale generated file; writes nothing.
+fn codegen_check() -> Result<()> {
+    let stale = rps3_tests::codegen::check(&root(), &Part::ALL)?;
+    if stale.is_empty() {
+        eprintln!("xtask: every generated file is up to date");
+        return Ok(());
+    }
+    let lines: Vec<String> = stale.iter().map(|s| format!("  {s}")).collect();
+    Err(format!("{} stale generated file(s):\n{}", stale.len(), lines.join("\n")))
 }
 
 fn test() -> Result<()> {
