@@ -169,3 +169,21 @@ int golden_close(double got, double want, double rtol, double scale) {
     double ref = fabs(want) > floor ? fabs(want) : floor;
     return fabs(got - want) <= rtol * ref;
 }
+
+double golden_rel_err(double got, double want, double scale) {
+    double floor = 1e-3 * scale;
+    double ref = fabs(want) > floor ? fabs(want) : floor;
+    return ref > 0.0 ? fabs(got - want) / ref : fabs(got - want);
+}
+
+void golden_paper_state(double t, double s[RPS3_STATE_N]) {
+    s[RPS3_STATE_Z] = 0.516;
+    s[RPS3_STATE_BETA] = 0.03 * sin(t);
+    s[RPS3_STATE_GAMMA] = 0.03 * cos(t);
+    s[RPS3_STATE_ZD] = 0.0;
+    s[RPS3_STATE_BETAD] = 0.03 * cos(t);
+    s[RPS3_STATE_GAMMAD] = -0.03 * sin(t);
+    s[RPS3_STATE_ZDD] = 0.0;
+    s[RPS3_STATE_BETADD] = -0.03 * sin(t);
+    s[RPS3_STATE_GAMMADD] = -0.03 * cos(t);
+}

@@ -28,6 +28,10 @@ double golden_at(const golden_table *t, size_t row, int col);
 double golden_scale(const golden_table *t, int col);
 /* The comparison of rps3-tests' csv::close: |got - want| <= rtol * max(|want|, 1e-3 * scale). */
 int golden_close(double got, double want, double rtol, double scale);
+/* The relative error golden_close bounds: |got - want| / max(|want|, 1e-3 * scale). */
+double golden_rel_err(double got, double want, double scale);
+/* The paper trajectory of MODEL.md section 8 at time t (the rows of paper_trajectory.csv). */
+void golden_paper_state(double t, double s[RPS3_STATE_N]);
 
 /* Check counters: every check increments `checks`; a failure prints and increments `failures`. */
 extern long checks;

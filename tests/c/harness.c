@@ -44,19 +44,6 @@ static void out_values(const rps3_output *o, double v[RPS3_OUT_N]) {
     memcpy(v, o, sizeof *o);
 }
 
-/* The paper trajectory of MODEL.md section 8 at time t, as 9 state values. */
-static void paper_state(double t, double s[9]) {
-    s[0] = 0.516;
-    s[1] = 0.03 * sin(t);
-    s[2] = 0.03 * cos(t);
-    s[3] = 0.0;
-    s[4] = 0.03 * cos(t);
-    s[5] = -0.03 * sin(t);
-    s[6] = 0.0;
-    s[7] = -0.03 * sin(t);
-    s[8] = -0.03 * cos(t);
-}
-
 /* A set of states with the library's answers, for the golden and the threading checks. */
 typedef struct case_set {
     const char *label;
@@ -117,7 +104,7 @@ static int load_cases(case_set *cs, const char *label, const char *file, int pap
     }
     for (r = 0; r < t.n_rows; r++) {
         if (paper_time) {
-            paper_state(golden_at(&t, r, tcol), cs->states + 9 * r);
+            golden_paper_state(golden_at(&t, r, tcol), cs->states + 9 * r);
         } else {
             for (c = 0; c < 9; c++) {
                 cs->states[9 * r + (size_t)c] = golden_at(&t, r, state_cols[c]);
@@ -132,12 +119,6 @@ static int load_cases(case_set *cs, const char *label, const char *file, int pap
     }
     golden_free(&t);
     return 0;
-}
-
-static double rel_err(double got, double want, double scale) {
-    double floor = 1e-3 * scale;
-    double ref = fabs(want) > floor ? fabs(want) : floor;
-    return ref > 0.0 ? fabs(got - want) / ref : fabs(got - want);
 }
 
 static void free_cases(case_set *cs) {
@@ -174,7 +155,7 @@ static void check_golden(case_set *cs) {
             if (!rps3_out_golden[c]) {
                 continue;
             }
-            e = rel_err(got[c], want[c], cs->scale[c]);
+            e = golden_rel_err(got[c], want[c], cs->scale[c]);
             max_err = e > max_err ? e : max_err;
             check(golden_close(got[c], want[c], GOLDEN_RTOL, cs->scale[c]),
                   "%s row %lu: %s = %.17g, golden %.17g", cs->label, (unsigned long)r,
@@ -188,7 +169,7 @@ static void check_golden(case_set *cs) {
         check(status == RPS3_OK, "%s row %lu: forward status %d", cs->label, (unsigned long)r,
               status);
         for (c = 0; c < 3; c++) {
-            double e = rel_err(qdd[c], s[6 + c], qdd_scale);
+            double e = golden_rel_err(qdd[c], s[6 + c], qdd_scale);
             max_rt = e > max_rt ? e : max_rt;
             check(golden_close(qdd[c], s[6 + c], ROUND_TRIP_RTOL, qdd_scale),
                   "%s row %lu: forward %s = %.17g, state %.17g", cs->label, (unsigned long)r,

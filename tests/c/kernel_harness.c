@@ -29,25 +29,6 @@ static int load(const char *file, golden_table *t) {
     return golden_load(path, t);
 }
 
-static double rel_err(double got, double want, double scale) {
-    double floor = 1e-3 * scale;
-    double ref = fabs(want) > floor ? fabs(want) : floor;
-    return ref > 0.0 ? fabs(got - want) / ref : fabs(got - want);
-}
-
-/* The paper trajectory of MODEL.md section 8 at time t. */
-static void paper_state(double t, double s[RPS3_STATE_N]) {
-    s[0] = 0.516;
-    s[1] = 0.03 * sin(t);
-    s[2] = 0.03 * cos(t);
-    s[3] = 0.0;
-    s[4] = 0.03 * cos(t);
-    s[5] = -0.03 * sin(t);
-    s[6] = 0.0;
-    s[7] = -0.03 * sin(t);
-    s[8] = -0.03 * cos(t);
-}
-
 static void check_set(const char *label, const char *file, const double p[45], int paper_time) {
     golden_table t;
     int cols[RPS3_OUT_N], scols[RPS3_STATE_N], c, tcol = -1;
@@ -89,7 +70,7 @@ static void check_set(const char *label, const char *file, const double p[45], i
     for (r = 0; r < t.n_rows; r++) {
         double s[RPS3_STATE_N];
         if (paper_time) {
-            paper_state(golden_at(&t, r, tcol), s);
+            golden_paper_state(golden_at(&t, r, tcol), s);
         } else {
             for (c = 0; c < RPS3_STATE_N; c++) {
                 s[c] = golden_at(&t, r, scols[c]);
@@ -102,7 +83,7 @@ static void check_set(const char *label, const char *file, const double p[45], i
     for (r = 0; r < t.n_rows; r++) {
         double s[RPS3_STATE_N], out[RPS3_OUT_N], force[3], fwd[RPS3_FWD_N];
         if (paper_time) {
-            paper_state(golden_at(&t, r, tcol), s);
+            golden_paper_state(golden_at(&t, r, tcol), s);
         } else {
             for (c = 0; c < RPS3_STATE_N; c++) {
                 s[c] = golden_at(&t, r, scols[c]);
@@ -115,7 +96,7 @@ static void check_set(const char *label, const char *file, const double p[45], i
                 continue;
             }
             want = golden_at(&t, r, cols[c]);
-            e = rel_err(out[c], want, scales[c]);
+            e = golden_rel_err(out[c], want, scales[c]);
             max_err = e > max_err ? e : max_err;
             check(golden_close(out[c], want, GOLDEN_RTOL, scales[c]),
                   "%s row %lu: %s = %.17g, golden %.17g", label, (unsigned long)r,
@@ -127,7 +108,7 @@ static void check_set(const char *label, const char *file, const double p[45], i
         rps3_kernel_forward(p, s, s + RPS3_STATE_ZD, force, fwd);
         for (c = 0; c < 3; c++) {
             double got = fwd[RPS3_FWD_ZDD + c];
-            double e = rel_err(got, s[RPS3_STATE_ZDD + c], qdd_scale);
+            double e = golden_rel_err(got, s[RPS3_STATE_ZDD + c], qdd_scale);
             max_rt = e > max_rt ? e : max_rt;
             check(golden_close(got, s[RPS3_STATE_ZDD + c], ROUND_TRIP_RTOL, qdd_scale),
                   "%s row %lu: forward %s = %.17g, state %.17g", label, (unsigned long)r,
