@@ -9,7 +9,8 @@
  * rps3_status_string() describes it), checks its pointers first, writes its outputs only on
  * success, never lets an error escape as a crash, and uses no global mutable state: any
  * number of threads may call it at once. The evaluation functions (rps3_inverse_dynamics*,
- * rps3_forward_dynamics) allocate no memory; nothing returned needs to be freed.
+ * rps3_forward_dynamics, rps3_joint_reactions*, rps3_hydraulic_quantities*) allocate no
+ * memory; nothing returned needs to be freed.
  *
  * Parameters: rps3_params is the parameter file as a plain struct, its workspace limits
  * (rps3_limits, MODEL.md section 14) included. Get a valid one from rps3_params_paper() or
@@ -33,6 +34,22 @@
  * rps3_params_load for a file without them): leg_length = [0.5 x shortest, 2 x longest]
  * leg length at home, z, beta, gamma unbounded ({-INFINITY, INFINITY}), home = {0.516, 0,
  * 0}, det_ja_ratio = 0.05; rps3_params_paper() has leg_length = [0.30, 0.60] m.
+ *
+ * Frames: A is the fixed base frame (z up, gravity in A); B is the platform frame. Forces and
+ * moments of the joint reactions are given in A.
+ *
+ * Design outputs (MODEL.md sections 11 and 12): rps3_joint_reactions gives the 27 joint
+ * reactions of a state (rps3_reactions: per leg, the force of the platform on the piston at
+ * the spherical joint, and the force and moment of the base on the cylinder at the revolute
+ * joint; N and N m, frame A), with the same checks and statuses as rps3_inverse_dynamics.
+ * rps3_hydraulic_quantities gives per cylinder the load pressure (Pa) and its side (+1 cap,
+ * -1 rod), the flow (m^3/s), the mechanical power (W) and the margin to the supply pressure
+ * (Pa) of given forces and leg rates, for the cylinder sizes of rps3_hydraulics (from the
+ * optional [hydraulics] table: rps3_hydraulics_load, rps3_hydraulics_validate).
+ * The actuator forces F (rps3_inverse_dynamics*, rps3_output.force) already include the
+ * legs' own inertia and weight (cylinder and piston) besides the platform's: F is what each
+ * actuator must produce between its joints. A hydraulic model fed with F must not add the
+ * leg masses again.
  */
 
 #ifndef RPS3_H
@@ -84,6 +101,10 @@
 // rps3_inverse_dynamics_explain / rps3_forward_dynamics_explain say which limit, the value
 // and the bound.
 #define RPS3_ERR_WORKSPACE 11
+
+// rps3_hydraulics_load: the parameter file is valid but has no `[hydraulics]` table (the
+// cylinder sizes of MODEL.md section 12); the message names the keys to add.
+#define RPS3_ERR_NO_HYDRAULICS 12
 
 // The platform: mass (kg), inertia about its centre of mass in frame B (kg m^2, symmetric),
 // external force (N) and torque (N m), both given in B and applied at the centre of mass.
@@ -185,6 +206,61 @@ typedef struct rps3_output {
     // det JA (m^2); a pose with |det JA| below 1e-6 is refused as singular.
     double det_ja;
 } rps3_output;
+
+// The joint reactions of one state (MODEL.md section 11): 27 doubles, in N and N m, every
+// vector in the base frame A (z up); `[i][k]` is leg i+1 (`leg[i]` of rps3_params), component
+// k = x, y, z. The struct is the flat layout fS1x, fS1y, fS1z, fS2x, ..., nR3z (27 doubles in
+// this order, no padding).
+typedef struct rps3_reactions {
+    // `f_S,i` (N): the force exerted by the platform on the piston of leg i at its spherical
+    // joint b_i. The platform receives `-f_S,i`.
+    double f_s[3][3];
+    // `f_R,i` (N): the force exerted by the base on the cylinder of leg i at its revolute
+    // joint a_i.
+    double f_r[3][3];
+    // `n_R,i` (N m): the moment about a_i exerted by the base on the cylinder of leg i at its
+    // revolute joint. The joint is frictionless: `n_R,i` has no component along its axis
+    // (X for leg 1, Y for legs 2 and 3), to rounding.
+    double n_r[3][3];
+} rps3_reactions;
+
+// The cylinder sizes of the optional `[hydraulics]` table of the parameter file (MODEL.md
+// section 12): every actuator is a double-acting cylinder of these sizes. Get one from
+// rps3_hydraulics_load() or fill it by hand and call rps3_hydraulics_validate() once.
+//
+// Rules (those of the parameter file): finite diameters with `0 < rod_diameter <
+// bore_diameter`; `return_pressure` finite and `>= 0`; `supply_pressure` either NaN (none)
+// or finite and `>= 0`.
+typedef struct rps3_hydraulics {
+    // Bore (piston) diameter D (m); cap area `A_cap = pi D^2 / 4`.
+    double bore_diameter;
+    // Rod diameter d (m); annulus area `A_ann = pi (D^2 - d^2) / 4`.
+    double rod_diameter;
+    // Return (tank) pressure p_T (Pa), 0 when the file has none.
+    double return_pressure;
+    // Supply pressure p_S (Pa), or NAN (any NaN) for "no supply pressure": the file has no
+    // `supply_pressure`, and the margins are then NaN (not an output).
+    double supply_pressure;
+} rps3_hydraulics;
+
+// The hydraulic quantities of one state (MODEL.md section 12), per cylinder (`[i]` is leg
+// i+1). 15 doubles in this order (p1..3, side1..3, Q1..3, P1..3, margin1..3), no padding.
+typedef struct rps3_hydraulic_output {
+    // p_i (Pa): pressure of the loaded chamber. `F_i >= 0`: cap side, `(F_i + p_T A_ann) /
+    // A_cap`; `F_i < 0`: rod side, `(-F_i + p_T A_cap) / A_ann`.
+    double pressure[3];
+    // +1.0: the cap side carries the load (`F_i >= 0`); -1.0: the rod side (`F_i < 0`).
+    double side[3];
+    // Q_i (m^3/s): flow into the cylinder, `A_cap Ld_i` when `Ld_i >= 0` (into the cap
+    // chamber), else `A_ann |Ld_i|` (into the rod chamber); never negative.
+    double flow[3];
+    // P_i (W): mechanical power `F_i Ld_i` delivered by the actuator (negative: the load
+    // drives the cylinder).
+    double power[3];
+    // `p_S - p_i` (Pa): negative means the supply cannot hold the load. NaN when
+    // `supply_pressure` is NaN (none).
+    double margin[3];
+} rps3_hydraulic_output;
 
 #ifdef __cplusplus
 extern "C" {
@@ -353,6 +429,147 @@ int rps3_forward_dynamics_explain(const struct rps3_params *p,
                                   const double *force,
                                   char *err,
                                   size_t err_len);
+
+// Joint reactions (MODEL.md section 11): the forces and moments the joints of every leg
+// carry at the state (q, qd, qdd), in frame A (see rps3_reactions for what each one is).
+// They are the Newton-Euler by-product of the same inverse dynamics as
+// rps3_inverse_dynamics: inertia, gravity and the platform's external wrench included.
+//
+// Arguments as for rps3_inverse_dynamics (`q`, `qd`, `qdd`: 3 doubles each); `*out` receives
+// the 27 reactions (may alias an input). Returns the codes of rps3_inverse_dynamics in the
+// same order (RPS3_ERR_WORKSPACE for a state outside `p->limits`), RPS3_ERR_NON_FINITE_OUTPUT
+// also when a reaction is not finite; `*out` is written only on success.
+// rps3_joint_reactions_explain returns the same status with a message saying why.
+//
+// # Safety
+// As for rps3_inverse_dynamics; `out` is NULL or points to a writable rps3_reactions.
+int rps3_joint_reactions(const struct rps3_params *p,
+                         const double *q,
+                         const double *qd,
+                         const double *qdd,
+                         struct rps3_reactions *out);
+
+// Joint reactions of `n` states: `states` is n rows of 9 doubles (as for
+// rps3_inverse_dynamics_batch), `reactions` receives n rps3_reactions (n rows of 27
+// doubles), bit for bit what rps3_joint_reactions gives for each row.
+//
+// Stops at the first state that fails and returns its status (RPS3_ERR_WORKSPACE for a
+// state outside `p->limits`); rows before it are written, that row and the ones after it
+// are not; rps3_joint_reactions_explain on that row says why. `*first_failed` (if not NULL)
+// receives the index of that row, `n` when all succeed, and 0 for an error in the
+// arguments. With `n == 0`, `states` and `reactions` may be NULL. The parameter set is
+// checked once for the whole batch.
+//
+// Returns the codes of rps3_joint_reactions, and RPS3_ERR_BAD_ARGUMENT when n rows of 27
+// doubles exceed the address space or when the `reactions` array overlaps `states` (a row
+// of 27 would overwrite states not yet read).
+//
+// # Safety
+// `p` is NULL or readable; `states` is NULL or points to 9n readable doubles; `reactions`
+// is NULL or points to n writable rps3_reactions; `first_failed` is NULL or writable.
+int rps3_joint_reactions_batch(const struct rps3_params *p,
+                               size_t n,
+                               const double *states,
+                               struct rps3_reactions *reactions,
+                               size_t *first_failed);
+
+// Why rps3_joint_reactions refuses a state: as rps3_inverse_dynamics_explain (the same
+// arguments, messages and allocation rule), for rps3_joint_reactions; a non-finite reaction
+// is named, e.g. "the result is not finite (fS2y = inf); the state is out of range".
+//
+// # Safety
+// As for rps3_joint_reactions; `err` is NULL or points to `err_len` writable bytes.
+int rps3_joint_reactions_explain(const struct rps3_params *p,
+                                 const double *q,
+                                 const double *qd,
+                                 const double *qdd,
+                                 char *err,
+                                 size_t err_len);
+
+// Reads and validates a parameter file as rps3_params_load does (the whole file, robot and
+// limits included, with the same statuses and messages), and writes its `[hydraulics]` table
+// into `*out`: `return_pressure` 0 when the file has none, `supply_pressure` NAN when the
+// file has none.
+//
+// Returns RPS3_OK; RPS3_ERR_NO_HYDRAULICS when the file is valid but has no `[hydraulics]`
+// table (the message names the keys to add); otherwise the codes of rps3_params_load.
+// `err` as for rps3_params_load; `*out` is written only on success. To get both structs,
+// call rps3_params_load and rps3_hydraulics_load on the same file.
+//
+// # Safety
+// `path` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is NULL or
+// points to `err_len` writable bytes.
+int rps3_hydraulics_load(const char *path,
+                         struct rps3_hydraulics *out,
+                         char *err,
+                         size_t err_len);
+
+// Checks cylinder sizes against every rule of the `[hydraulics]` table (MODEL.md section 12;
+// see rps3_hydraulics): finite diameters with `0 < rod_diameter < bore_diameter`, a finite
+// `return_pressure >= 0`, and a `supply_pressure` that is NaN (none) or finite and `>= 0`.
+//
+// Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
+// one per line, each naming the key (e.g. `hydraulics.rod_diameter`), the value and what was
+// expected; RPS3_ERR_NULL_POINTER if `h` is NULL. `err` as for rps3_params_load.
+// rps3_hydraulic_quantities applies the same rules (cheaply) on every call.
+//
+// # Safety
+// `h` is NULL or points to a readable rps3_hydraulics; `err` is NULL or points to `err_len`
+// writable bytes.
+int rps3_hydraulics_validate(const struct rps3_hydraulics *h,
+                             char *err,
+                             size_t err_len);
+
+// Hydraulic quantities (MODEL.md section 12) of the actuator forces `force` (3 doubles, N)
+// and leg rates `leg_rate` (3 doubles, m/s; `Ld_i`, positive extends), for cylinders of the
+// sizes `*h`: per cylinder the load pressure and its side, the flow, the mechanical power
+// and, with a supply pressure, the margin (see rps3_hydraulic_output). Take both inputs from
+// one rps3_inverse_dynamics_full call (`out.force`, `out.leg_rate`).
+//
+// The forces F of this library already include the legs' own inertia and weight (cylinder
+// and piston of each leg, MODEL.md sections 5 and 6), with the platform's: F is the force
+// the actuator itself must produce between its two joints. A hydraulic model fed with F
+// must not add the leg masses again; the pressures here are those of F alone (plus the
+// return pressure's load, no seal friction).
+//
+// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`*h` breaks a rule of
+// rps3_hydraulics_validate, which gives the message); RPS3_ERR_NON_FINITE_INPUT (a force or
+// rate is NaN or infinite); RPS3_ERR_NON_FINITE_OUTPUT (a result overflows: forces or rates
+// of absurd size). `*out` is written only on success, and then every value is finite except
+// the margins without a supply pressure (NaN). Allocates nothing.
+//
+// # Safety
+// `h` is NULL or points to a readable rps3_hydraulics; `force` and `leg_rate` are NULL or
+// point to 3 doubles; `out` is NULL or points to a writable rps3_hydraulic_output.
+int rps3_hydraulic_quantities(const struct rps3_hydraulics *h,
+                              const double *force,
+                              const double *leg_rate,
+                              struct rps3_hydraulic_output *out);
+
+// Hydraulic quantities of `n` rows: `forces` and `leg_rates` are n rows of 3 doubles each
+// (row i: F1..F3 and Ld1..Ld3 of one state, e.g. from rps3_inverse_dynamics_batch and the
+// state's leg rates), `out` receives n rps3_hydraulic_output, bit for bit what
+// rps3_hydraulic_quantities gives for each row.
+//
+// Stops at the first row that fails and returns its status; rows before it are written,
+// that row and the ones after it are not. `*first_failed` (if not NULL) receives its index,
+// `n` when all succeed, and 0 for an error in the arguments. With `n == 0`, the arrays may
+// be NULL. `*h` is checked once for the whole batch.
+//
+// Returns the codes of rps3_hydraulic_quantities, and RPS3_ERR_BAD_ARGUMENT when n
+// rps3_hydraulic_output exceed the address space or when `out` overlaps `forces` or
+// `leg_rates` (an output row would overwrite inputs not yet read).
+//
+// # Safety
+// `h` is NULL or readable; `forces` and `leg_rates` are NULL or point to 3n readable doubles;
+// `out` is NULL or points to n writable rps3_hydraulic_output; `first_failed` is NULL or
+// writable.
+int rps3_hydraulic_quantities_batch(const struct rps3_hydraulics *h,
+                                    size_t n,
+                                    const double *forces,
+                                    const double *leg_rates,
+                                    struct rps3_hydraulic_output *out,
+                                    size_t *first_failed);
 
 // A static, NUL-terminated description of a status code ("unknown rps3 status code" for a
 // value that is not one). Never NULL; the caller must not free it.

@@ -11,9 +11,11 @@ use rps3_model::{EvalError, Params};
 use crate::boundary::{
     guard, guard_str, non_null, read, read_struct, write_message, MessageWriter,
 };
-use crate::engine;
 use crate::status::*;
-use crate::types::{rps3_output, rps3_params};
+use crate::types::{
+    rps3_hydraulic_output, rps3_hydraulics, rps3_output, rps3_params, rps3_reactions,
+};
+use crate::{check, engine};
 
 /// The parameter set of a C struct, checked and in the engine's form. The evaluation
 /// functions call this on every call (the batch once): a struct is plain data that the caller
@@ -85,43 +87,59 @@ pub unsafe extern "C" fn rps3_params_load(
     err: *mut c_char,
     err_len: usize,
 ) -> c_int {
+    const NAME: &str = "rps3_params_load";
     let mut message = String::new();
     let status = guard(|| {
-        if path.is_null() {
-            message = "rps3_params_load: path is NULL".into();
-            return Err(RPS3_ERR_NULL_POINTER);
-        }
-        if out.is_null() {
-            message = "rps3_params_load: out is NULL".into();
-            return Err(RPS3_ERR_NULL_POINTER);
-        }
-        // SAFETY: non-null and NUL-terminated by the caller's contract.
-        let bytes = unsafe { CStr::from_ptr(path) }.to_bytes();
-        let path = path_from_bytes(bytes).ok_or_else(|| {
-            message = format!(
-                "rps3_params_load: the path {:?} is not a valid file name on this system",
-                String::from_utf8_lossy(bytes)
-            );
-            RPS3_ERR_BAD_ARGUMENT
-        })?;
-        match Params::load(&path) {
-            Ok(p) => {
-                // SAFETY: non-null, writable by the caller's contract.
-                unsafe { out.write(rps3_params::from_params(&p)) };
-                Ok(())
-            }
-            Err(e) => {
-                message = e.to_string();
-                Err(load_status(&e))
-            }
-        }
+        // SAFETY: passed on from the caller's contract.
+        let (params, _) = unsafe { load_file(NAME, path, out.is_null(), &mut message) }?;
+        // SAFETY: non-null (checked by load_file), writable by the caller's contract.
+        unsafe { out.write(rps3_params::from_params(&params)) };
+        Ok(())
     });
     if status == RPS3_ERR_INTERNAL && message.is_empty() {
-        message = "rps3_params_load: internal error (a bug in librps3)".into();
+        message = format!("{NAME}: internal error (a bug in librps3)");
     }
     // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
     unsafe { write_message(err, err_len, &message) };
     status
+}
+
+/// The parameter file at the C string `path`, read and validated, and its path: the common
+/// part of the load functions named `function`. `out_null` says whether their output pointer
+/// is NULL (refused after a NULL path, before any IO). On failure `message` says why.
+///
+/// # Safety
+/// `path` is NULL or a NUL-terminated string.
+unsafe fn load_file(
+    function: &str,
+    path: *const c_char,
+    out_null: bool,
+    message: &mut String,
+) -> Result<(Params, PathBuf), c_int> {
+    if path.is_null() {
+        *message = format!("{function}: path is NULL");
+        return Err(RPS3_ERR_NULL_POINTER);
+    }
+    if out_null {
+        *message = format!("{function}: out is NULL");
+        return Err(RPS3_ERR_NULL_POINTER);
+    }
+    // SAFETY: non-null and NUL-terminated by the caller's contract.
+    let bytes = unsafe { CStr::from_ptr(path) }.to_bytes();
+    let path = path_from_bytes(bytes).ok_or_else(|| {
+        *message = format!(
+            "{function}: the path {:?} is not a valid file name on this system",
+            String::from_utf8_lossy(bytes)
+        );
+        RPS3_ERR_BAD_ARGUMENT
+    })?;
+    match Params::load(&path) {
+        Ok(p) => Ok((p, path)),
+        Err(e) => {
+            *message = e.to_string();
+            Err(load_status(&e))
+        }
+    }
 }
 
 #[cfg(unix)]
@@ -473,6 +491,345 @@ fn finish_explained(mut msg: MessageWriter, status: c_int, function: &str) -> c_
     }
     msg.finish();
     status
+}
+
+/// Joint reactions (MODEL.md section 11): the forces and moments the joints of every leg
+/// carry at the state (q, qd, qdd), in frame A (see rps3_reactions for what each one is).
+/// They are the Newton-Euler by-product of the same inverse dynamics as
+/// rps3_inverse_dynamics: inertia, gravity and the platform's external wrench included.
+///
+/// Arguments as for rps3_inverse_dynamics (`q`, `qd`, `qdd`: 3 doubles each); `*out` receives
+/// the 27 reactions (may alias an input). Returns the codes of rps3_inverse_dynamics in the
+/// same order (RPS3_ERR_WORKSPACE for a state outside `p->limits`), RPS3_ERR_NON_FINITE_OUTPUT
+/// also when a reaction is not finite; `*out` is written only on success.
+/// rps3_joint_reactions_explain returns the same status with a message saying why.
+///
+/// # Safety
+/// As for rps3_inverse_dynamics; `out` is NULL or points to a writable rps3_reactions.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_joint_reactions(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    out: *mut rps3_reactions,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
+        let out = non_null(out)?;
+        let r = engine::reactions(&checked(&p)?, &state(q, qd, qdd)).map_err(status_of)?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(rps3_reactions::from(&r)) };
+        Ok(())
+    })
+}
+
+/// Joint reactions of `n` states: `states` is n rows of 9 doubles (as for
+/// rps3_inverse_dynamics_batch), `reactions` receives n rps3_reactions (n rows of 27
+/// doubles), bit for bit what rps3_joint_reactions gives for each row.
+///
+/// Stops at the first state that fails and returns its status (RPS3_ERR_WORKSPACE for a
+/// state outside `p->limits`); rows before it are written, that row and the ones after it
+/// are not; rps3_joint_reactions_explain on that row says why. `*first_failed` (if not NULL)
+/// receives the index of that row, `n` when all succeed, and 0 for an error in the
+/// arguments. With `n == 0`, `states` and `reactions` may be NULL. The parameter set is
+/// checked once for the whole batch.
+///
+/// Returns the codes of rps3_joint_reactions, and RPS3_ERR_BAD_ARGUMENT when n rows of 27
+/// doubles exceed the address space or when the `reactions` array overlaps `states` (a row
+/// of 27 would overwrite states not yet read).
+///
+/// # Safety
+/// `p` is NULL or readable; `states` is NULL or points to 9n readable doubles; `reactions`
+/// is NULL or points to n writable rps3_reactions; `first_failed` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_joint_reactions_batch(
+    p: *const rps3_params,
+    n: usize,
+    states: *const f64,
+    reactions: *mut rps3_reactions,
+    first_failed: *mut usize,
+) -> c_int {
+    let mut failed = 0usize;
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }?;
+        if n == 0 {
+            return Ok(());
+        }
+        if states.is_null() || reactions.is_null() {
+            return Err(RPS3_ERR_NULL_POINTER);
+        }
+        let out_bytes = array_bytes::<rps3_reactions>(n)?;
+        let in_bytes = array_bytes::<[f64; 9]>(n)?;
+        if overlaps(
+            reactions as usize,
+            out_bytes,
+            &[(states as usize, in_bytes)],
+        ) {
+            return Err(RPS3_ERR_BAD_ARGUMENT);
+        }
+        let params = checked(&p)?;
+        for i in 0..n {
+            failed = i;
+            // SAFETY: row i of 9 doubles lies within the caller's 9n doubles.
+            let row: [f64; 9] = unsafe { read(states.add(9 * i)) }?;
+            let r = engine::reactions(&params, &row).map_err(status_of)?;
+            // SAFETY: element i lies within the caller's n structs, apart from `states`.
+            unsafe { reactions.add(i).write(rps3_reactions::from(&r)) };
+        }
+        failed = n;
+        Ok(())
+    });
+    if !first_failed.is_null() {
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { first_failed.write(failed) };
+    }
+    status
+}
+
+/// Why rps3_joint_reactions refuses a state: as rps3_inverse_dynamics_explain (the same
+/// arguments, messages and allocation rule), for rps3_joint_reactions; a non-finite reaction
+/// is named, e.g. "the result is not finite (fS2y = inf); the state is out of range".
+///
+/// # Safety
+/// As for rps3_joint_reactions; `err` is NULL or points to `err_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_joint_reactions_explain(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    const NAME: &str = "rps3_joint_reactions_explain";
+    // SAFETY: as in rps3_inverse_dynamics_explain.
+    let mut msg = unsafe { MessageWriter::new(err, err_len) };
+    let status = guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, qdd) = unsafe {
+            (
+                read_struct(p).inspect_err(|_| null_message(&mut msg, NAME, "p"))?,
+                read(q).inspect_err(|_| null_message(&mut msg, NAME, "q"))?,
+                read(qd).inspect_err(|_| null_message(&mut msg, NAME, "qd"))?,
+                read(qdd).inspect_err(|_| null_message(&mut msg, NAME, "qdd"))?,
+            )
+        };
+        let params = checked(&p).inspect_err(|_| params_message(&mut msg, &p))?;
+        engine::reactions(&params, &state(q, qd, qdd))
+            .map(drop)
+            .map_err(|e| eval_message(&mut msg, e))
+    });
+    finish_explained(msg, status, NAME)
+}
+
+/// Reads and validates a parameter file as rps3_params_load does (the whole file, robot and
+/// limits included, with the same statuses and messages), and writes its `[hydraulics]` table
+/// into `*out`: `return_pressure` 0 when the file has none, `supply_pressure` NAN when the
+/// file has none.
+///
+/// Returns RPS3_OK; RPS3_ERR_NO_HYDRAULICS when the file is valid but has no `[hydraulics]`
+/// table (the message names the keys to add); otherwise the codes of rps3_params_load.
+/// `err` as for rps3_params_load; `*out` is written only on success. To get both structs,
+/// call rps3_params_load and rps3_hydraulics_load on the same file.
+///
+/// # Safety
+/// `path` is NULL or a NUL-terminated string; `out` is NULL or writable; `err` is NULL or
+/// points to `err_len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_hydraulics_load(
+    path: *const c_char,
+    out: *mut rps3_hydraulics,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    const NAME: &str = "rps3_hydraulics_load";
+    let mut message = String::new();
+    let status = guard(|| {
+        let out_null = out.is_null();
+        // SAFETY: passed on from the caller's contract.
+        let (params, path) = unsafe { load_file(NAME, path, out_null, &mut message) }?;
+        let h = params.hydraulics().ok_or_else(|| {
+            message = format!(
+                "{}: no [hydraulics] table: add one with bore_diameter and rod_diameter (m), \
+                 optionally return_pressure and supply_pressure (Pa) (MODEL.md section 12)",
+                path.display()
+            );
+            RPS3_ERR_NO_HYDRAULICS
+        })?;
+        // SAFETY: non-null (checked by load_file), writable by the caller's contract.
+        unsafe { out.write(rps3_hydraulics::from_model(h)) };
+        Ok(())
+    });
+    if status == RPS3_ERR_INTERNAL && message.is_empty() {
+        message = format!("{NAME}: internal error (a bug in librps3)");
+    }
+    // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
+    unsafe { write_message(err, err_len, &message) };
+    status
+}
+
+/// Checks cylinder sizes against every rule of the `[hydraulics]` table (MODEL.md section 12;
+/// see rps3_hydraulics): finite diameters with `0 < rod_diameter < bore_diameter`, a finite
+/// `return_pressure >= 0`, and a `supply_pressure` that is NaN (none) or finite and `>= 0`.
+///
+/// Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
+/// one per line, each naming the key (e.g. `hydraulics.rod_diameter`), the value and what was
+/// expected; RPS3_ERR_NULL_POINTER if `h` is NULL. `err` as for rps3_params_load.
+/// rps3_hydraulic_quantities applies the same rules (cheaply) on every call.
+///
+/// # Safety
+/// `h` is NULL or points to a readable rps3_hydraulics; `err` is NULL or points to `err_len`
+/// writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_hydraulics_validate(
+    h: *const rps3_hydraulics,
+    err: *mut c_char,
+    err_len: usize,
+) -> c_int {
+    let mut message = String::new();
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let h = unsafe { read_struct(h) }.inspect_err(|_| {
+            message = "rps3_hydraulics_validate: h is NULL".into();
+        })?;
+        // rps3-model's validation of the table, on the paper robot (valid, so every problem
+        // reported is the table's).
+        let mut file = Params::paper().into_inner();
+        file.hydraulics = Some(h.to_model());
+        Params::new(file).map(drop).map_err(|e| {
+            message = e.to_string();
+            RPS3_ERR_INVALID_PARAMS
+        })
+    });
+    if status == RPS3_ERR_INTERNAL && message.is_empty() {
+        message = "rps3_hydraulics_validate: internal error (a bug in librps3)".into();
+    }
+    // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
+    unsafe { write_message(err, err_len, &message) };
+    status
+}
+
+/// Hydraulic quantities (MODEL.md section 12) of the actuator forces `force` (3 doubles, N)
+/// and leg rates `leg_rate` (3 doubles, m/s; `Ld_i`, positive extends), for cylinders of the
+/// sizes `*h`: per cylinder the load pressure and its side, the flow, the mechanical power
+/// and, with a supply pressure, the margin (see rps3_hydraulic_output). Take both inputs from
+/// one rps3_inverse_dynamics_full call (`out.force`, `out.leg_rate`).
+///
+/// The forces F of this library already include the legs' own inertia and weight (cylinder
+/// and piston of each leg, MODEL.md sections 5 and 6), with the platform's: F is the force
+/// the actuator itself must produce between its two joints. A hydraulic model fed with F
+/// must not add the leg masses again; the pressures here are those of F alone (plus the
+/// return pressure's load, no seal friction).
+///
+/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS (`*h` breaks a rule of
+/// rps3_hydraulics_validate, which gives the message); RPS3_ERR_NON_FINITE_INPUT (a force or
+/// rate is NaN or infinite); RPS3_ERR_NON_FINITE_OUTPUT (a result overflows: forces or rates
+/// of absurd size). `*out` is written only on success, and then every value is finite except
+/// the margins without a supply pressure (NaN). Allocates nothing.
+///
+/// # Safety
+/// `h` is NULL or points to a readable rps3_hydraulics; `force` and `leg_rate` are NULL or
+/// point to 3 doubles; `out` is NULL or points to a writable rps3_hydraulic_output.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_hydraulic_quantities(
+    h: *const rps3_hydraulics,
+    force: *const f64,
+    leg_rate: *const f64,
+    out: *mut rps3_hydraulic_output,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (h, f, ld) = unsafe { (read_struct(h)?, read(force)?, read(leg_rate)?) };
+        let out = non_null(out)?;
+        let h = check::hydraulics(&h).ok_or(RPS3_ERR_INVALID_PARAMS)?;
+        let result = engine::hydraulic_quantities(&h, &f, &ld)?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(rps3_hydraulic_output::from(&result)) };
+        Ok(())
+    })
+}
+
+/// Hydraulic quantities of `n` rows: `forces` and `leg_rates` are n rows of 3 doubles each
+/// (row i: F1..F3 and Ld1..Ld3 of one state, e.g. from rps3_inverse_dynamics_batch and the
+/// state's leg rates), `out` receives n rps3_hydraulic_output, bit for bit what
+/// rps3_hydraulic_quantities gives for each row.
+///
+/// Stops at the first row that fails and returns its status; rows before it are written,
+/// that row and the ones after it are not. `*first_failed` (if not NULL) receives its index,
+/// `n` when all succeed, and 0 for an error in the arguments. With `n == 0`, the arrays may
+/// be NULL. `*h` is checked once for the whole batch.
+///
+/// Returns the codes of rps3_hydraulic_quantities, and RPS3_ERR_BAD_ARGUMENT when n
+/// rps3_hydraulic_output exceed the address space or when `out` overlaps `forces` or
+/// `leg_rates` (an output row would overwrite inputs not yet read).
+///
+/// # Safety
+/// `h` is NULL or readable; `forces` and `leg_rates` are NULL or point to 3n readable doubles;
+/// `out` is NULL or points to n writable rps3_hydraulic_output; `first_failed` is NULL or
+/// writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_hydraulic_quantities_batch(
+    h: *const rps3_hydraulics,
+    n: usize,
+    forces: *const f64,
+    leg_rates: *const f64,
+    out: *mut rps3_hydraulic_output,
+    first_failed: *mut usize,
+) -> c_int {
+    let mut failed = 0usize;
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let h = unsafe { read_struct(h) }?;
+        if n == 0 {
+            return Ok(());
+        }
+        if forces.is_null() || leg_rates.is_null() || out.is_null() {
+            return Err(RPS3_ERR_NULL_POINTER);
+        }
+        let out_bytes = array_bytes::<rps3_hydraulic_output>(n)?;
+        let in_bytes = array_bytes::<[f64; 3]>(n)?;
+        let inputs = [(forces as usize, in_bytes), (leg_rates as usize, in_bytes)];
+        if overlaps(out as usize, out_bytes, &inputs) {
+            return Err(RPS3_ERR_BAD_ARGUMENT);
+        }
+        let h = check::hydraulics(&h).ok_or(RPS3_ERR_INVALID_PARAMS)?;
+        for i in 0..n {
+            failed = i;
+            // SAFETY: row i of 3 doubles lies within each of the caller's 3n doubles.
+            let (f, ld) = unsafe { (read(forces.add(3 * i))?, read(leg_rates.add(3 * i))?) };
+            let row = engine::hydraulic_quantities(&h, &f, &ld)?;
+            // SAFETY: element i lies within the caller's n structs, apart from the inputs.
+            unsafe { out.add(i).write(rps3_hydraulic_output::from(&row)) };
+        }
+        failed = n;
+        Ok(())
+    });
+    if !first_failed.is_null() {
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { first_failed.write(failed) };
+    }
+    status
+}
+
+/// The size in bytes of an array of `n` values of `T`, or RPS3_ERR_BAD_ARGUMENT when no C
+/// array can be that large (more than isize::MAX bytes; offsets into it would overflow).
+fn array_bytes<T>(n: usize) -> Result<usize, c_int> {
+    match n.checked_mul(std::mem::size_of::<T>()) {
+        Some(bytes) if bytes <= isize::MAX as usize => Ok(bytes),
+        _ => Err(RPS3_ERR_BAD_ARGUMENT),
+    }
+}
+
+/// Whether the byte range `[out, out + len)` overlaps any of `inputs` (address, length).
+fn overlaps(out: usize, len: usize, inputs: &[(usize, usize)]) -> bool {
+    inputs.iter().any(|&(start, n)| {
+        // Real arrays end inside the address space; saturating keeps a bogus pointer near
+        // its top from overflowing the sum (it then counts as overlapping, and is refused).
+        out < start.saturating_add(n) && start < out.saturating_add(len)
+    })
 }
 
 /// A static, NUL-terminated description of a status code ("unknown rps3 status code" for a

@@ -22,9 +22,9 @@
 //! pose's kinematics (`rps3_model::home_pose`, the function validation uses) give
 //! `det JA(home)`, so the workspace is built here, once per call (the batch: once).
 
-use rps3_model::{home_pose, Limits, Workspace, DET_JA_MIN, N_LIMITS, N_PARAMS};
+use rps3_model::{home_pose, Hydraulics, Limits, Workspace, DET_JA_MIN, N_LIMITS, N_PARAMS};
 
-use crate::types::rps3_params;
+use crate::types::{rps3_hydraulics, rps3_params};
 
 /// The tolerances of `rps3_model`'s validation (its `validate.rs`): the same numbers, so
 /// that a set it accepts is never refused here. The test below pins them at the boundary.
@@ -117,6 +117,26 @@ fn limits_ok(flat: &[f64; N_PARAMS], l: &Limits) -> Option<Workspace> {
         limits: *l,
         det_ja_home: home.det_ja,
     })
+}
+
+/// The `[hydraulics]` table of a C struct if rps3_hydraulic_quantities may run on it, `None`
+/// if it must refuse it: exactly the rules of `rps3_model`'s validation (MODEL.md section 12;
+/// the tests below compare the two on every edge), written here because that validation
+/// allocates (its messages) and the evaluation path must not. Every comparison fails on NaN,
+/// except that a NaN supply pressure is the documented "none".
+pub(crate) fn hydraulics(h: &rps3_hydraulics) -> Option<Hydraulics> {
+    let finite_positive = |v: f64| v.is_finite() && v > 0.0;
+    let pressure = |v: f64| v.is_finite() && v >= 0.0;
+    let h = h.to_model();
+    let ok = finite_positive(h.bore_diameter)
+        && finite_positive(h.rod_diameter)
+        && h.rod_diameter < h.bore_diameter
+        && pressure(h.return_pressure)
+        && match h.supply_pressure {
+            Some(p) => pressure(p),
+            None => true,
+        };
+    ok.then_some(h)
 }
 
 #[cfg(test)]
@@ -427,5 +447,97 @@ mod tests {
             refused > 100 && accepted > 100 && limit_edits.iter().all(|&n| n > 100),
             "refused {refused}, accepted {accepted}, limit edits refused/accepted {limit_edits:?}"
         );
+    }
+
+    /// Full validation of a `[hydraulics]` table: the paper robot (valid) with it.
+    fn hydraulics_valid(h: &rps3_hydraulics) -> bool {
+        let mut file = Params::paper().into_inner();
+        file.hydraulics = Some(h.to_model());
+        Params::new(file).is_ok()
+    }
+
+    /// The check of rps3_hydraulic_quantities is the validation exactly: on every edge of
+    /// every rule and on random values, the same verdict.
+    #[test]
+    fn hydraulics_check_is_validation_exactly() {
+        let base = rps3_hydraulics {
+            bore_diameter: 0.1,
+            rod_diameter: 0.05,
+            return_pressure: 5e5,
+            supply_pressure: 2e7,
+        };
+        let specials = [
+            f64::NAN,
+            -f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            -1.0,
+            0.05,
+            0.1,
+            0.1 - 1e-17,
+            0.1 + 1.4e-17,
+            0.05 * (1.0 + f64::EPSILON),
+            1e7,
+        ];
+        let (mut n_valid, mut n_refused) = (0, 0);
+        let mut cases = Vec::new();
+        for field in 0..4 {
+            for v in specials {
+                let mut h = base;
+                match field {
+                    0 => h.bore_diameter = v,
+                    1 => h.rod_diameter = v,
+                    2 => h.return_pressure = v,
+                    _ => h.supply_pressure = v,
+                }
+                cases.push(h);
+            }
+        }
+        let mut state = 0x0123_4567_89AB_CDEFu64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..4000 {
+            let mut v = [0.0; 4];
+            for x in &mut v {
+                *x = match next() % 4 {
+                    0 => specials[(next() % specials.len() as u64) as usize],
+                    1 => f64::from_bits(next()),
+                    _ => ((next() >> 11) as f64 / (1u64 << 53) as f64 - 0.2) * 0.2,
+                };
+            }
+            cases.push(rps3_hydraulics {
+                bore_diameter: v[0],
+                rod_diameter: v[1],
+                return_pressure: v[2] * 1e7,
+                supply_pressure: v[3] * 1e8,
+            });
+        }
+        for h in &cases {
+            let (ours, theirs) = (hydraulics(h).is_some(), hydraulics_valid(h));
+            assert_eq!(ours, theirs, "check {ours}, validation {theirs}: {h:?}");
+            if theirs {
+                n_valid += 1;
+            } else {
+                n_refused += 1;
+            }
+        }
+        assert!(
+            n_valid > 100 && n_refused > 100,
+            "both verdicts reached ({n_valid} valid, {n_refused} refused)"
+        );
+        // A NaN supply pressure is "none", whatever its sign or payload.
+        let mut none = base;
+        none.supply_pressure = f64::from_bits(0x7FF0_0000_0000_0001);
+        assert_eq!(hydraulics(&none).unwrap().supply_pressure, None);
+        assert_eq!(hydraulics(&base).unwrap().supply_pressure, Some(2e7));
     }
 }

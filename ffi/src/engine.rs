@@ -1,6 +1,7 @@
 //! The one place that names the engine behind the C ABI: the generated kernels of
 //! `rps3_generated`, through their flat-array API (`inverse_flat`, `forward_flat`,
-//! `batch::inverse_forces_flat`).
+//! `design_flat` for the joint reactions, `batch::inverse_forces_flat`), and
+//! `rps3_model::Hydraulics::evaluate` for the hydraulic quantities.
 //!
 //! Why the flat API and not `rps3_generated::inverse_dynamics(&Params, ..)`: a `Params` is
 //! built by validation, which allocates and costs more than the kernel (see `check`); the
@@ -17,10 +18,13 @@
 use std::ffi::c_int;
 
 use rps3_generated::batch::{inverse_forces_flat, BatchError, Parallel};
-use rps3_generated::{forward_flat, inverse_flat, Flat};
-use rps3_model::{EvalError, ForwardOutput, InverseOutput};
+use rps3_generated::{design_flat, forward_flat, inverse_flat, Flat};
+use rps3_model::{EvalError, ForwardOutput, HydraulicOutput, Hydraulics, InverseOutput, Reactions};
 
-use crate::status::{eval_status, RPS3_ERR_BAD_ARGUMENT, RPS3_ERR_INVALID_PARAMS};
+use crate::status::{
+    eval_status, RPS3_ERR_BAD_ARGUMENT, RPS3_ERR_INVALID_PARAMS, RPS3_ERR_NON_FINITE_INPUT,
+    RPS3_ERR_NON_FINITE_OUTPUT,
+};
 use crate::types::rps3_params;
 
 /// A parameter set in the form the engine takes: the flat layout and the workspace (limits
@@ -56,6 +60,40 @@ pub(crate) fn inverse_batch(
 /// Inverse dynamics of one state (`State::to_array` layout), with rps3_generated's errors.
 pub(crate) fn inverse(p: &Prepared, s: &[f64; 9]) -> Result<InverseOutput, EvalError> {
     inverse_flat(p, s)
+}
+
+/// The joint reactions of one state (MODEL.md section 11) from rps3_generated's design kernel,
+/// with its errors: those of [`inverse`] in the same order (the workspace among them), then a
+/// non-finite reaction.
+pub(crate) fn reactions(p: &Prepared, s: &[f64; 9]) -> Result<Reactions, EvalError> {
+    design_flat(p, None, s).map(|d| d.reactions)
+}
+
+/// The hydraulic quantities (MODEL.md section 12) of forces `f` and leg rates `ld` under a
+/// table that passed `check::hydraulics`: `Hydraulics::evaluate`, the one implementation,
+/// after the inputs' check; RPS3_ERR_NON_FINITE_INPUT for a non-finite input,
+/// RPS3_ERR_NON_FINITE_OUTPUT when a result overflows (the margins are NaN by definition
+/// without a supply pressure, and not checked then).
+pub(crate) fn hydraulic_quantities(
+    h: &Hydraulics,
+    f: &[f64; 3],
+    ld: &[f64; 3],
+) -> Result<HydraulicOutput, c_int> {
+    if !f.iter().chain(ld).all(|v| v.is_finite()) {
+        return Err(RPS3_ERR_NON_FINITE_INPUT);
+    }
+    let out = h.evaluate(f, ld);
+    let margins_defined = h.supply_pressure.is_some();
+    let finite = [out.pressure, out.side, out.flow, out.power]
+        .iter()
+        .flatten()
+        .all(|v| v.is_finite())
+        && (!margins_defined || out.margin.iter().all(|v| v.is_finite()));
+    if finite {
+        Ok(out)
+    } else {
+        Err(RPS3_ERR_NON_FINITE_OUTPUT)
+    }
 }
 
 /// Forward dynamics at (q, qd) under `force`, with rps3_generated's errors.
@@ -192,6 +230,31 @@ mod tests {
                 "the states must reach status {status}: {errors:?}"
             );
         }
+    }
+
+    #[test]
+    fn reactions_are_rps3_generated_exactly() {
+        let mut errors = 0;
+        for p in robots() {
+            let flat = prepared(&p);
+            for s in states().iter().step_by(3) {
+                let ours = reactions(&flat, &s.to_array());
+                let theirs = rps3_generated::design_outputs(&p, s).map(|d| d.reactions);
+                assert!(same(&ours, &theirs), "{s:?}: {ours:?} vs {theirs:?}");
+                // The verdict of the inverse dynamics, unless only a reaction overflows.
+                let inv = inverse(&flat, &s.to_array()).map(drop);
+                match (&ours, inv) {
+                    (Err(a), Err(b)) => assert_eq!(eval_status(a), eval_status(&b), "{s:?}"),
+                    (Ok(_), Ok(())) | (Err(EvalError::NonFiniteOutput { .. }), Ok(())) => {}
+                    (a, b) => panic!("{s:?}: reactions {a:?}, inverse {b:?}"),
+                }
+                errors += ours.is_err() as usize;
+            }
+        }
+        assert!(
+            errors > 500,
+            "the states must reach the error paths ({errors})"
+        );
     }
 
     #[test]

@@ -8,7 +8,11 @@
 //! threads may call it at once. The evaluation functions run the generated kernels
 //! (`rps3_generated`) on the flat parameter array and allocate nothing (tests/no_alloc.rs);
 //! they refuse every state outside the workspace limits of MODEL.md section 14 carried in the
-//! parameter struct (`RPS3_ERR_WORKSPACE`, explained by `rps3_*_dynamics_explain`).
+//! parameter struct (`RPS3_ERR_WORKSPACE`, explained by `rps3_*_explain`). The design outputs
+//! of MODEL.md sections 11 and 12: the joint reactions (`rps3_joint_reactions*`, from
+//! rps3_generated's design kernel, checked like the inverse dynamics) and the hydraulic
+//! quantities (`rps3_hydraulic_quantities*`, `rps3_model::Hydraulics::evaluate`) of the
+//! `[hydraulics]` table (`rps3_hydraulics_load`, `rps3_hydraulics_validate`).
 //!
 //! # Example (from Rust, through the same entry points C uses)
 //! ```

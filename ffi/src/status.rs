@@ -38,10 +38,13 @@ pub const RPS3_ERR_BAD_ARGUMENT: c_int = 10;
 /// rps3_inverse_dynamics_explain / rps3_forward_dynamics_explain say which limit, the value
 /// and the bound.
 pub const RPS3_ERR_WORKSPACE: c_int = 11;
+/// rps3_hydraulics_load: the parameter file is valid but has no `[hydraulics]` table (the
+/// cylinder sizes of MODEL.md section 12); the message names the keys to add.
+pub const RPS3_ERR_NO_HYDRAULICS: c_int = 12;
 
 /// Every code with its description, NUL-terminated for C. Kept as one table so that
 /// rps3_status_string and the tests cannot disagree about which codes exist.
-pub(crate) const STATUS_TABLE: [(c_int, &str); 12] = [
+pub(crate) const STATUS_TABLE: [(c_int, &str); 13] = [
     (RPS3_OK, "success\0"),
     (
         RPS3_ERR_NULL_POINTER,
@@ -83,6 +86,10 @@ pub(crate) const STATUS_TABLE: [(c_int, &str); 12] = [
     (
         RPS3_ERR_WORKSPACE,
         "the state is outside the workspace limits (the explain functions say which)\0",
+    ),
+    (
+        RPS3_ERR_NO_HYDRAULICS,
+        "the parameter file has no [hydraulics] table\0",
     ),
 ];
 

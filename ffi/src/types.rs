@@ -1,5 +1,6 @@
 //! The C structs of the ABI: the parameter set, mirroring the parameter file of MODEL.md
-//! sections 8 and 14 field by field, and the full inverse-dynamics output.
+//! sections 8 and 14 field by field, the full inverse-dynamics output, and the design outputs
+//! of sections 11 and 12 (joint reactions; the `[hydraulics]` table and its quantities).
 //!
 //! Every struct holds only `double`s, so `rps3_params` is exactly the 45 values of the flat
 //! parameter layout (`rps3_model::PARAM_NAMES`) followed by the 12 of the limits
@@ -8,7 +9,10 @@
 
 #![allow(non_camel_case_types)]
 
-use rps3_model::{InverseOutput, Params, N_LIMITS, N_PARAMS};
+use rps3_model::{
+    HydraulicOutput, Hydraulics, InverseOutput, Params, Reactions, N_HYDRAULIC_OUT, N_LIMITS,
+    N_PARAMS, N_REACTIONS,
+};
 
 /// The platform: mass (kg), inertia about its centre of mass in frame B (kg m^2, symmetric),
 /// external force (N) and torque (N m), both given in B and applied at the centre of mass.
@@ -247,6 +251,141 @@ impl From<&InverseOutput> for rps3_output {
     }
 }
 
+/// The joint reactions of one state (MODEL.md section 11): 27 doubles, in N and N m, every
+/// vector in the base frame A (z up); `[i][k]` is leg i+1 (`leg[i]` of rps3_params), component
+/// k = x, y, z. The struct is the flat layout fS1x, fS1y, fS1z, fS2x, ..., nR3z (27 doubles in
+/// this order, no padding).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct rps3_reactions {
+    /// `f_S,i` (N): the force exerted by the platform on the piston of leg i at its spherical
+    /// joint b_i. The platform receives `-f_S,i`.
+    pub f_s: [[f64; 3]; 3],
+    /// `f_R,i` (N): the force exerted by the base on the cylinder of leg i at its revolute
+    /// joint a_i.
+    pub f_r: [[f64; 3]; 3],
+    /// `n_R,i` (N m): the moment about a_i exerted by the base on the cylinder of leg i at its
+    /// revolute joint. The joint is frictionless: `n_R,i` has no component along its axis
+    /// (X for leg 1, Y for legs 2 and 3), to rounding.
+    pub n_r: [[f64; 3]; 3],
+}
+
+/// The cylinder sizes of the optional `[hydraulics]` table of the parameter file (MODEL.md
+/// section 12): every actuator is a double-acting cylinder of these sizes. Get one from
+/// rps3_hydraulics_load() or fill it by hand and call rps3_hydraulics_validate() once.
+///
+/// Rules (those of the parameter file): finite diameters with `0 < rod_diameter <
+/// bore_diameter`; `return_pressure` finite and `>= 0`; `supply_pressure` either NaN (none)
+/// or finite and `>= 0`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct rps3_hydraulics {
+    /// Bore (piston) diameter D (m); cap area `A_cap = pi D^2 / 4`.
+    pub bore_diameter: f64,
+    /// Rod diameter d (m); annulus area `A_ann = pi (D^2 - d^2) / 4`.
+    pub rod_diameter: f64,
+    /// Return (tank) pressure p_T (Pa), 0 when the file has none.
+    pub return_pressure: f64,
+    /// Supply pressure p_S (Pa), or NAN (any NaN) for "no supply pressure": the file has no
+    /// `supply_pressure`, and the margins are then NaN (not an output).
+    pub supply_pressure: f64,
+}
+
+/// The hydraulic quantities of one state (MODEL.md section 12), per cylinder (`[i]` is leg
+/// i+1). 15 doubles in this order (p1..3, side1..3, Q1..3, P1..3, margin1..3), no padding.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct rps3_hydraulic_output {
+    /// p_i (Pa): pressure of the loaded chamber. `F_i >= 0`: cap side, `(F_i + p_T A_ann) /
+    /// A_cap`; `F_i < 0`: rod side, `(-F_i + p_T A_cap) / A_ann`.
+    pub pressure: [f64; 3],
+    /// +1.0: the cap side carries the load (`F_i >= 0`); -1.0: the rod side (`F_i < 0`).
+    pub side: [f64; 3],
+    /// Q_i (m^3/s): flow into the cylinder, `A_cap Ld_i` when `Ld_i >= 0` (into the cap
+    /// chamber), else `A_ann |Ld_i|` (into the rod chamber); never negative.
+    pub flow: [f64; 3],
+    /// P_i (W): mechanical power `F_i Ld_i` delivered by the actuator (negative: the load
+    /// drives the cylinder).
+    pub power: [f64; 3],
+    /// `p_S - p_i` (Pa): negative means the supply cannot hold the load. NaN when
+    /// `supply_pressure` is NaN (none).
+    pub margin: [f64; 3],
+}
+
+const _: () = assert!(std::mem::size_of::<rps3_reactions>() == N_REACTIONS * 8);
+const _: () = assert!(std::mem::size_of::<rps3_hydraulics>() == 4 * 8);
+const _: () = assert!(std::mem::size_of::<rps3_hydraulic_output>() == N_HYDRAULIC_OUT * 8);
+
+impl From<&Reactions> for rps3_reactions {
+    fn from(r: &Reactions) -> rps3_reactions {
+        rps3_reactions {
+            f_s: r.f_s,
+            f_r: r.f_r,
+            n_r: r.n_r,
+        }
+    }
+}
+
+impl rps3_reactions {
+    /// The flat layout of `rps3_model::REACTION_NAMES`.
+    pub fn to_array(&self) -> [f64; N_REACTIONS] {
+        Reactions {
+            f_s: self.f_s,
+            f_r: self.f_r,
+            n_r: self.n_r,
+        }
+        .to_array()
+    }
+}
+
+impl From<&HydraulicOutput> for rps3_hydraulic_output {
+    fn from(h: &HydraulicOutput) -> rps3_hydraulic_output {
+        rps3_hydraulic_output {
+            pressure: h.pressure,
+            side: h.side,
+            flow: h.flow,
+            power: h.power,
+            margin: h.margin,
+        }
+    }
+}
+
+impl rps3_hydraulic_output {
+    /// The flat layout of `rps3_model::HYDRAULIC_NAMES`.
+    pub fn to_array(&self) -> [f64; N_HYDRAULIC_OUT] {
+        HydraulicOutput {
+            pressure: self.pressure,
+            side: self.side,
+            flow: self.flow,
+            power: self.power,
+            margin: self.margin,
+        }
+        .to_array()
+    }
+}
+
+impl rps3_hydraulics {
+    /// The C struct of a `[hydraulics]` table: no supply pressure is NaN.
+    pub fn from_model(h: &Hydraulics) -> rps3_hydraulics {
+        rps3_hydraulics {
+            bore_diameter: h.bore_diameter,
+            rod_diameter: h.rod_diameter,
+            return_pressure: h.return_pressure,
+            supply_pressure: h.supply_pressure.unwrap_or(f64::NAN),
+        }
+    }
+
+    /// The `[hydraulics]` table of the struct (not validated): a NaN supply pressure is none.
+    pub fn to_model(&self) -> Hydraulics {
+        Hydraulics {
+            bore_diameter: self.bore_diameter,
+            rod_diameter: self.rod_diameter,
+            return_pressure: self.return_pressure,
+            supply_pressure: (!self.supply_pressure.is_nan()).then_some(self.supply_pressure),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -340,5 +479,35 @@ mod tests {
         let back = Params::from_arrays(&s.to_array(), &s.limits_array()).unwrap();
         assert_eq!(back.to_array(), paper.to_array());
         assert_eq!(back.workspace(), paper.workspace());
+    }
+
+    /// The design structs are exactly their flat layouts (`Reactions::to_array`,
+    /// `HydraulicOutput::to_array`), as the header promises C callers who treat them as rows.
+    #[test]
+    fn design_structs_are_their_flat_layouts() {
+        let a: [f64; N_REACTIONS] = std::array::from_fn(|i| i as f64);
+        let r = rps3_reactions::from(&Reactions::from_array(&a));
+        // SAFETY: both are 27 doubles (checked at compile time above); any bits are valid.
+        let raw: [f64; N_REACTIONS] = unsafe { std::mem::transmute(r) };
+        assert_eq!(raw, a);
+        assert_eq!(r.to_array(), a);
+        assert_eq!(r.f_r[1][2], 14.0, "fR2z");
+        let h: [f64; N_HYDRAULIC_OUT] = std::array::from_fn(|i| i as f64);
+        let o = rps3_hydraulic_output::from(&HydraulicOutput::from_array(&h));
+        // SAFETY: as above, 15 doubles.
+        let raw: [f64; N_HYDRAULIC_OUT] = unsafe { std::mem::transmute(o) };
+        assert_eq!(raw, h);
+        assert_eq!(o.to_array(), h);
+        for supply in [Some(2e7), None] {
+            let m = Hydraulics {
+                bore_diameter: 0.1,
+                rod_diameter: 0.05,
+                return_pressure: 1e5,
+                supply_pressure: supply,
+            };
+            let c = rps3_hydraulics::from_model(&m);
+            assert_eq!(c.supply_pressure.is_nan(), supply.is_none());
+            assert_eq!(c.to_model(), m);
+        }
     }
 }

@@ -2,7 +2,9 @@
 //! limits and the state, a call returns a documented status, never the internal-error code
 //! (a caught panic); a success never carries a non-finite number nor a state outside the
 //! workspace limits (MODEL.md section 14); the explain functions return the same status,
-//! with a message that says why.
+//! with a message that says why. The joint reactions share the inverse dynamics' verdict;
+//! the hydraulic quantities of arbitrary cylinder sizes refuse exactly what
+//! rps3_hydraulics_validate refuses.
 
 use std::ffi::{c_char, CStr};
 
@@ -41,7 +43,7 @@ impl Bits {
     }
 }
 
-const DOCUMENTED: [i32; 12] = [
+const DOCUMENTED: [i32; 13] = [
     RPS3_OK,
     RPS3_ERR_NULL_POINTER,
     RPS3_ERR_NON_FINITE_INPUT,
@@ -54,6 +56,7 @@ const DOCUMENTED: [i32; 12] = [
     RPS3_ERR_NON_FINITE_OUTPUT,
     RPS3_ERR_BAD_ARGUMENT,
     RPS3_ERR_WORKSPACE,
+    RPS3_ERR_NO_HYDRAULICS,
 ];
 
 /// The message an explain function wrote into `buf`.
@@ -80,6 +83,7 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
     let mut seen = std::collections::BTreeMap::new();
     let mut workspace_keys = std::collections::BTreeMap::new();
     let mut seen_validation = std::collections::BTreeMap::new();
+    let mut seen_hydraulics = std::collections::BTreeMap::new();
     for k in 0..20_000 {
         // Mostly the paper robot, sometimes with a few fields (parameters or limits) replaced.
         let mut v = all;
@@ -235,6 +239,46 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
                 "forward accepted a pose that inverse refuses: {lim:?} {s:?}"
             );
         }
+        // The joint reactions: the verdict of the inverse dynamics (or a non-finite
+        // reaction), finite numbers on success.
+        let mut r = rps3_reactions::default();
+        let reactions = unsafe {
+            rps3_joint_reactions(&p, s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr(), &mut r)
+        };
+        assert!(
+            reactions == inv || (inv == RPS3_OK && reactions == RPS3_ERR_NON_FINITE_OUTPUT),
+            "reactions {reactions}, inverse {inv} for {lim:?} {s:?}"
+        );
+        if reactions == RPS3_OK {
+            assert!(r.to_array().iter().all(|v| v.is_finite()), "{r:?}");
+        }
+        // The hydraulic quantities of arbitrary sizes and of the forces and rates: a
+        // documented status, the verdict of rps3_hydraulics_validate on the sizes, and
+        // finite results (margins: unless there is no supply pressure).
+        let h = rps3_hydraulics {
+            bore_diameter: bits.value(0.1),
+            rod_diameter: bits.value(0.056),
+            return_pressure: bits.value(3e5),
+            supply_pressure: bits.value(2.1e7),
+        };
+        let mut ho = rps3_hydraulic_output::default();
+        let hq = unsafe {
+            rps3_hydraulic_quantities(&h, out.force.as_ptr(), out.leg_rate.as_ptr(), &mut ho)
+        };
+        assert!(DOCUMENTED.contains(&hq) && hq != RPS3_ERR_INTERNAL, "{hq}");
+        let h_valid = unsafe { rps3_hydraulics_validate(&h, std::ptr::null_mut(), 0) };
+        assert_eq!(hq == RPS3_ERR_INVALID_PARAMS, h_valid != RPS3_OK, "{h:?}");
+        if hq == RPS3_OK {
+            let defined = [ho.pressure, ho.side, ho.flow, ho.power];
+            assert!(defined.iter().flatten().all(|v| v.is_finite()), "{ho:?}");
+            assert_eq!(
+                ho.margin.iter().all(|v| v.is_finite()),
+                !h.supply_pressure.is_nan(),
+                "{ho:?}"
+            );
+        }
+        *seen.entry(reactions).or_insert(0) += 1;
+        *seen_hydraulics.entry(hq).or_insert(0) += 1;
         *seen.entry(inv).or_insert(0) += 1;
         *seen.entry(fwd).or_insert(0) += 1;
     }
@@ -261,5 +305,11 @@ fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
         seen_validation.get(&false).copied().unwrap_or(0) > 1000,
         "invalid sets reached rarely: {seen_validation:?}"
     );
-    println!("statuses: {seen:?}; workspace refusals by limit: {workspace_keys:?}; valid sets: {seen_validation:?}");
+    for status in [RPS3_OK, RPS3_ERR_INVALID_PARAMS] {
+        assert!(
+            seen_hydraulics.get(&status).copied().unwrap_or(0) > 100,
+            "hydraulics status {status} reached rarely: {seen_hydraulics:?}"
+        );
+    }
+    println!("statuses: {seen:?}; workspace refusals by limit: {workspace_keys:?}; valid sets: {seen_validation:?}; hydraulics: {seen_hydraulics:?}");
 }

@@ -1,5 +1,6 @@
 //! The evaluation functions allocate nothing (issue 4): a counting global allocator sees no
-//! allocation during any of them, on success and on every error path, the refusal of a
+//! allocation during any of them (inverse and forward dynamics, joint reactions, hydraulic
+//! quantities, single and batch), on success and on every error path, the refusal of a
 //! state outside the workspace included; nor do the explain functions, whose messages are
 //! formatted straight into the caller's buffer (except for invalid parameters, whose message
 //! comes from the full validation).
@@ -133,6 +134,41 @@ fn evaluation_allocates_nothing() {
             n, 0,
             "{n} allocations evaluating {q:?} {qd:?} (status {want})"
         );
+        // The joint reactions: the same statuses, no allocation.
+        let mut reactions = rps3_reactions::default();
+        let mut status = -1;
+        let n = allocations_in(|| unsafe {
+            status = rps3_joint_reactions(
+                params,
+                q.as_ptr(),
+                qd.as_ptr(),
+                qdd.as_ptr(),
+                &mut reactions,
+            );
+        });
+        assert_eq!(status, want, "reactions at {q:?} {qd:?}");
+        assert_eq!(
+            n, 0,
+            "{n} allocations in rps3_joint_reactions at {q:?} {qd:?} (status {want})"
+        );
+        let mut msg = [0 as c_char; 256];
+        let n = allocations_in(|| unsafe {
+            status = rps3_joint_reactions_explain(
+                params,
+                q.as_ptr(),
+                qd.as_ptr(),
+                qdd.as_ptr(),
+                msg.as_mut_ptr(),
+                msg.len(),
+            );
+        });
+        assert_eq!(status, want, "reactions explained at {q:?} {qd:?}");
+        if want != RPS3_ERR_INVALID_PARAMS {
+            assert_eq!(
+                n, 0,
+                "{n} allocations in rps3_joint_reactions_explain at {q:?} (status {want})"
+            );
+        }
         // The explain functions: the same statuses, a message, and no allocation.
         let mut msg = [[0 as c_char; 256]; 2];
         let mut explained = [0; 2];
@@ -208,6 +244,104 @@ fn evaluation_allocates_nothing() {
         "first_failed {first_failed}"
     );
     assert_eq!(n, 0, "{n} allocations in a batch refused for the workspace");
+    // The joint reactions batch, whole and stopped at its failing row.
+    let mut reactions = vec![rps3_reactions::default(); 100];
+    let mut status = -1;
+    let n = allocations_in(|| unsafe {
+        status = rps3_joint_reactions_batch(
+            &p,
+            100,
+            states.as_ptr(),
+            reactions.as_mut_ptr(),
+            &mut first_failed,
+        );
+    });
+    assert_eq!(status, RPS3_ERR_WORKSPACE);
+    assert!(first_failed > 0 && first_failed < 100);
+    assert_eq!(n, 0, "{n} allocations in a reactions batch");
+    let ok_rows = first_failed;
+    let n = allocations_in(|| unsafe {
+        status = rps3_joint_reactions_batch(
+            &p,
+            ok_rows,
+            states.as_ptr(),
+            reactions.as_mut_ptr(),
+            &mut first_failed,
+        );
+    });
+    assert_eq!((status, first_failed), (RPS3_OK, ok_rows));
+    assert_eq!(n, 0, "{n} allocations in a reactions batch");
+
+    // The hydraulic quantities: success (with and without a supply pressure), invalid sizes,
+    // a non-finite input, an overflowing result; single and batch.
+    let h = rps3_hydraulics {
+        bore_diameter: 0.1,
+        rod_diameter: 0.056,
+        return_pressure: 3e5,
+        supply_pressure: 2.1e7,
+    };
+    let no_supply = rps3_hydraulics {
+        supply_pressure: f64::NAN,
+        ..h
+    };
+    let bad_h = rps3_hydraulics {
+        rod_diameter: 0.1,
+        ..h
+    };
+    let hydraulic_cases: [(&rps3_hydraulics, [f64; 3], [f64; 3], c_int); 5] = [
+        (&h, [8600.0, -4700.0, 0.0], [0.01, -0.02, 0.0], RPS3_OK),
+        (
+            &no_supply,
+            [8600.0, -4700.0, 0.0],
+            [0.01, -0.02, 0.0],
+            RPS3_OK,
+        ),
+        (
+            &bad_h,
+            [8600.0, -4700.0, 0.0],
+            [0.01, -0.02, 0.0],
+            RPS3_ERR_INVALID_PARAMS,
+        ),
+        (
+            &h,
+            [8600.0, f64::NAN, 0.0],
+            [0.01, -0.02, 0.0],
+            RPS3_ERR_NON_FINITE_INPUT,
+        ),
+        (
+            &h,
+            [f64::MAX, 0.0, 0.0],
+            [0.0; 3],
+            RPS3_ERR_NON_FINITE_OUTPUT,
+        ),
+    ];
+    for (h, f, ld, want) in hydraulic_cases {
+        let mut out = rps3_hydraulic_output::default();
+        let n = allocations_in(|| unsafe {
+            status = rps3_hydraulic_quantities(h, f.as_ptr(), ld.as_ptr(), &mut out);
+        });
+        assert_eq!(status, want, "{h:?} {f:?}");
+        assert_eq!(
+            n, 0,
+            "{n} allocations in rps3_hydraulic_quantities (status {want})"
+        );
+    }
+    let rows: Vec<f64> = (0..300).map(|k| 1000.0 * (k as f64 - 150.0)).collect();
+    let rates: Vec<f64> = (0..300).map(|k| 1e-3 * (k as f64 - 140.0)).collect();
+    let mut out = vec![rps3_hydraulic_output::default(); 100];
+    let n = allocations_in(|| unsafe {
+        status = rps3_hydraulic_quantities_batch(
+            &h,
+            100,
+            rows.as_ptr(),
+            rates.as_ptr(),
+            out.as_mut_ptr(),
+            &mut first_failed,
+        );
+    });
+    assert_eq!((status, first_failed), (RPS3_OK, 100));
+    assert_eq!(n, 0, "{n} allocations in a hydraulics batch");
+
     // The counter does count: the parameter file reader allocates.
     assert!(allocations_in(|| drop(vec![1u8; 16])) > 0);
 }

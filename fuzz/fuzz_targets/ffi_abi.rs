@@ -22,7 +22,14 @@
 //! - the batch writes exactly the rows before `*first_failed`, and its rows, the full output
 //!   and outputs written over their own inputs (aliasing) equal the single call bit for bit;
 //! - error messages are NUL-terminated inside the caller's buffer, "" on success;
-//! - rps3_params_load agrees with `Params::parse` on the same text.
+//! - rps3_params_load agrees with `Params::parse` on the same text, and rps3_hydraulics_load
+//!   with its `[hydraulics]` table (RPS3_ERR_NO_HYDRAULICS without one);
+//! - the joint reactions have the inverse dynamics' verdict (or a reaction's overflow), are
+//!   finite and workspace-checked when accepted, their batch and aliased outputs equal the
+//!   single call bit for bit, outputs overlapping the states are refused;
+//! - the hydraulic quantities of arbitrary cylinder sizes, forces and rates are exactly what
+//!   rps3-model's validation and `Hydraulics::evaluate` give (finite, margins NaN only
+//!   without a supply pressure), single and batch.
 #![no_main]
 
 use std::ffi::{c_char, c_int, CStr};
@@ -80,7 +87,15 @@ enum Call {
     Full { nulls: Nulls, state: StateIn },
     Forward { nulls: Nulls, state: StateIn, force: [Num; 3], alias: bool },
     Batch { rows: Vec<StateIn>, nulls: Nulls, oversize: Option<bool> },
-    Load { text: Vec<u8>, ext: u8, err_len: u16, null_out: bool },
+    /// `table`: a `[hydraulics]` table appended to the text (bore, rod, return and supply
+    /// pressure relative to sound sizes; `None` leaves a key out), `paper`: the text after
+    /// the paper robot's file, so that the table's rules are reached.
+    Load { text: Vec<u8>, ext: u8, err_len: u16, null_out: bool, paper: bool, table: Option<[Option<Num>; 4]> },
+    Reactions { nulls: Nulls, state: StateIn, alias: bool },
+    ReactionsBatch { rows: Vec<StateIn>, nulls: Nulls, overlap: bool },
+    Hydraulics { sizes: [Num; 4], force: [Num; 3], rate: [Num; 3], nulls: Nulls, alias: bool },
+    HydraulicsBatch { sizes: [Num; 4], rows: Vec<([Num; 3], [Num; 3])>, nulls: Nulls, overlap: bool },
+    HydraulicsValidate { sizes: [Num; 4], null_h: bool, err_len: u16, null_err: bool },
     Explain { forward: bool, nulls: Nulls, state: StateIn, force: [Num; 3], err_len: u16, null_err: bool },
     StatusString(c_int),
     Version,
@@ -92,7 +107,7 @@ struct Input {
     calls: Vec<Call>,
 }
 
-const CODES: [c_int; 12] = [
+const CODES: [c_int; 13] = [
     RPS3_OK,
     RPS3_ERR_NULL_POINTER,
     RPS3_ERR_NON_FINITE_INPUT,
@@ -105,9 +120,20 @@ const CODES: [c_int; 12] = [
     RPS3_ERR_NON_FINITE_OUTPUT,
     RPS3_ERR_BAD_ARGUMENT,
     RPS3_ERR_WORKSPACE,
+    RPS3_ERR_NO_HYDRAULICS,
 ];
 
+/// `RPS3_FUZZ_TRACE=1` prints every checked call and its status (to read an input, or to see
+/// which statuses a corpus reaches).
+fn trace() -> bool {
+    static TRACE: OnceLock<bool> = OnceLock::new();
+    *TRACE.get_or_init(|| std::env::var_os("RPS3_FUZZ_TRACE").is_some())
+}
+
 fn check_status(status: c_int, what: &str) {
+    if trace() {
+        eprintln!("trace: {what}: {status}");
+    }
     assert!(CODES.contains(&status), "{what}: undocumented status {status}");
     assert_ne!(status, RPS3_ERR_INTERNAL, "{what}: internal error (a caught panic)");
 }
@@ -268,6 +294,317 @@ fn single_inverse(p: &rps3_params, s: &[f64; 9]) -> (c_int, [f64; 3]) {
     let mut f = [SENTINEL; 3];
     let status = unsafe { rps3_inverse_dynamics(p, s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr(), f.as_mut_ptr()) };
     (status, f)
+}
+
+fn single_reactions(p: &rps3_params, s: &[f64; 9]) -> (c_int, rps3_reactions) {
+    let mut r = sentinel_reactions();
+    let status = unsafe { rps3_joint_reactions(p, s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr(), &mut r) };
+    (status, r)
+}
+
+fn sentinel_reactions() -> rps3_reactions {
+    rps3_reactions { f_s: [[SENTINEL; 3]; 3], f_r: [[SENTINEL; 3]; 3], n_r: [[SENTINEL; 3]; 3] }
+}
+
+fn sentinel_hydraulic_output() -> rps3_hydraulic_output {
+    rps3_hydraulic_output::from(&rps3_model::HydraulicOutput::from_array(&[SENTINEL; rps3_model::N_HYDRAULIC_OUT]))
+}
+
+/// Cylinder sizes relative to sound ones (a 100 mm bore, a 56 mm rod, 3 bar return, 210 bar
+/// supply); `Num::Special` reaches NaN (no supply pressure) and the other edges.
+fn hydraulics_of(sizes: &[Num; 4]) -> rps3_hydraulics {
+    let v = values(sizes, &[0.1, 0.056, 3e5, 2.1e7]);
+    rps3_hydraulics { bore_diameter: v[0], rod_diameter: v[1], return_pressure: v[2], supply_pressure: v[3] }
+}
+
+/// What rps3_hydraulic_quantities must answer, from rps3-model alone: the full validation of
+/// the sizes (on the paper robot), the inputs' finiteness, then `Hydraulics::evaluate`.
+fn expected_hydraulics(h: &rps3_hydraulics, f: &[f64; 3], ld: &[f64; 3]) -> Result<rps3_hydraulic_output, c_int> {
+    let mut file = Params::paper().into_inner();
+    file.hydraulics = Some(h.to_model());
+    let params = Params::new(file).map_err(|_| RPS3_ERR_INVALID_PARAMS)?;
+    if !f.iter().chain(ld).all(|v| v.is_finite()) {
+        return Err(RPS3_ERR_NON_FINITE_INPUT);
+    }
+    let out = params.hydraulics().expect("the table just set").evaluate(f, ld);
+    let supply = !h.supply_pressure.is_nan();
+    let finite = [out.pressure, out.side, out.flow, out.power].iter().flatten().all(|v| v.is_finite())
+        && (!supply || out.margin.iter().all(|v| v.is_finite()));
+    if finite { Ok(rps3_hydraulic_output::from(&out)) } else { Err(RPS3_ERR_NON_FINITE_OUTPUT) }
+}
+
+/// An accepted hydraulic output: finite (margins NaN exactly without a supply pressure),
+/// sides +-1 with the force's sign, flows not negative.
+fn assert_hydraulic_output(h: &rps3_hydraulics, f: &[f64; 3], o: &rps3_hydraulic_output, what: &str) {
+    for i in 0..3 {
+        assert!(o.pressure[i].is_finite() && o.flow[i].is_finite() && o.power[i].is_finite(), "{what}: {o:?}");
+        assert_eq!(o.side[i], if f[i] >= 0.0 { 1.0 } else { -1.0 }, "{what}: side {i} of F = {}", f[i]);
+        assert!(o.flow[i] >= 0.0, "{what}: negative flow {o:?}");
+        assert_eq!(o.margin[i].is_nan(), h.supply_pressure.is_nan(), "{what}: margin {i} of {h:?}: {o:?}");
+    }
+}
+
+/// A float as TOML (and JSON, where NaN and infinities are not numbers: refused there).
+fn toml_number(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf".into() } else { "-inf".into() }
+    } else {
+        format!("{v:?}")
+    }
+}
+
+fn call_reactions(p: &rps3_params, validity: Validity, nulls: &Nulls, state: &StateIn, alias: &bool) {
+    let s = state.array();
+    let any_null = (0..5).any(|i| nulls.is(i));
+    // Aliasing: the reactions (27 doubles) written over the state's own memory.
+    let mut buf = [0.0f64; 27];
+    buf[..9].copy_from_slice(&s);
+    let mut r = sentinel_reactions();
+    let out: *mut rps3_reactions = if *alias { buf.as_mut_ptr().cast() } else { &mut r };
+    let status = unsafe {
+        rps3_joint_reactions(
+            ptr_or_null(nulls.is(0), p),
+            ptr_or_null(nulls.is(1), buf.as_ptr()),
+            ptr_or_null(nulls.is(2), buf[3..].as_ptr()),
+            ptr_or_null(nulls.is(3), buf[6..].as_ptr()),
+            mut_or_null(nulls.is(4), out),
+        )
+    };
+    check_status(status, "rps3_joint_reactions");
+    check_early(status, any_null, validity, &s, "rps3_joint_reactions");
+    if !any_null {
+        // The inverse dynamics' verdict, or a reaction that alone overflows.
+        let (inv, _) = single_inverse(p, &s);
+        assert!(
+            status == inv || (inv == RPS3_OK && status == RPS3_ERR_NON_FINITE_OUTPUT),
+            "rps3_joint_reactions {status} vs rps3_inverse_dynamics {inv}"
+        );
+        let mut msg = [ERR_SENTINEL; 300];
+        let explained = unsafe {
+            rps3_joint_reactions_explain(p, s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr(), msg.as_mut_ptr(), 256)
+        };
+        assert_eq!(explained, status, "rps3_joint_reactions_explain");
+        let m = message(&msg, 256);
+        assert_eq!(m.is_empty(), status == RPS3_OK, "explained: {m:?}");
+    }
+    let written: [f64; 27] = if *alias { buf } else { r.to_array() };
+    if status == RPS3_OK {
+        assert!(written.iter().all(|v| v.is_finite()), "rps3_joint_reactions: OK with {written:?}");
+        assert_inside(p, &[s[0], s[1], s[2]], "rps3_joint_reactions");
+        if *alias {
+            let (st, plain) = single_reactions(p, &s);
+            assert_eq!(st, RPS3_OK);
+            assert!(same_bits(&plain.to_array(), &written), "aliased reactions differ");
+        }
+    } else {
+        assert!(same_bits(&buf[..9], &s) && same_bits(&buf[9..], &[0.0; 18]), "rps3_joint_reactions: memory changed on failure");
+        assert!(same_bits(&r.to_array(), &[SENTINEL; 27]), "rps3_joint_reactions: output written on failure {status}");
+    }
+}
+
+fn call_reactions_batch(p: &rps3_params, validity: Validity, rows: &[StateIn], nulls: &Nulls, overlap: &bool) {
+    let valid = validity == Validity::Valid;
+    let rows: Vec<[f64; 9]> = rows.iter().take(32).map(StateIn::array).collect();
+    let n = rows.len();
+    let (null_p, null_s, null_r, null_ff) = (nulls.is(0), nulls.is(1), nulls.is(2), nulls.is(3));
+    // One buffer: the states, and either the outputs after them or (overlap) over them.
+    let mut buf = vec![SENTINEL; 9 * n + 27 * n + 1];
+    buf[..9 * n].copy_from_slice(rows.as_flattened());
+    let out_at = if *overlap { 9 * n / 2 } else { 9 * n };
+    let states_ptr = buf.as_ptr();
+    let out_ptr: *mut rps3_reactions = buf[out_at..].as_mut_ptr().cast();
+    let mut first_failed = usize::MAX;
+    let status = unsafe {
+        rps3_joint_reactions_batch(
+            ptr_or_null(null_p, p),
+            n,
+            ptr_or_null(null_s, states_ptr),
+            mut_or_null(null_r, out_ptr),
+            mut_or_null(null_ff, &mut first_failed),
+        )
+    };
+    check_status(status, "rps3_joint_reactions_batch");
+    let arg_error = if null_p {
+        Some(RPS3_ERR_NULL_POINTER)
+    } else if n == 0 {
+        assert_eq!(status, RPS3_OK, "an empty batch succeeds");
+        return;
+    } else if null_s || null_r {
+        Some(RPS3_ERR_NULL_POINTER)
+    } else if *overlap {
+        Some(RPS3_ERR_BAD_ARGUMENT)
+    } else {
+        None
+    };
+    if let Some(code) = arg_error {
+        assert_eq!(status, code, "rps3_joint_reactions_batch argument error");
+        assert!(same_bits(&buf[..9 * n], rows.as_flattened()) && same_bits(&buf[9 * n..], &vec![SENTINEL; 27 * n + 1]));
+        if !null_ff {
+            assert_eq!(first_failed, 0);
+        }
+        return;
+    }
+    if validity == Validity::Refused {
+        assert_eq!(status, RPS3_ERR_INVALID_PARAMS);
+    } else if valid {
+        assert_ne!(status, RPS3_ERR_INVALID_PARAMS);
+    }
+    let singles: Vec<(c_int, rps3_reactions)> = rows.iter().map(|s| single_reactions(p, s)).collect();
+    let done = if status == RPS3_ERR_INVALID_PARAMS {
+        0
+    } else {
+        singles.iter().position(|(st, _)| *st != RPS3_OK).unwrap_or(n)
+    };
+    if status != RPS3_ERR_INVALID_PARAMS {
+        assert_eq!(status, if done < n { singles[done].0 } else { RPS3_OK }, "batch status vs the single calls");
+    }
+    if !null_ff {
+        assert_eq!(first_failed, done, "first_failed");
+    }
+    for (i, (_, single)) in singles.iter().enumerate() {
+        let got = &buf[out_at + 27 * i..out_at + 27 * i + 27];
+        if i < done {
+            assert!(same_bits(got, &single.to_array()), "reactions batch row {i} vs the single call");
+        } else {
+            assert!(same_bits(got, &[SENTINEL; 27]), "reactions batch row {i} written after the failure");
+        }
+    }
+}
+
+fn call_hydraulics(sizes: &[Num; 4], force: &[Num; 3], rate: &[Num; 3], nulls: &Nulls, alias: &bool) {
+    let h = hydraulics_of(sizes);
+    let f = values(force, &[8600.0, -4700.0, 4700.0]);
+    let ld = values(rate, &[0.01, -0.02, 0.0]);
+    let any_null = (0..4).any(|i| nulls.is(i));
+    let mut buf = [0.0f64; 15];
+    buf[..3].copy_from_slice(&f);
+    buf[3..6].copy_from_slice(&ld);
+    let mut o = sentinel_hydraulic_output();
+    let out: *mut rps3_hydraulic_output = if *alias { buf.as_mut_ptr().cast() } else { &mut o };
+    let status = unsafe {
+        rps3_hydraulic_quantities(
+            ptr_or_null(nulls.is(0), &h),
+            ptr_or_null(nulls.is(1), buf.as_ptr()),
+            ptr_or_null(nulls.is(2), buf[3..].as_ptr()),
+            mut_or_null(nulls.is(3), out),
+        )
+    };
+    check_status(status, "rps3_hydraulic_quantities");
+    let written: [f64; 15] = if *alias { buf } else { o.to_array() };
+    if any_null {
+        assert_eq!(status, RPS3_ERR_NULL_POINTER);
+    } else {
+        match expected_hydraulics(&h, &f, &ld) {
+            Ok(want) => {
+                assert_eq!(status, RPS3_OK, "rps3_hydraulic_quantities of {h:?} {f:?} {ld:?}");
+                assert!(same_bits(&written, &want.to_array()), "rps3_hydraulic_quantities vs Hydraulics::evaluate");
+                assert_hydraulic_output(&h, &f, &want, "rps3_hydraulic_quantities");
+            }
+            Err(code) => assert_eq!(status, code, "rps3_hydraulic_quantities of {h:?} {f:?} {ld:?}"),
+        }
+    }
+    if status != RPS3_OK {
+        assert!(same_bits(&o.to_array(), &[SENTINEL; 15]), "rps3_hydraulic_quantities: written on failure");
+        assert!(same_bits(&buf[..3], &f) && same_bits(&buf[3..6], &ld), "inputs changed on failure");
+    }
+}
+
+fn call_hydraulics_batch(sizes: &[Num; 4], rows: &[([Num; 3], [Num; 3])], nulls: &Nulls, overlap: &bool) {
+    let h = hydraulics_of(sizes);
+    let rows: Vec<([f64; 3], [f64; 3])> = rows
+        .iter()
+        .take(32)
+        .map(|(f, ld)| (values(f, &[8600.0, -4700.0, 4700.0]), values(ld, &[0.01, -0.02, 0.0])))
+        .collect();
+    let n = rows.len();
+    let forces: Vec<f64> = rows.iter().flat_map(|r| r.0).collect();
+    let mut buf = vec![SENTINEL; 15 * n + 3 * n + 1];
+    buf[15 * n..18 * n].copy_from_slice(&rows.iter().flat_map(|r| r.1).collect::<Vec<f64>>());
+    // The rates after the outputs, or (overlap) inside them.
+    let rates_at = if *overlap { 15 * n / 2 } else { 15 * n };
+    if *overlap {
+        let rates: Vec<f64> = rows.iter().flat_map(|r| r.1).collect();
+        buf[rates_at..rates_at + 3 * n].copy_from_slice(&rates);
+    }
+    let before = buf.clone();
+    let (null_h, null_f, null_l, null_o, null_ff) = (nulls.is(0), nulls.is(1), nulls.is(2), nulls.is(3), nulls.is(4));
+    let mut first_failed = usize::MAX;
+    let rates_ptr = buf[rates_at..].as_ptr();
+    let out_ptr: *mut rps3_hydraulic_output = buf.as_mut_ptr().cast();
+    let forces_ptr = if forces.is_empty() { null() } else { forces.as_ptr() };
+    let status = unsafe {
+        rps3_hydraulic_quantities_batch(
+            ptr_or_null(null_h, &h),
+            n,
+            ptr_or_null(null_f, forces_ptr),
+            ptr_or_null(null_l, rates_ptr),
+            mut_or_null(null_o, out_ptr),
+            mut_or_null(null_ff, &mut first_failed),
+        )
+    };
+    check_status(status, "rps3_hydraulic_quantities_batch");
+    let arg_error = if null_h {
+        Some(RPS3_ERR_NULL_POINTER)
+    } else if n == 0 {
+        assert_eq!(status, RPS3_OK, "an empty batch succeeds");
+        return;
+    } else if null_f || null_l || null_o {
+        Some(RPS3_ERR_NULL_POINTER)
+    } else if *overlap {
+        Some(RPS3_ERR_BAD_ARGUMENT)
+    } else {
+        None
+    };
+    if let Some(code) = arg_error {
+        assert_eq!(status, code, "rps3_hydraulic_quantities_batch argument error");
+        assert!(same_bits(&buf, &before), "memory changed after an argument error");
+        if !null_ff {
+            assert_eq!(first_failed, 0);
+        }
+        return;
+    }
+    let singles: Vec<Result<rps3_hydraulic_output, c_int>> =
+        rows.iter().map(|(f, ld)| expected_hydraulics(&h, f, ld)).collect();
+    let table_refused = matches!(singles[0], Err(RPS3_ERR_INVALID_PARAMS));
+    let done = if table_refused { 0 } else { singles.iter().position(Result::is_err).unwrap_or(n) };
+    let want_status = if done < n { singles[done].unwrap_err() } else { RPS3_OK };
+    assert_eq!(status, want_status, "hydraulics batch status vs the single rows");
+    if !null_ff {
+        assert_eq!(first_failed, done, "first_failed");
+    }
+    for (i, single) in singles.iter().enumerate() {
+        let got = &buf[15 * i..15 * i + 15];
+        if i < done {
+            assert!(same_bits(got, &single.expect("before the failure").to_array()), "hydraulics batch row {i}");
+        } else {
+            assert!(same_bits(got, &[SENTINEL; 15]), "hydraulics batch row {i} written after the failure");
+        }
+    }
+}
+
+fn call_hydraulics_validate(sizes: &[Num; 4], null_h: &bool, err_len: &u16, null_err: &bool) {
+    let h = hydraulics_of(sizes);
+    let hp = ptr_or_null(*null_h, &h as *const rps3_hydraulics);
+    let (status, msg) = with_err_buf(*err_len, *null_err, |e, n| unsafe { rps3_hydraulics_validate(hp, e, n) });
+    check_status(status, "rps3_hydraulics_validate");
+    check_message(status, msg.clone(), *err_len, "rps3_hydraulics_validate");
+    let mut file = Params::paper().into_inner();
+    file.hydraulics = Some(h.to_model());
+    let expected = if *null_h {
+        RPS3_ERR_NULL_POINTER
+    } else if Params::new(file).is_ok() {
+        RPS3_OK
+    } else {
+        RPS3_ERR_INVALID_PARAMS
+    };
+    assert_eq!(status, expected, "rps3_hydraulics_validate of {h:?}");
+    if let (RPS3_ERR_INVALID_PARAMS, Some(m)) = (status, msg) {
+        if m.len() + 1 < usize::from(*err_len % 600) {
+            assert!(m.contains("hydraulics."), "{m:?}");
+        }
+    }
 }
 
 fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::path::Path) {
@@ -473,10 +810,29 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
             }
             assert!(status == RPS3_OK || !null_ff, "the batch failed ({status}) but every row succeeds alone");
         }
-        Call::Load { text, ext, err_len, null_out } => {
+        Call::Load { text, ext, err_len, null_out, paper, table } => {
             const EXT: [&str; 6] = ["toml", "json", "TOML", "Json", "txt", ""];
             let ext = EXT[usize::from(*ext) % EXT.len()];
             let path = scratch.join(format!("params.{ext}"));
+            let mut text = text.clone();
+            if *paper {
+                let mut t = rps3_model::PAPER_TOML.as_bytes().to_vec();
+                t.push(b'\n');
+                t.extend_from_slice(&text);
+                text = t;
+            }
+            if let Some(keys) = table {
+                let names = ["bore_diameter", "rod_diameter", "return_pressure", "supply_pressure"];
+                let base = [0.1, 0.056, 3e5, 2.1e7];
+                let mut t = String::from("\n[hydraulics]\n");
+                for k in 0..4 {
+                    if let Some(num) = keys[k] {
+                        t.push_str(&format!("{} = {}\n", names[k], toml_number(num.value(base[k]))));
+                    }
+                }
+                text.extend_from_slice(t.as_bytes());
+            }
+            let text = &text;
             std::fs::write(&path, text).expect("write the scratch parameter file");
             let c_path = std::ffi::CString::new(path.as_os_str().as_encoded_bytes()).expect("no NUL in the path");
             let mut out = rps3_params::from_arrays(&[SENTINEL; N_PARAMS], &[SENTINEL; N_LIMITS]);
@@ -501,6 +857,33 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
                     (Some(f), Ok(t)) => Params::parse(t, f, "fuzz").map_err(|_| RPS3_ERR_INVALID_PARAMS),
                 }
             };
+            // rps3_hydraulics_load on the same file: the same verdict on the file, then its
+            // table or RPS3_ERR_NO_HYDRAULICS.
+            let mut h_out = rps3_hydraulics { bore_diameter: SENTINEL, rod_diameter: SENTINEL, return_pressure: SENTINEL, supply_pressure: SENTINEL };
+            let h_untouched = h_out;
+            let h_ptr = mut_or_null(*null_out, &mut h_out);
+            let (h_status, h_msg) =
+                with_err_buf(*err_len, false, |e, n| unsafe { rps3_hydraulics_load(c_path.as_ptr(), h_ptr, e, n) });
+            check_status(h_status, "rps3_hydraulics_load");
+            check_message(h_status, h_msg, *err_len, "rps3_hydraulics_load");
+            match &expected {
+                Ok(parsed) => match parsed.hydraulics() {
+                    Some(h) => {
+                        assert_eq!(h_status, RPS3_OK, "rps3_hydraulics_load of a file with a table");
+                        let want = rps3_hydraulics::from_model(h);
+                        let got = [h_out.bore_diameter, h_out.rod_diameter, h_out.return_pressure, h_out.supply_pressure];
+                        let want = [want.bore_diameter, want.rod_diameter, want.return_pressure, want.supply_pressure];
+                        assert!(same_bits(&got, &want), "rps3_hydraulics_load {got:?} vs {want:?}");
+                        assert_eq!(unsafe { rps3_hydraulics_validate(&h_out, null_mut(), 0) }, RPS3_OK);
+                    }
+                    None => assert_eq!(h_status, RPS3_ERR_NO_HYDRAULICS, "a file without [hydraulics]"),
+                },
+                Err(code) => assert_eq!(h_status, *code, "rps3_hydraulics_load vs rps3_params_load"),
+            }
+            if h_status != RPS3_OK {
+                assert_eq!(h_out.bore_diameter.to_bits(), h_untouched.bore_diameter.to_bits(), "written on failure");
+                assert_eq!(h_out.supply_pressure.to_bits(), h_untouched.supply_pressure.to_bits(), "written on failure");
+            }
             match expected {
                 Ok(parsed) => {
                     assert_eq!(status, RPS3_OK, "rps3_params_load vs Params::parse");
@@ -558,6 +941,21 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
                     assert!(m.contains(" is NULL"), "{what}: {m:?}");
                 }
             }
+        }
+        Call::Reactions { nulls, state, alias } => {
+            call_reactions(p, validity, nulls, state, alias);
+        }
+        Call::ReactionsBatch { rows, nulls, overlap } => {
+            call_reactions_batch(p, validity, rows, nulls, overlap);
+        }
+        Call::Hydraulics { sizes, force, rate, nulls, alias } => {
+            call_hydraulics(sizes, force, rate, nulls, alias);
+        }
+        Call::HydraulicsBatch { sizes, rows, nulls, overlap } => {
+            call_hydraulics_batch(sizes, rows, nulls, overlap);
+        }
+        Call::HydraulicsValidate { sizes, null_h, err_len, null_err } => {
+            call_hydraulics_validate(sizes, null_h, err_len, null_err);
         }
         Call::StatusString(code) => {
             let s = rps3_status_string(*code);
