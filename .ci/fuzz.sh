@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI fuzz stage (issue 6, section 3): builds the cargo-fuzz (libFuzzer) targets of fuzz/ and
+# CI fuzz stage: builds the cargo-fuzz (libFuzzer) targets of fuzz/ and
 # runs each one for a bounded time from its committed seed corpus (fuzz/corpus/<target>).
 # Fails on any crash, failed assertion, leak, timeout (-timeout) or out-of-memory; prints the
 # executions of every target. Budget: the whole stage well under 10 minutes on 2 cores.
