@@ -262,6 +262,29 @@ typedef struct rps3_hydraulic_output {
     double margin[3];
 } rps3_hydraulic_output;
 
+// The inverse-dynamics Jacobians of one state (MODEL.md section 13), exact: `[i][j]` is the
+// derivative of F(i+1) with respect to coordinate j (z, beta, gamma), of its rate, or of its
+// second derivative. Units: N/m and N/rad; N s/m and N s/rad; N s^2/m and N s^2/rad. 27
+// doubles, no padding.
+typedef struct rps3_jacobians {
+    // dF/dq.
+    double df_dq[3][3];
+    // dF/dqd.
+    double df_dqd[3][3];
+    // M = dF/dqdd (the mass matrix; not symmetric in these coordinates).
+    double mass_matrix[3][3];
+} rps3_jacobians;
+
+// The linearization `xdot = A x + B u` of the force-driven forward dynamics (MODEL.md
+// section 13) with x = (z, beta, gamma, zd, betad, gammad), u = (F1, F2, F3): exact, row-major.
+// 54 doubles, no padding.
+typedef struct rps3_linearization {
+    // A = df/dx (6x6): [[0, I], [d qdd/dq, d qdd/dqd]].
+    double a[6][6];
+    // B = df/du (6x3): [[0], [M^-1]].
+    double b[6][3];
+} rps3_linearization;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -577,6 +600,32 @@ const char *rps3_status_string(int status);
 
 // The library version ("MAJOR.MINOR.PATCH"), static and NUL-terminated. Never NULL.
 const char *rps3_version(void);
+
+// The inverse-dynamics Jacobians (MODEL.md section 13) at the state (q, qd, qdd): dF/dq,
+// dF/dqd and M = dF/dqdd, exact (the generator's symbolic derivatives; no finite
+// differences). Arguments, checks and statuses as for rps3_inverse_dynamics (the state must
+// lie inside `p->limits`); `*out` is written only on success.
+//
+// # Safety
+// As for rps3_inverse_dynamics; `out` is NULL or points to a writable rps3_jacobians.
+int rps3_inverse_jacobians(const struct rps3_params *p,
+                           const double *q,
+                           const double *qd,
+                           const double *qdd,
+                           struct rps3_jacobians *out);
+
+// The linearization `xdot = A x + B u` of the force-driven forward dynamics (MODEL.md
+// section 13) at x = (q, qd) and u = `force` (3 doubles, N): exact. Driven by forces alone the
+// robot is open-loop unstable (A has eigenvalues with positive real part). Arguments, checks
+// and statuses as for rps3_forward_dynamics; `*out` is written only on success.
+//
+// # Safety
+// As for rps3_forward_dynamics; `out` is NULL or points to a writable rps3_linearization.
+int rps3_linearize(const struct rps3_params *p,
+                   const double *q,
+                   const double *qd,
+                   const double *force,
+                   struct rps3_linearization *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -13,7 +13,8 @@ use crate::boundary::{
 };
 use crate::status::*;
 use crate::types::{
-    rps3_hydraulic_output, rps3_hydraulics, rps3_output, rps3_params, rps3_reactions,
+    rps3_hydraulic_output, rps3_hydraulics, rps3_jacobians, rps3_linearization, rps3_output, rps3_params,
+    rps3_reactions,
 };
 use crate::{check, engine};
 
@@ -843,4 +844,56 @@ pub extern "C" fn rps3_status_string(status: c_int) -> *const c_char {
 #[no_mangle]
 pub extern "C" fn rps3_version() -> *const c_char {
     guard_str(|| crate::VERSION_C.as_ptr().cast())
+}
+
+/// The inverse-dynamics Jacobians (MODEL.md section 13) at the state (q, qd, qdd): dF/dq,
+/// dF/dqd and M = dF/dqdd, exact (the generator's symbolic derivatives; no finite
+/// differences). Arguments, checks and statuses as for rps3_inverse_dynamics (the state must
+/// lie inside `p->limits`); `*out` is written only on success.
+///
+/// # Safety
+/// As for rps3_inverse_dynamics; `out` is NULL or points to a writable rps3_jacobians.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_inverse_jacobians(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    out: *mut rps3_jacobians,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, qdd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(qdd)?) };
+        let out = non_null(out)?;
+        let j = rps3_generated::inverse_jacobians_flat(&checked(&p)?, &state(q, qd, qdd)).map_err(status_of)?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(rps3_jacobians::from(&j)) };
+        Ok(())
+    })
+}
+
+/// The linearization `xdot = A x + B u` of the force-driven forward dynamics (MODEL.md
+/// section 13) at x = (q, qd) and u = `force` (3 doubles, N): exact. Driven by forces alone the
+/// robot is open-loop unstable (A has eigenvalues with positive real part). Arguments, checks
+/// and statuses as for rps3_forward_dynamics; `*out` is written only on success.
+///
+/// # Safety
+/// As for rps3_forward_dynamics; `out` is NULL or points to a writable rps3_linearization.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_linearize(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    force: *const f64,
+    out: *mut rps3_linearization,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd, f) = unsafe { (read_struct(p)?, read(q)?, read(qd)?, read(force)?) };
+        let out = non_null(out)?;
+        let l = rps3_generated::linearize_flat(&checked(&p)?, &q, &qd, &f).map_err(status_of)?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(rps3_linearization::from(&l)) };
+        Ok(())
+    })
 }

@@ -511,3 +511,45 @@ mod tests {
         }
     }
 }
+
+/// The inverse-dynamics Jacobians of one state (MODEL.md section 13), exact: `[i][j]` is the
+/// derivative of F(i+1) with respect to coordinate j (z, beta, gamma), of its rate, or of its
+/// second derivative. Units: N/m and N/rad; N s/m and N s/rad; N s^2/m and N s^2/rad. 27
+/// doubles, no padding.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct rps3_jacobians {
+    /// dF/dq.
+    pub df_dq: [[f64; 3]; 3],
+    /// dF/dqd.
+    pub df_dqd: [[f64; 3]; 3],
+    /// M = dF/dqdd (the mass matrix; not symmetric in these coordinates).
+    pub mass_matrix: [[f64; 3]; 3],
+}
+
+/// The linearization `xdot = A x + B u` of the force-driven forward dynamics (MODEL.md
+/// section 13) with x = (z, beta, gamma, zd, betad, gammad), u = (F1, F2, F3): exact, row-major.
+/// 54 doubles, no padding.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct rps3_linearization {
+    /// A = df/dx (6x6): [[0, I], [d qdd/dq, d qdd/dqd]].
+    pub a: [[f64; 6]; 6],
+    /// B = df/du (6x3): [[0], [M^-1]].
+    pub b: [[f64; 3]; 6],
+}
+
+const _: () = assert!(std::mem::size_of::<rps3_jacobians>() == rps3_model::N_JACOBIANS * 8);
+const _: () = assert!(std::mem::size_of::<rps3_linearization>() == rps3_model::N_LINEARIZATION * 8);
+
+impl From<&rps3_model::InverseJacobians> for rps3_jacobians {
+    fn from(j: &rps3_model::InverseJacobians) -> rps3_jacobians {
+        rps3_jacobians { df_dq: j.df_dq, df_dqd: j.df_dqd, mass_matrix: j.mass_matrix }
+    }
+}
+
+impl From<&rps3_model::Linearization> for rps3_linearization {
+    fn from(l: &rps3_model::Linearization) -> rps3_linearization {
+        rps3_linearization { a: l.a, b: l.b }
+    }
+}

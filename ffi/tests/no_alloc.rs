@@ -134,6 +134,15 @@ fn evaluation_allocates_nothing() {
             n, 0,
             "{n} allocations evaluating {q:?} {qd:?} (status {want})"
         );
+        // The Jacobians and the linearization: the same statuses, no allocation.
+        let (mut jac, mut lin) = (rps3_jacobians::default(), rps3_linearization::default());
+        let mut lin_status = [-1; 2];
+        let n = allocations_in(|| unsafe {
+            lin_status[0] = rps3_inverse_jacobians(params, q.as_ptr(), qd.as_ptr(), qdd.as_ptr(), &mut jac);
+            lin_status[1] = rps3_linearize(params, q.as_ptr(), qd.as_ptr(), f.as_ptr(), &mut lin);
+        });
+        assert_eq!(lin_status[0], want, "Jacobians at {q:?} {qd:?}");
+        assert_eq!(n, 0, "{n} allocations in rps3_inverse_jacobians/rps3_linearize at {q:?} {qd:?}");
         // The joint reactions: the same statuses, no allocation.
         let mut reactions = rps3_reactions::default();
         let mut status = -1;

@@ -126,13 +126,18 @@ pub fn design_flat(p: &Flat, hydraulics: Option<&Hydraulics>, sa: &[f64; 9]) -> 
 /// `dF/dq`, `dF/dqd` and `M = dF/dqdd` at a state (MODEL.md section 13), exact: the
 /// generator's symbolic derivatives of the same chain. Checked like [`inverse_dynamics`].
 pub fn inverse_jacobians(p: &Params, s: &State) -> Result<InverseJacobians, EvalError> {
-    let sa = s.to_array();
+    inverse_jacobians_flat(&Flat::new(p), &s.to_array())
+}
+
+/// [`inverse_jacobians`] on the flat layouts (for the C ABI).
+pub fn inverse_jacobians_flat(p: &Flat, sa: &[f64; 9]) -> Result<InverseJacobians, EvalError> {
     let mut out = [0.0; N_JACOBIANS + 4];
-    jacobians_kernel(&p.to_array(), &sa, &mut out);
-    if !all_finite(&sa) {
-        check_finite(&sa, &STATE_NAMES)?;
+    jacobians_kernel(&p.params, sa, &mut out);
+    if !all_finite(sa) {
+        check_finite(sa, &STATE_NAMES)?;
     }
-    check_pose(p.workspace(), &s.q, out[N_JACOBIANS + 3], &[out[N_JACOBIANS], out[N_JACOBIANS + 1], out[N_JACOBIANS + 2]])?;
+    let q = [sa[0], sa[1], sa[2]];
+    check_pose(&p.workspace, &q, out[N_JACOBIANS + 3], &[out[N_JACOBIANS], out[N_JACOBIANS + 1], out[N_JACOBIANS + 2]])?;
     let j: &[f64; N_JACOBIANS] = out[..N_JACOBIANS].try_into().expect("the Jacobians come first");
     check_output(j, &["dF"; N_JACOBIANS])?;
     Ok(InverseJacobians::from_array(j))
@@ -142,13 +147,18 @@ pub fn inverse_jacobians(p: &Params, s: &State) -> Result<InverseJacobians, Eval
 /// `xdot = (qd, M^-1 (u - h))` at `x = (q, qd)`, `u = force` (MODEL.md section 13), exact.
 /// Checked like [`forward_dynamics`].
 pub fn linearize(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<Linearization, EvalError> {
+    linearize_flat(&Flat::new(p), q, qd, force)
+}
+
+/// [`linearize`] on the flat layout (for the C ABI).
+pub fn linearize_flat(p: &Flat, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<Linearization, EvalError> {
     let mut out = [0.0; N_LINEARIZATION + 8];
-    linearize_kernel(&p.to_array(), q, qd, force, &mut out);
+    linearize_kernel(&p.params, q, qd, force, &mut out);
     check_finite(force, &FORCE_NAMES)?;
     check_finite(q, &STATE_NAMES[..3])?;
     check_finite(qd, &STATE_NAMES[3..6])?;
     let n = N_LINEARIZATION;
-    check_pose(p.workspace(), q, out[n + 6], &[out[n + 3], out[n + 4], out[n + 5]])?;
+    check_pose(&p.workspace, q, out[n + 6], &[out[n + 3], out[n + 4], out[n + 5]])?;
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(out[n + 7].abs() > 0.0) {
         return Err(EvalError::SingularMass { det_m: out[n + 7] });
