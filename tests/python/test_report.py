@@ -60,3 +60,14 @@ def test_shown_numbers_match_the_data_attributes(report):
         assert abs(number - float(value)) <= 1e-4 * max(abs(float(value)), 1e-3), (key, value, shown)
     for svg in re.findall(r"<svg.*?</svg>", html, flags=re.S):
         ET.fromstring(svg)  # well-formed XML
+
+
+def test_the_distribution_ships_the_paper_report():
+    """`cargo xtask dist` writes report/paper_trajectory.html (the tests run on its output)."""
+    dist = os.environ.get("RPS3_DIST")
+    if not dist:
+        pytest.fail("RPS3_DIST is not set: run the tests through `cargo xtask test`", pytrace=False)
+    html = (Path(dist) / "report" / "paper_trajectory.html").read_text(encoding="utf-8")
+    assert "3-RPS design report" in html and "Workspace map" in html
+    for svg in re.findall(r"<svg.*?</svg>", html, flags=re.S):
+        ET.fromstring(svg)

@@ -115,6 +115,7 @@ fn write_folder_atomically(out: &Path, fill: impl FnOnce(&Path) -> Result<()>) -
 /// ```text
 /// bin/rpsgen                          the command
 /// forces/paper_trajectory.{csv,svg}   the paper trajectory solved for this robot
+/// report/paper_trajectory.html        the design report of the paper trajectory
 /// include/rps3.h  lib/librps3.{so,a}  lib/pkgconfig/rps3.pc   the C ABI library
 /// c/rps3_kernels.{h,c}                the standalone C99 kernel
 /// fmu/RPS3InverseDynamics.fmu  fmu/RPS3ForwardDynamics.fmu
@@ -132,6 +133,14 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> 
     solve.arg("--output").arg(dir.join("forces/paper_trajectory.csv"));
     solve.arg("--plot").arg(dir.join("forces/paper_trajectory.svg"));
     run(&mut solve)?;
+    let mut report = Command::new(&rpsgen);
+    report.args(["report", "--paper"]);
+    if let Some(p) = params {
+        report.arg("--params").arg(p);
+    }
+    std::fs::create_dir_all(dir.join("report")).map_err(|e| e.to_string())?;
+    report.arg("--out").arg(dir.join("report/paper_trajectory.html"));
+    run(&mut report)?;
     copy(&rpsgen, &dir.join("bin/rpsgen"))?;
 
     let root = root();
