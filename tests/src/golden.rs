@@ -19,6 +19,12 @@ pub const GROUPS: [Group; 1] = [Group::Motion];
 /// The paper trajectory: 0 to 20 s in steps of 0.01 s (2001 rows), `t = k * 0.01`.
 pub const TRAJECTORY_STEPS: usize = 2000;
 pub const TRAJECTORY_DT: f64 = 0.01;
+/// The design-output golden file: the paper trajectory every 0.1 s over 20 s.
+pub const DESIGN_STEPS: usize = 200;
+pub const DESIGN_DT: f64 = 0.1;
+/// Its robot: the paper's, with a `[hydraulics]` table.
+pub const DESIGN_PARAMS: &str = "tests/fixtures/paper_hydraulics.toml";
+
 /// Random states per robot.
 pub const RANDOM_STATES: usize = 250;
 
@@ -91,6 +97,19 @@ pub fn golden_files() -> io::Result<Vec<(&'static str, String)>> {
         }
         files.push((name, text));
     }
+    // Every design output group (MODEL.md sections 6, 11, 12) along the paper trajectory, for
+    // the paper robot with the cylinder sizes of tests/fixtures/paper_hydraulics.toml, every
+    // 0.1 s.
+    let hyd = load_params(DESIGN_PARAMS)?;
+    let mut text = format!("{}\n", rps3_model::csv_header(&rps3_model::Group::ALL));
+    for k in 0..=DESIGN_STEPS {
+        let t = k as f64 * DESIGN_DT;
+        let out = rps3_reference::design_outputs(&hyd, &paper_state(t))
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, format!("paper trajectory at t = {t}: {e}")))?;
+        let values = out.to_array();
+        push_row(&mut text, ryu::Buffer::new().format(t), rps3_model::OUTPUTS.iter().map(|d| d.of(&values)));
+    }
+    files.push(("paper_design.csv", text));
     // The flat parameter layout of both robots, for programs without a parameter-file
     // reader (the standalone C kernel's harness, tests/c/kernel_harness.c).
     let h2 = load_params(RANDOM_SETS[1].1)?.to_array();

@@ -53,3 +53,27 @@ fn the_generator_is_splitmix64() {
         assert!((-0.06..0.06).contains(&x));
     }
 }
+
+/// tests/golden/paper_design.csv (the reference's design outputs: motion, joint reactions,
+/// hydraulics) against the generated engine, 1e-9 relative to each column's largest value.
+#[test]
+fn generated_design_outputs_match_the_golden_file() {
+    let t = rps3_tests::csv::Table::read(&golden_dir().join("paper_design.csv")).unwrap();
+    let p = rps3_model::Params::load(rps3_tests::repo_root().join(rps3_tests::golden::DESIGN_PARAMS)).unwrap();
+    assert_eq!(t.header.len(), 1 + rps3_model::OUTPUTS.len());
+    for (c, def) in rps3_model::OUTPUTS.iter().enumerate() {
+        assert_eq!(t.header[c + 1], def.name);
+        // Relative to the largest value of the same group and unit (a column that is zero to
+        // rounding, like the moment about a revolute axis, is compared at its group's scale).
+        let scale = rps3_model::OUTPUTS
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.group == def.group && o.unit == def.unit)
+            .map(|(k, _)| t.column_scale(k + 1))
+            .fold(0.0, f64::max);
+        for row in &t.rows {
+            let got = rps3_generated::design_outputs(&p, &rps3_model::paper_state(row[0])).unwrap().to_array();
+            assert!(rps3_tests::csv::close(def.of(&got), row[c + 1], 1e-9, scale), "t = {}: {} = {} vs {}", row[0], def.name, def.of(&got), row[c + 1]);
+        }
+    }
+}
