@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use rps3_model::Params;
 
-use crate::motion::Motion;
+use rps3_model::motion::Motion;
 use crate::spline::Derive;
 use crate::trajectory::{CsvFormat, Origin, Row, Source};
 

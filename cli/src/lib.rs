@@ -3,7 +3,7 @@
 pub mod emit;
 pub mod input;
 pub mod linearize;
-pub mod motion;
+pub use rps3_model::motion;
 pub mod plot;
 pub mod report;
 pub mod solve;

@@ -16,6 +16,8 @@
 
 mod design;
 mod layout;
+#[cfg(feature = "files")]
+pub mod motion;
 mod limits;
 mod linear;
 #[cfg(feature = "files")]

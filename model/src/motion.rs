@@ -20,12 +20,14 @@
 //!
 //! Each coordinate moves from one waypoint to the next as `q0 + (q1 - q0) s(tau)`,
 //! `tau = (t - t0) / T`, with `s` rising from 0 to 1 at rest at both ends; the rates are the
-//! exact derivatives of `s`.
+//! exact derivatives of `s`. (Shared by `rpsgen solve`/`report` and the inverse FMU's
+//! trajectory mode.)
 
 use std::path::Path;
 
-use rps3_model::State;
 use serde::Deserialize;
+
+use crate::State;
 
 /// The shape of every segment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
