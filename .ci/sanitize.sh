@@ -31,6 +31,8 @@ rm -rf "$work"
 mkdir -p "$work/scratch"
 
 cargo build --release -p rps3-ffi -p rps3-fmu
+# librps3.so's SONAME is librps3.so.0 (ffi/build.rs): the name the harness loads at run time.
+ln -sf librps3.so "$release/librps3.so.0"
 native_libs="-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"  # rps3::NATIVE_STATIC_LIBS (Linux)
 strict=(-std=c99 -pedantic -Wall -Wextra -Werror)
 san=(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)

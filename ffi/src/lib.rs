@@ -34,6 +34,7 @@
 #[cfg(panic = "abort")]
 compile_error!("librps3 must be built with panic = \"unwind\": its panic boundary relies on it");
 
+mod abi;
 mod api;
 mod boundary;
 mod check;
@@ -42,6 +43,7 @@ mod pkg_config;
 mod status;
 mod types;
 
+pub use abi::*;
 pub use api::*;
 pub use pkg_config::{pkg_config, NATIVE_STATIC_LIBS};
 pub use status::*;

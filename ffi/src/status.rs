@@ -15,7 +15,10 @@ pub const RPS3_ERR_NON_FINITE_INPUT: c_int = 2;
 /// singularity gets RPS3_ERR_WORKSPACE first; this code remains for a det JA(home) close to
 /// 1e-6 or a very small limits.det_ja_ratio).
 pub const RPS3_ERR_SINGULAR_POSE: c_int = 3;
-/// The parameter set (or parameter file) is invalid; the message says which value and why.
+/// The parameter set (or parameter file) is invalid. The functions with an `err` buffer
+/// (rps3_params_load, rps3_params_validate, the explain functions) say which
+/// value and why; the evaluation functions return the code alone (rps3_params_validate or
+/// the explain function of the call gives the message).
 pub const RPS3_ERR_INVALID_PARAMS: c_int = 4;
 /// A file could not be read (missing, unreadable).
 pub const RPS3_ERR_IO: c_int = 5;
@@ -41,10 +44,13 @@ pub const RPS3_ERR_WORKSPACE: c_int = 11;
 /// rps3_hydraulics_load: the parameter file is valid but has no `[hydraulics]` table (the
 /// cylinder sizes of MODEL.md section 12); the message names the keys to add.
 pub const RPS3_ERR_NO_HYDRAULICS: c_int = 12;
+/// rps3_version_check: the library is older than the header the program was compiled with
+/// (its RPS3_VERSION_MINOR is smaller), or of another ABI (another RPS3_VERSION_MAJOR).
+pub const RPS3_ERR_VERSION: c_int = 13;
 
 /// Every code with its description, NUL-terminated for C. Kept as one table so that
 /// rps3_status_string and the tests cannot disagree about which codes exist.
-pub(crate) const STATUS_TABLE: [(c_int, &str); 13] = [
+pub(crate) const STATUS_TABLE: [(c_int, &str); 14] = [
     (RPS3_OK, "success\0"),
     (
         RPS3_ERR_NULL_POINTER,
@@ -60,7 +66,7 @@ pub(crate) const STATUS_TABLE: [(c_int, &str); 13] = [
     ),
     (
         RPS3_ERR_INVALID_PARAMS,
-        "invalid parameters (see the message)\0",
+        "invalid parameters (rps3_params_validate names each wrong value)\0",
     ),
     (RPS3_ERR_IO, "cannot read the file\0"),
     (
@@ -90,6 +96,10 @@ pub(crate) const STATUS_TABLE: [(c_int, &str); 13] = [
     (
         RPS3_ERR_NO_HYDRAULICS,
         "the parameter file has no [hydraulics] table\0",
+    ),
+    (
+        RPS3_ERR_VERSION,
+        "this librps3 is older than the header or of another ABI (see rps3_version)\0",
     ),
 ];
 

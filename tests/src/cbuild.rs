@@ -37,6 +37,41 @@ pub fn outer_target_dir() -> PathBuf {
         .unwrap_or_else(|| crate::repo_root().join("target"))
 }
 
+/// The SONAME of librps3 (ffi/build.rs): the file name a program linked against it loads.
+pub const SONAME: &str = "librps3.so.0";
+
+/// Installs the shared library `lib` into `dir` as a distribution holds it: the file
+/// `librps3.so.0` (the SONAME) and the link-time name `librps3.so` as a symbolic link to it.
+/// Elsewhere than Linux, the file under its own name.
+pub fn install_shared(lib: &Path, dir: &Path) -> Result<PathBuf, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let name = shared_lib_name();
+    if !cfg!(target_os = "linux") {
+        let to = dir.join(name);
+        std::fs::copy(lib, &to).map_err(|e| format!("copy {} -> {}: {e}", lib.display(), to.display()))?;
+        return Ok(to);
+    }
+    let real = dir.join(SONAME);
+    std::fs::copy(lib, &real).map_err(|e| format!("copy {} -> {}: {e}", lib.display(), real.display()))?;
+    symlink(SONAME, &dir.join(name))?;
+    Ok(dir.join(name))
+}
+
+/// `link` -> `target` (relative), replacing whatever `link` was.
+#[cfg(unix)]
+fn symlink(target: &str, link: &Path) -> Result<(), String> {
+    if std::fs::symlink_metadata(link).is_ok() {
+        std::fs::remove_file(link).map_err(|e| format!("{}: {e}", link.display()))?;
+    }
+    std::os::unix::fs::symlink(target, link).map_err(|e| format!("symlink {} -> {target}: {e}", link.display()))
+}
+
+#[cfg(not(unix))]
+fn symlink(target: &str, link: &Path) -> Result<(), String> {
+    let from = link.parent().map_or_else(|| PathBuf::from(target), |d| d.join(target));
+    std::fs::copy(&from, link).map(drop).map_err(|e| format!("copy {} -> {}: {e}", from.display(), link.display()))
+}
+
 fn shared_lib_name() -> &'static str {
     if cfg!(target_os = "macos") {
         "librps3.dylib"
@@ -101,6 +136,11 @@ fn build_ffi() -> Result<FfiArtifacts, String> {
         ));
     }
     let lib_dir = target_dir.join("release");
+    // cargo writes librps3.so, whose SONAME is librps3.so.0: the name programs linked
+    // against it load, so it must exist beside it.
+    if cfg!(target_os = "linux") {
+        symlink(shared_lib_name(), &lib_dir.join(SONAME))?;
+    }
     let artifacts = FfiArtifacts {
         include_dir: root.join("ffi").join("include"),
         static_lib: lib_dir.join("librps3.a"),

@@ -84,13 +84,7 @@ fn example_builds_through_pkg_config() {
             .unwrap_or_else(|e| panic!("copy {} -> {}: {e}", from.display(), to.display()));
     };
     copy(&a.include_dir.join("rps3.h"), "include/rps3.h");
-    copy(
-        &a.shared_lib,
-        &format!(
-            "lib/{}",
-            a.shared_lib.file_name().unwrap().to_str().unwrap()
-        ),
-    );
+    rps3_tests::cbuild::install_shared(&a.shared_lib, &prefix.join("lib")).unwrap_or_else(|e| panic!("{e}"));
     copy(&a.static_lib, "lib/librps3.a");
     std::fs::create_dir_all(prefix.join("lib/pkgconfig")).unwrap();
     std::fs::write(

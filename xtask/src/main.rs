@@ -145,7 +145,8 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> 
 
     let root = root();
     copy(&root.join("ffi/include/rps3.h"), &dir.join("include/rps3.h"))?;
-    copy(&release.join("librps3.so"), &dir.join("lib/librps3.so"))?;
+    // lib/librps3.so.0 (the SONAME) and the link-time name lib/librps3.so -> librps3.so.0.
+    rps3_tests::cbuild::install_shared(&release.join("librps3.so"), &dir.join("lib"))?;
     copy(&release.join("librps3.a"), &dir.join("lib/librps3.a"))?;
     // ${pcfiledir} keeps the folder relocatable: pkg-config resolves it to lib/pkgconfig.
     write(&dir.join("lib/pkgconfig/rps3.pc"), &rps3::pkg_config("${pcfiledir}/../.."))?;
