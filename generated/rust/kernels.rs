@@ -2809,7 +2809,7 @@ pub fn design_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 44]) {
 ///
 /// 4051 ops (1775 add/sub, 2247 mul, 18 neg, 4 div, 3 sqrt, 4 sin/cos). Branch-free; the caller checks the outputs.
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
-#[inline]
+#[inline(never)]
 pub fn jacobians_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 31]) {
     let k0: f64 = 1.0;
     let k1: f64 = 2.0;
@@ -6910,7 +6910,7 @@ pub fn jacobians_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 31]) {
 ///
 /// 4475 ops (1983 add/sub, 2458 mul, 22 neg, 5 div, 3 sqrt, 4 sin/cos). Branch-free; the caller checks the outputs.
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
-#[inline]
+#[inline(never)]
 pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 62]) {
     let k0: f64 = 0.0;
     let k1: f64 = 1.0;

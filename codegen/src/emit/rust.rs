@@ -27,6 +27,10 @@ impl Math {
 }
 
 /// The Rust name of a kernel function.
+
+/// Kernels up to this many operations are marked `#[inline]`, larger ones `#[inline(never)]`.
+pub const INLINE_MAX_OPS: usize = 2000;
+
 pub fn fn_name(k: &Kernel) -> String {
     format!("{}_kernel", k.name)
 }
@@ -87,7 +91,11 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
             out,
             "#[allow(clippy::all, clippy::pedantic, unused_parens)]"
         )?;
-        writeln!(out, "#[inline]")?;
+        // The derivative kernels (thousands of statements) are not inlined into their callers:
+        // nothing is gained, and a caller built with debug info would hand LLVM's debug-info
+        // pass a function it overflows its stack on.
+        let inline = if k.op_counts().total() <= INLINE_MAX_OPS { "#[inline]" } else { "#[inline(never)]" };
+        writeln!(out, "{inline}")?;
         writeln!(out, "pub fn {}({}) {{", fn_name(k), args.join(", "))?;
         write_body(k, &syn, out, &|a, i, v| format!("{a}[{i}] = {v};"))?;
         writeln!(out, "}}")?;
