@@ -1,13 +1,9 @@
 //! `rpsgen linearize`: JSON at a state, CSV of eigenvalues along a motion, errors.
 
-use std::process::Command;
+mod common;
+use common::*;
 
 use rps3_model::{paper_state, Params};
-
-fn rpsgen(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rpsgen")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
 
 fn matrix(v: &serde_json::Value) -> Vec<Vec<f64>> {
     v.as_array().unwrap().iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect()

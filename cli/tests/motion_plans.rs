@@ -1,21 +1,12 @@
 //! Trajectories as users have them: positions only (`--derive`), point-to-point moves
 //! (`--motion`), and spreadsheet CSV (byte-order mark, CRLF, `;` and decimal commas).
 
+mod common;
+use common::*;
+
 use std::path::Path;
-use std::process::Command;
 
 use rps3_model::{paper_state, Params};
-
-fn rpsgen(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rpsgen")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
 
 /// The rows of `rpsgen solve` output: every column as numbers.
 fn rows(csv: &str) -> Vec<Vec<f64>> {

@@ -1,21 +1,10 @@
 //! `rpsgen solve --outputs`: every group's columns agree with the reference solver, and bad
 //! requests get one clear error line and no output file.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::*;
 
 use rps3_model::{paper_state, Format, Params, PAPER_TOML};
-
-fn rpsgen(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rpsgen")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
 
 const HYDRAULICS: &str = "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.056\nreturn_pressure = 3e5\nsupply_pressure = 2.1e7\n";
 

@@ -2,19 +2,10 @@
 //! CSV, every SVG it (and `solve --plot`, and docs/) holds is well-formed XML, and bad input
 //! gets one clear error line and no file.
 
+mod common;
+use common::*;
+
 use std::path::Path;
-use std::process::Command;
-
-fn rpsgen(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rpsgen")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
 
 /// Every `data-key="K" data-value="V"` pair of the page.
 fn data_values(html: &str) -> Vec<(String, f64)> {

@@ -1,21 +1,10 @@
 //! `rpsgen solve` end to end: output, plot, and one clear error line for each kind of bad
 //! input, with the previous output left intact.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::*;
 
 use rps3_model::{paper_state, Params, State};
-
-fn rpsgen(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rpsgen")).args(args).output().unwrap();
-    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
 
 const TRAJ_HEADER: &str = "t,z,beta,gamma,zd,betad,gammad,zdd,betadd,gammadd";
 
