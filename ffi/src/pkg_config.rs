@@ -33,9 +33,14 @@ pub fn pkg_config(prefix: &str) -> String {
     )
 }
 
-/// What `rustc --print native-static-libs` reports for a staticlib on this platform.
+/// The system libraries the static librps3 needs: what `rustc --print native-static-libs`
+/// reports for a staticlib on this platform, without `-lgcc_s` on Linux. The unwinder that
+/// `-lgcc_s` names is linked by the compiler driver itself (gcc and clang add libgcc_s to a
+/// dynamic link and libgcc_eh to a `-static` one), and naming it breaks `cc -static` (there
+/// is no libgcc_s.a). On glibc 2.34 and later -lutil, -lrt, -lpthread and -ldl are empty;
+/// older systems (the 2.17 baseline of the shipped binaries) need them.
 #[cfg(target_os = "linux")]
-pub const NATIVE_STATIC_LIBS: &str = "-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc";
+pub const NATIVE_STATIC_LIBS: &str = "-lutil -lrt -lpthread -lm -ldl -lc";
 #[cfg(target_os = "macos")]
 pub const NATIVE_STATIC_LIBS: &str = "-framework CoreFoundation -liconv -lSystem -lc -lm";
 #[cfg(not(any(target_os = "linux", target_os = "macos")))]

@@ -12,13 +12,16 @@ use std::sync::OnceLock;
 /// The strict flags: every C file of the project compiles cleanly with them.
 pub const STRICT_C_FLAGS: [&str; 5] = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"];
 
-/// Where the release build of rps3-ffi put its artefacts.
+/// Where the release build of rps3-ffi put its artefacts (the static library in its shipped
+/// form).
 #[derive(Debug, Clone)]
 pub struct FfiArtifacts {
     /// Holds `rps3.h`.
     pub include_dir: PathBuf,
-    /// Holds `librps3.so` (or `.dylib`) and `librps3.a`.
+    /// Holds `librps3.so` (or `.dylib`; the nested build's `librps3.a` is the raw one, see
+    /// `static_lib`).
     pub lib_dir: PathBuf,
+    /// The shipped archive (`crate::package::package_static`).
     pub static_lib: PathBuf,
     pub shared_lib: PathBuf,
 }
@@ -141,9 +144,12 @@ fn build_ffi() -> Result<FfiArtifacts, String> {
     if cfg!(target_os = "linux") {
         symlink(shared_lib_name(), &lib_dir.join(SONAME))?;
     }
+    // The archive as it is shipped (crate::package), as `cargo xtask dist` makes it.
+    let packaged = target_dir.join("packaged").join("librps3.a");
+    crate::package::package_static(&lib_dir.join("librps3.a"), &packaged)?;
     let artifacts = FfiArtifacts {
         include_dir: root.join("ffi").join("include"),
-        static_lib: lib_dir.join("librps3.a"),
+        static_lib: packaged,
         shared_lib: lib_dir.join(shared_lib_name()),
         lib_dir,
     };

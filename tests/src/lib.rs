@@ -4,12 +4,14 @@
 //!
 //! The library part is what the tests and the xtask share: [`codegen`] regenerates or checks
 //! every committed generated file (`cargo xtask codegen [--check]`), [`golden`] computes the
-//! golden files, [`cbuild`] builds librps3 and C programs.
+//! golden files, [`cbuild`] builds librps3 and C programs, [`package`] makes the shipped
+//! static library (one pre-linked object, only `rps3_*` global).
 
 pub mod cbuild;
 pub mod codegen;
 pub mod csv;
 pub mod golden;
+pub mod package;
 
 pub use golden::{golden_dir, golden_files};
 

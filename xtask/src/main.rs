@@ -147,7 +147,14 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> 
     copy(&root.join("ffi/include/rps3.h"), &dir.join("include/rps3.h"))?;
     // lib/librps3.so.0 (the SONAME) and the link-time name lib/librps3.so -> librps3.so.0.
     rps3_tests::cbuild::install_shared(&release.join("librps3.so"), &dir.join("lib"))?;
-    copy(&release.join("librps3.a"), &dir.join("lib/librps3.a"))?;
+    // One pre-linked object with only the rps3_* functions global (rps3_tests::package).
+    let archive = rps3_tests::package::package_static(&release.join("librps3.a"), &dir.join("lib/librps3.a"))?;
+    eprintln!(
+        "xtask: lib/librps3.a: {} rps3_* symbols global, {} bytes (rustc's archive: {} bytes)",
+        archive.exports.len(),
+        archive.output_bytes,
+        archive.input_bytes
+    );
     // ${pcfiledir} keeps the folder relocatable: pkg-config resolves it to lib/pkgconfig.
     write(&dir.join("lib/pkgconfig/rps3.pc"), &rps3::pkg_config("${pcfiledir}/../.."))?;
     for name in ["rps3_kernels.h", "rps3_kernels.c"] {
