@@ -22,14 +22,12 @@
 //! pose's kinematics (`rps3_model::home_pose`, the function validation uses) give
 //! `det JA(home)`, so the workspace is built here, once per call (the batch: once).
 
-use rps3_model::{home_pose, Hydraulics, Limits, Workspace, DET_JA_MIN, N_LIMITS, N_PARAMS};
+use rps3_model::{home_pose, Hydraulics, Limits, Workspace, DET_JA_MIN, GEOMETRY_TOL, N_LIMITS, N_PARAMS, SYMMETRY_TOL};
 
 use crate::types::{rps3_hydraulics, rps3_params};
 
-/// The tolerances of `rps3_model`'s validation (its `validate.rs`): the same numbers, so
-/// that a set it accepts is never refused here. The test below pins them at the boundary.
-const SYMMETRY_TOL: f64 = 1e-9;
-const GEOMETRY_TOL: f64 = 1e-12;
+// The tolerances are `rps3_model`'s validation's own (SYMMETRY_TOL, GEOMETRY_TOL), so that a
+// set it accepts is never refused here; the tests below pin the two at the boundary.
 
 /// The workspace of `p` if the evaluation functions may run on it (`flat` and `limits` are
 /// its two flat layouts), `None` if they must refuse it.

@@ -11,9 +11,9 @@ use crate::output::DET_JA_MIN;
 use crate::params::ParamFile;
 
 /// Relative tolerance for the symmetry of the platform inertia.
-const SYMMETRY_TOL: f64 = 1e-9;
+pub const SYMMETRY_TOL: f64 = 1e-9;
 /// Absolute tolerance (metres) of the geometry requirement of MODEL.md section 1.
-const GEOMETRY_TOL: f64 = 1e-12;
+pub const GEOMETRY_TOL: f64 = 1e-12;
 
 /// One problem in a parameter set: where (`source`, `key`), what was found, what was expected.
 #[derive(Debug, Clone, PartialEq, Eq)]
