@@ -261,11 +261,7 @@ fn main() {
         ));
     }
     let path = target.join("interleaved.tsv");
-    let tmp = target.join("interleaved.tsv.tmp");
-    let written = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(tsv.as_bytes()))
-        .and_then(|_| std::fs::rename(&tmp, &path));
-    if let Err(e) = written {
+    if let Err(e) = rps3_atomic::write(&path, &tsv) {
         fail(&format!("{}: {e}", path.display()));
     }
 }

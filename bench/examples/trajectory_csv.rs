@@ -17,9 +17,8 @@ fn main() {
             exit(2)
         }
     };
-    let tmp = format!("{path}.tmp");
     let result = (|| -> std::io::Result<()> {
-        let mut w = BufWriter::new(File::create(&tmp)?);
+        let mut w = BufWriter::new(rps3_atomic::AtomicFile::create(std::path::Path::new(&path))?);
         writeln!(w, "t,{}", STATE_NAMES.join(","))?;
         for k in 0..n {
             let t = k as f64 * 1e-4;
@@ -30,11 +29,9 @@ fn main() {
             }
             writeln!(w)?;
         }
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, &path)
+        w.into_inner().map_err(|e| e.into_error())?.commit()
     })();
     if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
         eprintln!("error: {path}: {e}");
         exit(1);
     }
