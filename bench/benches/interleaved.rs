@@ -8,7 +8,6 @@
 //! `cargo bench -p rps3-bench --bench interleaved`; writes $TARGET/interleaved.tsv.
 
 use std::hint::black_box;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 

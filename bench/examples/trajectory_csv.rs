@@ -2,7 +2,6 @@
 //! bench/solve_throughput.sh: `cargo run --release -p rps3-bench --example trajectory_csv -- N FILE`.
 //! Written to FILE.tmp and renamed, so a failed run leaves no half-written file.
 
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::process::exit;
 
