@@ -4,7 +4,10 @@
 
 use std::ffi::CString;
 
-use rps3_model::{InverseOutput, Params, State, INVERSE_OUT_NAMES, N_INVERSE_OUT, STATE_NAMES};
+use rps3_model::{
+    DesignOutput, HydraulicOutput, Hydraulics, LimitSpec, Limits, ParamFile, Params, Reactions, State,
+    N_DESIGN_OUT, N_HYDRAULIC_OUT, N_REACTIONS,
+};
 
 use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
@@ -60,6 +63,8 @@ pub struct Instance {
     /// The data right after instantiation, for `fmi2Reset`.
     initial: ModelData,
     pub table: Vec<Variable>,
+    /// The output slots some variable of `table` shows (the others are kept at 0).
+    shown: [bool; N_OUTPUT_SLOTS],
     pub log: Logger,
 }
 
@@ -73,6 +78,7 @@ impl Instance {
     ) -> Instance {
         let table = table(kind, params);
         let values: Vec<f64> = table.iter().map(|v| v.start.unwrap_or(f64::NAN)).collect();
+        let shown = shown_slots(&table);
         let data = ModelData {
             time: 0.0,
             start_time: 0.0,
@@ -80,7 +86,7 @@ impl Instance {
             values,
             x: [0.0; 6],
             input_derivs: [[0.0; 3]; 2],
-            last_outputs: home_outputs(params),
+            last_outputs: home_outputs(kind, params, &shown, &table),
         };
         let mut inst = Instance {
             magic: INSTANCE_MAGIC,
@@ -89,6 +95,7 @@ impl Instance {
             initial: data.clone(),
             data,
             table,
+            shown,
             log: Logger::new(callbacks, name, logging_on),
         };
         inst.data.x = inst.start_state();
@@ -140,24 +147,74 @@ impl Instance {
         Ok(v)
     }
 
-    /// The parameters and workspace limits as currently set, validated.
+    /// The parameters, workspace limits and hydraulic parameters as currently set,
+    /// validated (every problem at once, each naming its parameter).
     pub fn params(&self) -> Fallible<Params> {
         let mut flat = [0.0; rps3_model::N_PARAMS];
         let mut limits = [0.0; rps3_model::N_LIMITS];
+        let mut hydraulic = [None; 4];
         for (vr, v) in self.table.iter().enumerate() {
             match v.role {
                 Role::Model(i) => flat[i] = self.data.values[vr],
                 Role::Limit(i) => limits[i] = self.data.values[vr],
+                Role::Hydraulic(i) => hydraulic[i] = Some(self.data.values[vr]),
                 _ => {}
             }
         }
-        Params::from_arrays(&flat, &limits).map_err(|e| {
+        let mut file = ParamFile::from_array(&flat);
+        let l = Limits::from_array(&limits);
+        file.limits = LimitSpec {
+            leg_length: Some(l.leg_length),
+            z: Some(l.z),
+            beta: Some(l.beta),
+            gamma: Some(l.gamma),
+            home: Some(l.home),
+            det_ja_ratio: Some(l.det_ja_ratio),
+        };
+        if let [Some(bore_diameter), Some(rod_diameter), Some(return_pressure), supply_pressure] = hydraulic {
+            file.hydraulics = Some(Hydraulics { bore_diameter, rod_diameter, return_pressure, supply_pressure });
+        }
+        Params::new(file).map_err(|e| {
             let lines: Vec<String> =
                 e.0.iter()
                     .map(|p| format!("{} = {}: expected {}", p.key, p.value, p.expected))
                     .collect();
             format!("invalid parameters: {}", lines.join("; "))
         })
+    }
+
+    /// The external-wrench inputs (frame B): force (N), then torque (N.m).
+    fn wrench(&self) -> [f64; 6] {
+        std::array::from_fn(|i| self.value(Role::Wrench(i)))
+    }
+
+    /// `params` with the external-wrench inputs added to the platform's external force and
+    /// torque: what the dynamics are evaluated with. `Err` (a refusal) when a sum is not
+    /// finite.
+    fn loaded(&self, params: &Params) -> Result<Params, String> {
+        let u = self.wrench();
+        if u.iter().all(|&x| x == 0.0) {
+            return Ok(params.clone());
+        }
+        let mut file = params.get().clone();
+        let pl = &mut file.platform;
+        for k in 0..3 {
+            pl.external_force[k] += u[k];
+            pl.external_torque[k] += u[3 + k];
+        }
+        let sums = pl.external_force.iter().chain(&pl.external_torque);
+        if let Some(k) = sums.clone().position(|x| !x.is_finite()) {
+            let key = ["external_force", "external_torque"][k / 3];
+            return Err(format!(
+                "the input {} = {:?} added to platform.{key}[{}] = {:?} gives {:?}: expected a finite load",
+                crate::variables::WRENCH_NAMES[k],
+                u[k],
+                k % 3 + 1,
+                [params.get().platform.external_force, params.get().platform.external_torque][k / 3][k % 3],
+                sums.clone().nth(k).expect("six sums")
+            ));
+        }
+        Params::new(file).map_err(|e| format!("the external-wrench inputs make the parameters invalid: {e}"))
     }
 
     /// The checks of the non-model parameters; all problems at once.
@@ -317,6 +374,7 @@ impl Instance {
     /// The outputs at time `t` with the current state and inputs (the inverse FMU's built-in
     /// trajectory is evaluated at `t`).
     fn outputs_at(&self, params: &Params, t: f64) -> Result<[f64; N_OUTPUT_SLOTS], String> {
+        let loaded = self.loaded(params).map_err(|e| format!("at t = {t} s {e}"))?;
         match self.kind {
             FmuKind::Inverse => {
                 let s = self.inverse_state(t);
@@ -325,13 +383,13 @@ impl Instance {
                 } else {
                     "the inputs give the motion"
                 };
-                let out = model::inverse(params, &s).map_err(|e| {
+                let out = model::design(&loaded, &s).map_err(|e| {
                     format!(
                         "at t = {t} s {source} (z, beta, gamma, zd, betad, gammad, zdd, betadd, gammadd) = {:?}, which is refused: {e}",
                         s.to_array()
                     )
                 })?;
-                slots(&s, &out, t)
+                slots(&self.shown, &self.table, &s, &out, t)
             }
             FmuKind::Forward => {
                 let x = self.forward_state();
@@ -340,10 +398,10 @@ impl Instance {
                 let out = model::check_state(params, &x).map_err(|e| {
                     format!("at t = {t} s the state (z, beta, gamma, zd, betad, gammad) = {x:?} is refused: {e}")
                 })?;
-                let qdd = model::accel(params, &q, &qd, &f).map_err(|e| {
-                    format!("at t = {t} s the forward dynamics at (q, qd) = {x:?}, F = {f:?} cannot be evaluated: {e}")
+                let qdd = model::accel(&loaded, &q, &qd, &f).map_err(|e| {
+                    format!("at t = {t} s the forward dynamics at (q, qd) = {x:?}, F = {f:?}, external wrench {:?} cannot be evaluated: {e}", self.wrench())
                 })?;
-                slots(&State { q, qd, qdd }, &out, t)
+                slots(&self.shown, &self.table, &State { q, qd, qdd }, &kinematic(out), t)
             }
         }
     }
@@ -390,7 +448,9 @@ impl Instance {
         self.mode = Mode::StepComplete;
         match self.outputs_at(&params, t) {
             Ok(values) => self.data.last_outputs = values,
-            Err(_) if from_inputs => self.data.last_outputs = home_outputs(&params),
+            Err(_) if from_inputs => {
+                self.data.last_outputs = home_outputs(self.kind, &params, &self.shown, &self.table)
+            }
             Err(why) => return Err(format!("the run cannot start: {why}")),
         }
         Ok(())
@@ -488,7 +548,11 @@ impl Instance {
                 value: self.forces(),
                 derivs: self.data.input_derivs,
             };
-            let x = match model::rk4(&p, &self.data.x, tc, h, max_step, &signal) {
+            let loaded = match self.loaded(&p) {
+                Ok(l) => l,
+                Err(why) => return Ok(discarded(why)),
+            };
+            let x = match model::rk4(&loaded, &self.data.x, tc, h, max_step, &signal) {
                 Ok(x) => x,
                 Err(e) => {
                     let which = match e.stage {
@@ -516,19 +580,42 @@ impl Instance {
     }
 }
 
-/// The output slots of an evaluated state (see [`output_slot`]); a refusal if any is not
-/// finite.
-fn slots(s: &State, out: &InverseOutput, t: f64) -> Result<[f64; N_OUTPUT_SLOTS], String> {
+/// The output slots of an evaluated state (see [`output_slot`]): the slots `shown` by some
+/// variable, the others 0; a refusal if a shown one is not finite.
+fn slots(
+    shown: &[bool; N_OUTPUT_SLOTS],
+    table: &[Variable],
+    s: &State,
+    out: &DesignOutput,
+    t: f64,
+) -> Result<[f64; N_OUTPUT_SLOTS], String> {
     let mut slots = [0.0; N_OUTPUT_SLOTS];
-    slots[..N_INVERSE_OUT].copy_from_slice(&out.to_array());
-    slots[N_INVERSE_OUT..].copy_from_slice(&s.to_array());
+    slots[..N_DESIGN_OUT].copy_from_slice(&out.to_array());
+    slots[N_DESIGN_OUT..].copy_from_slice(&s.to_array());
+    for (v, on) in slots.iter_mut().zip(shown) {
+        if !on {
+            *v = 0.0;
+        }
+    }
     match slots.iter().position(|v| !v.is_finite()) {
-        Some(bad) => Err(format!(
-            "at t = {t} s {} = {} is not finite; the state is out of range",
-            INVERSE_OUT_NAMES.iter().chain(&STATE_NAMES).nth(bad).expect("one name per slot"),
-            slots[bad]
-        )),
+        Some(bad) => {
+            let name = table
+                .iter()
+                .find(|v| matches!(v.role, Role::Out(o) if output_slot(o) == bad))
+                .map_or("an output", |v| v.name.as_str());
+            Err(format!("at t = {t} s {name} = {} is not finite; the state is out of range", slots[bad]))
+        }
         None => Ok(slots),
+    }
+}
+
+/// The design outputs of a state's kinematics (the forward FMU shows no forces, reactions or
+/// hydraulic quantities: those slots are 0).
+fn kinematic(motion: rps3_model::InverseOutput) -> DesignOutput {
+    DesignOutput {
+        motion,
+        reactions: Reactions::from_array(&[0.0; N_REACTIONS]),
+        hydraulics: HydraulicOutput::from_array(&[0.0; N_HYDRAULIC_OUT]),
     }
 }
 
@@ -536,26 +623,39 @@ fn slots(s: &State, out: &InverseOutput, t: f64) -> Result<[f64; N_OUTPUT_SLOTS]
 /// qdd = 0): the "last valid values" before anything was evaluated. The home pose of a
 /// valid parameter set is inside its workspace, so this evaluation succeeds; zeros are only
 /// a guard that valid parameters never reach.
-fn home_outputs(p: &Params) -> [f64; N_OUTPUT_SLOTS] {
+fn home_outputs(kind: FmuKind, p: &Params, shown: &[bool; N_OUTPUT_SLOTS], table: &[Variable]) -> [f64; N_OUTPUT_SLOTS] {
     let h = p.limits().home;
     let s = State {
         q: h,
         ..State::default()
     };
-    model::inverse(p, &s)
-        .ok()
-        .and_then(|out| slots(&s, &out, 0.0).ok())
+    let out = match kind {
+        FmuKind::Inverse => model::design(p, &s).ok(),
+        FmuKind::Forward => model::inverse(p, &s).ok().map(kinematic),
+    };
+    out.and_then(|out| slots(shown, table, &s, &out, 0.0).ok())
         .unwrap_or([0.0; N_OUTPUT_SLOTS])
 }
 
-/// The slots of [`Instance::outputs`]: the evaluated `InverseOutput::to_array` (the registry
-/// outputs' values, by their `index`), then the state `State::to_array` (q, qd, qdd).
-pub const N_OUTPUT_SLOTS: usize = N_INVERSE_OUT + N_STATE;
-const N_STATE: usize = STATE_NAMES.len();
+/// The slots of [`Instance::outputs`]: the evaluated `DesignOutput::to_array` (the registry
+/// outputs' values, by their `index`), then the motion `State::to_array` (q, qd, qdd).
+pub const N_OUTPUT_SLOTS: usize = N_DESIGN_OUT + N_STATE;
+const N_STATE: usize = 9;
 
 fn output_slot(o: Output) -> usize {
     match o {
         Output::Registry(def) => def.index,
-        Output::State(i) => N_INVERSE_OUT + i,
+        Output::State(i) => N_DESIGN_OUT + i,
     }
+}
+
+/// Which slots the variables of `table` show.
+fn shown_slots(table: &[Variable]) -> [bool; N_OUTPUT_SLOTS] {
+    let mut shown = [false; N_OUTPUT_SLOTS];
+    for v in table {
+        if let Role::Out(o) = v.role {
+            shown[output_slot(o)] = true;
+        }
+    }
+    shown
 }

@@ -2,7 +2,7 @@
 //! forward FMU. Pure functions of validated parameters and plain values, so that instances
 //! share nothing.
 
-use rps3_model::{EvalError, InverseOutput, PaperTrajectory, Params, State};
+use rps3_model::{DesignOutput, EvalError, InverseOutput, PaperTrajectory, Params, State};
 
 // The kernels: the generated code. rps3-reference has the same API; this one line chooses.
 use rps3_generated as engine;
@@ -10,6 +10,13 @@ use rps3_generated as engine;
 /// Inverse dynamics of one state.
 pub fn inverse(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
     engine::inverse_dynamics(p, s)
+}
+
+/// Every design output of one state (MODEL.md sections 6, 11, 12): the motion outputs and
+/// the joint reactions from one kernel (the design kernel, which computes the inverse
+/// dynamics on the way), the hydraulic quantities when `p` has a `[hydraulics]` table.
+pub fn design(p: &Params, s: &State) -> Result<DesignOutput, EvalError> {
+    engine::design_outputs(p, s)
 }
 
 /// `qdd` for the forces `force` at `(q, qd)`.

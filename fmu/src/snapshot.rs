@@ -3,10 +3,10 @@
 //! A snapshot is the mode plus [`ModelData`]: values only, so a serialized state can be
 //! restored into another instance of the same model (even in another process).
 //!
-//! Byte layout (little endian): magic `RPS3FMU` + format version 3 (8 bytes), kind (u8),
+//! Byte layout (little endian): magic `RPS3FMU` + format version 4 (8 bytes), kind (u8),
 //! mode (u8), stop time defined (u8), reserved (u8), number of values n (u32), then f64s:
 //! time, start time, stop time, x[6], input derivatives[6], the last valid outputs
-//! (`N_OUTPUT_SLOTS`: the evaluated `InverseOutput::to_array`, then the state's 9 values),
+//! (`N_OUTPUT_SLOTS`: the evaluated `DesignOutput::to_array`, then the motion's 9 values),
 //! values[n].
 
 use crate::instance::{Fallible, Instance, ModelData, N_OUTPUT_SLOTS};
@@ -14,7 +14,7 @@ use crate::state_machine::Mode;
 use crate::FmuKind;
 
 pub const SNAPSHOT_MAGIC: u64 = 0x5250_5333_5354_4154; // "RPS3STAT"
-const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x03";
+const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x04";
 const HEADER: usize = 16;
 const FIXED_F64: usize = 3 + 6 + 6 + N_OUTPUT_SLOTS;
 
@@ -89,7 +89,7 @@ impl Snapshot {
         const F: &str = "fmi2DeSerializeFMUstate";
         if b.len() < HEADER || b[..8] != BYTES_MAGIC {
             return Err(format!(
-                "{F}: the {} bytes are not a serialized rps3-fmu state (format 3)",
+                "{F}: the {} bytes are not a serialized rps3-fmu state (format 4)",
                 b.len()
             ));
         }

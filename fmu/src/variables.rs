@@ -6,8 +6,8 @@
 //! order of `ModelVariables` in the XML (whose 1-based indices `ModelStructure` uses).
 
 use rps3_model::{
-    outputs_of, DependsOn, Group, InverseOutput, OutputDef, PaperTrajectory, Params, LIMIT_NAMES,
-    N_LIMITS, N_PARAMS, PARAM_NAMES, STATE_NAMES,
+    outputs_of, DependsOn, Group, Hydraulics, InverseOutput, OutputDef, PaperTrajectory, Params,
+    LIMIT_NAMES, N_LIMITS, N_PARAMS, PARAM_NAMES, STATE_NAMES,
 };
 
 use crate::FmuKind;
@@ -48,6 +48,14 @@ pub enum Role {
     Motion(usize),
     /// Forward FMU input: actuator force F1..F3.
     Force(usize),
+    /// Input of both FMUs: the platform's external force (0..3, N) and torque (3..6, N.m)
+    /// in frame B, added to the parameters `platform.external_force[k]` and
+    /// `platform.external_torque[k]`.
+    Wrench(usize),
+    /// Inverse FMU parameter of the `[hydraulics]` table (only when the robot has one):
+    /// 0 bore diameter, 1 rod diameter, 2 return pressure, 3 supply pressure (only when the
+    /// table has one).
+    Hydraulic(usize),
     /// An output.
     Out(Output),
 }
@@ -58,7 +66,8 @@ pub enum Output {
     /// A row of the output registry (`rps3_model::OUTPUTS`): name, unit, description and
     /// dependencies are the row's, the value is the row's entry of `InverseOutput::to_array`.
     Registry(&'static OutputDef),
-    /// Forward FMU: index into `State::to_array` (q, qd, qdd).
+    /// Index into `State::to_array` (q, qd, qdd): the forward FMU's state and acceleration
+    /// (`z` .. `gammadd`), the inverse FMU's evaluated motion (`traj_z` .. `traj_gammadd`).
     State(usize),
 }
 
@@ -77,15 +86,30 @@ fn positions() -> InverseOutput<usize> {
     InverseOutput::from_array(&std::array::from_fn(|i| i))
 }
 
-/// The registry rows the FMUs show, in registry order: the motion group without the values it
-/// gained after the FMUs' interface was fixed (the leg accelerations and the platform
-/// velocities). The variables of an FMU keep their value references and their order, so a
-/// registry row becomes an FMU variable only by a decision here, and then after the others
-/// (the registry outputs are the last variables of both FMUs).
+/// The registry rows of the FMUs' first interface (version 0.1), in registry order: the
+/// motion group without the values it gained later (the leg accelerations and the platform
+/// velocities). Their value references are fixed; every variable added since comes after
+/// the variables of that interface (see [`table`]).
 pub fn fmu_outputs() -> impl Iterator<Item = &'static OutputDef> {
     let p = positions();
-    outputs_of(&[Group::Motion])
-        .filter(move |o| !(p.leg_acc.contains(&o.index) || o.index == p.xd || o.index == p.yd))
+    outputs_of(&[Group::Motion]).filter(move |o| !later_motion(&p, o))
+}
+
+/// The motion rows the inverse FMU shows after its first interface: Ldd1..3, xd, yd.
+fn later_motion_outputs() -> impl Iterator<Item = &'static OutputDef> {
+    let p = positions();
+    outputs_of(&[Group::Motion]).filter(move |o| later_motion(&p, o))
+}
+
+fn later_motion(p: &InverseOutput<usize>, o: &OutputDef) -> bool {
+    p.leg_acc.contains(&o.index) || o.index == p.xd || o.index == p.yd
+}
+
+/// The hydraulic rows a robot's inverse FMU shows: none without a `[hydraulics]` table, the
+/// margins only with a supply pressure.
+pub fn hydraulic_outputs(h: Option<&Hydraulics>) -> impl Iterator<Item = &'static OutputDef> {
+    let (any, supply) = (h.is_some(), h.is_some_and(|h| h.supply_pressure.is_some()));
+    outputs_of(&[Group::Hydraulics]).filter(move |o| any && (supply || !o.needs_supply_pressure))
 }
 
 /// The actuator force `F1..F3` a registry row is, if it is one (an input of the forward FMU).
@@ -117,10 +141,13 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("m/s", [0, 1, -1, 0]),
     ("m/s2", [0, 1, -2, 0]),
     ("m2", [0, 2, 0, 0]),
+    ("m3/s", [0, 3, -1, 0]),
+    ("Pa", [1, -1, -2, 0]),
     ("rad", [0, 0, 0, 1]),
     ("rad/s", [0, 0, -1, 1]),
     ("rad/s2", [0, 0, -2, 1]),
     ("s", [0, 0, 1, 0]),
+    ("W", [1, 2, -3, 0]),
 ];
 
 /// Unit and description of a model parameter, from its key path.
@@ -273,13 +300,100 @@ fn registry_var(o: &'static OutputDef, causality: Causality, start: Option<f64>,
     real(o.name, causality, o.unit, o.description.into(), start, role)
 }
 
-/// The registry outputs of `kind` (the forward FMU's forces are its inputs, not outputs).
+/// The registry outputs of `kind` of the first interface (the forward FMU's forces are its
+/// inputs, not outputs).
 fn registry_outputs(kind: FmuKind, v: &mut Vec<Variable>) {
     for o in fmu_outputs() {
         if kind == FmuKind::Inverse || force_of(o).is_none() {
-            v.push(registry_var(o, Causality::Output, None, Role::Out(Output::Registry(o))));
+            v.push(output_var(o));
         }
     }
+}
+
+fn output_var(o: &'static OutputDef) -> Variable {
+    registry_var(o, Causality::Output, None, Role::Out(Output::Registry(o)))
+}
+
+/// The names of the external-wrench inputs (frame B), by [`Role::Wrench`] index.
+pub const WRENCH_NAMES: [&str; 6] = ["F_ext_x", "F_ext_y", "F_ext_z", "N_ext_x", "N_ext_y", "N_ext_z"];
+
+/// The external force and torque on the platform as inputs of both FMUs.
+fn wrench_inputs(v: &mut Vec<Variable>) {
+    for (i, name) in WRENCH_NAMES.iter().enumerate() {
+        let (unit, what, key) = if i < 3 {
+            ("N", "force", "external_force")
+        } else {
+            ("N.m", "torque", "external_torque")
+        };
+        let axis = ["x", "y", "z"][i % 3];
+        v.push(real(
+            *name,
+            Causality::Input,
+            unit,
+            format!(
+                "external {what} on the platform, {axis} component in frame B (the torque about the platform's centre of mass), added to the parameter platform.{key}[{}]: a disturbance that can change during a run (default 0)",
+                i % 3 + 1
+            ),
+            Some(0.0),
+            Role::Wrench(i),
+        ));
+    }
+}
+
+/// The inverse FMU's evaluated motion `traj_z` .. `traj_gammadd`.
+fn trajectory_outputs(v: &mut Vec<Variable>) {
+    for i in 0..9 {
+        v.push(real(
+            format!("traj_{}", STATE_NAMES[i]),
+            Causality::Output,
+            Q_UNITS[i],
+            format!(
+                "the motion the outputs are computed for: {} (trajectory = 1: the built-in trajectory at the current time; trajectory = 0: the input {})",
+                state_description(i),
+                STATE_NAMES[i]
+            ),
+            None,
+            Role::Out(Output::State(i)),
+        ));
+    }
+}
+
+/// The names of the hydraulic parameters, by [`Role::Hydraulic`] index (the parameter file's
+/// keys).
+pub const HYDRAULIC_PARAM_NAMES: [&str; 4] = [
+    "hydraulics.bore_diameter",
+    "hydraulics.rod_diameter",
+    "hydraulics.return_pressure",
+    "hydraulics.supply_pressure",
+];
+
+/// The `[hydraulics]` table as parameters (the supply pressure only when the table has
+/// one), then the hydraulic outputs; nothing without the table.
+fn hydraulic_vars(params: &Params, v: &mut Vec<Variable>) {
+    let Some(h) = params.hydraulics() else { return };
+    let values = [Some(h.bore_diameter), Some(h.rod_diameter), Some(h.return_pressure), h.supply_pressure];
+    let docs = [
+        ("m", "bore diameter D of every actuator cylinder"),
+        ("m", "rod diameter d of every actuator cylinder, 0 < d < D"),
+        ("Pa", "return (tank) pressure p_T"),
+        ("Pa", "supply pressure p_S (the margins margin1..3 are p_S minus the load pressures)"),
+    ];
+    for (i, value) in values.into_iter().enumerate() {
+        let Some(value) = value else { continue };
+        let (unit, what) = docs[i];
+        v.push(real(
+            HYDRAULIC_PARAM_NAMES[i],
+            Causality::Parameter,
+            unit,
+            format!(
+                "hydraulic cylinders, MODEL.md section 12: {what}; validated when initialization ends (parameter file key {})",
+                HYDRAULIC_PARAM_NAMES[i]
+            ),
+            Some(value),
+            Role::Hydraulic(i),
+        ));
+    }
+    v.extend(hydraulic_outputs(Some(h)).map(output_var));
 }
 
 /// The default start state of the forward FMU (and the default motion of the inverse FMU's
@@ -355,6 +469,12 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                 ));
             }
             registry_outputs(kind, &mut v);
+            // Added after the first interface (value references 0 to 82 are unchanged).
+            v.extend(later_motion_outputs().map(output_var));
+            trajectory_outputs(&mut v);
+            v.extend(outputs_of(&[Group::Reactions]).map(output_var));
+            wrench_inputs(&mut v);
+            hydraulic_vars(params, &mut v);
         }
         FmuKind::Forward => {
             let start = default_start_state(params);
@@ -386,26 +506,36 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                 ));
             }
             registry_outputs(kind, &mut v);
+            // Added after the first interface (value references 0 to 84 are unchanged).
+            wrench_inputs(&mut v);
         }
     }
     v
 }
 
 /// Value references of the inputs an output depends on directly (its `dependencies`), from
-/// the registry's `depends_on` (the forward FMU's state outputs: q, qd, qdd).
+/// the registry's `depends_on` and `depends_on_loads`.
 ///
 /// Inverse FMU: the motion inputs up to that derivative (position: q; velocity: q, qd;
-/// acceleration: q, qd, qdd). Forward FMU: the motion is its state, so only what depends on
-/// the acceleration, `qdd = M^-1 (F - h)`, depends on an input: the forces.
+/// acceleration: q, qd, qdd), and the external-wrench inputs for what depends on the loads
+/// (forces, reactions, pressures, powers, margins); `traj_*` on its own input. (In trajectory
+/// mode the motion inputs are ignored: the declared dependencies are the input mode's, a
+/// superset.) Forward FMU: the motion is its state, so only what depends on the
+/// acceleration, `qdd = M^-1 (F - h)`, depends on inputs: the forces and the wrench.
 pub fn output_dependencies(kind: FmuKind, table: &[Variable], out: Output) -> Vec<usize> {
     let order = match out.depends_on() {
         DependsOn::Position => 1,
         DependsOn::Velocity => 2,
         DependsOn::Acceleration => 3,
     };
-    let input = |role: Role| match kind {
-        FmuKind::Inverse => matches!(role, Role::Motion(i) if i < 3 * order),
-        FmuKind::Forward => order == 3 && matches!(role, Role::Force(_)),
+    let input = |role: Role| match (kind, out) {
+        (FmuKind::Inverse, Output::Registry(o)) => match role {
+            Role::Motion(i) => i < 3 * order,
+            Role::Wrench(_) => o.depends_on_loads,
+            _ => false,
+        },
+        (FmuKind::Inverse, Output::State(i)) => role == Role::Motion(i),
+        (FmuKind::Forward, _) => order == 3 && matches!(role, Role::Force(_) | Role::Wrench(_)),
     };
     table
         .iter()
@@ -419,34 +549,84 @@ pub fn output_dependencies(kind: FmuKind, table: &[Variable], out: Output) -> Ve
 mod tests {
     use super::*;
 
-    fn names(kind: FmuKind, pred: impl Fn(&Variable) -> bool) -> Vec<String> {
-        table(kind, &Params::paper()).into_iter().filter(|v| pred(v)).map(|v| v.name).collect()
+
+    fn names_of(kind: FmuKind, p: &Params, pred: impl Fn(&Variable) -> bool) -> Vec<String> {
+        table(kind, p).into_iter().filter(|v| pred(v)).map(|v| v.name).collect()
     }
 
-    /// The FMUs' interface is fixed: a registry row added to the motion group must not
-    /// become a variable (or move the value references) without a decision in `fmu_outputs`.
+    fn with_hydraulics(supply: Option<f64>) -> Params {
+        let mut f = Params::paper().into_inner();
+        f.hydraulics = Some(Hydraulics { bore_diameter: 0.1, rod_diameter: 0.05, return_pressure: 2e5, supply_pressure: supply });
+        Params::new(f).unwrap()
+    }
+
+    /// The first interface is fixed: its variables keep their names, order and value
+    /// references; everything added since comes after them.
     #[test]
-    fn the_interface_is_unchanged() {
-        let outputs = |kind| names(kind, |v| v.causality == Causality::Output);
+    fn the_first_interface_is_unchanged_and_new_variables_come_after_it() {
         let registry = ["L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"];
         let forces = ["F1", "F2", "F3"];
-        assert_eq!(outputs(FmuKind::Inverse), [&forces[..], &registry].concat());
-        assert_eq!(outputs(FmuKind::Forward), [&STATE_NAMES[..], &registry].concat());
-        assert_eq!(names(FmuKind::Forward, |v| v.causality == Causality::Input), forces);
-        assert_eq!(names(FmuKind::Inverse, |v| v.causality == Causality::Input), STATE_NAMES);
-        // The registry outputs are the last variables of both FMUs (new ones go after them).
-        for kind in FmuKind::ALL {
+        for (kind, n_first, first_outputs, first_inputs) in [
+            (FmuKind::Inverse, 83, [&forces[..], &registry].concat(), STATE_NAMES.to_vec()),
+            (FmuKind::Forward, 85, [&STATE_NAMES[..], &registry].concat(), forces.to_vec()),
+        ] {
             let t = table(kind, &Params::paper());
-            assert!(matches!(t.last().unwrap().role, Role::Out(Output::Registry(_))), "{kind:?}");
+            let first = &t[..n_first];
+            let out: Vec<&str> = first.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name.as_str()).collect();
+            let inp: Vec<&str> = first.iter().filter(|v| v.causality == Causality::Input).map(|v| v.name.as_str()).collect();
+            assert_eq!(out, first_outputs, "{kind:?}");
+            assert_eq!(inp, first_inputs, "{kind:?}");
+            // The first interface ended with its registry outputs.
+            assert!(matches!(first.last().unwrap().role, Role::Out(Output::Registry(_))), "{kind:?}");
+            assert!(first.iter().all(|v| !matches!(v.role, Role::Wrench(_) | Role::Hydraulic(_))));
+            let added: Vec<&str> = t[n_first..].iter().map(|v| v.name.as_str()).collect();
+            match kind {
+                FmuKind::Forward => assert_eq!(added, WRENCH_NAMES),
+                FmuKind::Inverse => {
+                    let mut want: Vec<String> = ["Ldd1", "Ldd2", "Ldd3", "xd", "yd"].map(String::from).to_vec();
+                    want.extend(STATE_NAMES.iter().map(|n| format!("traj_{n}")));
+                    want.extend(rps3_model::REACTION_NAMES.iter().map(|n| n.to_string()));
+                    want.extend(WRENCH_NAMES.map(String::from));
+                    assert_eq!(added, want);
+                }
+            }
         }
     }
 
-    /// Name, unit and description of every registry variable are its registry row's.
+    /// Every registry output is an output of the inverse FMU once the robot has a
+    /// `[hydraulics]` table with a supply pressure; the margins need the supply pressure, the
+    /// other hydraulic outputs the table. The hydraulic parameters and outputs come last.
+    #[test]
+    fn the_inverse_fmu_shows_every_registry_output_its_robot_has() {
+        let outputs = |p: &Params| names_of(FmuKind::Inverse, p, |v| matches!(v.role, Role::Out(Output::Registry(_))));
+        let all: Vec<String> = rps3_model::OUTPUTS.iter().map(|o| o.name.to_string()).collect();
+        let mut full = outputs(&with_hydraulics(Some(1e7)));
+        full.sort();
+        let mut want = all.clone();
+        want.sort();
+        assert_eq!(full, want);
+        let no_supply = outputs(&with_hydraulics(None));
+        assert_eq!(no_supply.len(), all.len() - 3);
+        assert!(!no_supply.iter().any(|n| n.starts_with("margin")) && no_supply.contains(&"p1".to_string()));
+        let paper = outputs(&Params::paper());
+        assert_eq!(paper.len(), all.len() - 15);
+        let t = table(FmuKind::Inverse, &with_hydraulics(Some(1e7)));
+        let tail: Vec<&str> = t[t.len() - 19..].iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(&tail[..4], HYDRAULIC_PARAM_NAMES);
+        assert_eq!(tail[4..], rps3_model::HYDRAULIC_NAMES);
+        let t = table(FmuKind::Inverse, &with_hydraulics(None));
+        assert_eq!(t.iter().filter(|v| matches!(v.role, Role::Hydraulic(_))).count(), 3);
+        assert_eq!(t.iter().find(|v| v.name == "hydraulics.return_pressure").unwrap().start, Some(2e5));
+    }
+
+    /// Name, unit and description of every registry variable are its registry row's, and
+    /// every unit is declared.
     #[test]
     fn registry_variables_are_the_registry_rows() {
         let mut seen = 0;
         for kind in FmuKind::ALL {
-            for v in table(kind, &Params::paper()) {
+            for v in table(kind, &with_hydraulics(Some(1e7))) {
+                assert!(v.unit.is_none_or(|u| UNITS.iter().any(|(n, _)| *n == u)), "{}: unit {:?}", v.name, v.unit);
                 let row = rps3_model::output(&v.name);
                 let Some(o) = row else { continue };
                 seen += 1;
@@ -458,25 +638,34 @@ mod tests {
                 }
             }
         }
-        assert_eq!(seen, 12 + 12);
+        assert_eq!(seen, rps3_model::OUTPUTS.len() + 12);
     }
 
-    /// Dependencies follow the registry's `depends_on`: positions on q, rates on q and qd,
-    /// forces on the whole motion (inverse); in the forward FMU only qdd on the forces.
+    /// Dependencies follow the registry's `depends_on` and `depends_on_loads`: positions on
+    /// q, rates on q and qd, forces on the whole motion and the wrench (inverse); in the
+    /// forward FMU only qdd, on the forces and the wrench.
     #[test]
     fn dependencies_follow_depends_on() {
+        let p = with_hydraulics(Some(1e7));
         let deps = |kind, name: &str| {
-            let t = table(kind, &Params::paper());
+            let t = table(kind, &p);
             let v = t.iter().find(|v| v.name == name).unwrap();
             let Role::Out(out) = v.role else { panic!("{name} is not an output") };
             output_dependencies(kind, &t, out).into_iter().map(|i| t[i].name.clone()).collect::<Vec<_>>()
         };
+        let loaded = [&STATE_NAMES[..], &WRENCH_NAMES].concat();
         assert_eq!(deps(FmuKind::Inverse, "L2"), STATE_NAMES[..3]);
         assert_eq!(deps(FmuKind::Inverse, "Ld3"), STATE_NAMES[..6]);
-        assert_eq!(deps(FmuKind::Inverse, "F1"), STATE_NAMES);
+        assert_eq!(deps(FmuKind::Inverse, "Ldd1"), STATE_NAMES);
+        assert_eq!(deps(FmuKind::Inverse, "yd"), STATE_NAMES[..6]);
+        assert_eq!(deps(FmuKind::Inverse, "F1"), loaded);
+        assert_eq!(deps(FmuKind::Inverse, "nR2x"), loaded);
+        assert_eq!(deps(FmuKind::Inverse, "margin3"), loaded);
+        assert_eq!(deps(FmuKind::Inverse, "Q2"), STATE_NAMES[..6]);
         assert_eq!(deps(FmuKind::Inverse, "detJA"), STATE_NAMES[..3]);
+        assert_eq!(deps(FmuKind::Inverse, "traj_betad"), ["betad"]);
         assert!(deps(FmuKind::Forward, "Ld1").is_empty());
         assert!(deps(FmuKind::Forward, "betad").is_empty());
-        assert_eq!(deps(FmuKind::Forward, "gammadd"), ["F1", "F2", "F3"]);
+        assert_eq!(deps(FmuKind::Forward, "gammadd"), [&["F1", "F2", "F3"][..], &WRENCH_NAMES].concat());
     }
 }

@@ -3,6 +3,7 @@
 //! serialization, logging, and instances in parallel threads.
 
 mod common;
+mod design;
 mod limits;
 
 use std::ffi::{c_char, c_int, CString};

@@ -154,6 +154,9 @@ enum Resources {
     H2,
     /// A folder with a params.toml that is not valid.
     Invalid,
+    /// A folder with params.toml = the paper robot with a [hydraulics] table (supply pressure
+    /// included): the inverse FMU has the hydraulic parameters and outputs.
+    Hydraulic,
 }
 
 #[derive(Arbitrary, Debug, Clone, Copy)]
@@ -167,6 +170,11 @@ enum Guid {
     Garbage,
     Null,
 }
+
+/// The robots the target instantiates, by index into [`robots`].
+const PAPER: usize = 0;
+const H2_ROBOT: usize = 1;
+const HYDRAULIC: usize = 2;
 
 #[derive(Arbitrary, Debug, Clone, Copy)]
 struct Instantiate {
@@ -289,6 +297,8 @@ struct Slot {
     state: Fmi2FmuState,
     mode: Mode,
     kind: FmuKind,
+    /// How many variable values the state holds (the instance's table: robots differ).
+    values: usize,
     serialized: Vec<u8>,
     tainted: bool,
     serialized_tainted: bool,
@@ -299,11 +309,27 @@ struct World {
     slots: [Slot; SLOTS],
 }
 
-fn tables() -> &'static [Vec<Variable>; 2] {
-    static T: OnceLock<[Vec<Variable>; 2]> = OnceLock::new();
-    T.get_or_init(|| {
-        let p = Params::paper();
-        [table(FmuKind::Inverse, &p), table(FmuKind::Forward, &p)]
+/// The variables of each model for each robot (the hydraulic robot's inverse FMU has more).
+fn tables() -> &'static [[Vec<Variable>; 2]; 3] {
+    static T: OnceLock<[[Vec<Variable>; 2]; 3]> = OnceLock::new();
+    T.get_or_init(|| robots().map(|p| [table(FmuKind::Inverse, p), table(FmuKind::Forward, p)]))
+}
+
+/// The paper robot, the h2 robot and the paper robot with a [hydraulics] table.
+fn robots() -> [&'static Params; 3] {
+    [paper(), h2(), hydraulic()]
+}
+
+const HYDRAULICS_TABLE: &str =
+    "\n[hydraulics]\nbore_diameter = 0.125\nrod_diameter = 0.07\nreturn_pressure = 3e5\nsupply_pressure = 2.1e7\n";
+
+fn hydraulic() -> &'static Params {
+    static P: OnceLock<Params> = OnceLock::new();
+    P.get_or_init(|| {
+        let text = format!("{}{HYDRAULICS_TABLE}", rps3_model::PAPER_TOML);
+        let p = Params::parse(&text, Format::Toml, "hydraulic").unwrap();
+        assert!(p.hydraulics().is_some_and(|h| h.supply_pressure.is_some()));
+        p
     })
 }
 
@@ -314,19 +340,20 @@ fn kind_index(kind: FmuKind) -> usize {
     }
 }
 
-/// The scratch resource folders, made once per process.
-fn resource_dirs() -> &'static (String, String, String) {
-    static D: OnceLock<(String, String, String)> = OnceLock::new();
+/// The scratch resource folders (h2, invalid, missing, hydraulic), made once per process.
+fn resource_dirs() -> &'static [String; 4] {
+    static D: OnceLock<[String; 4]> = OnceLock::new();
     D.get_or_init(|| {
         let base = std::env::temp_dir().join(format!("rps3-fuzz-fmu-{}", std::process::id()));
-        let (h2, invalid, missing) = (base.join("h2"), base.join("invalid"), base.join("missing"));
-        for d in [&h2, &invalid, &missing] {
+        let dirs = ["h2", "invalid", "missing", "hydraulic"].map(|d| base.join(d));
+        for d in &dirs {
             std::fs::create_dir_all(d).expect("create a scratch resource folder");
         }
-        std::fs::write(h2.join(rps3_fmu::PARAMS_FILE), include_str!("../../params/h2.toml")).unwrap();
-        std::fs::write(invalid.join(rps3_fmu::PARAMS_FILE), "[platform]\nmass = -1\n").unwrap();
-        let uri = |p: &std::path::Path| format!("file://{}", p.display());
-        (uri(&h2), uri(&invalid), uri(&missing))
+        std::fs::write(dirs[0].join(rps3_fmu::PARAMS_FILE), include_str!("../../params/h2.toml")).unwrap();
+        std::fs::write(dirs[1].join(rps3_fmu::PARAMS_FILE), "[platform]\nmass = -1\n").unwrap();
+        let text = format!("{}{HYDRAULICS_TABLE}", rps3_model::PAPER_TOML);
+        std::fs::write(dirs[3].join(rps3_fmu::PARAMS_FILE), text).unwrap();
+        dirs.map(|d| format!("file://{}", d.display()))
     })
 }
 
@@ -348,19 +375,21 @@ fn callbacks(sink: &Sink, null_logger: bool) -> Fmi2CallbackFunctions {
 fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
     let spec = &spec.effective();
     let kind = if spec.forward { FmuKind::Forward } else { FmuKind::Inverse };
-    let (h2_uri, invalid_uri, missing_uri) = resource_dirs();
-    let (location, params): (Option<&str>, Option<&Params>) = match spec.resources {
-        Resources::Null => (None, Some(paper())),
-        Resources::Empty => (Some(""), Some(paper())),
-        Resources::Missing => (Some(missing_uri), Some(paper())),
+    let [h2_uri, invalid_uri, missing_uri, hydraulic_uri] = resource_dirs();
+    let (location, robot): (Option<&str>, Option<usize>) = match spec.resources {
+        Resources::Null => (None, Some(PAPER)),
+        Resources::Empty => (Some(""), Some(PAPER)),
+        Resources::Missing => (Some(missing_uri), Some(PAPER)),
         Resources::Http => (Some("http://example.com/resources"), None),
-        Resources::H2 => (Some(h2_uri), Some(h2())),
+        Resources::H2 => (Some(h2_uri), Some(H2_ROBOT)),
         Resources::Invalid => (Some(invalid_uri), None),
+        Resources::Hydraulic => (Some(hydraulic_uri), Some(HYDRAULIC)),
     };
-    let guid = match (spec.guid, params) {
-        (Guid::Right, Some(p)) => Some(guid(kind, p == h2())),
-        (Guid::Right, None) | (Guid::Paper, _) => Some(guid(kind, false)),
-        (Guid::H2, _) => Some(guid(kind, true)),
+    let params = robot.map(|r| robots()[r]);
+    let guid = match (spec.guid, robot) {
+        (Guid::Right, Some(r)) => Some(guid(kind, r)),
+        (Guid::Right, None) | (Guid::Paper, _) => Some(guid(kind, PAPER)),
+        (Guid::H2, _) => Some(guid(kind, H2_ROBOT)),
         (Guid::Garbage, _) => Some("{not-a-guid}".to_string()),
         (Guid::Null, _) => None,
     };
@@ -397,17 +426,16 @@ fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
         }
         return None;
     }
-    Some(Inst { c, kind, mode: Instantiated, sink, table: &tables()[kind_index(kind)], last_read: None, tainted: false })
+    let table = &tables()[robot.expect("an instance has a robot")][kind_index(kind)];
+    Some(Inst { c, kind, mode: Instantiated, sink, table, last_read: None, tainted: false })
 }
 
-/// The GUIDs of both models for the paper and the h2 robot (computed once: a GUID is a
-/// hash of the whole model description).
-fn guid(kind: FmuKind, of_h2: bool) -> String {
-    static G: OnceLock<[[String; 2]; 2]> = OnceLock::new();
-    let g = G.get_or_init(|| {
-        [FmuKind::Inverse, FmuKind::Forward].map(|k| [rps3_fmu::guid(k, paper()), rps3_fmu::guid(k, h2())])
-    });
-    g[kind_index(kind)][usize::from(of_h2)].clone()
+/// The GUIDs of both models for each robot (computed once: a GUID is a hash of the whole
+/// model description).
+fn guid(kind: FmuKind, robot: usize) -> String {
+    static G: OnceLock<[[String; 3]; 2]> = OnceLock::new();
+    let g = G.get_or_init(|| [FmuKind::Inverse, FmuKind::Forward].map(|k| robots().map(|p| rps3_fmu::guid(k, p))));
+    g[kind_index(kind)][robot].clone()
 }
 
 fn paper() -> &'static Params {
@@ -655,6 +683,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             if st == Fmi2Status::Ok {
                 s.mode = mode;
                 s.kind = inst.kind;
+                s.values = inst.table.len();
                 s.tainted = inst.tainted;
             }
             (st, expect(mode, ALIVE, Some(!null_out)))
@@ -666,7 +695,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             if st == Fmi2Status::Ok {
                 inst.tainted = s.tainted;
             }
-            (st, expect(mode, ALIVE, Some(!s.state.is_null() && s.kind == inst.kind)))
+            (st, expect(mode, ALIVE, Some(!s.state.is_null() && s.kind == inst.kind && s.values == inst.table.len())))
         }
         Op::FreeState { slot, null_out } => {
             changes_values = false;
@@ -724,6 +753,8 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                 let kind = if bytes[8] == 0 { FmuKind::Inverse } else { FmuKind::Forward };
                 assert_eq!(kind, inst.kind, "deserialized a state of the other model");
                 s.kind = kind;
+                s.values = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+                assert_eq!(s.values, inst.table.len(), "deserialized a state of another variable table");
                 s.mode = Mode::from_byte(bytes[9]).expect("a state with an unknown mode was accepted");
                 // A state may carry any values: fmi2GetReal is not expected to be finite
                 // after restoring one made up by the fuzzer.
@@ -995,6 +1026,7 @@ fuzz_target!(|input: Input| {
             state: null_mut(),
             mode: Instantiated,
             kind: FmuKind::Inverse,
+            values: 0,
             serialized: Vec::new(),
             tainted: false,
             serialized_tainted: false,

@@ -22,9 +22,13 @@ def b(x):
     return bytes([x])
 
 
-def inst(forward):
-    # Instantiate { forward, guid: Right, resources: Null, fmu_type: 1, four false, spoil: 255 }
-    return b(forward) + tag(0, 5) + tag(0, 6) + b(1) + b(0) * 4 + b(255)
+#: The variants of Resources, in declaration order.
+NULL, HYDRAULIC = 0, 6
+
+
+def inst(forward, resources=NULL):
+    # Instantiate { forward, guid: Right, resources, fmu_type: 1, four false, spoil: 255 }
+    return b(forward) + tag(0, 5) + tag(resources, 7) + b(1) + b(0) * 4 + b(255)
 
 
 def op(i):
@@ -55,8 +59,8 @@ def on(which, o):
     return b(1) + b(which) + o
 
 
-def sequence(first_forward, ops):
-    return inst(first_forward) + inst(1 - first_forward) + b"".join(ops) + b(0)
+def sequence(first_forward, ops, first_resources=NULL):
+    return inst(first_forward, first_resources) + inst(1 - first_forward) + b"".join(ops) + b(0)
 
 
 DO_STEP = op(24) + num_base() + num_base()  # fmi2DoStep(current time, 1e-3 s)
@@ -67,6 +71,16 @@ FORWARD_OUTPUTS = [67, 70, 73, 84]  # z, zd, zdd, detJA of the forward FMU
 FORWARD_F2, INTEGRATOR_STEP = 65, 63
 INVERSE_OUTPUTS = [71, 72, 73, 82]  # F1, F2, F3, detJA of the inverse FMU
 TRAJECTORY, INVERSE_Z = 57, 62
+# Added after the first interface (appended: the numbers above are unchanged). Inverse FMU:
+# Ldd1..3, xd, yd (83..87), traj_z .. traj_gammadd (88..96), the reactions fS1x .. nR3z
+# (97..123), the wrench inputs F_ext_x .. N_ext_z (124..129); for a robot with a
+# [hydraulics] table (Resources::Hydraulic) then the parameters hydraulics.bore_diameter ..
+# supply_pressure (130..133) and p1 .. margin3 (134..148). Forward FMU: the wrench inputs
+# (85..90).
+DESIGN_OUTPUTS = [83, 87, 88, 96, 97, 123]  # Ldd1, yd, traj_z, traj_gammadd, fS1x, nR3z
+INVERSE_F_EXT_Z, INVERSE_N_EXT_X = 126, 127
+ROD_DIAMETER, HYDRAULIC_OUTPUTS = 131, [134, 140, 145, 148]  # p1, Q1, P3, margin3
+FORWARD_F_EXT_Z = 87
 GET_STATE, SET_STATE = op(16) + b(0) + b(0), op(17) + b(0)  # slot 0
 TERMINATED = op(26) + b(3) + b(0) + b(3)  # fmi2GetBooleanStatus(fmi2Terminated)
 DO_STEP_STATUS = op(26) + b(0) + b(0) + b(0)  # fmi2GetStatus(fmi2DoStepStatus)
@@ -129,6 +143,21 @@ def limits_and_log_categories():
         op(12) + values([Z_MIN], [num_special(2)]), op(4), op(5), op(8) + values([Z_MIN]), DO_STEP]])
 
 
+def design_outputs_and_wrench():
+    """The inverse FMU of a robot with a [hydraulics] table: reactions, hydraulic outputs and
+    traj_* read, the wrench inputs changed between steps; the forward FMU pushed by F_ext_z;
+    then a rod wider than the bore, refused at the end of initialization."""
+    i = [op(4), op(5), op(8) + values(DESIGN_OUTPUTS + HYDRAULIC_OUTPUTS),
+         op(12) + values([INVERSE_F_EXT_Z, INVERSE_N_EXT_X], [num_offset(-30000), num_offset(5000)]),
+         op(8) + values(INVERSE_OUTPUTS + HYDRAULIC_OUTPUTS), DO_STEP, op(8) + values(DESIGN_OUTPUTS),
+         op(12) + values([INVERSE_F_EXT_Z], [num_special(10)]), op(8) + values(INVERSE_OUTPUTS),
+         op(7), op(12) + values([ROD_DIAMETER], [num_offset(26)]), op(4), op(5)]
+    f = [op(4), op(5), op(12) + values([FORWARD_F_EXT_Z], [num_offset(-30000)]), DO_STEP,
+         op(8) + values(FORWARD_OUTPUTS)]
+    return sequence(0, [on(0, o) for o in i[:7]] + [on(1, o) for o in f] + [on(0, o) for o in i[7:]],
+                    first_resources=HYDRAULIC)
+
+
 if __name__ == "__main__":
     out = Path("fuzz/corpus/fmu_sequence")
     out.mkdir(parents=True, exist_ok=True)
@@ -137,5 +166,6 @@ if __name__ == "__main__":
                        ("time_overflow", time_overflow()),
                        ("inverse_input_outside_the_workspace", inverse_input_outside_the_workspace()),
                        ("forward_discard_and_rollback", forward_discard_and_rollback()),
-                       ("limits_and_log_categories", limits_and_log_categories())]:
+                       ("limits_and_log_categories", limits_and_log_categories()),
+                       ("design_outputs_and_wrench", design_outputs_and_wrench())]:
         (out / name).write_bytes(data)

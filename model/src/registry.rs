@@ -61,6 +61,11 @@ pub struct OutputDef {
     pub index: usize,
     /// Only with a supply pressure (the hydraulic margins).
     pub needs_supply_pressure: bool,
+    /// Whether the value depends on the loads (masses, inertias, gravity, the platform's
+    /// external wrench): the forces and what follows from them. False for the kinematic
+    /// outputs (leg lengths and their derivatives, x, y, det JA, the flows). The FMUs read it
+    /// for the dependencies on their external-wrench inputs.
+    pub depends_on_loads: bool,
 }
 
 impl OutputDef {
@@ -99,7 +104,13 @@ const fn design_index(name: &str) -> usize {
 }
 
 const fn def(group: Group, name: &'static str, unit: &'static str, depends_on: DependsOn, description: &'static str) -> OutputDef {
-    OutputDef { name, unit, description, group, depends_on, index: design_index(name), needs_supply_pressure: false }
+    OutputDef { name, unit, description, group, depends_on, index: design_index(name), needs_supply_pressure: false, depends_on_loads: false }
+}
+
+/// An output that depends on the loads (see [`OutputDef::depends_on_loads`]).
+const fn loaded(mut d: OutputDef) -> OutputDef {
+    d.depends_on_loads = true;
+    d
 }
 
 const fn motion(name: &'static str, unit: &'static str, depends_on: DependsOn, description: &'static str) -> OutputDef {
@@ -107,7 +118,7 @@ const fn motion(name: &'static str, unit: &'static str, depends_on: DependsOn, d
 }
 
 const fn reaction(name: &'static str, unit: &'static str, description: &'static str) -> OutputDef {
-    def(Group::Reactions, name, unit, DependsOn::Acceleration, description)
+    loaded(def(Group::Reactions, name, unit, DependsOn::Acceleration, description))
 }
 
 const fn hydraulic(name: &'static str, unit: &'static str, depends_on: DependsOn, description: &'static str) -> OutputDef {
@@ -116,7 +127,7 @@ const fn hydraulic(name: &'static str, unit: &'static str, depends_on: DependsOn
 
 /// A hydraulic output that exists only with `hydraulics.supply_pressure`.
 const fn margin(name: &'static str, description: &'static str) -> OutputDef {
-    let mut d = def(Group::Hydraulics, name, "Pa", DependsOn::Acceleration, description);
+    let mut d = loaded(def(Group::Hydraulics, name, "Pa", DependsOn::Acceleration, description));
     d.needs_supply_pressure = true;
     d
 }
@@ -128,9 +139,9 @@ use DependsOn::{Acceleration as A, Position as P, Velocity as V};
 
 /// Every output, in the order of `rpsgen solve`'s columns (after `t`).
 pub const OUTPUTS: [OutputDef; N_OUTPUTS] = [
-    motion("F1", "N", A, "driving force of actuator 1 along its leg (positive extends the leg)"),
-    motion("F2", "N", A, "driving force of actuator 2 along its leg (positive extends the leg)"),
-    motion("F3", "N", A, "driving force of actuator 3 along its leg (positive extends the leg)"),
+    loaded(motion("F1", "N", A, "driving force of actuator 1 along its leg (positive extends the leg)")),
+    loaded(motion("F2", "N", A, "driving force of actuator 2 along its leg (positive extends the leg)")),
+    loaded(motion("F3", "N", A, "driving force of actuator 3 along its leg (positive extends the leg)")),
     motion("L1", "m", P, "length of leg 1, joint centre to joint centre"),
     motion("L2", "m", P, "length of leg 2, joint centre to joint centre"),
     motion("L3", "m", P, "length of leg 3, joint centre to joint centre"),
@@ -172,18 +183,18 @@ pub const OUTPUTS: [OutputDef; N_OUTPUTS] = [
     reaction("nR3x", "N.m", "revolute joint 3: moment of the base on cylinder 3 about a_3, x (frame A)"),
     reaction("nR3y", "N.m", "revolute joint 3: moment of the base on cylinder 3 about a_3, y (frame A)"),
     reaction("nR3z", "N.m", "revolute joint 3: moment of the base on cylinder 3 about a_3, z (frame A)"),
-    hydraulic("p1", "Pa", A, "load pressure of cylinder 1 (the chamber side1 names)"),
-    hydraulic("p2", "Pa", A, "load pressure of cylinder 2 (the chamber side2 names)"),
-    hydraulic("p3", "Pa", A, "load pressure of cylinder 3 (the chamber side3 names)"),
-    hydraulic("side1", "1", A, "loaded chamber of cylinder 1: +1 cap side (F1 >= 0), -1 rod side"),
-    hydraulic("side2", "1", A, "loaded chamber of cylinder 2: +1 cap side (F2 >= 0), -1 rod side"),
-    hydraulic("side3", "1", A, "loaded chamber of cylinder 3: +1 cap side (F3 >= 0), -1 rod side"),
+    loaded(hydraulic("p1", "Pa", A, "load pressure of cylinder 1 (the chamber side1 names)")),
+    loaded(hydraulic("p2", "Pa", A, "load pressure of cylinder 2 (the chamber side2 names)")),
+    loaded(hydraulic("p3", "Pa", A, "load pressure of cylinder 3 (the chamber side3 names)")),
+    loaded(hydraulic("side1", "1", A, "loaded chamber of cylinder 1: +1 cap side (F1 >= 0), -1 rod side")),
+    loaded(hydraulic("side2", "1", A, "loaded chamber of cylinder 2: +1 cap side (F2 >= 0), -1 rod side")),
+    loaded(hydraulic("side3", "1", A, "loaded chamber of cylinder 3: +1 cap side (F3 >= 0), -1 rod side")),
     hydraulic("Q1", "m3/s", V, "flow into cylinder 1"),
     hydraulic("Q2", "m3/s", V, "flow into cylinder 2"),
     hydraulic("Q3", "m3/s", V, "flow into cylinder 3"),
-    hydraulic("P1", "W", A, "mechanical power F1 Ld1 of cylinder 1 (negative: the load drives it)"),
-    hydraulic("P2", "W", A, "mechanical power F2 Ld2 of cylinder 2 (negative: the load drives it)"),
-    hydraulic("P3", "W", A, "mechanical power F3 Ld3 of cylinder 3 (negative: the load drives it)"),
+    loaded(hydraulic("P1", "W", A, "mechanical power F1 Ld1 of cylinder 1 (negative: the load drives it)")),
+    loaded(hydraulic("P2", "W", A, "mechanical power F2 Ld2 of cylinder 2 (negative: the load drives it)")),
+    loaded(hydraulic("P3", "W", A, "mechanical power F3 Ld3 of cylinder 3 (negative: the load drives it)")),
     margin("margin1", "supply pressure minus p1 (negative: the supply cannot hold the load)"),
     margin("margin2", "supply pressure minus p2 (negative: the supply cannot hold the load)"),
     margin("margin3", "supply pressure minus p3 (negative: the supply cannot hold the load)"),
@@ -219,6 +230,10 @@ mod tests {
         let margins: Vec<&str> = OUTPUTS.iter().filter(|o| o.needs_supply_pressure).map(|o| o.name).collect();
         assert_eq!(margins, ["margin1", "margin2", "margin3"]);
         assert!(outputs_of(&[Group::Motion]).all(|o| o.index < crate::N_INVERSE_OUT));
+        let loaded: Vec<&str> = OUTPUTS.iter().filter(|o| o.depends_on_loads).map(|o| o.name).collect();
+        let kinematic = ["L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA", "Ldd1", "Ldd2", "Ldd3", "xd", "yd", "Q1", "Q2", "Q3"];
+        assert_eq!(loaded.len() + kinematic.len(), N_OUTPUTS);
+        assert!(kinematic.iter().all(|k| !loaded.contains(k)) && loaded[..3] == ["F1", "F2", "F3"]);
         assert_eq!(csv_header(&[Group::Motion]), "t,F1,F2,F3,L1,L2,L3,Ld1,Ld2,Ld3,x,y,detJA,Ldd1,Ldd2,Ldd3,xd,yd");
     }
 }

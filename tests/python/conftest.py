@@ -59,3 +59,65 @@ def rpsgen() -> Path:
         path = _cargo_target_dir() / "release" / "rpsgen"
     assert path.is_file(), f"rpsgen not found at {path} (RPSGEN={given!r})"
     return path
+
+
+#: The paper robot with a [hydraulics] table (MODEL.md section 12), for the FMUs' hydraulic
+#: outputs and parameters (the distribution's FMUs are built for the paper robot, which has none).
+HYDRAULICS_TABLE = """
+[hydraulics]
+bore_diameter = 0.125
+rod_diameter = 0.07
+return_pressure = 3e5
+supply_pressure = 2.1e7
+"""
+
+
+@pytest.fixture(scope="session")
+def hydraulic_params(tmp_path_factory) -> Path:
+    """params/paper.toml with the [hydraulics] table above."""
+    path = tmp_path_factory.mktemp("hydraulics") / "paper_hydraulics.toml"
+    path.write_text((REPO / "params" / "paper.toml").read_text() + HYDRAULICS_TABLE)
+    return path
+
+
+@pytest.fixture(scope="session")
+def hydraulic_fmus(fmu_dist, hydraulic_params, tmp_path_factory) -> dict:
+    """Both FMUs built for the hydraulic robot, around the shared library of the
+    distribution's FMUs (`cargo run -p rps3-fmu --example package -- --params ... --lib ...`)."""
+    import zipfile
+
+    folder = tmp_path_factory.mktemp("hydraulic_fmus")
+    lib = folder / "librps3_fmu.so"
+    with zipfile.ZipFile(fmu_dist["inverse"]) as z:
+        lib.write_bytes(z.read("binaries/linux64/RPS3InverseDynamics.so"))
+    subprocess.run(
+        ["cargo", "run", "--quiet", "--release", "-p", "rps3-fmu", "--example", "package", "--",
+         "--out", str(folder), "--params", str(hydraulic_params), "--lib", str(lib)],
+        cwd=REPO, check=True,
+    )
+    return {kind: folder / name for kind, name in FMU_NAMES.items()}
+
+
+_LIVE_LOGGER = []
+
+
+@pytest.fixture(autouse=True)
+def _fmpy_logger_proxy():
+    """Keeps FMPy's native logger proxy pointing at a live logger.
+
+    fmpy.logging.addLoggerProxy (FMPy 0.3) keeps one global pointer to the Python logger of
+    the last callbacks it was given. simulate_fmu(logger=...) points it at a closure that is
+    freed when the call returns; a later FMU on FMPy's default callbacks that logs (an
+    FMU2Slave made without callbacks, as examples/fmu/closed_loop.py makes them) then calls
+    freed memory and the interpreter crashes. After each test the proxy is pointed back at
+    FMPy's own printing logger, kept alive here."""
+    yield
+    from ctypes import byref
+
+    from fmpy import fmi2
+    from fmpy.logging import addLoggerProxy
+
+    callbacks = fmi2.fmi2CallbackFunctions()
+    callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(fmi2.printLogMessage)
+    addLoggerProxy(byref(callbacks))
+    _LIVE_LOGGER[:] = [callbacks]

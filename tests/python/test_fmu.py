@@ -38,6 +38,9 @@ H2 = REPO / "params" / "h2.toml"
 
 INVERSE_OUTPUTS = ["F1", "F2", "F3", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"]
 STATE_NAMES = ["z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd"]
+#: The external-wrench inputs of both FMUs (frame B) and the parameters they are added to.
+WRENCH = ["F_ext_x", "F_ext_y", "F_ext_z", "N_ext_x", "N_ext_y", "N_ext_z"]
+WRENCH_PARAMS = [f"platform.external_{w}[{k}]" for w in ("force", "torque") for k in (1, 2, 3)]
 
 #: Agreement of the inverse FMU with the reference solver: relative to the value, with the
 #: column's largest magnitude as the floor (leg rates and x cross zero on the trajectory).
@@ -110,7 +113,7 @@ def model_parameter_names(fmu: Path) -> list:
     md = read_model_description(fmu)
     own = {"trajectory", "integrator_step"}
     return [v.name for v in md.modelVariables if v.causality == "parameter" and v.name not in own
-            and not v.name.startswith(("paper.", "limits.")) and not v.name.endswith("_start")]
+            and not v.name.startswith(("paper.", "limits.", "hydraulics.")) and not v.name.endswith("_start")]
 
 
 def start_values_from(toml_path: Path, fmu: Path) -> dict:
@@ -163,17 +166,30 @@ def test_validate_fmu_finds_no_problem(fmu_dist, kind):
     assert problems == [], problems
 
 
-def test_model_structure_declares_direct_feedthrough(fmu_dist):
+@pytest.mark.parametrize("kind", ["inverse", "forward"])
+def test_validate_fmu_finds_no_problem_with_hydraulics(hydraulic_fmus, kind):
+    problems = validate_fmu(str(hydraulic_fmus[kind]))
+    assert problems == [], problems
+
+
+def test_model_structure_declares_direct_feedthrough(fmu_dist, hydraulic_fmus):
     md = read_model_description(fmu_dist["inverse"])
     index = {v.name: i for i, v in enumerate(md.modelVariables)}
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
-    assert deps["F1"] == set(STATE_NAMES)
+    assert deps["F1"] == set(STATE_NAMES) | set(WRENCH)
+    assert deps["fS2y"] == set(STATE_NAMES) | set(WRENCH) and deps["nR3z"] == deps["F1"]
     assert deps["L1"] == {"z", "beta", "gamma"}
     assert deps["Ld2"] == {"z", "beta", "gamma", "zd", "betad", "gammad"}
+    assert deps["Ldd2"] == set(STATE_NAMES) and deps["xd"] == deps["Ld2"]
+    assert deps["traj_gammad"] == {"gammad"}
     assert set(index) >= set(INVERSE_OUTPUTS)
+    hyd = read_model_description(hydraulic_fmus["inverse"])
+    deps = {u.variable.name: {d.name for d in u.dependencies} for u in hyd.outputs}
+    assert deps["p1"] == deps["margin3"] == deps["P2"] == set(STATE_NAMES) | set(WRENCH)
+    assert deps["Q1"] == {"z", "beta", "gamma", "zd", "betad", "gammad"}
     fwd = read_model_description(fmu_dist["forward"])
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in fwd.outputs}
-    assert deps["zdd"] == {"F1", "F2", "F3"} and deps["z"] == set() and deps["detJA"] == set()
+    assert deps["zdd"] == {"F1", "F2", "F3"} | set(WRENCH) and deps["z"] == set() and deps["detJA"] == set()
     assert fwd.coSimulation.canInterpolateInputs and fwd.coSimulation.canGetAndSetFMUstate
     units = {v.name: v.unit for v in fwd.modelVariables}
     assert units["F1"] == "N" and units["beta"] == "rad" and units["platform.inertia[2,3]"] == "kg.m2"
@@ -237,6 +253,85 @@ def test_changed_parameters_through_start_values_match_the_reference(fmu_dist, t
                        stop_time=1.0, output_interval=0.01)
     with pytest.raises(AssertionError):
         assert_matches(res, solved, ["F1"], slice(None), slice(0, len(res)), "perturbed")
+
+
+def assert_matches_by_unit(result, reference: dict, names, units: dict, what: str) -> float:
+    """Like assert_matches, with each output's scale the largest magnitude of all outputs of
+    its unit (some outputs are zero but for rounding: nR1x, leg 1's moment about its own
+    revolute axis, is 1e-12 N.m in one engine and -4e-14 N.m in the other)."""
+    scale = {}
+    for name in names:
+        scale[units[name]] = max(scale.get(units[name], 0.0), float(np.max(np.abs(reference[name]))))
+    worst = 0.0
+    for name in names:
+        got, want = np.asarray(result[name]), np.asarray(reference[name])
+        rel = np.abs(got - want) / max(scale[units[name]], 1e-300)
+        k = int(np.argmax(rel))
+        assert rel[k] <= RTOL, f"{what}: {name} row {k}: FMU {got[k]!r} vs reference {want[k]!r} (rel {rel[k]:.3e})"
+        worst = max(worst, float(rel[k]))
+    return worst
+
+
+@pytest.mark.parametrize("robot", ["paper", "hydraulics"])
+def test_every_design_output_matches_the_reference_solver(fmu_dist, hydraulic_fmus, hydraulic_params, rpsgen,
+                                                          tmp_path, robot):
+    """Every registry output of the inverse FMU (motion, joint reactions and, for the robot
+    with a [hydraulics] table, the hydraulic quantities) along the paper trajectory against
+    `rpsgen solve --engine reference --outputs all` (rps3_reference::design_outputs), and
+    traj_z .. traj_gammadd against the trajectory itself."""
+    fmu = fmu_dist["inverse"] if robot == "paper" else hydraulic_fmus["inverse"]
+    params = [] if robot == "paper" else ["--params", str(hydraulic_params)]
+    groups = "motion,reactions" if robot == "paper" else "all"
+    out = tmp_path / "all.csv"
+    subprocess.run([str(rpsgen), "solve", *params, "--paper", "--t-end", "5", "--dt", "0.01", "--outputs", groups,
+                    "--engine", "reference", "--output", str(out)], check=True)
+    ref = load_csv(out)
+    names = [n for n in ref if n != "t"]
+    md = read_model_description(fmu)
+    units = {v.name: v.unit for v in md.modelVariables}
+    outputs = {v.name for v in md.modelVariables if v.causality == "output"}
+    assert set(names) <= outputs, set(names) - outputs
+    assert len(names) == (44 if robot == "paper" else 59)
+    res = simulate_fmu(str(fmu), stop_time=5.0, output_interval=0.01)
+    assert len(res) == len(ref["t"])
+    worst = assert_matches_by_unit(res, ref, names, units, f"{robot}: design outputs")
+    t = res["time"]
+    traj = {"traj_z": np.full_like(t, 0.516), "traj_beta": 0.03 * np.sin(t), "traj_gamma": 0.03 * np.cos(t),
+            "traj_zd": 0 * t, "traj_betad": 0.03 * np.cos(t), "traj_gammad": -0.03 * np.sin(t),
+            "traj_zdd": 0 * t, "traj_betadd": -0.03 * np.sin(t), "traj_gammadd": -0.03 * np.cos(t)}
+    for name, want in traj.items():
+        np.testing.assert_allclose(res[name], want, rtol=0, atol=1e-15, err_msg=name)
+    print(f"inverse FMU ({robot}): {len(names)} registry outputs over 0..5 s vs rps3_reference: max rel. diff {worst:.3e}")
+
+
+def test_the_wrench_inputs_equal_changing_the_parameters(fmu_dist, tmp_path):
+    """The external wrench as inputs (frame B) gives the outputs of the same wrench added to
+    the parameters platform.external_force / external_torque, in both FMUs; a wrench that
+    changes during the run (an input signal) is followed."""
+    u = [150.0, -80.0, -2000.0, 60.0, -40.0, 90.0]
+    as_params = dict(zip(WRENCH_PARAMS, u))
+    as_inputs = dict(zip(WRENCH, u))
+    inv = fmu_dist["inverse"]
+    a = simulate_fmu(str(inv), start_values=as_params, stop_time=2.0, output_interval=0.01)
+    b = simulate_fmu(str(inv), start_values=as_inputs, stop_time=2.0, output_interval=0.01)
+    plain = simulate_fmu(str(inv), stop_time=2.0, output_interval=0.01)
+    names = [n for n in a.dtype.names if n != "time"]
+    for n in names:
+        assert np.array_equal(a[n], b[n]), n
+    assert np.max(np.abs(a["F1"] - plain["F1"])) > 100.0 and np.array_equal(a["L1"], plain["L1"])
+    # A step of F_ext_z at t = 1 s as an input signal: before it the plain forces, after it
+    # those with the parameter.
+    signal = np.array([(0.0, 0.0), (0.995, 0.0), (1.0, -2000.0), (2.0, -2000.0)], dtype=[("time", float), ("F_ext_z", float)])
+    c = simulate_fmu(str(inv), input=signal, stop_time=2.0, output_interval=0.01)
+    d = simulate_fmu(str(inv), start_values={"platform.external_force[3]": -2000.0}, stop_time=2.0, output_interval=0.01)
+    before, after = c["time"] < 0.995, c["time"] > 1.005
+    assert np.array_equal(c["F2"][before], plain["F2"][before]) and np.array_equal(c["F2"][after], d["F2"][after])
+    fwd = fmu_dist["forward"]
+    a = simulate_fmu(str(fwd), start_values=as_params, stop_time=0.5, output_interval=0.01)
+    b = simulate_fmu(str(fwd), start_values=as_inputs, stop_time=0.5, output_interval=0.01)
+    for n in ("z", "beta", "gamma", "zd", "betad", "gammad", "zdd", "betadd", "gammadd"):
+        assert np.array_equal(a[n], b[n]), n
+    assert abs(a["z"][-1] - 0.516) > 1e-3, "the wrench must move the forward FMU's platform"
 
 
 def paper_q(t):

@@ -211,6 +211,9 @@ pub struct Inst {
     pub c: C,
     pub log: Box<Log>,
     pub kind: FmuKind,
+    /// The variables of the robot the instance was made for (the paper robot's unless
+    /// [`Inst::of`] made it).
+    pub table: Vec<rps3_fmu::variables::Variable>,
 }
 
 // The instance is used by one thread at a time, as FMI requires; moving it is allowed.
@@ -252,12 +255,33 @@ impl Inst {
         if c.is_null() {
             Err(log)
         } else {
-            Ok(Inst { c, log, kind })
+            let table = rps3_fmu::variables::table(kind, &rps3_model::Params::paper());
+            Ok(Inst { c, log, kind, table })
         }
     }
 
+    /// An instance of the FMU built for `params`: its resources folder (`dir`, made here)
+    /// holds the parameter file, as in an archive written by `write_fmu`.
+    pub fn of(kind: FmuKind, params: &rps3_model::Params, dir: &std::path::Path) -> Inst {
+        std::fs::create_dir_all(dir).unwrap();
+        std::fs::write(dir.join(rps3_fmu::PARAMS_FILE), params.get().to_toml_string()).unwrap();
+        let uri = format!("file://{}", dir.display());
+        let mut inst = Inst::with(kind, &rps3_fmu::guid(kind, params), Some(&uri), false)
+            .unwrap_or_else(|log| panic!("instantiate: {}", log.dump()));
+        inst.table = rps3_fmu::variables::table(kind, params);
+        inst
+    }
+
     pub fn vr(&self, name: &str) -> Vr {
-        vr(self.kind, name)
+        self.table
+            .iter()
+            .position(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no variable {name}")) as Vr
+    }
+
+    /// The names of the variables with `causality`.
+    pub fn names(&self, causality: rps3_fmu::variables::Causality) -> Vec<String> {
+        self.table.iter().filter(|v| v.causality == causality).map(|v| v.name.clone()).collect()
     }
 
     /// Instantiated -> StepComplete at t = 0.
