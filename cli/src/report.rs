@@ -180,7 +180,8 @@ fn map_extent(params: &Params, samples: &[Sample]) -> ([f64; 2], [f64; 2]) {
 }
 
 /// A colour for a determinant ratio: blue (the home pose's 1 and above) through green and
-/// yellow to red at the limit, grey below it and on the other branch.
+/// yellow to red at the limit, grey below it and on the other branch (and NaN).
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn colour(ratio: f64, limit: f64) -> (u8, u8, u8) {
     if !(ratio >= limit) {
         return (190, 190, 190);

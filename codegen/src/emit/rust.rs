@@ -26,11 +26,10 @@ impl Math {
     }
 }
 
-/// The Rust name of a kernel function.
-
 /// Kernels up to this many operations are marked `#[inline]`, larger ones `#[inline(never)]`.
 pub const INLINE_MAX_OPS: usize = 2000;
 
+/// The Rust name of a kernel function.
 pub fn fn_name(k: &Kernel) -> String {
     format!("{}_kernel", k.name)
 }
