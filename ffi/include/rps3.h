@@ -176,7 +176,7 @@ extern "C" {
 
 /**
  * The parameter set (or parameter file) is invalid. The functions with an `err` buffer
- * (rps3_params_load, rps3_params_validate, the explain functions) say which
+ * (rps3_params_load, rps3_params_validate, rps3_prepare, the explain functions) say which
  * value and why; the evaluation functions return the code alone (rps3_params_validate or
  * the explain function of the call gives the message).
  */
@@ -235,6 +235,18 @@ extern "C" {
  * (its RPS3_VERSION_MINOR is smaller), or of another ABI (another RPS3_VERSION_MAJOR).
  */
 #define RPS3_ERR_VERSION 13
+
+/**
+ * An rps3_prepared_* function got a struct that rps3_prepare did not fill, or whose
+ * contents were changed since (it is opaque: copy it, never edit it).
+ */
+#define RPS3_ERR_NOT_PREPARED 14
+
+/**
+ * Number of doubles in rps3_prepared (its size is this times sizeof(double); the unused tail
+ * leaves room for later versions of the library without changing the size).
+ */
+#define RPS3_PREPARED_WORDS 64
 
 /**
  * The platform: mass (kg), inertia about its centre of mass in frame B (kg m^2, symmetric),
@@ -516,6 +528,21 @@ typedef struct rps3_linearization {
 } rps3_linearization;
 
 /**
+ * A validated parameter set (opaque), filled by rps3_prepare. Allocate it yourself (a local
+ * variable, static storage, a member of your own struct); it holds no pointers and needs no
+ * freeing. Copy it freely (assignment or memcpy), but do not change its contents: the
+ * rps3_prepared_* functions refuse a struct that rps3_prepare did not fill, or that was
+ * modified since, with RPS3_ERR_NOT_PREPARED. rps3_prepared_params gives the parameters
+ * back.
+ */
+typedef struct rps3_prepared {
+    /**
+     * Opaque: written by rps3_prepare, read by the rps3_prepared_* functions.
+     */
+    double opaque[RPS3_PREPARED_WORDS];
+} rps3_prepared;
+
+/**
  * Whether this library can serve a program compiled against the header of version
  * `major`.`minor`: call it once at start-up as
  * `rps3_version_check(RPS3_VERSION_MAJOR, RPS3_VERSION_MINOR)`.
@@ -538,7 +565,8 @@ int rps3_abi_version(void);
  * limits: leg_length = {0.30, 0.60} m, no coordinate ranges, home {0.516, 0, 0},
  * det_ja_ratio 0.05.
  *
- * Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL.
+ * Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL. Allocates nothing (a copy of
+ * constants).
  *
  * # Safety
  * `out` is NULL or points to a writable rps3_params.
@@ -580,7 +608,9 @@ int rps3_params_load(const char *path,
  *
  * Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
  * one per line, each naming the key path (e.g. `leg[2].platform[1]`), the value and what was
- * expected; RPS3_ERR_NULL_POINTER if `p` is NULL. `err` as for rps3_params_load.
+ * expected; RPS3_ERR_NULL_POINTER if `p` is NULL. `err` as for rps3_params_load
+ * (rps3_params_validate_ex also gives the length of the whole message). Allocates nothing
+ * when the set is valid; only an invalid set's message is built on the heap.
  *
  * # Safety
  * `p` is NULL or points to a readable rps3_params; `err` is NULL or points to `err_len`
@@ -910,6 +940,263 @@ int rps3_linearize(const struct rps3_params *p,
                    const double *qd,
                    const double *force,
                    struct rps3_linearization *out);
+
+/**
+ * Writes the 57 doubles of `*p` into `out`: the 45 physical parameters in the flat layout
+ * (the standalone kernel's `p[45]`, generated/c/rps3_kernels.h), then the 12 limit values
+ * in the order of rps3_limits (what rps3_kernel_workspace takes). The struct has that memory
+ * layout already; this function states it and does not depend on it. Checks nothing else.
+ *
+ * Returns RPS3_OK or RPS3_ERR_NULL_POINTER.
+ *
+ * # Safety
+ * `p` is NULL or points to a readable rps3_params; `out` is NULL or points to
+ * RPS3_N_PARAMS_ALL writable doubles (may overlap `*p`).
+ */
+int rps3_params_to_flat(const struct rps3_params *p,
+                        double *out);
+
+/**
+ * The inverse of rps3_params_to_flat: `*out` receives the struct of the 57 doubles at
+ * `flat` (45 parameters, 12 limits). Validates nothing (call rps3_params_validate or
+ * rps3_prepare next).
+ *
+ * Returns RPS3_OK or RPS3_ERR_NULL_POINTER.
+ *
+ * # Safety
+ * `flat` is NULL or points to RPS3_N_PARAMS_ALL readable doubles; `out` is NULL or points to
+ * a writable rps3_params (may overlap `flat`).
+ */
+int rps3_params_from_flat(const double *flat,
+                          struct rps3_params *out);
+
+/**
+ * rps3_params_validate with the length of the whole message: `*err_needed` (if not NULL)
+ * receives it in bytes without the terminating NUL, whatever `err_len` is, as snprintf
+ * returns it (0 on success). A message cut short (err_len <= *err_needed) can be had whole
+ * by calling again with a buffer of *err_needed + 1 bytes.
+ *
+ * Allocates nothing when the set is valid (a cyclic task may call it); only the message of
+ * an invalid set is built on the heap.
+ *
+ * # Safety
+ * As for rps3_params_validate; `err_needed` is NULL or writable.
+ */
+int rps3_params_validate_ex(const struct rps3_params *p,
+                            char *err,
+                            size_t err_len,
+                            size_t *err_needed);
+
+/**
+ * rps3_params_load with the length of the whole message in `*err_needed` (if not NULL), as
+ * for rps3_params_validate_ex. Reads a file and allocates: call it at initialization.
+ *
+ * # Safety
+ * As for rps3_params_load; `err_needed` is NULL or writable.
+ */
+int rps3_params_load_ex(const char *path,
+                        struct rps3_params *out,
+                        char *err,
+                        size_t err_len,
+                        size_t *err_needed);
+
+/**
+ * M(q) and h(q, qd) of the equations of motion F = M(q) qdd + h(q, qd) (MODEL.md section
+ * 7): `mass_matrix` receives M row-major (9 doubles, `mass_matrix[3 i + j]` = dF_(i+1) /
+ * dqdd_j; N s^2/m and N s^2/rad; not symmetric in these coordinates), `bias` receives h (3
+ * doubles, N: gravity, Coriolis and centrifugal terms, the external wrench). Exactly the M
+ * and h of the forward dynamics at the same (q, qd).
+ *
+ * Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS; RPS3_ERR_NON_FINITE_INPUT;
+ * RPS3_ERR_WORKSPACE (q outside `p->limits`); RPS3_ERR_LEG_LENGTH; RPS3_ERR_SINGULAR_POSE;
+ * RPS3_ERR_NON_FINITE_OUTPUT; in that order. The outputs may alias the inputs and are
+ * written only on success. Allocates nothing.
+ *
+ * # Safety
+ * As for rps3_forward_dynamics; `mass_matrix` is NULL or points to 9 writable doubles,
+ * `bias` to 3.
+ */
+int rps3_mass_and_bias(const struct rps3_params *p,
+                       const double *q,
+                       const double *qd,
+                       double *mass_matrix,
+                       double *bias);
+
+/**
+ * Inverse dynamics of `n` states with a status per row: unlike rps3_inverse_dynamics_batch
+ * it evaluates every row. `states` is n rows of RPS3_STATE_LEN doubles, `forces` receives n
+ * rows of 3, `row_status` n ints: `row_status[i]` is what rps3_inverse_dynamics returns for
+ * row i (RPS3_OK, RPS3_ERR_WORKSPACE, ...), and a failed row's forces are NaN. The rows are
+ * evaluated by the vectorised batch kernel, bit for bit the single call's results.
+ *
+ * Returns RPS3_OK when every row succeeded, else the status of the first failed row (the
+ * others are in `row_status`). An error in the arguments writes nothing and returns
+ * RPS3_ERR_NULL_POINTER, RPS3_ERR_INVALID_PARAMS, or RPS3_ERR_BAD_ARGUMENT (n rows exceed
+ * the address space; the three arrays overlap or are misaligned). With `n == 0` the arrays
+ * may be NULL. Allocates nothing.
+ *
+ * # Safety
+ * `p` is NULL or readable; `states` is NULL or points to 9n readable doubles, `forces` to 3n
+ * writable doubles, `row_status` to n writable ints.
+ */
+int rps3_inverse_dynamics_batch_status(const struct rps3_params *p,
+                                       size_t n,
+                                       const double *states,
+                                       double *forces,
+                                       int *row_status);
+
+/**
+ * Forward dynamics of `n` rows: `states` is n rows of RPS3_FORWARD_STATE_LEN doubles (z,
+ * beta, gamma, zd, betad, gammad), `forces` n rows of 3 (F1..F3), `qdd` receives n rows of 3,
+ * bit for bit what rps3_forward_dynamics gives for each row.
+ *
+ * Stops at the first row that fails and returns its status, as rps3_inverse_dynamics_batch
+ * does: rows before it are written, it and the rows after it are not; `*first_failed` (if not
+ * NULL) receives its index, `n` when all succeed, and 0 for an error in the arguments. With
+ * `n == 0` the arrays may be NULL. The parameter set is checked once. Returns the codes of
+ * rps3_forward_dynamics, and RPS3_ERR_BAD_ARGUMENT when n rows exceed the address space or
+ * `qdd` overlaps `states` or `forces`, or an array is misaligned. Allocates nothing.
+ *
+ * # Safety
+ * `p` is NULL or readable; `states` is NULL or points to 6n readable doubles, `forces` to 3n
+ * readable doubles, `qdd` to 3n writable doubles; `first_failed` is NULL or writable.
+ */
+int rps3_forward_dynamics_batch(const struct rps3_params *p,
+                                size_t n,
+                                const double *states,
+                                const double *forces,
+                                double *qdd,
+                                size_t *first_failed);
+
+/**
+ * Forward dynamics of `n` rows with a status per row, as rps3_inverse_dynamics_batch_status
+ * for the arrays of rps3_forward_dynamics_batch: every row is evaluated, `row_status[i]` is
+ * what rps3_forward_dynamics returns for row i, a failed row's accelerations are NaN.
+ * Returns RPS3_OK when every row succeeded, else the first failed row's status; an error in
+ * the arguments writes nothing. Allocates nothing.
+ *
+ * # Safety
+ * As for rps3_forward_dynamics_batch; `row_status` is NULL or points to n writable ints.
+ */
+int rps3_forward_dynamics_batch_status(const struct rps3_params *p,
+                                       size_t n,
+                                       const double *states,
+                                       const double *forces,
+                                       double *qdd,
+                                       int *row_status);
+
+/**
+ * Validates `*p` with every rule of rps3_params_validate and, when it is valid, fills the
+ * caller's `*out` with it in the form the rps3_prepared_* functions evaluate without any
+ * further parameter check. Call it once (at initialization, or whenever the parameters
+ * change); the evaluation functions on `out` are then the ones for a cyclic task.
+ *
+ * Returns RPS3_OK; RPS3_ERR_NULL_POINTER (`p` or `out` NULL); RPS3_ERR_INVALID_PARAMS with
+ * every problem in `err` (as rps3_params_validate writes them). `err` receives "" on success
+ * (NULL `err` or `err_len` 0: nothing), `*err_needed` (if not NULL) the length of the whole
+ * message as for rps3_params_validate_ex. `*out` is written only on success. Allocates
+ * nothing for a valid set.
+ *
+ * # Safety
+ * `p` is NULL or readable; `out` is NULL or points to a writable rps3_prepared; `err` is NULL
+ * or points to `err_len` writable bytes; `err_needed` is NULL or writable.
+ */
+int rps3_prepare(const struct rps3_params *p,
+                 struct rps3_prepared *out,
+                 char *err,
+                 size_t err_len,
+                 size_t *err_needed);
+
+/**
+ * The parameter set of a prepared struct, as rps3_prepare received it.
+ *
+ * Returns RPS3_OK, RPS3_ERR_NULL_POINTER or RPS3_ERR_NOT_PREPARED.
+ *
+ * # Safety
+ * `pp` is NULL or points to a readable rps3_prepared; `out` is NULL or writable.
+ */
+int rps3_prepared_params(const struct rps3_prepared *pp,
+                         struct rps3_params *out);
+
+/**
+ * rps3_inverse_dynamics on a prepared parameter set: the same arguments, results (bit for
+ * bit) and statuses, without the per-call parameter check; RPS3_ERR_NOT_PREPARED for a
+ * struct rps3_prepare did not fill. Allocates nothing.
+ *
+ * # Safety
+ * `pp` is NULL or points to a readable rps3_prepared; the rest as for rps3_inverse_dynamics.
+ */
+int rps3_prepared_inverse_dynamics(const struct rps3_prepared *pp,
+                                   const double *q,
+                                   const double *qd,
+                                   const double *qdd,
+                                   double *force);
+
+/**
+ * rps3_inverse_dynamics_full on a prepared parameter set (see
+ * rps3_prepared_inverse_dynamics).
+ *
+ * # Safety
+ * As for rps3_prepared_inverse_dynamics; `out` is NULL or points to a writable rps3_output.
+ */
+int rps3_prepared_inverse_dynamics_full(const struct rps3_prepared *pp,
+                                        const double *q,
+                                        const double *qd,
+                                        const double *qdd,
+                                        struct rps3_output *out);
+
+/**
+ * rps3_forward_dynamics on a prepared parameter set (see rps3_prepared_inverse_dynamics).
+ *
+ * # Safety
+ * `pp` is NULL or points to a readable rps3_prepared; the rest as for rps3_forward_dynamics.
+ */
+int rps3_prepared_forward_dynamics(const struct rps3_prepared *pp,
+                                   const double *q,
+                                   const double *qd,
+                                   const double *force,
+                                   double *qdd);
+
+/**
+ * rps3_mass_and_bias on a prepared parameter set (see rps3_prepared_inverse_dynamics).
+ *
+ * # Safety
+ * `pp` is NULL or points to a readable rps3_prepared; the rest as for rps3_mass_and_bias.
+ */
+int rps3_prepared_mass_and_bias(const struct rps3_prepared *pp,
+                                const double *q,
+                                const double *qd,
+                                double *mass_matrix,
+                                double *bias);
+
+/**
+ * rps3_inverse_dynamics_batch_status on a prepared parameter set: every row evaluated, a
+ * status per row (see there).
+ *
+ * # Safety
+ * `pp` is NULL or points to a readable rps3_prepared; the rest as for
+ * rps3_inverse_dynamics_batch_status.
+ */
+int rps3_prepared_inverse_dynamics_batch(const struct rps3_prepared *pp,
+                                         size_t n,
+                                         const double *states,
+                                         double *forces,
+                                         int *row_status);
+
+/**
+ * rps3_forward_dynamics_batch_status on a prepared parameter set: every row evaluated, a
+ * status per row (see there).
+ *
+ * # Safety
+ * `pp` is NULL or points to a readable rps3_prepared; the rest as for
+ * rps3_forward_dynamics_batch_status.
+ */
+int rps3_prepared_forward_dynamics_batch(const struct rps3_prepared *pp,
+                                         size_t n,
+                                         const double *states,
+                                         const double *forces,
+                                         double *qdd,
+                                         int *row_status);
 
 #ifdef __cplusplus
 } /* extern "C" */

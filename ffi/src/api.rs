@@ -49,7 +49,8 @@ unsafe fn write<const N: usize>(ptr: *mut f64, v: [f64; N]) {
 /// limits: leg_length = {0.30, 0.60} m, no coordinate ranges, home {0.516, 0, 0},
 /// det_ja_ratio 0.05.
 ///
-/// Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL.
+/// Returns RPS3_OK, or RPS3_ERR_NULL_POINTER if `out` is NULL. Allocates nothing (a copy of
+/// constants).
 ///
 /// # Safety
 /// `out` is NULL or points to a writable rps3_params.
@@ -57,7 +58,8 @@ unsafe fn write<const N: usize>(ptr: *mut f64, v: [f64; N]) {
 pub unsafe extern "C" fn rps3_params_paper(out: *mut rps3_params) -> c_int {
     guard(|| {
         let out = non_null(out)?;
-        let p = rps3_params::from_params(&Params::paper());
+        // The constants of rps3-model (what Params::paper() validates): no parsing, no heap.
+        let p = rps3_params::from_arrays(&rps3_model::PAPER_FLAT, &rps3_model::PAPER_LIMITS);
         // SAFETY: non-null, writable by the caller's contract.
         unsafe { out.write(p) };
         Ok(())
@@ -164,7 +166,9 @@ fn path_from_bytes(bytes: &[u8]) -> Option<PathBuf> {
 ///
 /// Returns RPS3_OK (and "" in `err`) or RPS3_ERR_INVALID_PARAMS with every problem in `err`,
 /// one per line, each naming the key path (e.g. `leg[2].platform[1]`), the value and what was
-/// expected; RPS3_ERR_NULL_POINTER if `p` is NULL. `err` as for rps3_params_load.
+/// expected; RPS3_ERR_NULL_POINTER if `p` is NULL. `err` as for rps3_params_load
+/// (rps3_params_validate_ex also gives the length of the whole message). Allocates nothing
+/// when the set is valid; only an invalid set's message is built on the heap.
 ///
 /// # Safety
 /// `p` is NULL or points to a readable rps3_params; `err` is NULL or points to `err_len`
@@ -175,25 +179,8 @@ pub unsafe extern "C" fn rps3_params_validate(
     err: *mut c_char,
     err_len: usize,
 ) -> c_int {
-    let mut message = String::new();
-    let status = guard(|| {
-        // SAFETY: NULL or readable by the caller's contract.
-        let p = unsafe { read_struct(p) }.inspect_err(|_| {
-            message = "rps3_params_validate: p is NULL".into();
-        })?;
-        Params::from_arrays(&p.to_array(), &p.limits_array())
-            .map(drop)
-            .map_err(|e| {
-                message = e.to_string();
-                RPS3_ERR_INVALID_PARAMS
-            })
-    });
-    if status == RPS3_ERR_INTERNAL && message.is_empty() {
-        message = "rps3_params_validate: internal error (a bug in librps3)".into();
-    }
-    // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
-    unsafe { write_message(err, err_len, &message) };
-    status
+    // SAFETY: passed on from the caller's contract (a NULL err_needed is allowed).
+    unsafe { rps3_params_validate_ex(p, err, err_len, std::ptr::null_mut()) }
 }
 
 /// Inverse dynamics: the actuator forces F1..F3 (N) that drive the state (q, qd, qdd).
@@ -895,5 +882,655 @@ pub unsafe extern "C" fn rps3_linearize(
         // SAFETY: non-null, writable by the caller's contract.
         unsafe { out.write(rps3_linearization::from(&l)) };
         Ok(())
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// ABI 0.1 additions: the flat form of the struct, M and h, the forward batch, batches with a
+// status per row, messages whose whole length is returned, and the prepared parameter set.
+// ---------------------------------------------------------------------------------------------
+
+/// Writes the 57 doubles of `*p` into `out`: the 45 physical parameters in the flat layout
+/// (the standalone kernel's `p[45]`, generated/c/rps3_kernels.h), then the 12 limit values
+/// in the order of rps3_limits (what rps3_kernel_workspace takes). The struct has that memory
+/// layout already; this function states it and does not depend on it. Checks nothing else.
+///
+/// Returns RPS3_OK or RPS3_ERR_NULL_POINTER.
+///
+/// # Safety
+/// `p` is NULL or points to a readable rps3_params; `out` is NULL or points to
+/// RPS3_N_PARAMS_ALL writable doubles (may overlap `*p`).
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_to_flat(p: *const rps3_params, out: *mut f64) -> c_int {
+    guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }?;
+        let out = non_null(out)?;
+        let mut all = [0.0; crate::abi::RPS3_N_PARAMS_ALL];
+        all[..rps3_model::N_PARAMS].copy_from_slice(&p.to_array());
+        all[rps3_model::N_PARAMS..].copy_from_slice(&p.limits_array());
+        // SAFETY: non-null, 57 writable doubles by the caller's contract.
+        unsafe { write(out, all) };
+        Ok(())
+    })
+}
+
+/// The inverse of rps3_params_to_flat: `*out` receives the struct of the 57 doubles at
+/// `flat` (45 parameters, 12 limits). Validates nothing (call rps3_params_validate or
+/// rps3_prepare next).
+///
+/// Returns RPS3_OK or RPS3_ERR_NULL_POINTER.
+///
+/// # Safety
+/// `flat` is NULL or points to RPS3_N_PARAMS_ALL readable doubles; `out` is NULL or points to
+/// a writable rps3_params (may overlap `flat`).
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_from_flat(flat: *const f64, out: *mut rps3_params) -> c_int {
+    guard(|| {
+        // SAFETY: NULL or 57 readable doubles by the caller's contract.
+        let all: [f64; crate::abi::RPS3_N_PARAMS_ALL] = unsafe { read(flat) }?;
+        let out = non_null(out)?;
+        let (v, l) = all.split_at(rps3_model::N_PARAMS);
+        let p = rps3_params::from_arrays(v.try_into().expect("45"), l.try_into().expect("12"));
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(p) };
+        Ok(())
+    })
+}
+
+/// The message of a function with an `err` buffer: a static text, or the validation's.
+type Message = std::borrow::Cow<'static, str>;
+
+/// Validation of a struct: every rule of rps3_params_validate, without allocating when the
+/// set is valid (`check::valid`, which agrees with the full validation); the full
+/// validation runs only to write the message of an invalid set.
+fn validated(p: &rps3_params, message: &mut Message) -> Result<engine::Prepared, c_int> {
+    let (params, limits) = (p.to_array(), p.limits_array());
+    if let Some(workspace) = check::valid(p, &params, &limits) {
+        return Ok(engine::Prepared { params, workspace });
+    }
+    match Params::from_arrays(&params, &limits) {
+        Ok(valid) => Ok(rps3_generated::Flat::new(&valid)),
+        Err(e) => {
+            *message = e.to_string().into();
+            Err(RPS3_ERR_INVALID_PARAMS)
+        }
+    }
+}
+
+/// Writes `message` into `err` and its whole length into `*err_needed` (if not NULL).
+///
+/// # Safety
+/// `err` is NULL or points to `err_len` writable bytes; `err_needed` is NULL or writable.
+unsafe fn report(status: c_int, message: &str, function: &str, err: *mut c_char, err_len: usize, err_needed: *mut usize) {
+    let internal;
+    let text = if status == RPS3_ERR_INTERNAL && message.is_empty() {
+        internal = format!("{function}: internal error (a bug in librps3)");
+        internal.as_str()
+    } else {
+        message
+    };
+    // SAFETY: err is NULL or err_len writable bytes, by the caller's contract.
+    let needed = unsafe { write_message(err, err_len, text) };
+    if !err_needed.is_null() {
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { err_needed.write(needed) };
+    }
+}
+
+/// rps3_params_validate with the length of the whole message: `*err_needed` (if not NULL)
+/// receives it in bytes without the terminating NUL, whatever `err_len` is, as snprintf
+/// returns it (0 on success). A message cut short (err_len <= *err_needed) can be had whole
+/// by calling again with a buffer of *err_needed + 1 bytes.
+///
+/// Allocates nothing when the set is valid (a cyclic task may call it); only the message of
+/// an invalid set is built on the heap.
+///
+/// # Safety
+/// As for rps3_params_validate; `err_needed` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_validate_ex(
+    p: *const rps3_params,
+    err: *mut c_char,
+    err_len: usize,
+    err_needed: *mut usize,
+) -> c_int {
+    const NAME: &str = "rps3_params_validate";
+    let mut message = Message::Borrowed("");
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }.inspect_err(|_| message = "rps3_params_validate: p is NULL".into())?;
+        validated(&p, &mut message).map(drop)
+    });
+    // SAFETY: passed on from the caller's contract.
+    unsafe { report(status, &message, NAME, err, err_len, err_needed) };
+    status
+}
+
+/// rps3_params_load with the length of the whole message in `*err_needed` (if not NULL), as
+/// for rps3_params_validate_ex. Reads a file and allocates: call it at initialization.
+///
+/// # Safety
+/// As for rps3_params_load; `err_needed` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_params_load_ex(
+    path: *const c_char,
+    out: *mut rps3_params,
+    err: *mut c_char,
+    err_len: usize,
+    err_needed: *mut usize,
+) -> c_int {
+    const NAME: &str = "rps3_params_load";
+    let mut message = String::new();
+    let status = guard(|| {
+        // SAFETY: passed on from the caller's contract.
+        let (params, _) = unsafe { load_file(NAME, path, out.is_null(), &mut message) }?;
+        // SAFETY: non-null (checked by load_file), writable by the caller's contract.
+        unsafe { out.write(rps3_params::from_params(&params)) };
+        Ok(())
+    });
+    // SAFETY: passed on from the caller's contract.
+    unsafe { report(status, &message, NAME, err, err_len, err_needed) };
+    status
+}
+
+/// M(q) and h(q, qd) of the equations of motion F = M(q) qdd + h(q, qd) (MODEL.md section
+/// 7): `mass_matrix` receives M row-major (9 doubles, `mass_matrix[3 i + j]` = dF_(i+1) /
+/// dqdd_j; N s^2/m and N s^2/rad; not symmetric in these coordinates), `bias` receives h (3
+/// doubles, N: gravity, Coriolis and centrifugal terms, the external wrench). Exactly the M
+/// and h of the forward dynamics at the same (q, qd).
+///
+/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER; RPS3_ERR_INVALID_PARAMS; RPS3_ERR_NON_FINITE_INPUT;
+/// RPS3_ERR_WORKSPACE (q outside `p->limits`); RPS3_ERR_LEG_LENGTH; RPS3_ERR_SINGULAR_POSE;
+/// RPS3_ERR_NON_FINITE_OUTPUT; in that order. The outputs may alias the inputs and are
+/// written only on success. Allocates nothing.
+///
+/// # Safety
+/// As for rps3_forward_dynamics; `mass_matrix` is NULL or points to 9 writable doubles,
+/// `bias` to 3.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_mass_and_bias(
+    p: *const rps3_params,
+    q: *const f64,
+    qd: *const f64,
+    mass_matrix: *mut f64,
+    bias: *mut f64,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (p, q, qd) = unsafe { (read_struct(p)?, read(q)?, read(qd)?) };
+        let (m_out, h_out) = (non_null(mass_matrix)?, non_null(bias)?);
+        let (m, h) = engine::mass_and_bias(&checked(&p)?, &q, &qd).map_err(status_of)?;
+        // SAFETY: non-null, 9 and 3 writable doubles by the caller's contract.
+        unsafe {
+            write(m_out, *m.as_flattened().first_chunk::<9>().expect("9"));
+            write(h_out, h);
+        }
+        Ok(())
+    })
+}
+
+/// Whether `ptr` is aligned for `T`.
+fn aligned<T>(ptr: *const T) -> bool {
+    // `is_multiple_of` needs Rust 1.87; the workspace supports 1.80.
+    #[allow(clippy::manual_is_multiple_of)]
+    let ok = (ptr as usize) % std::mem::align_of::<T>() == 0;
+    ok
+}
+
+/// The arrays of a batch of inverse dynamics with a status per row, as slices: non-NULL,
+/// aligned, within the address space and not overlapping (RPS3_ERR_NULL_POINTER,
+/// RPS3_ERR_BAD_ARGUMENT); `None` for n = 0.
+///
+/// # Safety
+/// The pointers are NULL or point to 9n readable doubles, 3n writable doubles and n writable
+/// ints.
+#[allow(clippy::type_complexity)]
+unsafe fn inverse_rows_args<'a>(
+    n: usize,
+    states: *const f64,
+    forces: *mut f64,
+    row_status: *mut c_int,
+) -> Result<Option<(&'a [f64], &'a mut [f64], &'a mut [c_int])>, c_int> {
+    if n == 0 {
+        return Ok(None);
+    }
+    if states.is_null() || forces.is_null() || row_status.is_null() {
+        return Err(RPS3_ERR_NULL_POINTER);
+    }
+    let (sb, fb, rb) = (array_bytes::<[f64; 9]>(n)?, array_bytes::<[f64; 3]>(n)?, array_bytes::<c_int>(n)?);
+    if !(aligned(states) && aligned(forces) && aligned(row_status))
+        || overlaps(forces as usize, fb, &[(states as usize, sb)])
+        || overlaps(row_status as usize, rb, &[(states as usize, sb), (forces as usize, fb)])
+    {
+        return Err(RPS3_ERR_BAD_ARGUMENT);
+    }
+    // SAFETY: non-null, aligned, the sizes of the caller's contract, pairwise disjoint.
+    Ok(Some(unsafe {
+        (
+            std::slice::from_raw_parts(states, 9 * n),
+            std::slice::from_raw_parts_mut(forces, 3 * n),
+            std::slice::from_raw_parts_mut(row_status, n),
+        )
+    }))
+}
+
+/// Every row of an inverse batch, through the vectorised batch kernel; a failing row gets
+/// its status and NaN forces, and the kernel resumes after it. The first failure's status,
+/// or Ok.
+fn inverse_rows(p: &engine::Prepared, states: &[f64], forces: &mut [f64], status: &mut [c_int]) -> Result<(), c_int> {
+    let n = status.len();
+    let (mut start, mut first) = (0, RPS3_OK);
+    while start < n {
+        match engine::inverse_batch(p, &states[9 * start..], &mut forces[3 * start..]) {
+            Ok(()) => {
+                status[start..].fill(RPS3_OK);
+                break;
+            }
+            Err((index, code)) => {
+                let i = start + index;
+                status[start..i].fill(RPS3_OK);
+                status[i] = code;
+                forces[3 * i..3 * i + 3].fill(f64::NAN);
+                if first == RPS3_OK {
+                    first = code;
+                }
+                start = i + 1;
+            }
+        }
+    }
+    if first == RPS3_OK {
+        Ok(())
+    } else {
+        Err(first)
+    }
+}
+
+/// Inverse dynamics of `n` states with a status per row: unlike rps3_inverse_dynamics_batch
+/// it evaluates every row. `states` is n rows of RPS3_STATE_LEN doubles, `forces` receives n
+/// rows of 3, `row_status` n ints: `row_status[i]` is what rps3_inverse_dynamics returns for
+/// row i (RPS3_OK, RPS3_ERR_WORKSPACE, ...), and a failed row's forces are NaN. The rows are
+/// evaluated by the vectorised batch kernel, bit for bit the single call's results.
+///
+/// Returns RPS3_OK when every row succeeded, else the status of the first failed row (the
+/// others are in `row_status`). An error in the arguments writes nothing and returns
+/// RPS3_ERR_NULL_POINTER, RPS3_ERR_INVALID_PARAMS, or RPS3_ERR_BAD_ARGUMENT (n rows exceed
+/// the address space; the three arrays overlap or are misaligned). With `n == 0` the arrays
+/// may be NULL. Allocates nothing.
+///
+/// # Safety
+/// `p` is NULL or readable; `states` is NULL or points to 9n readable doubles, `forces` to 3n
+/// writable doubles, `row_status` to n writable ints.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_inverse_dynamics_batch_status(
+    p: *const rps3_params,
+    n: usize,
+    states: *const f64,
+    forces: *mut f64,
+    row_status: *mut c_int,
+) -> c_int {
+    guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }?;
+        // SAFETY: passed on from the caller's contract.
+        let Some((s, f, r)) = (unsafe { inverse_rows_args(n, states, forces, row_status) })? else {
+            return Ok(());
+        };
+        inverse_rows(&checked(&p)?, s, f, r)
+    })
+}
+
+/// The arrays of a forward batch (n rows of 6 state values, 3 forces, 3 accelerations, and n
+/// statuses when `row_status` is not NULL), as for [`inverse_rows_args`].
+///
+/// # Safety
+/// The pointers are NULL or point to 6n and 3n readable doubles, 3n writable doubles and n
+/// writable ints.
+#[allow(clippy::type_complexity)]
+unsafe fn forward_rows_args<'a>(
+    n: usize,
+    states: *const f64,
+    forces: *const f64,
+    qdd: *mut f64,
+    row_status: Option<*mut c_int>,
+) -> Result<Option<(&'a [f64], &'a [f64], &'a mut [f64], Option<&'a mut [c_int]>)>, c_int> {
+    if n == 0 {
+        return Ok(None);
+    }
+    if states.is_null() || forces.is_null() || qdd.is_null() || row_status.is_some_and(|r| r.is_null()) {
+        return Err(RPS3_ERR_NULL_POINTER);
+    }
+    let (sb, fb, rb) = (array_bytes::<[f64; 6]>(n)?, array_bytes::<[f64; 3]>(n)?, array_bytes::<c_int>(n)?);
+    let inputs = [(states as usize, sb), (forces as usize, fb)];
+    let status_ok = match row_status {
+        Some(r) => {
+            aligned(r) && !overlaps(r as usize, rb, &[(states as usize, sb), (forces as usize, fb), (qdd as usize, fb)])
+        }
+        None => true,
+    };
+    if !(aligned(states) && aligned(forces) && aligned(qdd) && status_ok) || overlaps(qdd as usize, fb, &inputs) {
+        return Err(RPS3_ERR_BAD_ARGUMENT);
+    }
+    // SAFETY: non-null, aligned, the sizes of the caller's contract; the outputs overlap
+    // neither the inputs nor each other (the inputs may overlap each other: both are read).
+    Ok(Some(unsafe {
+        (
+            std::slice::from_raw_parts(states, 6 * n),
+            std::slice::from_raw_parts(forces, 3 * n),
+            std::slice::from_raw_parts_mut(qdd, 3 * n),
+            row_status.map(|r| std::slice::from_raw_parts_mut(r, n)),
+        )
+    }))
+}
+
+/// Forward dynamics of row i: rows of 6 state values and 3 forces.
+fn forward_row(p: &engine::Prepared, states: &[f64], forces: &[f64], i: usize) -> Result<[f64; 3], c_int> {
+    let s: &[f64; 6] = states[6 * i..6 * i + 6].try_into().expect("6");
+    let f: &[f64; 3] = forces[3 * i..3 * i + 3].try_into().expect("3");
+    let (q, qd) = ([s[0], s[1], s[2]], [s[3], s[4], s[5]]);
+    engine::forward(p, &q, &qd, f).map(|o| o.qdd).map_err(status_of)
+}
+
+/// Every row of a forward batch with its status; the first failure's status, or Ok.
+fn forward_rows(p: &engine::Prepared, states: &[f64], forces: &[f64], qdd: &mut [f64], status: &mut [c_int]) -> Result<(), c_int> {
+    let mut first = RPS3_OK;
+    for (i, st) in status.iter_mut().enumerate() {
+        let row = forward_row(p, states, forces, i);
+        *st = row.err().unwrap_or(RPS3_OK);
+        qdd[3 * i..3 * i + 3].copy_from_slice(&row.unwrap_or([f64::NAN; 3]));
+        if first == RPS3_OK {
+            first = *st;
+        }
+    }
+    if first == RPS3_OK {
+        Ok(())
+    } else {
+        Err(first)
+    }
+}
+
+/// Forward dynamics of `n` rows: `states` is n rows of RPS3_FORWARD_STATE_LEN doubles (z,
+/// beta, gamma, zd, betad, gammad), `forces` n rows of 3 (F1..F3), `qdd` receives n rows of 3,
+/// bit for bit what rps3_forward_dynamics gives for each row.
+///
+/// Stops at the first row that fails and returns its status, as rps3_inverse_dynamics_batch
+/// does: rows before it are written, it and the rows after it are not; `*first_failed` (if not
+/// NULL) receives its index, `n` when all succeed, and 0 for an error in the arguments. With
+/// `n == 0` the arrays may be NULL. The parameter set is checked once. Returns the codes of
+/// rps3_forward_dynamics, and RPS3_ERR_BAD_ARGUMENT when n rows exceed the address space or
+/// `qdd` overlaps `states` or `forces`, or an array is misaligned. Allocates nothing.
+///
+/// # Safety
+/// `p` is NULL or readable; `states` is NULL or points to 6n readable doubles, `forces` to 3n
+/// readable doubles, `qdd` to 3n writable doubles; `first_failed` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_forward_dynamics_batch(
+    p: *const rps3_params,
+    n: usize,
+    states: *const f64,
+    forces: *const f64,
+    qdd: *mut f64,
+    first_failed: *mut usize,
+) -> c_int {
+    let mut failed = 0usize;
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }?;
+        // SAFETY: passed on from the caller's contract.
+        let Some((s, f, out, _)) = (unsafe { forward_rows_args(n, states, forces, qdd, None) })? else {
+            return Ok(());
+        };
+        let params = checked(&p)?;
+        for i in 0..n {
+            failed = i;
+            let row = forward_row(&params, s, f, i)?;
+            out[3 * i..3 * i + 3].copy_from_slice(&row);
+        }
+        failed = n;
+        Ok(())
+    });
+    if !first_failed.is_null() {
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { first_failed.write(failed) };
+    }
+    status
+}
+
+/// Forward dynamics of `n` rows with a status per row, as rps3_inverse_dynamics_batch_status
+/// for the arrays of rps3_forward_dynamics_batch: every row is evaluated, `row_status[i]` is
+/// what rps3_forward_dynamics returns for row i, a failed row's accelerations are NaN.
+/// Returns RPS3_OK when every row succeeded, else the first failed row's status; an error in
+/// the arguments writes nothing. Allocates nothing.
+///
+/// # Safety
+/// As for rps3_forward_dynamics_batch; `row_status` is NULL or points to n writable ints.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_forward_dynamics_batch_status(
+    p: *const rps3_params,
+    n: usize,
+    states: *const f64,
+    forces: *const f64,
+    qdd: *mut f64,
+    row_status: *mut c_int,
+) -> c_int {
+    guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }?;
+        // SAFETY: passed on from the caller's contract.
+        let Some((s, f, out, Some(r))) = (unsafe { forward_rows_args(n, states, forces, qdd, Some(row_status)) })? else {
+            return Ok(());
+        };
+        forward_rows(&checked(&p)?, s, f, out, r)
+    })
+}
+
+// --- The prepared parameter set -------------------------------------------------------------
+
+/// Validates `*p` with every rule of rps3_params_validate and, when it is valid, fills the
+/// caller's `*out` with it in the form the rps3_prepared_* functions evaluate without any
+/// further parameter check. Call it once (at initialization, or whenever the parameters
+/// change); the evaluation functions on `out` are then the ones for a cyclic task.
+///
+/// Returns RPS3_OK; RPS3_ERR_NULL_POINTER (`p` or `out` NULL); RPS3_ERR_INVALID_PARAMS with
+/// every problem in `err` (as rps3_params_validate writes them). `err` receives "" on success
+/// (NULL `err` or `err_len` 0: nothing), `*err_needed` (if not NULL) the length of the whole
+/// message as for rps3_params_validate_ex. `*out` is written only on success. Allocates
+/// nothing for a valid set.
+///
+/// # Safety
+/// `p` is NULL or readable; `out` is NULL or points to a writable rps3_prepared; `err` is NULL
+/// or points to `err_len` writable bytes; `err_needed` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepare(
+    p: *const rps3_params,
+    out: *mut crate::prepared::rps3_prepared,
+    err: *mut c_char,
+    err_len: usize,
+    err_needed: *mut usize,
+) -> c_int {
+    const NAME: &str = "rps3_prepare";
+    let mut message = Message::Borrowed("");
+    let status = guard(|| {
+        // SAFETY: NULL or readable by the caller's contract.
+        let p = unsafe { read_struct(p) }.inspect_err(|_| message = "rps3_prepare: p is NULL".into())?;
+        let out = non_null(out).inspect_err(|_| message = "rps3_prepare: out is NULL".into())?;
+        let prepared = crate::prepared::pack(&validated(&p, &mut message)?);
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(prepared) };
+        Ok(())
+    });
+    // SAFETY: passed on from the caller's contract.
+    unsafe { report(status, &message, NAME, err, err_len, err_needed) };
+    status
+}
+
+/// The parameter set of a prepared struct, as rps3_prepare received it.
+///
+/// Returns RPS3_OK, RPS3_ERR_NULL_POINTER or RPS3_ERR_NOT_PREPARED.
+///
+/// # Safety
+/// `pp` is NULL or points to a readable rps3_prepared; `out` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_params(
+    pp: *const crate::prepared::rps3_prepared,
+    out: *mut rps3_params,
+) -> c_int {
+    guard(|| {
+        // SAFETY: passed on from the caller's contract.
+        let pp = unsafe { read_struct(pp) }?;
+        let out = non_null(out)?;
+        let flat = crate::prepared::unpack(&pp)?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(crate::prepared::params_of(&flat)) };
+        Ok(())
+    })
+}
+
+/// rps3_inverse_dynamics on a prepared parameter set: the same arguments, results (bit for
+/// bit) and statuses, without the per-call parameter check; RPS3_ERR_NOT_PREPARED for a
+/// struct rps3_prepare did not fill. Allocates nothing.
+///
+/// # Safety
+/// `pp` is NULL or points to a readable rps3_prepared; the rest as for rps3_inverse_dynamics.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_inverse_dynamics(
+    pp: *const crate::prepared::rps3_prepared,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    force: *mut f64,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (pp, q, qd, qdd) = unsafe { (read_struct(pp)?, read(q)?, read(qd)?, read(qdd)?) };
+        let force = non_null(force)?;
+        let out = engine::inverse(&crate::prepared::unpack(&pp)?, &state(q, qd, qdd)).map_err(status_of)?;
+        // SAFETY: non-null, 3 writable doubles by the caller's contract.
+        unsafe { write(force, out.force) };
+        Ok(())
+    })
+}
+
+/// rps3_inverse_dynamics_full on a prepared parameter set (see
+/// rps3_prepared_inverse_dynamics).
+///
+/// # Safety
+/// As for rps3_prepared_inverse_dynamics; `out` is NULL or points to a writable rps3_output.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_inverse_dynamics_full(
+    pp: *const crate::prepared::rps3_prepared,
+    q: *const f64,
+    qd: *const f64,
+    qdd: *const f64,
+    out: *mut rps3_output,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (pp, q, qd, qdd) = unsafe { (read_struct(pp)?, read(q)?, read(qd)?, read(qdd)?) };
+        let out = non_null(out)?;
+        let r = engine::inverse(&crate::prepared::unpack(&pp)?, &state(q, qd, qdd)).map_err(status_of)?;
+        // SAFETY: non-null, writable by the caller's contract.
+        unsafe { out.write(rps3_output::from(&r)) };
+        Ok(())
+    })
+}
+
+/// rps3_forward_dynamics on a prepared parameter set (see rps3_prepared_inverse_dynamics).
+///
+/// # Safety
+/// `pp` is NULL or points to a readable rps3_prepared; the rest as for rps3_forward_dynamics.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_forward_dynamics(
+    pp: *const crate::prepared::rps3_prepared,
+    q: *const f64,
+    qd: *const f64,
+    force: *const f64,
+    qdd: *mut f64,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (pp, q, qd, f) = unsafe { (read_struct(pp)?, read(q)?, read(qd)?, read(force)?) };
+        let qdd = non_null(qdd)?;
+        let out = engine::forward(&crate::prepared::unpack(&pp)?, &q, &qd, &f).map_err(status_of)?;
+        // SAFETY: non-null, 3 writable doubles by the caller's contract.
+        unsafe { write(qdd, out.qdd) };
+        Ok(())
+    })
+}
+
+/// rps3_mass_and_bias on a prepared parameter set (see rps3_prepared_inverse_dynamics).
+///
+/// # Safety
+/// `pp` is NULL or points to a readable rps3_prepared; the rest as for rps3_mass_and_bias.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_mass_and_bias(
+    pp: *const crate::prepared::rps3_prepared,
+    q: *const f64,
+    qd: *const f64,
+    mass_matrix: *mut f64,
+    bias: *mut f64,
+) -> c_int {
+    guard(|| {
+        // SAFETY (all reads): NULL or valid by the caller's contract; read checks NULL.
+        let (pp, q, qd) = unsafe { (read_struct(pp)?, read(q)?, read(qd)?) };
+        let (m_out, h_out) = (non_null(mass_matrix)?, non_null(bias)?);
+        let (m, h) = engine::mass_and_bias(&crate::prepared::unpack(&pp)?, &q, &qd).map_err(status_of)?;
+        // SAFETY: non-null, 9 and 3 writable doubles by the caller's contract.
+        unsafe {
+            write(m_out, *m.as_flattened().first_chunk::<9>().expect("9"));
+            write(h_out, h);
+        }
+        Ok(())
+    })
+}
+
+/// rps3_inverse_dynamics_batch_status on a prepared parameter set: every row evaluated, a
+/// status per row (see there).
+///
+/// # Safety
+/// `pp` is NULL or points to a readable rps3_prepared; the rest as for
+/// rps3_inverse_dynamics_batch_status.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_inverse_dynamics_batch(
+    pp: *const crate::prepared::rps3_prepared,
+    n: usize,
+    states: *const f64,
+    forces: *mut f64,
+    row_status: *mut c_int,
+) -> c_int {
+    guard(|| {
+        // SAFETY: passed on from the caller's contract.
+        let pp = unsafe { read_struct(pp) }?;
+        // SAFETY: passed on from the caller's contract.
+        let Some((s, f, r)) = (unsafe { inverse_rows_args(n, states, forces, row_status) })? else {
+            return Ok(());
+        };
+        inverse_rows(&crate::prepared::unpack(&pp)?, s, f, r)
+    })
+}
+
+/// rps3_forward_dynamics_batch_status on a prepared parameter set: every row evaluated, a
+/// status per row (see there).
+///
+/// # Safety
+/// `pp` is NULL or points to a readable rps3_prepared; the rest as for
+/// rps3_forward_dynamics_batch_status.
+#[no_mangle]
+pub unsafe extern "C" fn rps3_prepared_forward_dynamics_batch(
+    pp: *const crate::prepared::rps3_prepared,
+    n: usize,
+    states: *const f64,
+    forces: *const f64,
+    qdd: *mut f64,
+    row_status: *mut c_int,
+) -> c_int {
+    guard(|| {
+        // SAFETY: passed on from the caller's contract.
+        let pp = unsafe { read_struct(pp) }?;
+        // SAFETY: passed on from the caller's contract.
+        let Some((s, f, out, Some(r))) = (unsafe { forward_rows_args(n, states, forces, qdd, Some(row_status)) })? else {
+            return Ok(());
+        };
+        forward_rows(&crate::prepared::unpack(&pp)?, s, f, out, r)
     })
 }

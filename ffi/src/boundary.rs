@@ -72,12 +72,15 @@ pub(crate) fn non_null<T>(ptr: *mut T) -> Result<*mut T, c_int> {
 ///
 /// # Safety
 /// `err` is NULL or points to `err_len` writable bytes.
-pub(crate) unsafe fn write_message(err: *mut c_char, err_len: usize, msg: &str) {
+///
+/// Returns the length of the whole message in bytes (without the NUL), as snprintf does:
+/// a buffer of at least that plus one byte holds it uncut.
+pub(crate) unsafe fn write_message(err: *mut c_char, err_len: usize, msg: &str) -> usize {
     // SAFETY: passed on from the caller.
     let mut w = unsafe { MessageWriter::new(err, err_len) };
     // Writing into the buffer never fails (it truncates).
     let _ = fmt::Write::write_str(&mut w, msg);
-    w.finish();
+    w.finish()
 }
 
 /// Formats a message straight into the caller's buffer (no heap, no intermediate copy), with
@@ -91,6 +94,8 @@ pub(crate) struct MessageWriter {
     len: usize,
     full: bool,
     present: bool,
+    /// Bytes of the whole message, written or not (snprintf's return value).
+    total: usize,
 }
 
 impl MessageWriter {
@@ -105,6 +110,7 @@ impl MessageWriter {
             len: 0,
             full: false,
             present,
+            total: 0,
         }
     }
 
@@ -112,19 +118,23 @@ impl MessageWriter {
     pub(crate) fn clear(&mut self) {
         self.len = 0;
         self.full = false;
+        self.total = 0;
     }
 
-    /// Terminates the text with NUL (nothing without a buffer).
-    pub(crate) fn finish(self) {
+    /// Terminates the text with NUL (nothing without a buffer); returns the length of the
+    /// whole message in bytes, without the NUL, whether or not it fitted.
+    pub(crate) fn finish(self) -> usize {
         if self.present {
             // SAFETY: len <= cap = err_len - 1, so byte len lies inside the buffer.
             unsafe { *self.buf.add(self.len) = 0 };
         }
+        self.total
     }
 }
 
 impl fmt::Write for MessageWriter {
     fn write_str(&mut self, s: &str) -> fmt::Result {
+        self.total = self.total.saturating_add(s.len());
         if self.full {
             return Ok(());
         }
@@ -233,6 +243,14 @@ mod tests {
         };
         assert_eq!(&formatted(16, again)[..4], b"2nd\0");
         assert_eq!(formatted(0, msg), b"");
+        // The whole length is returned whatever the buffer, as snprintf does.
+        for len in [0, 1, 5, 64] {
+            let mut buf = vec![0u8; len.max(1)];
+            let mut w = unsafe { MessageWriter::new(buf.as_mut_ptr().cast(), len) };
+            msg(&mut w);
+            assert_eq!(w.finish(), whole.len(), "err_len {len}");
+        }
+        assert_eq!(unsafe { write_message(std::ptr::null_mut(), 0, "abc") }, 3);
         let mut w = unsafe { MessageWriter::new(std::ptr::null_mut(), 10) };
         write!(w, "ignored {}", 1).unwrap();
         w.finish();

@@ -42,6 +42,45 @@ pub(crate) fn evaluable(
     limits_ok(flat, &Limits::from_array(limits))
 }
 
+/// The workspace of `p` if it passes every rule of the full validation of `rps3_model`
+/// (`Params::from_arrays`), `None` if not: the cheap check above and the two rules it leaves
+/// out, a positive definite platform inertia whose principal moments satisfy the triangle
+/// inequality, computed exactly as the validation computes them (the same closed form,
+/// [`symmetric_eigenvalues`], and the same comparisons). Allocates nothing, so that
+/// rps3_params_validate and rps3_prepare allocate only to write the message of an invalid
+/// set. The tests below compare the verdict with the validation's on every rule's edge and
+/// on random sets.
+pub(crate) fn valid(p: &rps3_params, flat: &[f64; N_PARAMS], limits: &[f64; N_LIMITS]) -> Option<Workspace> {
+    let ws = evaluable(p, flat, limits)?;
+    let e = symmetric_eigenvalues(&p.platform.inertia);
+    if e[0] <= 0.0 || e[0] + e[1] < e[2] * (1.0 - 1e-12) {
+        return None;
+    }
+    Some(ws)
+}
+
+/// Eigenvalues of a symmetric 3x3 matrix, ascending: the closed form of O. K. Smith
+/// ("Eigenvalues of a symmetric 3x3 matrix", CACM 4(4), 1961), operation for operation the
+/// function of rps3-model's validation (crate-private there), so that the verdicts agree to
+/// the bit. Only the upper triangle is read.
+fn symmetric_eigenvalues(a: &[[f64; 3]; 3]) -> [f64; 3] {
+    let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
+    let d = [a[0][0] - q, a[1][1] - q, a[2][2] - q];
+    let p = ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + 2.0 * off) / 6.0).sqrt();
+    if p == 0.0 {
+        return [q; 3];
+    }
+    let b = |r: usize, c: usize| if r == c { d[r] / p } else { a[r.min(c)][r.max(c)] / p };
+    let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(1, 2))
+        - b(0, 1) * (b(0, 1) * b(2, 2) - b(1, 2) * b(0, 2))
+        + b(0, 2) * (b(0, 1) * b(1, 2) - b(1, 1) * b(0, 2));
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let largest = q + 2.0 * p * phi.cos();
+    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    [smallest, 3.0 * q - largest - smallest, largest]
+}
+
 /// The rules on the physical parameters (sections 8 of MODEL.md).
 fn physical_ok(p: &rps3_params, flat: &[f64; N_PARAMS]) -> bool {
     if !flat.iter().all(|v| v.is_finite()) {
@@ -445,6 +484,79 @@ mod tests {
             refused > 100 && accepted > 100 && limit_edits.iter().all(|&n| n > 100),
             "refused {refused}, accepted {accepted}, limit edits refused/accepted {limit_edits:?}"
         );
+    }
+
+    fn fully_valid(v: &All) -> bool {
+        let (flat, lim) = split(v);
+        super::valid(&rps3_params::from_arrays(&flat, &lim), &flat, &lim).is_some()
+    }
+
+    /// `valid` is the full validation exactly: on the edit cases of the tests above, on
+    /// random edits of every value, and on random platform inertias around the edges of
+    /// positive definiteness and of the triangle inequality.
+    #[test]
+    fn valid_is_the_full_validation_exactly() {
+        let mut state = 0x0BAD_5EED_1234_5678u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut cases = vec![paper(), join(&h2())];
+        let n_all = N_PARAMS + N_LIMITS;
+        for _ in 0..6000 {
+            let mut v = paper();
+            let idx = (next() % n_all as u64) as usize;
+            let r = (next() >> 11) as f64 / (1u64 << 53) as f64;
+            v[idx] = match next() % 5 {
+                0 => -v[idx],
+                1 => v[idx] * (2.0 * r - 0.5),
+                2 => v[idx] + (r - 0.5) * 1e-9,
+                3 => [f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0][(next() % 4) as usize],
+                _ => (r - 0.5) * 10.0,
+            };
+            cases.push(v);
+        }
+        // Inertias: diag(a, b, c) rotated, with a + b near c (triangle) or a near 0 (definite).
+        let i11 = index("platform.inertia[1,1]");
+        for k in 0..4000 {
+            let mut u = || (next() >> 11) as f64 / (1u64 << 53) as f64;
+            let (a, b) = (100.0 + 900.0 * u(), 100.0 + 900.0 * u());
+            let c = if k % 2 == 0 { (a + b) * (1.0 + (u() - 0.5) * 4e-12) } else { 500.0 };
+            let a = if k % 2 == 1 { (u() - 0.5) * 1e-9 } else { a };
+            let (t, s) = (u() * 3.0, u() * 3.0);
+            // R = Rz(t) Rx(s); I = R diag(a, b, c) R^T.
+            let rz = [[t.cos(), -t.sin(), 0.0], [t.sin(), t.cos(), 0.0], [0.0, 0.0, 1.0]];
+            let rx = [[1.0, 0.0, 0.0], [0.0, s.cos(), -s.sin()], [0.0, s.sin(), s.cos()]];
+            let mut r = [[0.0; 3]; 3];
+            for i in 0..3 {
+                for j in 0..3 {
+                    r[i][j] = (0..3).map(|m| rz[i][m] * rx[m][j]).sum();
+                }
+            }
+            let d = [a, b, c];
+            let mut v = paper();
+            for i in 0..3 {
+                for j in i..3 {
+                    let x: f64 = (0..3).map(|m| r[i][m] * d[m] * r[j][m]).sum();
+                    v[i11 + 3 * i + j] = x;
+                    v[i11 + 3 * j + i] = x;
+                }
+            }
+            cases.push(v);
+        }
+        let (mut n_valid, mut n_refused) = (0, 0);
+        for v in &cases {
+            let (ours, theirs) = (fully_valid(v), valid(v));
+            assert_eq!(ours, theirs, "valid() {ours}, validation {theirs}: {v:?}");
+            if theirs {
+                n_valid += 1;
+            } else {
+                n_refused += 1;
+            }
+        }
+        assert!(n_valid > 1000 && n_refused > 1000, "{n_valid} valid, {n_refused} refused");
     }
 
     /// Full validation of a `[hydraulics]` table: the paper robot (valid) with it.

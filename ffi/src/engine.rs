@@ -18,8 +18,11 @@
 use std::ffi::c_int;
 
 use rps3_generated::batch::{inverse_forces_flat, BatchError, Parallel};
-use rps3_generated::{design_flat, forward_flat, inverse_flat, Flat};
-use rps3_model::{EvalError, ForwardOutput, HydraulicOutput, Hydraulics, InverseOutput, Reactions};
+use rps3_generated::{design_flat, forward_flat, forward_kernel, inverse_flat, Flat};
+use rps3_model::{
+    check_finite, check_output, check_pose, EvalError, ForwardKernelOutput, ForwardOutput, HydraulicOutput,
+    Hydraulics, InverseOutput, Reactions, N_FORWARD_OUT, STATE_NAMES,
+};
 
 use crate::status::{
     eval_status, RPS3_ERR_BAD_ARGUMENT, RPS3_ERR_INVALID_PARAMS, RPS3_ERR_NON_FINITE_INPUT,
@@ -94,6 +97,26 @@ pub(crate) fn hydraulic_quantities(
     } else {
         Err(RPS3_ERR_NON_FINITE_OUTPUT)
     }
+}
+
+/// `M(q)` and `h(q, qd)` (MODEL.md section 7: F = M qdd + h) from the forward kernel at zero
+/// force, with the checks of `rps3_generated::mass_and_bias` in its order (finite q and qd,
+/// the workspace, finite M and h): that function takes a validated `Params`, this one the
+/// flat form; the tests below compare the two on every state.
+pub(crate) fn mass_and_bias(
+    p: &Prepared,
+    q: &[f64; 3],
+    qd: &[f64; 3],
+) -> Result<([[f64; 3]; 3], [f64; 3]), EvalError> {
+    let mut o = [0.0; N_FORWARD_OUT];
+    forward_kernel(&p.params, q, qd, &[0.0; 3], &mut o);
+    let k = ForwardKernelOutput::from_array(&o);
+    check_finite(q, &STATE_NAMES[..3])?;
+    check_finite(qd, &STATE_NAMES[3..6])?;
+    check_pose(&p.workspace, q, k.det_ja, &k.leg_len)?;
+    check_output(k.out.mass_matrix.as_flattened(), &["M"; 9])?;
+    check_output(&k.out.bias, &["h"; 3])?;
+    Ok((k.out.mass_matrix, k.out.bias))
 }
 
 /// Forward dynamics at (q, qd) under `force`, with rps3_generated's errors.
@@ -277,6 +300,25 @@ mod tests {
             errors > 50,
             "the states must reach the error paths ({errors})"
         );
+    }
+
+    #[test]
+    fn mass_and_bias_is_rps3_generated_exactly() {
+        let mut errors = 0;
+        for p in robots() {
+            let flat = prepared(&p);
+            for s in states() {
+                let ours = mass_and_bias(&flat, &s.q, &s.qd);
+                let theirs = rps3_generated::mass_and_bias(&p, &s.q, &s.qd);
+                assert!(same(&ours, &theirs), "{s:?}: {ours:?} vs {theirs:?}");
+                errors += ours.is_err() as usize;
+                // And M, h are those of the forward dynamics' output.
+                if let (Ok((m, h)), Ok(f)) = (&ours, forward(&flat, &s.q, &s.qd, &[8600.0, 4700.0, 4700.0])) {
+                    assert_eq!((m, h), (&f.mass_matrix, &f.bias));
+                }
+            }
+        }
+        assert!(errors > 50, "the states must reach the error paths ({errors})");
     }
 
     /// And the reference solver agrees: the same verdict on every state (the same error

@@ -40,12 +40,14 @@ mod boundary;
 mod check;
 mod engine;
 mod pkg_config;
+mod prepared;
 mod status;
 mod types;
 
 pub use abi::*;
 pub use api::*;
 pub use pkg_config::{pkg_config, NATIVE_STATIC_LIBS};
+pub use prepared::{rps3_prepared, RPS3_PREPARED_WORDS};
 pub use status::*;
 pub use types::*;
 

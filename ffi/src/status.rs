@@ -16,7 +16,7 @@ pub const RPS3_ERR_NON_FINITE_INPUT: c_int = 2;
 /// 1e-6 or a very small limits.det_ja_ratio).
 pub const RPS3_ERR_SINGULAR_POSE: c_int = 3;
 /// The parameter set (or parameter file) is invalid. The functions with an `err` buffer
-/// (rps3_params_load, rps3_params_validate, the explain functions) say which
+/// (rps3_params_load, rps3_params_validate, rps3_prepare, the explain functions) say which
 /// value and why; the evaluation functions return the code alone (rps3_params_validate or
 /// the explain function of the call gives the message).
 pub const RPS3_ERR_INVALID_PARAMS: c_int = 4;
@@ -47,10 +47,13 @@ pub const RPS3_ERR_NO_HYDRAULICS: c_int = 12;
 /// rps3_version_check: the library is older than the header the program was compiled with
 /// (its RPS3_VERSION_MINOR is smaller), or of another ABI (another RPS3_VERSION_MAJOR).
 pub const RPS3_ERR_VERSION: c_int = 13;
+/// An rps3_prepared_* function got a struct that rps3_prepare did not fill, or whose
+/// contents were changed since (it is opaque: copy it, never edit it).
+pub const RPS3_ERR_NOT_PREPARED: c_int = 14;
 
 /// Every code with its description, NUL-terminated for C. Kept as one table so that
 /// rps3_status_string and the tests cannot disagree about which codes exist.
-pub(crate) const STATUS_TABLE: [(c_int, &str); 14] = [
+pub(crate) const STATUS_TABLE: [(c_int, &str); 15] = [
     (RPS3_OK, "success\0"),
     (
         RPS3_ERR_NULL_POINTER,
@@ -100,6 +103,10 @@ pub(crate) const STATUS_TABLE: [(c_int, &str); 14] = [
     (
         RPS3_ERR_VERSION,
         "this librps3 is older than the header or of another ABI (see rps3_version)\0",
+    ),
+    (
+        RPS3_ERR_NOT_PREPARED,
+        "the rps3_prepared struct was not filled by rps3_prepare, or was changed since\0",
     ),
 ];
 

@@ -107,7 +107,7 @@ struct Input {
     calls: Vec<Call>,
 }
 
-const CODES: [c_int; 14] = [
+const CODES: [c_int; 15] = [
     RPS3_OK,
     RPS3_ERR_NULL_POINTER,
     RPS3_ERR_NON_FINITE_INPUT,
@@ -122,6 +122,7 @@ const CODES: [c_int; 14] = [
     RPS3_ERR_WORKSPACE,
     RPS3_ERR_NO_HYDRAULICS,
     RPS3_ERR_VERSION,
+    RPS3_ERR_NOT_PREPARED,
 ];
 
 /// `RPS3_FUZZ_TRACE=1` prints every checked call and its status (to read an input, or to see

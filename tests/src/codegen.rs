@@ -209,7 +209,7 @@ fn ffi_header(ffi: &Path) -> Result<String, String> {
     let config = cbindgen::Config::from_file(ffi.join("cbindgen.toml"))
         .map_err(|e| format!("{}: {e}", ffi.join("cbindgen.toml").display()))?;
     let mut builder = cbindgen::Builder::new().with_config(config);
-    for file in ["abi.rs", "status.rs", "types.rs", "api.rs"] {
+    for file in ["abi.rs", "status.rs", "types.rs", "prepared.rs", "api.rs"] {
         builder = builder.with_src(ffi.join("src").join(file));
     }
     let bindings = builder.generate().map_err(|e| format!("cbindgen on {}: {e}", ffi.display()))?;
