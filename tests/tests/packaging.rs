@@ -8,7 +8,10 @@
 //!   few MB in size; a plug-in `.so` built from it exports nothing else;
 //! - librps3.so exports only `rps3_*` and has the SONAME librps3.so.0 (in the distribution:
 //!   the file `lib/librps3.so.0` and the link `lib/librps3.so` -> `librps3.so.0`);
-//! - `cc -static` links through `pkg-config --static --libs rps3` and the program runs.
+//! - `cc -static` links through `pkg-config --static --libs rps3` and the program runs;
+//! - (the distribution) every shipped Linux binary, `bin/rpsgen`, `lib/librps3.so.0` and the
+//!   FMU libraries inside both `.fmu` archives, needs glibc 2.17 at most (the highest
+//!   `GLIBC_` version `objdump -T` lists) and is stripped (no `.symtab`, no debug sections).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -168,4 +171,80 @@ fn a_fully_static_program_links_through_pkg_config() {
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}{}", String::from_utf8_lossy(&run.stderr));
     assert!(stdout.contains("F1 = 8603.8554432"), "{stdout}");
+}
+
+/// The oldest glibc the shipped binaries must load with (xtask's GLIBC_TARGET).
+const GLIBC_BASELINE: (u32, u32) = (2, 17);
+
+/// The highest `GLIBC_x.y` version among the dynamic symbols `objdump -T` lists for `file`.
+fn max_glibc(file: &Path) -> (u32, u32) {
+    let out = Command::new("objdump").arg("-T").arg(file).output().expect("objdump (binutils) is needed");
+    assert!(out.status.success(), "objdump -T {}: {}", file.display(), String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut max = (0, 0);
+    for word in text.split(|c: char| c.is_whitespace() || c == '(' || c == ')') {
+        if let Some(v) = word.strip_prefix("GLIBC_") {
+            let mut parts = v.split('.').map(|p| p.parse::<u32>().unwrap_or(0));
+            let version = (parts.next().unwrap_or(0), parts.next().unwrap_or(0));
+            max = max.max(version);
+        }
+    }
+    max
+}
+
+/// The shared objects inside an `.fmu` (a zip archive: `binaries/<platform>/*.so`), extracted
+/// into `dir` with Python's zipfile (no zip tool is assumed).
+fn fmu_binaries(fmu: &Path, dir: &Path) -> Vec<PathBuf> {
+    let script = "import sys, zipfile\n\
+                  z = zipfile.ZipFile(sys.argv[1])\n\
+                  for n in z.namelist():\n\
+                  \x20   if n.startswith('binaries/') and n.endswith('.so'):\n\
+                  \x20       print(z.extract(n, sys.argv[2]))\n";
+    let out = Command::new("python3").arg("-c").arg(script).arg(fmu).arg(dir).output().expect("python3 is needed");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap().lines().map(PathBuf::from).collect()
+}
+
+fn stripped(file: &Path) -> bool {
+    section_names(file).unwrap_or_else(|e| panic!("{e}")).iter().all(|s| s != ".symtab" && !s.starts_with(".debug"))
+}
+
+#[test]
+fn every_shipped_binary_needs_at_most_glibc_2_17_and_is_stripped() {
+    let Some(dist) = dist() else {
+        // Without a distribution there is no shipped binary: check the reader on the host
+        // build instead (it needs some glibc, and its version parses).
+        let host = max_glibc(&artifacts().shared_lib);
+        assert!(host >= (2, 2), "no GLIBC_ version read from the host librps3.so: {host:?}");
+        println!("no RPS3_DIST: the host librps3.so needs glibc {}.{} (not a shipped binary)", host.0, host.1);
+        return;
+    };
+    let work = work_dir("packaging-fmu").unwrap_or_else(|e| panic!("{e}"));
+    let mut binaries = vec![dist.join("bin/rpsgen"), dist.join("lib").join(SONAME)];
+    for fmu in ["RPS3InverseDynamics.fmu", "RPS3ForwardDynamics.fmu"] {
+        let found = fmu_binaries(&dist.join("fmu").join(fmu), &work.join(fmu));
+        assert!(!found.is_empty(), "{fmu} holds no Linux binary");
+        binaries.extend(found);
+    }
+    let mut report = Vec::new();
+    for b in &binaries {
+        let v = max_glibc(b);
+        report.push(format!("{}: GLIBC_{}.{}, stripped {}", b.display(), v.0, v.1, stripped(b)));
+    }
+    println!("{}", report.join("\n"));
+    for b in &binaries {
+        let v = max_glibc(b);
+        assert!(
+            v <= GLIBC_BASELINE,
+            "{} needs glibc {}.{}, above the {}.{} baseline: build the distribution with cargo-zigbuild \
+             and zig (`cargo install cargo-zigbuild --locked`, `.venv/bin/pip install ziglang`, as .ci/run does)",
+            b.display(),
+            v.0,
+            v.1,
+            GLIBC_BASELINE.0,
+            GLIBC_BASELINE.1
+        );
+        assert!(v >= (2, 2), "{}: no GLIBC_ version found", b.display());
+        assert!(stripped(b), "{} is not stripped", b.display());
+    }
 }

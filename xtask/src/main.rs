@@ -22,7 +22,7 @@ const USAGE: &str = "usage: cargo xtask dist [--out DIR] [--params FILE] | cargo
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
-        Some("dist") => parse_dist(&args[1..]).and_then(|(out, params)| dist(&out, params.as_deref())),
+        Some("dist") => parse_dist(&args[1..]).and_then(|(out, params)| dist(&out, params.as_deref()).map(drop)),
         Some("test") => test(),
         Some("codegen") => match &args[1..] {
             [] => codegen(&Part::ALL),
@@ -88,16 +88,17 @@ fn copy(from: &Path, to: &Path) -> Result<()> {
     Ok(())
 }
 
-fn dist(out: &Path, params: Option<&Path>) -> Result<()> {
+/// Builds the distribution folder `out`; returns the folder of the build's binaries.
+fn dist(out: &Path, params: Option<&Path>) -> Result<PathBuf> {
     // Validate the parameter file first: a bad file must not cost a build.
     let robot = match params {
         Some(p) => rps3_model::Params::load(p).map_err(|e| e.to_string())?,
         None => rps3_model::Params::paper(),
     };
-    run(cargo().args(["build", "--release", "-p", "rpsgen", "-p", "rps3-ffi", "-p", "rps3-fmu"]))?;
-    write_folder_atomically(out, |staging| build_into(staging, params, &robot))?;
+    let release = build_release()?;
+    write_folder_atomically(out, |staging| build_into(staging, params, &robot, &release))?;
     eprintln!("xtask: distribution written to {}", out.display());
-    Ok(())
+    Ok(release)
 }
 
 /// Fills a sibling temporary folder with `fill` and swaps it in for `out` only when `fill`
@@ -121,8 +122,7 @@ fn write_folder_atomically(out: &Path, fill: impl FnOnce(&Path) -> Result<()>) -
 /// fmu/RPS3InverseDynamics.fmu  fmu/RPS3ForwardDynamics.fmu
 /// params.toml                         the robot all of the above was built for
 /// ```
-fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> Result<()> {
-    let release = target_dir().join("release");
+fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params, release: &Path) -> Result<()> {
     let rpsgen = release.join("rpsgen");
     let mut solve = Command::new(&rpsgen);
     solve.args(["solve", "--paper"]);
@@ -142,11 +142,13 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> 
     report.arg("--out").arg(dir.join("report/paper_trajectory.html"));
     run(&mut report)?;
     copy(&rpsgen, &dir.join("bin/rpsgen"))?;
+    strip(&dir.join("bin/rpsgen"))?;
 
     let root = root();
     copy(&root.join("ffi/include/rps3.h"), &dir.join("include/rps3.h"))?;
     // lib/librps3.so.0 (the SONAME) and the link-time name lib/librps3.so -> librps3.so.0.
-    rps3_tests::cbuild::install_shared(&release.join("librps3.so"), &dir.join("lib"))?;
+    let shared = rps3_tests::cbuild::install_shared(&release.join("librps3.so"), &dir.join("lib"))?;
+    strip(&std::fs::canonicalize(&shared).map_err(|e| format!("{}: {e}", shared.display()))?)?;
     // One pre-linked object with only the rps3_* functions global (rps3_tests::package).
     let archive = rps3_tests::package::package_static(&release.join("librps3.a"), &dir.join("lib/librps3.a"))?;
     eprintln!(
@@ -161,7 +163,10 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> 
         copy(&root.join("generated/c").join(name), &dir.join("c").join(name))?;
     }
 
-    let fmu_lib = release.join("librps3_fmu.so");
+    // The FMUs get a stripped copy of the FMU library (the build's own stays as it is).
+    let fmu_lib = target_dir().join("dist-fmu-lib").join("librps3_fmu.so");
+    copy(&release.join("librps3_fmu.so"), &fmu_lib)?;
+    strip(&fmu_lib)?;
     std::fs::create_dir_all(dir.join("fmu")).map_err(|e| e.to_string())?;
     for (kind, name) in [
         (rps3_fmu::FmuKind::Inverse, "RPS3InverseDynamics.fmu"),
@@ -172,6 +177,71 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params) -> 
     }
     write(&dir.join("params.toml"), &robot.get().to_toml_string())?;
     Ok(())
+}
+
+/// The target of the shipped Linux binaries: x86_64 Linux with glibc 2.17 as the oldest C
+/// library they load with (RHEL/CentOS 7, Ubuntu 14.04 and later), by cargo-zigbuild, which
+/// links against zig's glibc 2.17 symbol stubs. The proc-macro and the build scripts run on
+/// the build machine and are built for it as usual (cargo does so for any --target).
+const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// The oldest glibc the shipped binaries may need (tests/tests/packaging.rs checks them).
+const GLIBC_BASELINE: &str = "2.17";
+
+/// Builds the shipped binaries (rpsgen, librps3, the FMU library) and returns the folder that
+/// holds them: with cargo-zigbuild for [`GLIBC_TARGET`] on x86_64 Linux when cargo-zigbuild
+/// and zig are found (`.ci/run` installs both: `cargo install cargo-zigbuild`, and zig from
+/// PyPI's `ziglang` in `.venv`), else with the host tool chain, whose binaries need the
+/// build machine's glibc (a warning says so, and the packaging test fails on them).
+fn build_release() -> Result<PathBuf> {
+    let packages = ["-p", "rpsgen", "-p", "rps3-ffi", "-p", "rps3-fmu"];
+    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        match zigbuild() {
+            Ok(python) => {
+                let mut cmd = cargo();
+                cmd.args(["zigbuild", "--release", "--target", GLIBC_TARGET]).args(packages);
+                if let Some(python) = python {
+                    cmd.env("CARGO_ZIGBUILD_PYTHON_PATH", python);
+                }
+                run(&mut cmd)?;
+                let triple = GLIBC_TARGET.split_once(".2.").map_or(GLIBC_TARGET, |(t, _)| t);
+                return Ok(target_dir().join(triple).join("release"));
+            }
+            Err(why) => eprintln!(
+                "xtask: warning: {why}: building with the host tool chain, whose binaries need this                  machine's glibc instead of {GLIBC_BASELINE} (install them as .ci/run does)"
+            ),
+        }
+    }
+    run(cargo().args(["build", "--release"]).args(packages))?;
+    Ok(target_dir().join("release"))
+}
+
+/// Whether cargo-zigbuild and a zig are available; `Some(python)` when zig is PyPI's
+/// `ziglang` in the project's `.venv` (cargo-zigbuild is told to use that Python).
+fn zigbuild() -> Result<Option<PathBuf>> {
+    let works = |cmd: &mut Command| cmd.output().map(|o| o.status.success()).unwrap_or(false);
+    if !works(Command::new("cargo-zigbuild").arg("--version")) {
+        return Err("cargo-zigbuild is not installed (cargo install cargo-zigbuild --locked)".into());
+    }
+    if let Some(python) = std::env::var_os("CARGO_ZIGBUILD_PYTHON_PATH") {
+        return Ok(Some(python.into()));
+    }
+    let venv = root().join(".venv/bin/python");
+    if works(Command::new(&venv).args(["-m", "ziglang", "version"])) {
+        return Ok(Some(venv));
+    }
+    if works(Command::new("zig").arg("version")) || works(Command::new("python3").args(["-m", "ziglang", "version"])) {
+        return Ok(None);
+    }
+    Err("no zig found (pip install ziglang into .venv)".into())
+}
+
+/// Removes the symbol table and debug information of a shipped binary (the dynamic symbols
+/// a shared library exports stay).
+fn strip(path: &Path) -> Result<()> {
+    run(Command::new(std::env::var_os("RPS3_STRIP").unwrap_or_else(|| "strip".into()))
+        .arg("--strip-unneeded")
+        .arg(path))
 }
 
 fn write(path: &Path, text: &str) -> Result<()> {
@@ -209,13 +279,13 @@ fn test() -> Result<()> {
     // The distribution first: it builds the FMU cdylib, which the FMU's ABI tests load
     // (cargo builds only the rlib for tests), and it is what the Python tests exercise.
     let dist_dir = target_dir().join("dist-test");
-    dist(&dist_dir, None)?;
+    let fmu_lib = dist(&dist_dir, None)?.join("librps3_fmu.so");
     // The default members: the benchmarks (criterion, the CasADi peer) are not part of the tests.
     // Both point the tests at what was just built: the FMU ABI tests at its cdylib, the C
     // harness at the distribution's header and libraries (no second build of librps3).
     run(cargo()
         .args(["test", "--release"])
-        .env("RPS3_FMU_LIB", target_dir().join("release/librps3_fmu.so"))
+        .env("RPS3_FMU_LIB", &fmu_lib)
         .env("RPS3_DIST", &dist_dir))?;
     let venv = root.join(".venv");
     let python = venv.join("bin/python");
@@ -229,7 +299,7 @@ fn test() -> Result<()> {
         .args(["-m", "pytest", "-q", "tests/python"])
         .current_dir(&root)
         .env("RPS3_DIST", &dist_dir)
-        .env("RPSGEN", target_dir().join("release/rpsgen")))?;
+        .env("RPSGEN", dist_dir.join("bin/rpsgen")))?;
     Ok(())
 }
 
