@@ -11,6 +11,13 @@
  * to leg 2's (validated parameter sets satisfy it to 1e-12 m; leg 2's values are used). */
 #ifndef RPS3_KERNELS_H
 #define RPS3_KERNELS_H
+/* -ffast-math, -Ofast and -ffinite-math-only let the compiler assume that no value is NaN or
+ * infinite, so the finiteness checks the caller owns (see above) may be removed without a
+ * warning. Such a build is refused; define RPS3_ALLOW_FAST_MATH to compile it knowingly. */
+#ifdef RPS3_ALLOW_FAST_MATH
+#elif defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "rps3_kernels: compiled with -ffast-math (or -ffinite-math-only): the caller's finiteness checks would be optimised away; compile without it, or define RPS3_ALLOW_FAST_MATH"
+#endif
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -69,6 +69,20 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
     writeln!(out, " * to leg 2's (validated parameter sets satisfy it to 1e-12 m; leg 2's values are used). */")?;
     writeln!(out, "#ifndef RPS3_KERNELS_H")?;
     writeln!(out, "#define RPS3_KERNELS_H")?;
+    // -ffast-math (and -Ofast, -ffinite-math-only) let the compiler assume that no value is
+    // NaN or infinite: the finiteness checks the caller owns would silently compile to
+    // nothing. Refuse such a build unless the caller opts in knowingly.
+    writeln!(out, "/* -ffast-math, -Ofast and -ffinite-math-only let the compiler assume that no value is NaN or")?;
+    writeln!(out, " * infinite, so the finiteness checks the caller owns (see above) may be removed without a")?;
+    writeln!(out, " * warning. Such a build is refused; define RPS3_ALLOW_FAST_MATH to compile it knowingly. */")?;
+    // (#ifdef/#elif: the emitted code holds no `if`, not even the preprocessor's.)
+    writeln!(out, "#ifdef RPS3_ALLOW_FAST_MATH")?;
+    writeln!(out, "#elif defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)")?;
+    writeln!(
+        out,
+        "#error \"rps3_kernels: compiled with -ffast-math (or -ffinite-math-only): the caller's finiteness checks would be optimised away; compile without it, or define RPS3_ALLOW_FAST_MATH\""
+    )?;
+    writeln!(out, "#endif")?;
     writeln!(out, "#ifdef __cplusplus")?;
     writeln!(out, "extern \"C\" {{")?;
     writeln!(out, "#endif")?;
