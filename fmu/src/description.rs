@@ -71,10 +71,11 @@ fn number(v: f64) -> String {
 }
 
 fn start_text(v: &Variable) -> Option<String> {
-    v.start.map(|s| match v.var_type {
-        VarType::Real => number(s),
-        VarType::Integer => format!("{}", s as i64),
-    })
+    match v.var_type {
+        VarType::Real => v.start.map(number),
+        VarType::Integer => v.start.map(|s| format!("{}", s as i64)),
+        VarType::String => Some(String::new()),
+    }
 }
 
 fn description_with_placeholder(kind: FmuKind, vars: &[Variable]) -> String {
@@ -133,7 +134,7 @@ fn description_with_placeholder(kind: FmuKind, vars: &[Variable]) -> String {
             Causality::Input => ("input", "continuous", ""),
             Causality::Output => ("output", "continuous", r#" initial="calculated""#),
         };
-        let variability = if v.var_type == VarType::Integer {
+        let variability = if v.var_type != VarType::Real {
             "fixed"
         } else {
             variability
@@ -158,6 +159,9 @@ fn description_with_placeholder(kind: FmuKind, vars: &[Variable]) -> String {
             }
             VarType::Integer => {
                 let _ = writeln!(x, r#"      <Integer{start} min="0" max="1"/>"#);
+            }
+            VarType::String => {
+                let _ = writeln!(x, r#"      <String{start}/>"#);
             }
         }
         let _ = writeln!(x, "    </ScalarVariable>");
@@ -240,7 +244,7 @@ pub fn documentation(kind: FmuKind, params: &Params) -> String {
         env!("CARGO_PKG_VERSION")
     );
     let behaviour = match kind {
-        FmuKind::Inverse => "With trajectory = 1 (the default) the outputs follow the built-in trajectory z = paper.z0, beta = paper.beta_amplitude sin(paper.omega t), gamma = paper.gamma_amplitude cos(paper.omega t) at the current time; with trajectory = 0 they are computed from the current inputs (direct feedthrough; the inputs start at rest at the home pose limits.home). Parameters are validated when initialization ends; an invalid set is an error whose log message names the parameter.",
+        FmuKind::Inverse => "With trajectory = 1 (the default) the outputs follow the built-in trajectory at the current time: the motion file motion_file when one is given (a String parameter: a file name in the FMU's resources folder, such as the example lift.toml shipped there, or an absolute path; TOML waypoints t, z, beta, gamma joined by rest-to-rest quintic, cubic or trapezoid moves, the format of rpsgen solve --motion; its times are simulation times, and before the first and after the last waypoint the platform rests there; it is read when initialization ends, and a file that cannot be read or parsed, or a waypoint outside the workspace limits, is an error naming the file and the problem; an FMU state carries the motion read, so it restores without the file), otherwise the paper trajectory z = paper.z0, beta = paper.beta_amplitude sin(paper.omega t), gamma = paper.gamma_amplitude cos(paper.omega t); with trajectory = 0 they are computed from the current inputs (direct feedthrough; the inputs start at rest at the home pose limits.home). Parameters are validated when initialization ends; an invalid set is an error whose log message names the parameter.",
         FmuKind::Forward => "fmi2DoStep integrates (q, qd) with fixed-step RK4 (step integrator_step, the last sub-step shortened to land on the communication point), qdd = M^-1 (F - h). Input derivatives of order 1 and 2 set with fmi2SetRealInputDerivatives extrapolate the forces within the next step (they are cleared after it). The default start state is the home pose limits.home at rest, and the force inputs start at the forces that hold it there (the inverse dynamics of that state, computed for this robot when the FMU was built), so the default experiment (0 to 5 s) stays at rest. Driven by forces alone the robot is open-loop unstable (MODEL.md section 13): the linearization of the force-driven dynamics has eigenvalues with positive real part, up to about +2.2 1/s at the paper pose, so any deviation from a held pose grows by about a factor of 9 per second; for more than a few seconds, close the loop (a controller, a hydraulic model) around this FMU.",
     };
     let workspace = "Workspace limits (MODEL.md section 14), parameters like the others (limits.leg_length[1..2], limits.z[1..2], limits.beta[1..2], limits.gamma[1..2], limits.home[1..3], limits.det_ja_ratio; start values: this robot's [limits] table with its defaults, an unbounded coordinate range is -INF .. INF): every evaluated state is checked, and one outside is refused, naming the limit, the value and the bound in the log (category logStatusDiscard). A leg length outside limits.leg_length, a coordinate outside its range, or det JA / det JA(home) below limits.det_ja_ratio (a near-singular pose; a negative ratio is the other assembly branch) is refused. fmi2DoStep then returns fmi2Discard: the FMU keeps the time and state of the communication point the step started from (fmi2GetRealStatus(fmi2LastSuccessfulTime)), goes to StepFailed and reports fmi2GetBooleanStatus(fmi2Terminated) = fmi2True; a master that saved an FMU state (fmi2GetFMUstate) can restore it with fmi2SetFMUstate and go on with other inputs. The forward FMU checks every RK4 stage state and the state each step ends in (so a sign change of det JA between two checked states is refused too). fmi2GetReal of outputs whose state is refused returns fmi2Discard and delivers the outputs' last valid values, never values of the refused state. fmi2Error is reserved for what breaks the instance: illegal call sequences, bad arguments, invalid parameters, a start state outside the workspace. Unknown log categories in fmi2SetDebugLogging are a warning (fmi2Warning); the known ones are set.";
@@ -268,6 +272,7 @@ pub fn documentation(kind: FmuKind, params: &Params) -> String {
         let ty = match v.var_type {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
+            VarType::String => "String",
         };
         let _ = writeln!(
             h,
@@ -331,7 +336,7 @@ mod tests {
                 }
                 assert_eq!(
                     v.start.is_some(),
-                    v.causality != Causality::Output,
+                    v.causality != Causality::Output && v.var_type != VarType::String,
                     "{}",
                     v.name
                 );

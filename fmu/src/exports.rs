@@ -231,7 +231,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             Ok(found) => found,
             Err(e) => return fail(e),
         };
-        let (params, source) = (res.params, res.source);
+        let (params, source, dir) = (res.params, res.source, res.dir);
         let kind = match res.model {
             // The archive records the model it was written for and the GUID of its description.
             Some((kind, recorded)) if recorded == guid => kind,
@@ -252,6 +252,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             CString::new(name).ok()?,
             callbacks,
             logging_on != FMI2_FALSE,
+            dir,
         );
         inst.log.call(|| {
             format!(
@@ -426,10 +427,22 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
-    run(c, sm::GET_STRING, |_| {
+    run(c, sm::GET_STRING, |inst| {
+        const F: &str = "fmi2GetString";
         let vrs = slice(vr, nvr, "fmi2GetString: vr")?;
-        slice_mut(value, nvr, "fmi2GetString: value")?;
-        no_variables_of("fmi2GetString", "String", vrs)
+        let values = slice_mut(value, nvr, "fmi2GetString: value")?;
+        let strings = inst
+            .get_strings(vrs, F)?
+            .into_iter()
+            .map(|s| CString::new(s).map_err(|_| format!("{F}: the value holds a NUL byte")))
+            .collect::<Fallible<Vec<CString>>>()?;
+        // The strings stay valid until the next call (FMI 2.0, 2.1.7).
+        inst.strings_out = strings;
+        for (out, s) in values.iter_mut().zip(&inst.strings_out) {
+            *out = s.as_ptr();
+        }
+        inst.log.call(|| format!("{F}(vr = {vrs:?}) -> {:?}", inst.strings_out));
+        Ok(Fmi2Status::Ok)
     })
 }
 
@@ -497,10 +510,17 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const Fmi2String,
 ) -> Fmi2Status {
-    run(c, sm::SET_STRING, |_| {
+    run(c, sm::SET_STRING, |inst| {
+        const F: &str = "fmi2SetString";
         let vrs = slice(vr, nvr, "fmi2SetString: vr")?;
-        slice(value, nvr, "fmi2SetString: value")?;
-        no_variables_of("fmi2SetString", "String", vrs)
+        let ptrs = slice(value, nvr, "fmi2SetString: value")?;
+        let mut values = Vec::with_capacity(nvr);
+        for (i, p) in ptrs.iter().enumerate() {
+            values.push(string(*p).ok_or_else(|| format!("{F}: value[{i}] is NULL"))?);
+        }
+        inst.log.call(|| format!("{F}(vr = {vrs:?}, value = {values:?})"));
+        inst.set_strings(vrs, values, F)?;
+        Ok(Fmi2Status::Ok)
     })
 }
 

@@ -3,6 +3,7 @@
 //! functions in `exports.rs` turn pointers into references and call these methods.
 
 use std::ffi::CString;
+use std::path::PathBuf;
 
 use rps3_model::{
     DesignOutput, HydraulicOutput, Hydraulics, LimitSpec, Limits, ParamFile, Params, Reactions, State,
@@ -11,7 +12,7 @@ use rps3_model::{
 
 use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
-use crate::model::{self, ForceSignal};
+use crate::model::{self, ForceSignal, LoadedMotion};
 use crate::state_machine::Mode;
 use crate::variables::{limit_value_admissible, table, Causality, Output, Role, VarType, Variable};
 use crate::FmuKind;
@@ -36,6 +37,11 @@ pub struct ModelData {
     /// what `fmi2GetReal` delivers (with `fmi2Discard`) when the current state is refused.
     /// Before the first evaluation: the outputs at the home pose at rest.
     pub last_outputs: [f64; N_OUTPUT_SLOTS],
+    /// The String parameter `motion_file` as set (inverse FMU; empty otherwise).
+    pub motion_file: String,
+    /// The motion file read when initialization ended (trajectory = 1 with a motion file):
+    /// what the trajectory mode follows.
+    pub motion: Option<LoadedMotion>,
 }
 
 /// An error message for the log; the caller returns `fmi2Error`.
@@ -65,6 +71,11 @@ pub struct Instance {
     pub table: Vec<Variable>,
     /// The output slots some variable of `table` shows (the others are kept at 0).
     shown: [bool; N_OUTPUT_SLOTS],
+    /// The resources folder the importer gave (relative motion files are read from it).
+    resources: Option<PathBuf>,
+    /// The strings of the last `fmi2GetString`: the standard lets the importer read them
+    /// until the next call.
+    pub strings_out: Vec<CString>,
     pub log: Logger,
 }
 
@@ -75,6 +86,7 @@ impl Instance {
         name: CString,
         callbacks: Fmi2CallbackFunctions,
         logging_on: bool,
+        resources: Option<PathBuf>,
     ) -> Instance {
         let table = table(kind, params);
         let values: Vec<f64> = table.iter().map(|v| v.start.unwrap_or(f64::NAN)).collect();
@@ -87,6 +99,8 @@ impl Instance {
             x: [0.0; 6],
             input_derivs: [[0.0; 3]; 2],
             last_outputs: home_outputs(kind, params, &shown, &table),
+            motion_file: String::new(),
+            motion: None,
         };
         let mut inst = Instance {
             magic: INSTANCE_MAGIC,
@@ -96,6 +110,8 @@ impl Instance {
             data,
             table,
             shown,
+            resources,
+            strings_out: Vec::new(),
             log: Logger::new(callbacks, name, logging_on),
         };
         inst.data.x = inst.start_state();
@@ -299,6 +315,38 @@ impl Instance {
         Ok(())
     }
 
+    /// Checks that `vr` is a String variable that may be set now.
+    fn check_set_string(&self, vr: u32, func: &str) -> Fallible<()> {
+        let v = self.typed(vr, VarType::String, func)?;
+        if !matches!(self.mode, Mode::Instantiated | Mode::InitializationMode) {
+            return Err(format!(
+                "{func}: {} (value reference {vr}) is a fixed parameter; it can only be set before fmi2ExitInitializationMode (state is {})",
+                v.name,
+                self.mode.name()
+            ));
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetString`: the whole call is checked before anything changes.
+    pub fn set_strings(&mut self, vrs: &[u32], values: Vec<String>, func: &str) -> Fallible<()> {
+        for &vr in vrs {
+            self.check_set_string(vr, func)?;
+        }
+        // `motion_file` is the only String variable.
+        for value in values {
+            self.data.motion_file = value;
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetString`: the values, by value reference.
+    pub fn get_strings(&self, vrs: &[u32], func: &str) -> Fallible<Vec<String>> {
+        vrs.iter()
+            .map(|&vr| self.typed(vr, VarType::String, func).map(|_| self.data.motion_file.clone()))
+            .collect()
+    }
+
     /// `fmi2GetReal` / `fmi2GetInteger`. Outputs are evaluated at the current time, state and
     /// inputs; when that state is refused, they keep their last valid values and the verdict
     /// says why (`fmi2Discard`).
@@ -343,6 +391,9 @@ impl Instance {
     /// The motion the inverse FMU evaluates at time `t` (the inputs are held).
     fn inverse_state(&self, t: f64) -> State {
         if self.value(Role::Trajectory) == 1.0 {
+            if let Some(m) = &self.data.motion {
+                return m.motion.state(t);
+            }
             let p = |i| self.value(Role::Paper(i));
             model::paper(p(0), p(1), p(2), p(3), t)
         } else {
@@ -378,10 +429,10 @@ impl Instance {
         match self.kind {
             FmuKind::Inverse => {
                 let s = self.inverse_state(t);
-                let source = if self.value(Role::Trajectory) == 1.0 {
-                    "the built-in trajectory (trajectory = 1) gives the motion"
-                } else {
-                    "the inputs give the motion"
+                let source = match (self.value(Role::Trajectory) == 1.0, &self.data.motion) {
+                    (true, Some(m)) => format!("the motion file {} (trajectory = 1) gives the motion", m.path),
+                    (true, None) => "the built-in trajectory (trajectory = 1) gives the motion".to_string(),
+                    (false, _) => "the inputs give the motion".to_string(),
                 };
                 let out = model::design(&loaded, &s).map_err(|e| {
                     format!(
@@ -435,6 +486,14 @@ impl Instance {
             (Err(a), Err(b)) => return Err(format!("{a}; {b}")),
             (Err(e), _) | (_, Err(e)) => return Err(e),
             (Ok(p), Ok(())) => p,
+        };
+        let follows_file = self.kind == FmuKind::Inverse
+            && self.value(Role::Trajectory) == 1.0
+            && !self.data.motion_file.is_empty();
+        self.data.motion = if follows_file {
+            Some(LoadedMotion::load(self.resources.as_deref(), &self.data.motion_file, &params)?)
+        } else {
+            None
         };
         let x = self.start_state();
         if self.kind == FmuKind::Forward {

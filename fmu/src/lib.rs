@@ -34,7 +34,7 @@ pub mod variables;
 
 pub use description::{documentation, guid, model_description, LOG_CATEGORIES};
 pub use package::write_fmu;
-pub use resources::{MODEL_FILE, PARAMS_FILE};
+pub use resources::{EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE};
 
 /// The two models the shared library implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -2,6 +2,10 @@
 //! forward FMU. Pure functions of validated parameters and plain values, so that instances
 //! share nothing.
 
+use std::path::Path;
+use std::sync::Arc;
+
+use rps3_model::motion::Motion;
 use rps3_model::{DesignOutput, EvalError, InverseOutput, PaperTrajectory, Params, State};
 
 // The kernels: the generated code. rps3-reference has the same API; this one line chooses.
@@ -50,6 +54,70 @@ pub fn paper(z0: f64, beta_amplitude: f64, gamma_amplitude: f64, omega: f64, t: 
         omega,
     }
     .state(t)
+}
+
+/// A motion file read for the inverse FMU's trajectory mode: where it came from, its text
+/// (so that an FMU state holds the motion itself and restores without the file) and the
+/// parsed motion.
+#[derive(Debug, Clone)]
+pub struct LoadedMotion {
+    /// The path the file was read from (absolute, or inside the resources folder).
+    pub path: String,
+    pub text: String,
+    pub motion: Arc<Motion>,
+}
+
+impl PartialEq for LoadedMotion {
+    fn eq(&self, other: &LoadedMotion) -> bool {
+        self.path == other.path && self.text == other.text
+    }
+}
+
+impl LoadedMotion {
+    /// Parses `text` (the file read from `path`); the errors name `path`.
+    pub fn from_text(path: String, text: String) -> Result<LoadedMotion, String> {
+        let motion = Motion::parse(&text, &path)?;
+        Ok(LoadedMotion { path, text, motion: Arc::new(motion) })
+    }
+
+    /// Reads the motion file `name` (a file in the resources folder `resources`, or an
+    /// absolute path) and checks it: a valid motion file whose every waypoint is inside the
+    /// workspace of `p`, as `rpsgen solve --motion` checks it. The errors name the file and
+    /// the problem.
+    pub fn load(resources: Option<&Path>, name: &str, p: &Params) -> Result<LoadedMotion, String> {
+        let given = Path::new(name);
+        let path = if given.is_absolute() {
+            given.to_path_buf()
+        } else {
+            match resources {
+                Some(dir) => dir.join(given),
+                None => {
+                    return Err(format!(
+                        "motion_file = {name:?}: a relative name is looked up in the FMU's resources folder, and the importer gave no fmuResourceLocation; give an absolute path"
+                    ))
+                }
+            }
+        };
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("motion_file = {name:?}: {shown}: cannot read the motion file: {e}"))?;
+        let loaded = LoadedMotion::from_text(shown, text).map_err(|e| format!("motion_file = {name:?}: {e}"))?;
+        check_waypoints(p, &loaded.motion).map_err(|e| format!("motion_file = {name:?}: {e}"))?;
+        Ok(loaded)
+    }
+}
+
+/// Every waypoint of `m` inside the workspace of `p` (the check of `rpsgen solve --motion`):
+/// the position kinematics of each waypoint against the limits.
+pub fn check_waypoints(p: &Params, m: &Motion) -> Result<(), String> {
+    let flat = p.to_array();
+    for (i, (t, q)) in m.waypoints.iter().enumerate() {
+        let kin = rps3_model::home_pose(&flat, q);
+        p.workspace()
+            .check(q, &kin.leg_len, kin.det_ja)
+            .map_err(|e| format!("{}: waypoint[{}] (t = {t} s) is outside the workspace: {e}", m.name, i + 1))?;
+    }
+    Ok(())
 }
 
 /// Actuator forces as a function of time within one communication step:

@@ -1,5 +1,6 @@
 //! Writing an `.fmu` archive: `modelDescription.xml`, `binaries/linux64/<id>.so`,
-//! `documentation/index.html`, `resources/params.toml` and `resources/model.txt`.
+//! `documentation/index.html`, `resources/params.toml`, `resources/model.txt` and, in the
+//! inverse FMU, the example motion file `resources/lift.toml`.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -8,7 +9,7 @@ use rps3_model::Params;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
 
-use crate::resources::{model_record, MODEL_FILE, PARAMS_FILE};
+use crate::resources::{model_record, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE};
 use crate::variables::table;
 use crate::{documentation, guid, model_description, FmuKind};
 
@@ -73,7 +74,7 @@ fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, path: &Path) -> io:
         .compression_method(CompressionMethod::Deflated)
         .unix_permissions(0o755);
     let id = kind.model_identifier();
-    let entries: Vec<(String, Vec<u8>, SimpleFileOptions)> = vec![
+    let mut entries: Vec<(String, Vec<u8>, SimpleFileOptions)> = vec![
         (
             "modelDescription.xml".into(),
             model_description(kind, params).into_bytes(),
@@ -96,6 +97,10 @@ fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, path: &Path) -> io:
             text,
         ),
     ];
+    if kind == FmuKind::Inverse {
+        let (name, body) = EXAMPLE_MOTION;
+        entries.push((format!("resources/{name}"), body.as_bytes().to_vec(), text));
+    }
     for (name, bytes, options) in entries {
         zip.start_file(name, options).map_err(io::Error::other)?;
         zip.write_all(&bytes)?;

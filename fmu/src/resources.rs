@@ -19,6 +19,9 @@ use crate::FmuKind;
 pub const PARAMS_FILE: &str = "params.toml";
 /// File name of the model's identity inside `resources/`.
 pub const MODEL_FILE: &str = "model.txt";
+/// The example motion file in the inverse FMU's `resources/` (file name, text): the inverse
+/// FMU follows it with `motion_file = "lift.toml"`.
+pub const EXAMPLE_MOTION: (&str, &str) = ("lift.toml", include_str!("../motions/lift.toml"));
 
 /// What an instance learns from its resource location.
 pub struct Resources {
@@ -27,6 +30,9 @@ pub struct Resources {
     pub source: String,
     /// The model and GUID the archive was written for, when it says so.
     pub model: Option<(FmuKind, String)>,
+    /// The resources folder, when the importer gave one (relative motion files are read
+    /// from it).
+    pub dir: Option<PathBuf>,
 }
 
 /// The text of `resources/model.txt`.
@@ -88,6 +94,7 @@ pub fn load(location: Option<&str>) -> Result<Resources, String> {
         params: Params::paper(),
         source: format!("the embedded paper robot ({why})"),
         model: None,
+        dir: None,
     };
     let Some(uri) = location.filter(|l| !l.is_empty()) else {
         return Ok(paper("no fmuResourceLocation".into()));
@@ -95,7 +102,7 @@ pub fn load(location: Option<&str>) -> Result<Resources, String> {
     let dir = path_of_uri(uri)?;
     let file = dir.join(PARAMS_FILE);
     if !file.is_file() {
-        return Ok(paper(format!("{} not found", file.display())));
+        return Ok(Resources { dir: Some(dir), ..paper(format!("{} not found", file.display())) });
     }
     let shown = file.display().to_string();
     let text = std::fs::read_to_string(&file).map_err(|e| format!("{shown}: cannot read: {e}"))?;
@@ -113,6 +120,7 @@ pub fn load(location: Option<&str>) -> Result<Resources, String> {
         params,
         source: shown,
         model,
+        dir: Some(dir),
     })
 }
 

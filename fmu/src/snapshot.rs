@@ -3,18 +3,21 @@
 //! A snapshot is the mode plus [`ModelData`]: values only, so a serialized state can be
 //! restored into another instance of the same model (even in another process).
 //!
-//! Byte layout (little endian): magic `RPS3FMU` + format version 4 (8 bytes), kind (u8),
+//! Byte layout (little endian): magic `RPS3FMU` + format version 5 (8 bytes), kind (u8),
 //! mode (u8), stop time defined (u8), reserved (u8), number of values n (u32), then f64s:
 //! time, start time, stop time, x[6], input derivatives[6], the last valid outputs
 //! (`N_OUTPUT_SLOTS`: the evaluated `DesignOutput::to_array`, then the motion's 9 values),
-//! values[n].
+//! values[n]; then the strings, each a u32 byte count and UTF-8 bytes: `motion_file`, and a
+//! byte 1 followed by the path and the text of the motion file read at initialization (so the
+//! state restores without the file), or a byte 0.
 
 use crate::instance::{Fallible, Instance, ModelData, N_OUTPUT_SLOTS};
+use crate::model::LoadedMotion;
 use crate::state_machine::Mode;
 use crate::FmuKind;
 
 pub const SNAPSHOT_MAGIC: u64 = 0x5250_5333_5354_4154; // "RPS3STAT"
-const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x04";
+const BYTES_MAGIC: [u8; 8] = *b"RPS3FMU\x05";
 const HEADER: usize = 16;
 const FIXED_F64: usize = 3 + 6 + 6 + N_OUTPUT_SLOTS;
 
@@ -57,7 +60,10 @@ impl Snapshot {
     }
 
     pub fn serialized_size(&self) -> usize {
-        HEADER + 8 * (FIXED_F64 + self.data.values.len())
+        let strings = 4 + self.data.motion_file.len()
+            + 1
+            + self.data.motion.as_ref().map_or(0, |m| 8 + m.path.len() + m.text.len());
+        HEADER + 8 * (FIXED_F64 + self.data.values.len()) + strings
     }
 
     pub fn to_bytes(&self) -> Vec<u8> {
@@ -82,6 +88,15 @@ impl Snapshot {
         for v in all.chain(&d.values) {
             b.extend_from_slice(&v.to_le_bytes());
         }
+        string_into(&mut b, &d.motion_file);
+        match &d.motion {
+            None => b.push(0),
+            Some(m) => {
+                b.push(1);
+                string_into(&mut b, &m.path);
+                string_into(&mut b, &m.text);
+            }
+        }
         b
     }
 
@@ -89,7 +104,7 @@ impl Snapshot {
         const F: &str = "fmi2DeSerializeFMUstate";
         if b.len() < HEADER || b[..8] != BYTES_MAGIC {
             return Err(format!(
-                "{F}: the {} bytes are not a serialized rps3-fmu state (format 4)",
+                "{F}: the {} bytes are not a serialized rps3-fmu state (format 5)",
                 b.len()
             ));
         }
@@ -109,13 +124,27 @@ impl Snapshot {
             Mode::from_u8(b[9]).ok_or_else(|| format!("{F}: unknown instance state {}", b[9]))?;
         let n = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
         let size = HEADER + 8 * (FIXED_F64 + n);
-        if b.len() != size {
+        if b.len() < size {
             return Err(format!(
-                "{F}: {} bytes given, the header announces {size}",
+                "{F}: {} bytes given, the header announces at least {size}",
                 b.len()
             ));
         }
-        let f: Vec<f64> = b[HEADER..]
+        let mut rest = Reader { b: &b[size..], at: size };
+        let motion_file = rest.string("motion_file")?;
+        let motion = match rest.byte("the motion flag")? {
+            0 => None,
+            1 => {
+                let path = rest.string("the motion file's path")?;
+                let text = rest.string("the motion file's text")?;
+                Some(LoadedMotion::from_text(path, text).map_err(|e| format!("{F}: the state's motion file: {e}"))?)
+            }
+            k => return Err(format!("{F}: motion flag {k}: expected 0 or 1")),
+        };
+        if !rest.b.is_empty() {
+            return Err(format!("{F}: {} bytes follow the end of the state at byte {}", rest.b.len(), rest.at));
+        }
+        let f: Vec<f64> = b[HEADER..size]
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect();
@@ -140,6 +169,8 @@ impl Snapshot {
             ],
             last_outputs: std::array::from_fn(|i| f[15 + i]),
             values: f[FIXED_F64..].to_vec(),
+            motion_file,
+            motion,
         };
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
@@ -147,5 +178,44 @@ impl Snapshot {
             mode,
             data,
         })
+    }
+}
+
+fn string_into(b: &mut Vec<u8>, s: &str) {
+    b.extend_from_slice(&(s.len() as u32).to_le_bytes());
+    b.extend_from_slice(s.as_bytes());
+}
+
+/// The strings after the numbers of a serialized state.
+struct Reader<'a> {
+    b: &'a [u8],
+    /// The offset of `b` in the whole state, for messages.
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize, what: &str) -> Fallible<&[u8]> {
+        if self.b.len() < n {
+            return Err(format!(
+                "fmi2DeSerializeFMUstate: the state ends at byte {} inside {what} ({n} bytes announced, {} left)",
+                self.at + self.b.len(),
+                self.b.len()
+            ));
+        }
+        let (head, tail) = self.b.split_at(n);
+        self.b = tail;
+        self.at += n;
+        Ok(head)
+    }
+
+    fn byte(&mut self, what: &str) -> Fallible<u8> {
+        Ok(self.take(1, what)?[0])
+    }
+
+    fn string(&mut self, what: &str) -> Fallible<String> {
+        let len = self.take(4, what)?;
+        let n = u32::from_le_bytes([len[0], len[1], len[2], len[3]]) as usize;
+        let bytes = self.take(n, what)?;
+        String::from_utf8(bytes.to_vec()).map_err(|_| format!("fmi2DeSerializeFMUstate: {what} is not UTF-8"))
     }
 }

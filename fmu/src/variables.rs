@@ -27,6 +27,8 @@ pub enum Causality {
 pub enum VarType {
     Real,
     Integer,
+    /// Only `motion_file`; its start value is the empty string (`start` is `None`).
+    String,
 }
 
 /// The meaning of a variable to the model code.
@@ -36,8 +38,12 @@ pub enum Role {
     Model(usize),
     /// Index into the flat limits layout of `rps3_model::LIMIT_NAMES` (MODEL.md section 14).
     Limit(usize),
-    /// Inverse FMU: 1 = built-in paper trajectory, 0 = motion from the inputs.
+    /// Inverse FMU: 1 = built-in trajectory (the paper's, or the motion file's), 0 = motion
+    /// from the inputs.
     Trajectory,
+    /// Inverse FMU String parameter: the motion file trajectory mode follows ("" = the paper
+    /// trajectory).
+    MotionFile,
     /// Inverse FMU: z0, beta_amplitude, gamma_amplitude, omega of the built-in trajectory.
     Paper(usize),
     /// Forward FMU: start value of q (0..3) and qd (3..6).
@@ -420,7 +426,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                 var_type: VarType::Integer,
                 causality: Causality::Parameter,
                 unit: None,
-                description: "motion source: 1 = the built-in paper trajectory paper.* (inputs ignored), 0 = the inputs z .. gammadd".into(),
+                description: "motion source: 1 = the built-in trajectory (the motion file motion_file if one is given, else the paper trajectory paper.*; inputs ignored), 0 = the inputs z .. gammadd".into(),
                 start: Some(1.0),
                 role: Role::Trajectory,
             });
@@ -474,6 +480,15 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             trajectory_outputs(&mut v);
             v.extend(outputs_of(&[Group::Reactions]).map(output_var));
             wrench_inputs(&mut v);
+            v.push(Variable {
+                name: "motion_file".into(),
+                var_type: VarType::String,
+                causality: Causality::Parameter,
+                unit: None,
+                description: "motion file (TOML waypoints joined by rest-to-rest moves, as rpsgen solve --motion reads) that trajectory = 1 follows: a file name in the FMU's resources folder (e.g. lift.toml, shipped there) or an absolute path; empty = the paper trajectory paper.*. Its times are the simulation times; before the first and after the last waypoint the platform rests there. Read and checked (every waypoint inside the workspace limits) when initialization ends".into(),
+                start: None,
+                role: Role::MotionFile,
+            });
             hydraulic_vars(params, &mut v);
         }
         FmuKind::Forward => {
@@ -587,6 +602,7 @@ mod tests {
                     want.extend(STATE_NAMES.iter().map(|n| format!("traj_{n}")));
                     want.extend(rps3_model::REACTION_NAMES.iter().map(|n| n.to_string()));
                     want.extend(WRENCH_NAMES.map(String::from));
+                    want.push("motion_file".into());
                     assert_eq!(added, want);
                 }
             }

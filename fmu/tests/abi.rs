@@ -5,6 +5,7 @@
 mod common;
 mod design;
 mod limits;
+mod motion;
 
 use std::ffi::{c_char, c_int, CString};
 

@@ -76,6 +76,27 @@ fn the_archive_holds_description_binary_documentation_and_resources() {
 }
 
 #[test]
+fn the_inverse_archive_ships_the_example_motion_file() {
+    let dir = scratch("motion");
+    let lib = dir.join("fake.so");
+    std::fs::write(&lib, b"x").unwrap();
+    let out = dir.join("RPS3InverseDynamics.fmu");
+    write_fmu(FmuKind::Inverse, &lib, &Params::paper(), &out).unwrap();
+    let e = entries(&out);
+    let (name, text) = rps3_fmu::EXAMPLE_MOTION;
+    let found = e.iter().find(|(n, _)| *n == format!("resources/{name}")).expect("resources/lift.toml");
+    assert_eq!(found.1, text.as_bytes());
+    // A valid motion inside the paper robot's workspace.
+    let m = rps3_model::motion::Motion::parse(text, name).unwrap();
+    let p = Params::paper();
+    for (_, q) in &m.waypoints {
+        let k = rps3_model::home_pose(&p.to_array(), q);
+        p.workspace().check(q, &k.leg_len, k.det_ja).unwrap();
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_failed_write_keeps_the_old_archive_and_leaves_no_temporary_file() {
     let dir = scratch("atomic");
     let out = dir.join("RPS3InverseDynamics.fmu");

@@ -246,7 +246,10 @@ enum Op {
     SetReal(Values),
     SetInteger { values: Values, ints: Vec<i32> },
     SetBoolean(Values),
-    SetString(Values),
+    /// `texts[i] % 5` picks the i-th string: "", "x", "lift.toml" (in the resources folders
+    /// made here), the absolute path of a valid motion file, of one with a waypoint outside
+    /// the workspace.
+    SetString { values: Values, texts: Vec<u8> },
     GetState { slot: u8, null_out: bool },
     SetState { slot: u8 },
     FreeState { slot: u8, null_out: bool },
@@ -340,7 +343,24 @@ fn kind_index(kind: FmuKind) -> usize {
     }
 }
 
-/// The scratch resource folders (h2, invalid, missing, hydraulic), made once per process.
+/// A motion file whose second waypoint is below the paper robot's shortest legs.
+const OUTSIDE_MOTION: &str =
+    "[[waypoint]]\nt = 0.0\nz = 0.516\nbeta = 0.0\ngamma = 0.0\n[[waypoint]]\nt = 1.0\nz = 0.3\nbeta = 0.0\ngamma = 0.0\n";
+
+/// The strings `Op::SetString` chooses from.
+fn motion_strings() -> &'static [CString; 5] {
+    static S: OnceLock<[CString; 5]> = OnceLock::new();
+    S.get_or_init(|| {
+        resource_dirs();
+        let base = std::env::temp_dir().join(format!("rps3-fuzz-fmu-{}", std::process::id()));
+        let abs = |f: &str| base.join(f).display().to_string();
+        ["".to_string(), "x".into(), "lift.toml".into(), abs("valid.toml"), abs("outside.toml")]
+            .map(|s| CString::new(s).unwrap())
+    })
+}
+
+/// The scratch resource folders (h2, invalid, missing, hydraulic), made once per process; the
+/// example motion file lift.toml in each that is valid.
 fn resource_dirs() -> &'static [String; 4] {
     static D: OnceLock<[String; 4]> = OnceLock::new();
     D.get_or_init(|| {
@@ -351,6 +371,12 @@ fn resource_dirs() -> &'static [String; 4] {
         }
         std::fs::write(dirs[0].join(rps3_fmu::PARAMS_FILE), include_str!("../../params/h2.toml")).unwrap();
         std::fs::write(dirs[1].join(rps3_fmu::PARAMS_FILE), "[platform]\nmass = -1\n").unwrap();
+        let (motion, text) = rps3_fmu::EXAMPLE_MOTION;
+        for d in [&dirs[0], &dirs[2], &dirs[3]] {
+            std::fs::write(d.join(motion), text).unwrap();
+        }
+        std::fs::write(base.join("valid.toml"), text).unwrap();
+        std::fs::write(base.join("outside.toml"), OUTSIDE_MOTION).unwrap();
         let text = format!("{}{HYDRAULICS_TABLE}", rps3_model::PAPER_TOML);
         std::fs::write(dirs[3].join(rps3_fmu::PARAMS_FILE), text).unwrap();
         dirs.map(|d| format!("file://{}", d.display()))
@@ -615,21 +641,33 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             }
             (st, expect(mode, READABLE, Some(a.nulls_ok && typed)))
         }
-        Op::GetBoolean(v) | Op::GetString(v) => {
+        Op::GetBoolean(v) => {
             changes_values = false;
             let a = arrays(table, v);
             let n = a.vrs.len();
-            let st = if matches!(op, Op::GetBoolean(_)) {
-                let mut out = vec![0; n];
-                let p = if v.null_value { null_mut() } else { out.as_mut_ptr() };
-                unsafe { fmi2GetBoolean(c, a.vr_ptr, n, p) }
-            } else {
-                let mut out = vec![null(); n];
-                let p = if v.null_value { null_mut() } else { out.as_mut_ptr() };
-                unsafe { fmi2GetString(c, a.vr_ptr, n, p) }
-            };
-            // Neither FMU has Boolean or String variables.
+            let mut out = vec![0; n];
+            let p = if v.null_value { null_mut() } else { out.as_mut_ptr() };
+            let st = unsafe { fmi2GetBoolean(c, a.vr_ptr, n, p) };
+            // Neither FMU has Boolean variables.
             (st, expect(mode, READABLE, Some(n == 0)))
+        }
+        Op::GetString(v) => {
+            changes_values = false;
+            let a = arrays(table, v);
+            let n = a.vrs.len();
+            let mut out = vec![null(); n];
+            let p = if v.null_value { null_mut() } else { out.as_mut_ptr() };
+            let st = unsafe { fmi2GetString(c, a.vr_ptr, n, p) };
+            // The inverse FMU's motion_file is the only String variable.
+            let typed = a.vrs.iter().all(|&vr| var(table, vr).is_some_and(|v| v.var_type == VarType::String));
+            if st == Fmi2Status::Ok {
+                for s in &out {
+                    assert!(!s.is_null(), "fmi2GetString returned a NULL string");
+                    let text = unsafe { CStr::from_ptr(*s) };
+                    assert!(inst.tainted || text.to_str().is_ok(), "fmi2GetString: not UTF-8: {text:?}");
+                }
+            }
+            (st, expect(mode, READABLE, Some(a.nulls_ok && typed)))
         }
         Op::SetReal(v) => {
             let a = arrays(table, v);
@@ -662,18 +700,25 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             });
             (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
         }
-        Op::SetBoolean(v) | Op::SetString(v) => {
+        Op::SetBoolean(v) => {
             let a = arrays(table, v);
             let n = a.vrs.len();
-            let st = if matches!(op, Op::SetBoolean(_)) {
-                let vals = vec![FMI2_TRUE; n];
-                unsafe { fmi2SetBoolean(c, a.vr_ptr, n, if v.null_value { null() } else { vals.as_ptr() }) }
-            } else {
-                let s = c"x";
-                let vals = vec![s.as_ptr(); n];
-                unsafe { fmi2SetString(c, a.vr_ptr, n, if v.null_value { null() } else { vals.as_ptr() }) }
-            };
+            let vals = vec![FMI2_TRUE; n];
+            let st = unsafe { fmi2SetBoolean(c, a.vr_ptr, n, if v.null_value { null() } else { vals.as_ptr() }) };
             (st, expect(mode, SETTABLE, Some(n == 0)))
+        }
+        Op::SetString { values: v, texts } => {
+            let a = arrays(table, v);
+            let n = a.vrs.len();
+            let strings: Vec<CString> =
+                (0..n).map(|i| motion_strings()[usize::from(texts.get(i).copied().unwrap_or(0)) % 5].clone()).collect();
+            let ptrs: Vec<*const c_char> = strings.iter().map(|s| s.as_ptr()).collect();
+            let st = unsafe { fmi2SetString(c, a.vr_ptr, n, if v.null_value { null() } else { ptrs.as_ptr() }) };
+            // motion_file is a fixed parameter: before the end of initialization only.
+            let each_ok = a.vrs.iter().all(|&vr| {
+                var(table, vr).is_some_and(|v| v.var_type == VarType::String && matches!(mode, Instantiated | Init))
+            });
+            (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
         }
         Op::GetState { slot, null_out } => {
             changes_values = false;
@@ -922,7 +967,7 @@ fn op_name(op: &Op) -> &'static str {
         Op::SetReal(_) => "fmi2SetReal",
         Op::SetInteger { .. } => "fmi2SetInteger",
         Op::SetBoolean(_) => "fmi2SetBoolean",
-        Op::SetString(_) => "fmi2SetString",
+        Op::SetString { .. } => "fmi2SetString",
         Op::GetState { .. } => "fmi2GetFMUstate",
         Op::SetState { .. } => "fmi2SetFMUstate",
         Op::FreeState { .. } => "fmi2FreeFMUstate",

@@ -23,7 +23,7 @@ def b(x):
 
 
 #: The variants of Resources, in declaration order.
-NULL, HYDRAULIC = 0, 6
+NULL, MISSING, HYDRAULIC = 0, 2, 6
 
 
 def inst(forward, resources=NULL):
@@ -73,13 +73,17 @@ INVERSE_OUTPUTS = [71, 72, 73, 82]  # F1, F2, F3, detJA of the inverse FMU
 TRAJECTORY, INVERSE_Z = 57, 62
 # Added after the first interface (appended: the numbers above are unchanged). Inverse FMU:
 # Ldd1..3, xd, yd (83..87), traj_z .. traj_gammadd (88..96), the reactions fS1x .. nR3z
-# (97..123), the wrench inputs F_ext_x .. N_ext_z (124..129); for a robot with a
-# [hydraulics] table (Resources::Hydraulic) then the parameters hydraulics.bore_diameter ..
-# supply_pressure (130..133) and p1 .. margin3 (134..148). Forward FMU: the wrench inputs
-# (85..90).
+# (97..123), the wrench inputs F_ext_x .. N_ext_z (124..129), the String parameter
+# motion_file (130); for a robot with a [hydraulics] table (Resources::Hydraulic) then the
+# parameters hydraulics.bore_diameter .. supply_pressure (131..134) and p1 .. margin3
+# (135..149). Forward FMU: the wrench inputs (85..90).
 DESIGN_OUTPUTS = [83, 87, 88, 96, 97, 123]  # Ldd1, yd, traj_z, traj_gammadd, fS1x, nR3z
 INVERSE_F_EXT_Z, INVERSE_N_EXT_X = 126, 127
-ROD_DIAMETER, HYDRAULIC_OUTPUTS = 131, [134, 140, 145, 148]  # p1, Q1, P3, margin3
+ROD_DIAMETER, HYDRAULIC_OUTPUTS = 132, [135, 141, 146, 149]  # p1, Q1, P3, margin3
+MOTION_FILE = 130
+#: Op::SetString's choices (texts[i] % 5): "", "x", "lift.toml", a valid and an invalid
+#: motion file by absolute path.
+LIFT, OUTSIDE = 2, 4
 FORWARD_F_EXT_Z = 87
 GET_STATE, SET_STATE = op(16) + b(0) + b(0), op(17) + b(0)  # slot 0
 TERMINATED = op(26) + b(3) + b(0) + b(3)  # fmi2GetBooleanStatus(fmi2Terminated)
@@ -143,6 +147,20 @@ def limits_and_log_categories():
         op(12) + values([Z_MIN], [num_special(2)]), op(4), op(5), op(8) + values([Z_MIN]), DO_STEP]])
 
 
+def motion_files():
+    """The inverse FMU (resources: a folder with lift.toml but no params.toml) follows
+    lift.toml: motion_file set and read back, steps, a state saved and serialized; then a
+    motion file with a waypoint outside the workspace, refused at the end of initialization,
+    and motion_file set after initialization (an error)."""
+    return sequence(0, [on(0, o) for o in [
+        op(4), op(15) + values([MOTION_FILE]) + vec([b(LIFT)]), op(11) + values([MOTION_FILE]), op(5),
+        DO_STEP, DO_STEP, op(8) + values(INVERSE_OUTPUTS + DESIGN_OUTPUTS), GET_STATE,
+        op(19) + b(0) + b(0), op(20) + b(1) + tag(0, 2) + b(0) + b(0) + b(0) + b(0), op(17) + b(1),
+        DO_STEP, op(11) + values([MOTION_FILE]), op(15) + values([MOTION_FILE]) + vec([b(LIFT)]),
+        op(7), op(15) + values([MOTION_FILE]) + vec([b(OUTSIDE)]), op(4), op(5), op(7), op(4), op(5)]],
+        first_resources=MISSING)
+
+
 def design_outputs_and_wrench():
     """The inverse FMU of a robot with a [hydraulics] table: reactions, hydraulic outputs and
     traj_* read, the wrench inputs changed between steps; the forward FMU pushed by F_ext_z;
@@ -167,5 +185,6 @@ if __name__ == "__main__":
                        ("inverse_input_outside_the_workspace", inverse_input_outside_the_workspace()),
                        ("forward_discard_and_rollback", forward_discard_and_rollback()),
                        ("limits_and_log_categories", limits_and_log_categories()),
-                       ("design_outputs_and_wrench", design_outputs_and_wrench())]:
+                       ("design_outputs_and_wrench", design_outputs_and_wrench()),
+                       ("motion_files", motion_files())]:
         (out / name).write_bytes(data)

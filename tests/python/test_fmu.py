@@ -111,7 +111,7 @@ def param_value(params: dict, name: str) -> float:
 
 def model_parameter_names(fmu: Path) -> list:
     md = read_model_description(fmu)
-    own = {"trajectory", "integrator_step"}
+    own = {"trajectory", "integrator_step", "motion_file"}
     return [v.name for v in md.modelVariables if v.causality == "parameter" and v.name not in own
             and not v.name.startswith(("paper.", "limits.", "hydraulics.")) and not v.name.endswith("_start")]
 
@@ -334,6 +334,76 @@ def test_the_wrench_inputs_equal_changing_the_parameters(fmu_dist, tmp_path):
     assert abs(a["z"][-1] - 0.516) > 1e-3, "the wrench must move the forward FMU's platform"
 
 
+#: A second motion file for the FMU (absolute path): trapezoid moves starting at t = 2 s.
+TRAPEZOID_MOTION = """profile = "trapezoid"
+max_acceleration = [0.05, 0.02, 0.02]
+dt = 0.02
+[[waypoint]]
+t = 2.0
+z = 0.5
+beta = 0.0
+gamma = 0.02
+[[waypoint]]
+t = 6.0
+z = 0.54
+beta = -0.03
+gamma = 0.0
+[[waypoint]]
+t = 9.0
+z = 0.47
+beta = 0.01
+gamma = -0.02
+"""
+
+
+@pytest.mark.parametrize("which", ["lift.toml from resources", "trapezoid by absolute path"])
+def test_trajectory_mode_follows_a_motion_file_like_rpsgen_solve(fmu_dist, rpsgen, tmp_path, which):
+    """motion_file (a String parameter) against `rpsgen solve --motion FILE --engine reference`
+    on its own sample grid: the example lift.toml shipped in the FMU's resources folder, given
+    by name, and a trapezoid motion given by an absolute path."""
+    import zipfile
+
+    fmu = fmu_dist["inverse"]
+    if which.startswith("lift"):
+        path = tmp_path / "lift.toml"
+        with zipfile.ZipFile(fmu) as z:
+            path.write_bytes(z.read("resources/lift.toml"))
+        given, dt = "lift.toml", 0.01
+    else:
+        path = tmp_path / "trapezoid.toml"
+        path.write_text(TRAPEZOID_MOTION)
+        given, dt = str(path), 0.02
+    out = tmp_path / "motion.csv"
+    subprocess.run([str(rpsgen), "solve", "--motion", str(path), "--dt", repr(dt), "--outputs", "motion,reactions",
+                    "--engine", "reference", "--output", str(out)], check=True)
+    ref = load_csv(out)
+    t0, t1 = float(ref["t"][0]), float(ref["t"][-1])
+    res = simulate_fmu(str(fmu), start_values={"motion_file": given}, start_time=t0, stop_time=t1, output_interval=dt)
+    assert len(res) == len(ref["t"]), (len(res), len(ref["t"]))
+    np.testing.assert_allclose(res["time"], ref["t"], rtol=0, atol=1e-9)
+    md = read_model_description(fmu)
+    units = {v.name: v.unit for v in md.modelVariables}
+    names = [n for n in ref if n != "t"]
+    worst = assert_matches_by_unit(res, ref, names, units, f"motion file {which}")
+    # The forces are those of the file's motion, not the paper trajectory's.
+    paper = simulate_fmu(str(fmu), start_time=t0, stop_time=t1, output_interval=dt)
+    assert np.max(np.abs(paper["F1"] - res["F1"])) > 10.0
+    print(f"inverse FMU, motion_file = {given!r} ({len(res)} rows, {t0}..{t1} s): forces and reactions vs "
+          f"`rpsgen solve --motion`: max rel. diff {worst:.3e}")
+
+
+def test_a_bad_motion_file_is_an_error_naming_the_file(fmu_dist, tmp_path):
+    bad = tmp_path / "low.toml"
+    bad.write_text("[[waypoint]]\nt = 0.0\nz = 0.516\nbeta = 0.0\ngamma = 0.0\n"
+                   "[[waypoint]]\nt = 2.0\nz = 0.3\nbeta = 0.0\ngamma = 0.0\n")
+    messages = []
+    with pytest.raises(Exception):
+        simulate_fmu(str(fmu_dist["inverse"]), start_values={"motion_file": str(bad)}, stop_time=1.0,
+                     logger=recording_logger(messages))
+    errors = [m for s, c, m in messages if c == "logStatusError"]
+    assert errors and f"{bad}: waypoint[2] (t = 2 s) is outside the workspace" in errors[0], messages
+
+
 def paper_q(t):
     return np.stack([np.full_like(t, 0.516), 0.03 * np.sin(t), 0.03 * np.cos(t)])
 
@@ -411,8 +481,9 @@ def test_archive_layout_and_documentation(fmu_dist, kind, model):
 
     with zipfile.ZipFile(fmu_dist[kind]) as z:
         names = set(z.namelist())
+        motion = {"resources/lift.toml"} if kind == "inverse" else set()
         assert names == {"modelDescription.xml", f"binaries/linux64/{model}.so", "documentation/index.html",
-                         "resources/params.toml", "resources/model.txt"}, names
+                         "resources/params.toml", "resources/model.txt"} | motion, names
         doc = html.unescape(z.read("documentation/index.html").decode())
         record = z.read("resources/model.txt").decode().split()
     md = read_model_description(fmu_dist[kind])

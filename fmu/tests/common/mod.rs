@@ -363,6 +363,22 @@ impl Inst {
         unsafe { (api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
 
+    /// fmi2SetString of one variable.
+    pub fn set_string(&self, name: &str, value: &str) -> St {
+        let vr = [self.vr(name)];
+        let v = CString::new(value).unwrap();
+        unsafe { (api().set_string)(self.c, vr.as_ptr(), 1, [v.as_ptr()].as_ptr()) }
+    }
+
+    /// fmi2GetString of one variable (asserting fmi2OK).
+    pub fn get_string(&self, name: &str) -> String {
+        let vr = [self.vr(name)];
+        let mut p = [std::ptr::null::<c_char>()];
+        let st = unsafe { (api().get_string)(self.c, vr.as_ptr(), 1, p.as_mut_ptr()) };
+        assert_eq!(st, St::Ok, "fmi2GetString {name}: {}", self.log.dump());
+        unsafe { CStr::from_ptr(p[0]) }.to_str().unwrap().to_string()
+    }
+
     pub fn step(&self, t: f64, h: f64) -> St {
         unsafe { (api().do_step)(self.c, t, h, 0) }
     }

@@ -167,7 +167,7 @@ fn hydraulic_parameters_are_validated_and_used() {
     let names = ["p1", "p2", "p3", "Q1", "margin2", "P3", "side1"];
     let got = i.get(&names);
     let want = reference(&changed, &paper_state(0.0), &names);
-    compare(&[got.clone()], &[want], &names, "changed hydraulic parameters");
+    compare(std::slice::from_ref(&got), &[want], &names, "changed hydraulic parameters");
     let old = reference(&p, &paper_state(0.0), &names);
     assert!((got[0] - old[0]).abs() > 1e-3 * old[0].abs(), "the bore must change p1: {} vs {}", got[0], old[0]);
 
