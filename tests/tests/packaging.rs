@@ -157,7 +157,11 @@ fn a_fully_static_program_links_through_pkg_config() {
     let mut cc = Command::new("cc");
     cc.arg("-static")
         .args(STRICT_C_FLAGS)
-        .arg(rps3_tests::repo_root().join("examples/c/example.c"))
+        .arg(match dist() {
+            // The README's line, from the distribution's own copy of the example.
+            Some(dist) => dist.join("share/rps3/examples/c/example.c"),
+            None => rps3_tests::repo_root().join("examples/c/example.c"),
+        })
         .args(flags.split_whitespace())
         .arg("-o")
         .arg(&exe);

@@ -119,6 +119,7 @@ fn write_folder_atomically(out: &Path, fill: impl FnOnce(&Path) -> Result<()>) -
 /// report/paper_trajectory.html        the design report of the paper trajectory
 /// include/rps3.h  lib/librps3.{so,a}  lib/pkgconfig/rps3.pc   the C ABI library
 /// c/rps3_kernels.{h,c}                the standalone C99 kernel
+/// share/rps3/examples/c/              the C examples (README.md, example.c, cyclic.c, ...)
 /// fmu/RPS3InverseDynamics.fmu  fmu/RPS3ForwardDynamics.fmu
 /// params.toml                         the robot all of the above was built for
 /// ```
@@ -161,6 +162,10 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params, rel
     write(&dir.join("lib/pkgconfig/rps3.pc"), &rps3::pkg_config("${pcfiledir}/../.."))?;
     for name in ["rps3_kernels.h", "rps3_kernels.c"] {
         copy(&root.join("generated/c").join(name), &dir.join("c").join(name))?;
+    }
+    // The C examples of the README, built from this folder as its link lines show.
+    for name in ["README.md", "example.c", "cyclic.c", "kernel_example.c", "closed_loop.c"] {
+        copy(&root.join("examples/c").join(name), &dir.join("share/rps3/examples/c").join(name))?;
     }
 
     // The FMUs get a stripped copy of the FMU library (the build's own stays as it is).
