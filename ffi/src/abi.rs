@@ -8,7 +8,7 @@
 use std::ffi::c_int;
 
 use crate::boundary::guard;
-use crate::status::{RPS3_ERR_VERSION, RPS3_OK};
+use crate::status::RPS3_ERR_VERSION;
 
 /// Major version of librps3, and its ABI version: the N of the SONAME `librps3.so.N`. Changes
 /// only with a change that breaks existing callers (see "ABI stability" at the top).
@@ -109,6 +109,7 @@ pub extern "C" fn rps3_abi_version() -> c_int {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::status::RPS3_OK;
 
     #[test]
     fn the_version_check_accepts_this_and_older_minors_of_this_major() {
