@@ -96,7 +96,7 @@ fn description_with_placeholder(kind: FmuKind, vars: &[Variable]) -> String {
     );
     let _ = writeln!(
         x,
-        r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="{can_interpolate}" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#
+        r#"  <CoSimulation modelIdentifier="{id}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="{can_interpolate}" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>"#
     );
     let _ = writeln!(x, "  <UnitDefinitions>");
     for (name, [kg, m, s, rad]) in UNITS {
@@ -261,7 +261,12 @@ pub fn documentation(kind: FmuKind, params: &Params) -> String {
     let _ = writeln!(h, "<p>{}</p>", xml_escape(outputs));
     let _ = writeln!(h, "<p>{}</p>", xml_escape(forces));
     let _ = writeln!(h, "<p>{}</p>", xml_escape(wrench));
+    let derivatives = match kind {
+        FmuKind::Inverse => "Directional derivatives (fmi2GetDirectionalDerivative; exact, MODEL.md section 13, no finite differences): the unknowns are outputs and the knowns inputs, at the current time, state and inputs (in initialization mode too; derivatives with respect to parameters are not provided). With trajectory = 1 no output depends on the motion inputs: those derivatives are 0. With trajectory = 0: F1..F3 with respect to z, beta, gamma (dF/dq), zd, betad, gammad (dF/dqd) and zdd, betadd, gammadd (the mass matrix M), from the generated jacobians kernel; L1..L3, x, y with respect to z, beta, gamma and Ld1..Ld3, xd, yd with respect to zd, betad, gammad (the velocity Jacobian, the same matrix); Ldd1..Ldd3 and the reactions with respect to zdd, betadd, gammadd (both are affine in the accelerations: evaluated at unit accelerations at rest without loads); traj_* (1 with respect to its own input). With respect to the wrench inputs F_ext_x .. N_ext_z: the forces and the reactions (affine in the loads: evaluated with the unit wrench alone at rest without gravity). The hydraulic quantities by the chain rule, on the branch their values use (F >= 0: cap side; Ld >= 0), wherever the derivatives they need are provided: pressures and margins with respect to every input, flows with respect to the rates, powers with respect to the rates, the accelerations and the wrench; side1..3: 0. Not provided, an fmi2Error naming the pair (they need second derivatives of the kinematics, or the reactions' dependence on pose and rates, which no kernel computes): Ld1..3, xd, yd, detJA, the flows and the powers with respect to z, beta, gamma; Ldd1..3 and the reactions with respect to z, beta, gamma and their rates. Every other pair is zero, as ModelStructure declares. A state outside the workspace is refused with fmi2Discard.",
+        FmuKind::Forward => "Directional derivatives (fmi2GetDirectionalDerivative; exact, MODEL.md section 13, no finite differences): the unknowns are outputs and the knowns inputs, at the current time, state and inputs (in initialization mode too; derivatives with respect to parameters are not provided). zdd, betadd, gammadd with respect to F1..F3: M^-1, the lower block of B from the generated linearize kernel; with respect to the wrench inputs F_ext_x .. N_ext_z: -M^-1 G, G the map from the external wrench to the forces (the forces are affine in the loads: evaluated with the unit wrench alone at rest without gravity). No other output depends on an input (0). A state outside the workspace is refused with fmi2Discard.",
+    };
     let _ = writeln!(h, "<p>{}</p>", xml_escape(workspace));
+    let _ = writeln!(h, "<p>{}</p>", xml_escape(derivatives));
     let _ = writeln!(h, "<table border=\"1\">\n<tr><th>valueReference</th><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>");
     for (vr, v) in vars.iter().enumerate() {
         let causality = match v.causality {

@@ -647,22 +647,27 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 }
 
 /// # Safety
-/// `c` is NULL or a live instance.
+/// FMI 2.0: `unknown` and `dv_unknown` hold `n_unknown` elements, `known` and `dv_known`
+/// `n_known`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Fmi2Component,
-    _unknown: *const Fmi2ValueReference,
-    _n_unknown: usize,
-    _known: *const Fmi2ValueReference,
-    _n_known: usize,
-    _dv_known: *const Fmi2Real,
-    _dv_unknown: *mut Fmi2Real,
+    unknown: *const Fmi2ValueReference,
+    n_unknown: usize,
+    known: *const Fmi2ValueReference,
+    n_known: usize,
+    dv_known: *const Fmi2Real,
+    dv_unknown: *mut Fmi2Real,
 ) -> Fmi2Status {
-    run(c, sm::GET_DIRECTIONAL_DERIVATIVE, |_| {
-        Err(
-            "fmi2GetDirectionalDerivative: not supported (providesDirectionalDerivative = false)"
-                .into(),
-        )
+    run(c, sm::GET_DIRECTIONAL_DERIVATIVE, |inst| {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let unknowns = slice(unknown, n_unknown, "fmi2GetDirectionalDerivative: vUnknown_ref")?;
+        let knowns = slice(known, n_known, "fmi2GetDirectionalDerivative: vKnown_ref")?;
+        let seeds = slice(dv_known, n_known, "fmi2GetDirectionalDerivative: dvKnown")?;
+        let out = slice_mut(dv_unknown, n_unknown, "fmi2GetDirectionalDerivative: dvUnknown")?;
+        let verdict = inst.directional_derivative(unknowns, knowns, seeds, out)?;
+        inst.log.call(|| format!("{F}(vUnknown_ref = {unknowns:?}, vKnown_ref = {knowns:?}, dvKnown = {seeds:?}) -> {out:?}"));
+        Ok(status_of(inst, verdict))
     })
 }
 

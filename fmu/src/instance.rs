@@ -12,6 +12,7 @@ use rps3_model::{
 
 use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
+use crate::derivatives::{self, Known};
 use crate::model::{self, ForceSignal, LoadedMotion};
 use crate::state_machine::Mode;
 use crate::variables::{limit_value_admissible, table, Causality, Output, Role, VarType, Variable};
@@ -457,6 +458,101 @@ impl Instance {
         }
     }
 
+    /// `fmi2GetDirectionalDerivative`: `out = J seeds`, J the exact Jacobian of the outputs
+    /// `unknowns` with respect to the inputs `knowns` at the current time, state and inputs
+    /// (see `derivatives.rs` for how each entry is computed). A derivative the FMU does not
+    /// provide is an error naming it; a refused state is a discard (`out` is not written).
+    pub fn directional_derivative(
+        &self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seeds: &[f64],
+        out: &mut [f64],
+    ) -> Fallible<Verdict> {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let mut directions: Vec<(Known, f64, &str)> = Vec::with_capacity(knowns.len());
+        for (&vr, &seed) in knowns.iter().zip(seeds) {
+            let v = self.variable(vr)?;
+            let known = match v.role {
+                Role::Motion(i) => Known::Motion(i),
+                Role::Wrench(i) => Known::Wrench(i),
+                Role::Force(i) => Known::Force(i),
+                _ => {
+                    return Err(format!(
+                        "{F}: {} (value reference {vr}) is not an input: the knowns are the inputs (derivatives with respect to parameters are not provided)",
+                        v.name
+                    ))
+                }
+            };
+            if !seed.is_finite() {
+                return Err(format!("{F}: dvKnown for {} = {seed}: expected a finite number", v.name));
+            }
+            match directions.iter_mut().find(|d| d.0 == known) {
+                Some(d) => d.1 += seed,
+                None => directions.push((known, seed, v.name.as_str())),
+            }
+        }
+        let mut rows = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            let v = self.variable(vr)?;
+            let Role::Out(o) = v.role else {
+                return Err(format!(
+                    "{F}: {} (value reference {vr}) is not an output: the unknowns are the outputs",
+                    v.name
+                ));
+            };
+            rows.push((output_slot(o), v.name.as_str()));
+        }
+        let params = self.params()?;
+        self.check_own_parameters()?;
+        let t = self.data.time;
+        if let Err(why) = self.outputs_at(&params, t) {
+            return Ok(Verdict::Discarded(format!("{F}: {why}")));
+        }
+        let loaded = match self.loaded(&params) {
+            Ok(l) => l,
+            Err(why) => return Ok(Verdict::Discarded(format!("{F}: at t = {t} s {why}"))),
+        };
+        let mut acc = vec![0.0; rows.len()];
+        let state = match self.kind {
+            FmuKind::Inverse => {
+                let s = self.inverse_state(t);
+                let point = model::design(&loaded, &s).map(|d| (s, d));
+                Some(point.map_err(|e| e.to_string()))
+            }
+            FmuKind::Forward => None,
+        };
+        for (known, seed, name) in directions {
+            if seed == 0.0 {
+                continue;
+            }
+            let column = match &state {
+                Some(Ok((s, d))) => {
+                    let from_inputs = self.value(Role::Trajectory) == 0.0;
+                    derivatives::inverse_column(&loaded, s, d, from_inputs, known)
+                }
+                Some(Err(why)) => Err(why.clone()),
+                None => derivatives::forward_column(&loaded, &self.forward_state(), &self.forces(), known),
+            };
+            let column = match column {
+                Ok(c) => c,
+                Err(why) => return Ok(Verdict::Discarded(format!("{F}: at t = {t} s the derivatives cannot be evaluated: {why}"))),
+            };
+            for ((slot, unknown), a) in rows.iter().zip(acc.iter_mut()) {
+                match column[*slot] {
+                    Some(d) => *a += d * seed,
+                    None => {
+                        return Err(format!(
+                            "{F}: the derivative of {unknown} with respect to {name} is not provided (no exact derivative of it is available; documentation/index.html lists the provided ones)"
+                        ))
+                    }
+                }
+            }
+        }
+        out.copy_from_slice(&acc);
+        Ok(Verdict::Done)
+    }
+
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fallible<()> {
         if !start.is_finite() {
             return Err(format!(
@@ -701,7 +797,7 @@ fn home_outputs(kind: FmuKind, p: &Params, shown: &[bool; N_OUTPUT_SLOTS], table
 pub const N_OUTPUT_SLOTS: usize = N_DESIGN_OUT + N_STATE;
 const N_STATE: usize = 9;
 
-fn output_slot(o: Output) -> usize {
+pub(crate) fn output_slot(o: Output) -> usize {
     match o {
         Output::Registry(def) => def.index,
         Output::State(i) => N_DESIGN_OUT + i,

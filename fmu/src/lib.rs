@@ -20,6 +20,7 @@
 //! assert!(xml.contains(r#"name="leg[2].platform[1]""#));
 //! ```
 
+mod derivatives;
 mod description;
 pub mod exports;
 pub mod fmi2;

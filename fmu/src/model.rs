@@ -6,7 +6,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use rps3_model::motion::Motion;
-use rps3_model::{DesignOutput, EvalError, InverseOutput, PaperTrajectory, Params, State};
+use rps3_model::{
+    DesignOutput, EvalError, InverseJacobians, InverseOutput, Linearization, PaperTrajectory, Params, State,
+};
 
 // The kernels: the generated code. rps3-reference has the same API; this one line chooses.
 use rps3_generated as engine;
@@ -21,6 +23,18 @@ pub fn inverse(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
 /// dynamics on the way), the hydraulic quantities when `p` has a `[hydraulics]` table.
 pub fn design(p: &Params, s: &State) -> Result<DesignOutput, EvalError> {
     engine::design_outputs(p, s)
+}
+
+/// `dF/dq`, `dF/dqd` and `M = dF/dqdd` at a state (MODEL.md section 13): the jacobians
+/// kernel's exact symbolic derivatives.
+pub fn jacobians(p: &Params, s: &State) -> Result<InverseJacobians, EvalError> {
+    engine::inverse_jacobians(p, s)
+}
+
+/// `A`, `B` of the force-driven forward dynamics at `(q, qd)` with the forces `force`
+/// (MODEL.md section 13): the linearize kernel's exact symbolic derivatives.
+pub fn linearize(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<Linearization, EvalError> {
+    engine::linearize(p, q, qd, force)
 }
 
 /// `qdd` for the forces `force` at `(q, qd)`.

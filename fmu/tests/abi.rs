@@ -3,6 +3,7 @@
 //! serialization, logging, and instances in parallel threads.
 
 mod common;
+mod derivatives;
 mod design;
 mod limits;
 mod motion;
@@ -747,6 +748,8 @@ fn unsupported_functions_say_so() {
         let i = Inst::new(kind);
         i.init();
         unsafe {
+            // Directional derivatives are provided (see derivatives.rs); nothing asked for,
+            // nothing to do.
             assert_eq!(
                 (a.get_directional_derivative)(
                     i.c,
@@ -757,13 +760,8 @@ fn unsupported_functions_say_so() {
                     std::ptr::null(),
                     std::ptr::null_mut()
                 ),
-                St::Error
+                St::Ok
             );
-            assert!(i
-                .log
-                .contains("logStatusError", "providesDirectionalDerivative = false"));
-            assert_eq!((a.reset)(i.c), St::Ok);
-            i.init();
             assert_eq!(
                 (a.get_output_derivatives)(
                     i.c,

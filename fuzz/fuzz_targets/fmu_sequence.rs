@@ -255,7 +255,9 @@ enum Op {
     FreeState { slot: u8, null_out: bool },
     Serialize { slot: u8, shrink: u8 },
     Deserialize { slot: u8, bytes: SerialBytes, null_out: bool },
-    DirectionalDerivative,
+    /// fmi2GetDirectionalDerivative: `unknowns.vrs` (NULL out array if `unknowns.null_value`),
+    /// `knowns.vrs` with the seeds `knowns.nums` (relative to 1).
+    DirectionalDerivative { unknowns: Values, knowns: Values },
     SetInputDerivatives { values: Values, orders: Vec<i8> },
     GetOutputDerivatives,
     DoStep { at: Num, h: Num },
@@ -809,10 +811,34 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             }
             (st, expect(mode, ALIVE, if *null_out { Some(false) } else { None }))
         }
-        Op::DirectionalDerivative => {
+        Op::DirectionalDerivative { unknowns, knowns } => {
             changes_values = false;
-            let st = unsafe { fmi2GetDirectionalDerivative(c, null(), 0, null(), 0, null(), null_mut()) };
-            (st, Some(false))
+            let u = arrays(table, unknowns);
+            let k = arrays(table, knowns);
+            let seeds: Vec<f64> = (0..k.vrs.len()).map(|i| knowns.nums.get(i).copied().unwrap_or(Num::Base).value(1.0)).collect();
+            let mut out = vec![f64::NAN; u.vrs.len()];
+            let out_ptr = if unknowns.null_value { null_mut() } else { out.as_mut_ptr() };
+            let seed_ptr = if knowns.null_value { null() } else { seeds.as_ptr() };
+            let st = unsafe { fmi2GetDirectionalDerivative(c, u.vr_ptr, u.vrs.len(), k.vr_ptr, k.vrs.len(), seed_ptr, out_ptr) };
+            // The unknowns are outputs, the knowns inputs (Real, not parameters), the seeds
+            // finite. Which pairs the inverse FMU provides is the model's business (the
+            // derivatives of the reactions with respect to the pose, e.g., are not provided);
+            // every pair of the forward FMU is. A refused state is a discard.
+            let outputs = u.vrs.iter().all(|&vr| var(table, vr).is_some_and(|v| v.causality == Causality::Output));
+            let inputs = k.vrs.iter().all(|&vr| var(table, vr).is_some_and(|v| v.causality == Causality::Input));
+            let args_ok = u.nulls_ok && k.nulls_ok && outputs && inputs && seeds.iter().all(|x| x.is_finite());
+            also = &[Fmi2Status::Ok, Fmi2Status::Discard];
+            if st == Fmi2Status::Ok {
+                assert!(inst.tainted || out.iter().all(|x| x.is_finite()), "fmi2GetDirectionalDerivative = {out:?}");
+            }
+            // After a successful initialization the parameters are valid and fixed.
+            let initialized = !inst.tainted && matches!(mode, StepComplete | StepFailed | Terminated);
+            let exp = match (args_ok, inst.kind) {
+                (false, _) => Some(false),
+                (true, FmuKind::Forward) if initialized => Some(true),
+                (true, _) => None,
+            };
+            (st, expect(mode, READABLE, exp))
         }
         Op::SetInputDerivatives { values: v, orders } => {
             let a = arrays(table, v);
@@ -973,7 +999,7 @@ fn op_name(op: &Op) -> &'static str {
         Op::FreeState { .. } => "fmi2FreeFMUstate",
         Op::Serialize { .. } => "fmi2SerializeFMUstate",
         Op::Deserialize { .. } => "fmi2DeSerializeFMUstate",
-        Op::DirectionalDerivative => "fmi2GetDirectionalDerivative",
+        Op::DirectionalDerivative { .. } => "fmi2GetDirectionalDerivative",
         Op::SetInputDerivatives { .. } => "fmi2SetRealInputDerivatives",
         Op::GetOutputDerivatives => "fmi2GetRealOutputDerivatives",
         Op::DoStep { .. } => "fmi2DoStep",

@@ -161,6 +161,21 @@ def motion_files():
         first_resources=MISSING)
 
 
+def directional_derivatives():
+    """fmi2GetDirectionalDerivative: the inverse FMU in input mode (F1..F3 with respect to
+    z, zd, zdd and F_ext_z; then a pair it does not provide, fS1x with respect to z, an
+    error), the forward FMU (zdd with respect to F1 and N_ext_x; a parameter as a known, an
+    error)."""
+    dd = lambda unknowns, knowns, seeds: op(21) + values(unknowns) + values(knowns, seeds)
+    i = [op(4), op(13) + values([TRAJECTORY]) + vec([struct.pack("<i", 0)]), op(5),
+         dd(INVERSE_OUTPUTS[:3], [INVERSE_Z, INVERSE_Z + 3, INVERSE_Z + 6, INVERSE_F_EXT_Z],
+            [num_base(), num_offset(100), num_base(), num_offset(-50)]),
+         dd([DESIGN_OUTPUTS[4]], [INVERSE_Z], [num_base()])]
+    f = [op(4), op(5), DO_STEP, dd([FORWARD_OUTPUTS[2]], [FORWARD_F2 - 1, FORWARD_F_EXT_Z + 1], [num_base(), num_base()]),
+         dd([FORWARD_OUTPUTS[2]], [LEG_LENGTH_MAX], [num_base()])]
+    return sequence(0, [on(0, o) for o in i] + [on(1, o) for o in f])
+
+
 def design_outputs_and_wrench():
     """The inverse FMU of a robot with a [hydraulics] table: reactions, hydraulic outputs and
     traj_* read, the wrench inputs changed between steps; the forward FMU pushed by F_ext_z;
@@ -186,5 +201,6 @@ if __name__ == "__main__":
                        ("forward_discard_and_rollback", forward_discard_and_rollback()),
                        ("limits_and_log_categories", limits_and_log_categories()),
                        ("design_outputs_and_wrench", design_outputs_and_wrench()),
-                       ("motion_files", motion_files())]:
+                       ("motion_files", motion_files()),
+                       ("directional_derivatives", directional_derivatives())]:
         (out / name).write_bytes(data)

@@ -404,6 +404,64 @@ def test_a_bad_motion_file_is_an_error_naming_the_file(fmu_dist, tmp_path):
     assert errors and f"{bad}: waypoint[2] (t = 2 s) is outside the workspace" in errors[0], messages
 
 
+def _slave(path, name):
+    md = read_model_description(path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=name)
+    return md, {v.name: v.valueReference for v in md.modelVariables}, fmu
+
+
+def test_directional_derivatives_through_fmpy_equal_rpsgen_linearize(fmu_dist, rpsgen):
+    """fmi2GetDirectionalDerivative through FMPy's low-level API: the inverse FMU's dF/dq,
+    dF/dqd and M, and the forward FMU's dqdd/dF (B's lower block), against `rpsgen linearize`
+    at the same state (exact on both sides; the Rust ABI tests compare with rps3-reference)."""
+    import json
+
+    state = [0.5, 0.02, 0.01, 0.01, -0.02, 0.03, 0.1, -0.2, 0.3]
+    lin = json.loads(subprocess.run([str(rpsgen), "linearize", "--state", ",".join(map(repr, state))],
+                                    check=True, capture_output=True, text=True).stdout)
+    md, vr, fmu = _slave(fmu_dist["inverse"], "dd_inverse")
+    assert md.coSimulation.providesDirectionalDerivative
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setInteger([vr["trajectory"]], [0])
+    fmu.exitInitializationMode()
+    fmu.setReal([vr[n] for n in STATE_NAMES], state)
+    forces = [vr[n] for n in ("F1", "F2", "F3")]
+    worst = 0.0
+    for k, known in enumerate(STATE_NAMES):
+        col = np.array(fmu.getDirectionalDerivative(forces, [vr[known]], [1.0]))
+        want = np.array([row[k % 3] for row in lin[["dF_dq", "dF_dqd", "M"][k // 3]]])
+        rel = float(np.max(np.abs(col - want)) / np.max(np.abs(want)))
+        assert rel <= RTOL, (known, col, want)
+        worst = max(worst, rel)
+    # A pair the FMU does not provide is an error.
+    with pytest.raises(FMICallException):
+        fmu.getDirectionalDerivative([vr["fS1x"]], [vr["z"]], [1.0])
+    fmu.freeInstance()
+    md, vr, fmu = _slave(fmu_dist["forward"], "dd_forward")
+    assert md.coSimulation.providesDirectionalDerivative
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vr[f"{n}_start"] for n in STATE_NAMES[:6]], state[:6])
+    fmu.exitInitializationMode()
+    u = fmu.getReal([vr[n] for n in ("F1", "F2", "F3")])
+    lin = json.loads(subprocess.run([str(rpsgen), "linearize", "--state", ",".join(map(repr, state[:6])), "--force",
+                                     ",".join(map(repr, u))], check=True, capture_output=True, text=True).stdout)
+    qdd = [vr[n] for n in ("zdd", "betadd", "gammadd")]
+    for k, known in enumerate(("F1", "F2", "F3")):
+        col = np.array(fmu.getDirectionalDerivative(qdd, [vr[known]], [1.0]))
+        want = np.array([lin["B"][3 + r][k] for r in range(3)])
+        rel = float(np.max(np.abs(col - want)) / np.max(np.abs(want)))
+        assert rel <= RTOL, (known, col, want)
+        worst = max(worst, rel)
+    fmu.terminate()
+    fmu.freeInstance()
+    print(f"fmi2GetDirectionalDerivative through FMPy vs rpsgen linearize: max rel. diff {worst:.3e}")
+
+
 def paper_q(t):
     return np.stack([np.full_like(t, 0.516), 0.03 * np.sin(t), 0.03 * np.cos(t)])
 
