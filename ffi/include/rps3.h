@@ -24,8 +24,14 @@
  * rps3_status_string() describes it), checks its pointers first, writes its outputs only on
  * success, never lets an error escape as a crash, and uses no global mutable state: any
  * number of threads may call it at once. The evaluation functions (rps3_inverse_dynamics*,
- * rps3_forward_dynamics, rps3_joint_reactions*, rps3_hydraulic_quantities*) allocate no
- * memory; nothing returned needs to be freed.
+ * rps3_forward_dynamics*, rps3_mass_and_bias, rps3_joint_reactions*,
+ * rps3_hydraulic_quantities*, rps3_prepared_*) allocate no memory, nor do rps3_params_paper,
+ * and rps3_params_validate and rps3_prepare for a valid set; nothing returned needs to be
+ * freed.
+ *
+ * Cyclic tasks: validate once, at initialization, with rps3_prepare(), which fills a
+ * caller-owned rps3_prepared; the rps3_prepared_* functions evaluate it without the per-call
+ * parameter check described below (same results, bit for bit).
  *
  * Parameters: rps3_params is the parameter file as a plain struct, its workspace limits
  * (rps3_limits, MODEL.md section 14) included. Get a valid one from rps3_params_paper() or

@@ -99,6 +99,14 @@ enum Call {
     Explain { forward: bool, nulls: Nulls, state: StateIn, force: [Num; 3], err_len: u16, null_err: bool },
     StatusString(c_int),
     Version,
+    /// rps3_prepare, then the prepared functions against the rps3_params ones; `edit` flips
+    /// bits of one word of the prepared struct (which must then be refused).
+    Prepared { state: StateIn, force: [Num; 3], edit: Option<(u8, u64)>, err_len: u16 },
+    /// The batches with a status per row (inverse or forward, params or prepared) against
+    /// single calls.
+    StatusBatch { rows: Vec<(StateIn, [Num; 3])>, forward: bool, prepared: bool },
+    /// rps3_params_to_flat / _from_flat round trip, rps3_version_check.
+    Flat { major: c_int, minor: c_int },
 }
 
 #[derive(Arbitrary, Debug)]
@@ -970,7 +978,144 @@ fn run_call(p: &rps3_params, validity: Validity, call: &Call, scratch: &std::pat
             let v = unsafe { CStr::from_ptr(rps3_version()) }.to_str().expect("UTF-8");
             assert_eq!(v.split('.').count(), 3, "version {v}");
         }
+        Call::Prepared { state, force, edit, err_len } => call_prepared(p, validity, state, force, edit, *err_len),
+        Call::StatusBatch { rows, forward, prepared } => call_status_batch(p, validity, rows, *forward, *prepared),
+        Call::Flat { major, minor } => {
+            let mut flat = [SENTINEL; RPS3_N_PARAMS_ALL];
+            assert_eq!(unsafe { rps3_params_to_flat(p, flat.as_mut_ptr()) }, RPS3_OK);
+            assert!(same_bits(&flat[..N_PARAMS], &p.to_array()) && same_bits(&flat[N_PARAMS..], &p.limits_array()));
+            let mut back = rps3_params::default();
+            assert_eq!(unsafe { rps3_params_from_flat(flat.as_ptr(), &mut back) }, RPS3_OK);
+            assert!(same_bits(&back.to_array(), &p.to_array()) && same_bits(&back.limits_array(), &p.limits_array()));
+            let ok = *major == RPS3_VERSION_MAJOR && (0..=RPS3_VERSION_MINOR).contains(minor);
+            let status = rps3_version_check(*major, *minor);
+            assert_eq!(status, if ok { RPS3_OK } else { RPS3_ERR_VERSION }, "version check {major}.{minor}");
+        }
     }
+}
+
+/// rps3_prepare agrees with the validation, and the prepared functions with the rps3_params
+/// ones (statuses and bits) on a valid set; an edited struct is refused.
+fn call_prepared(p: &rps3_params, validity: Validity, state: &StateIn, force: &[Num; 3], edit: &Option<(u8, u64)>, err_len: u16) {
+    let mut pp = rps3_prepared::default();
+    let mut needed = usize::MAX;
+    let (status, msg) = with_err_buf(err_len, false, |e, n| unsafe { rps3_prepare(p, &mut pp, e, n, &mut needed) });
+    check_status(status, "rps3_prepare");
+    check_message(status, msg.clone(), err_len, "rps3_prepare");
+    let valid = validity == Validity::Valid;
+    assert_eq!(status, if valid { RPS3_OK } else { RPS3_ERR_INVALID_PARAMS }, "rps3_prepare of a {validity:?} set");
+    if let Some(m) = &msg {
+        // The whole length is reported, whatever fitted.
+        assert!(needed >= m.len(), "needed {needed} < written {}", m.len());
+        if (m.len() + 1) < usize::from(err_len % 600) {
+            assert_eq!(needed, m.len(), "rps3_prepare: needed {needed}, message {m:?}");
+        }
+    }
+    if !valid {
+        assert_eq!(pp, rps3_prepared::default(), "rps3_prepare wrote a refused set");
+        return;
+    }
+    let s = state.array();
+    let f = values(force, &[8600.0, 4700.0, 4700.0]);
+    let (q, qd, qdd) = (s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr());
+    let (mut a, mut b) = ([SENTINEL; 3], [SENTINEL; 3]);
+    let sa = unsafe { rps3_inverse_dynamics(p, q, qd, qdd, a.as_mut_ptr()) };
+    let sb = unsafe { rps3_prepared_inverse_dynamics(&pp, q, qd, qdd, b.as_mut_ptr()) };
+    assert_eq!(sa, sb, "prepared inverse status");
+    assert!(same_bits(&a, &b), "prepared inverse {b:?} vs {a:?}");
+    let (mut a, mut b) = ([SENTINEL; 3], [SENTINEL; 3]);
+    let sa = unsafe { rps3_forward_dynamics(p, q, qd, f.as_ptr(), a.as_mut_ptr()) };
+    let sb = unsafe { rps3_prepared_forward_dynamics(&pp, q, qd, f.as_ptr(), b.as_mut_ptr()) };
+    assert_eq!(sa, sb, "prepared forward status");
+    assert!(same_bits(&a, &b), "prepared forward {b:?} vs {a:?}");
+    let (mut ma, mut ha, mut mb, mut hb) = ([SENTINEL; 9], [SENTINEL; 3], [SENTINEL; 9], [SENTINEL; 3]);
+    let sa = unsafe { rps3_mass_and_bias(p, q, qd, ma.as_mut_ptr(), ha.as_mut_ptr()) };
+    let sb = unsafe { rps3_prepared_mass_and_bias(&pp, q, qd, mb.as_mut_ptr(), hb.as_mut_ptr()) };
+    check_status(sa, "rps3_mass_and_bias");
+    assert_eq!(sa, sb, "prepared mass and bias status");
+    assert!(same_bits(&ma, &mb) && same_bits(&ha, &hb), "prepared M, h");
+    if sa == RPS3_OK {
+        assert!(ma.iter().chain(&ha).all(|v| v.is_finite()), "M, h not finite: {ma:?} {ha:?}");
+    } else {
+        assert!(same_bits(&ma, &[SENTINEL; 9]) && same_bits(&ha, &[SENTINEL; 3]), "M, h written on failure");
+    }
+    if let Some((word, bits)) = edit {
+        let mut edited = pp;
+        let w = usize::from(*word) % RPS3_PREPARED_WORDS;
+        edited.opaque[w] = f64::from_bits(edited.opaque[w].to_bits() ^ bits);
+        let mut c = [SENTINEL; 3];
+        let st = unsafe { rps3_prepared_inverse_dynamics(&edited, q, qd, qdd, c.as_mut_ptr()) };
+        if *bits != 0 {
+            assert_eq!(st, RPS3_ERR_NOT_PREPARED, "an edited prepared struct (word {w}, bits {bits:#x}) was evaluated");
+            assert!(same_bits(&c, &[SENTINEL; 3]));
+        }
+    }
+}
+
+/// A batch with a status per row against single calls, row by row.
+fn call_status_batch(p: &rps3_params, validity: Validity, rows: &[(StateIn, [Num; 3])], forward: bool, prepared: bool) {
+    let rows = &rows[..rows.len().min(64)];
+    let n = rows.len();
+    let states: Vec<[f64; 9]> = rows.iter().map(|(s, _)| s.array()).collect();
+    let forces: Vec<f64> = rows.iter().flat_map(|(_, f)| values(f, &[8600.0, 4700.0, 4700.0])).collect();
+    let mut pp = rps3_prepared::default();
+    if prepared && unsafe { rps3_prepare(p, &mut pp, std::ptr::null_mut(), 0, std::ptr::null_mut()) } != RPS3_OK {
+        assert_ne!(validity, Validity::Valid);
+        return;
+    }
+    let mut out = vec![SENTINEL; 3 * n];
+    let mut st = vec![-1; n];
+    let status = if forward {
+        let s6: Vec<f64> = states.iter().flat_map(|s| s[..6].to_vec()).collect();
+        unsafe {
+            if prepared {
+                rps3_prepared_forward_dynamics_batch(&pp, n, s6.as_ptr(), forces.as_ptr(), out.as_mut_ptr(), st.as_mut_ptr())
+            } else {
+                rps3_forward_dynamics_batch_status(p, n, s6.as_ptr(), forces.as_ptr(), out.as_mut_ptr(), st.as_mut_ptr())
+            }
+        }
+    } else {
+        let s9: Vec<f64> = states.iter().flatten().copied().collect();
+        unsafe {
+            if prepared {
+                rps3_prepared_inverse_dynamics_batch(&pp, n, s9.as_ptr(), out.as_mut_ptr(), st.as_mut_ptr())
+            } else {
+                rps3_inverse_dynamics_batch_status(p, n, s9.as_ptr(), out.as_mut_ptr(), st.as_mut_ptr())
+            }
+        }
+    };
+    check_status(status, "status batch");
+    if n == 0 {
+        assert_eq!(status, RPS3_OK);
+        return;
+    }
+    if status == RPS3_ERR_INVALID_PARAMS && st.iter().all(|&r| r == -1) {
+        assert_ne!(validity, Validity::Valid, "a valid set refused by the status batch");
+        assert!(same_bits(&out, &vec![SENTINEL; 3 * n]));
+        return;
+    }
+    let mut first = RPS3_OK;
+    for (i, s) in states.iter().enumerate() {
+        let mut single = [SENTINEL; 3];
+        let ss = unsafe {
+            if forward {
+                rps3_forward_dynamics(p, s.as_ptr(), s[3..].as_ptr(), forces[3 * i..].as_ptr(), single.as_mut_ptr())
+            } else {
+                rps3_inverse_dynamics(p, s.as_ptr(), s[3..].as_ptr(), s[6..].as_ptr(), single.as_mut_ptr())
+            }
+        };
+        assert_eq!(st[i], ss, "row {i}: batch status {} vs single {ss}", st[i]);
+        let row = &out[3 * i..3 * i + 3];
+        if ss == RPS3_OK {
+            assert!(same_bits(row, &single), "row {i}: {row:?} vs {single:?}");
+        } else {
+            assert!(row.iter().all(|v| v.is_nan()), "row {i} failed with {ss} but holds {row:?}");
+            if first == RPS3_OK {
+                first = ss;
+            }
+        }
+    }
+    assert_eq!(status, first, "the batch returns the first failed row's status");
 }
 
 fn scratch_dir() -> &'static std::path::Path {
