@@ -38,6 +38,8 @@ pub enum Known {
     Wrench(usize),
     /// Forward FMU force input F1..F3.
     Force(usize),
+    /// Model Exchange: the forward FMU's continuous state z .. gammad (0..6).
+    State(usize),
 }
 
 /// One column of the Jacobian of the output slots: `Some(value)`, or `None` where the FMU
@@ -154,7 +156,7 @@ pub fn inverse_column(
             }
             (g.motion.force, [0.0; 3])
         }
-        Known::Force(_) => return Err("the inverse FMU has no force inputs".into()),
+        Known::Force(_) | Known::State(_) => return Err("the inverse FMU has neither force inputs nor states".into()),
     };
     for i in 0..3 {
         col[m.force[i]] = Some(df[i]);
@@ -181,12 +183,40 @@ pub fn inverse_column(
 }
 
 /// The column of the forward FMU at `(q, qd)` with the forces `force` and the loaded
-/// parameters `p`: only `qdd` depends on its inputs.
+/// parameters `p`: only `qdd` depends on its inputs; with respect to a state (Model
+/// Exchange), the state outputs are the identity, `qdd` is A's lower block, and the leg
+/// kinematics follow the velocity Jacobian (the leg rates' dependence on the pose is not
+/// provided, nor det JA's).
 pub fn forward_column(p: &Params, x: &[f64; 6], force: &[f64; 3], known: Known) -> Result<Column, String> {
     let (q, qd) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
     let e = |x: rps3_model::EvalError| x.to_string();
     let lin = model::linearize(p, &q, &qd, force).map_err(e)?;
     let m_inv: [[f64; 3]; 3] = std::array::from_fn(|i| lin.b[3 + i]);
+    if let Known::State(k) = known {
+        let m = slots().motion;
+        let mut col: Column = [Some(0.0); N_OUTPUT_SLOTS];
+        for j in 0..6 {
+            col[motion_slot(j)] = Some(if j == k { 1.0 } else { 0.0 });
+        }
+        for i in 0..3 {
+            col[motion_slot(6 + i)] = Some(lin.a[3 + i][k]);
+        }
+        let v = model::inverse(p, &State { q, qd: unit(k % 3), qdd: [0.0; 3] }).map_err(e)?;
+        if k < 3 {
+            for i in 0..3 {
+                col[m.leg_len[i]] = Some(v.leg_rate[i]);
+                col[m.leg_rate[i]] = None;
+            }
+            col[m.x] = Some(v.xd);
+            col[m.y] = Some(v.yd);
+            col[m.det_ja] = None;
+        } else {
+            for i in 0..3 {
+                col[m.leg_rate[i]] = Some(v.leg_rate[i]);
+            }
+        }
+        return Ok(col);
+    }
     let dqdd: [f64; 3] = match known {
         Known::Force(k) => std::array::from_fn(|i| m_inv[i][k]),
         Known::Wrench(k) => {
@@ -196,6 +226,7 @@ pub fn forward_column(p: &Params, x: &[f64; 6], force: &[f64; 3], known: Known) 
             std::array::from_fn(|i| -(0..3).map(|j| m_inv[i][j] * g[j]).sum::<f64>())
         }
         Known::Motion(_) => return Err("the forward FMU has no motion inputs".into()),
+        Known::State(_) => unreachable!("handled above"),
     };
     let mut col: Column = [Some(0.0); N_OUTPUT_SLOTS];
     for i in 0..3 {

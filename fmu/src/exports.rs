@@ -1,4 +1,6 @@
-//! The 34 functions of FMI 2.0 co-simulation, exported with their standard names.
+//! The functions of FMI 2.0 co-simulation (34) and Model Exchange (the common ones and 10
+//! more), exported with their standard names; `fmi2Instantiate` makes an instance of either
+//! interface, and a function of the other interface is an illegal call for it.
 //!
 //! Every function follows one pattern (after Reference-FMUs' `fmi2Functions.c`): inside a
 //! panic boundary, first the state-machine check of `state_machine.rs` ("illegal call
@@ -52,6 +54,14 @@ fn run(
             return Fmi2Status::Error;
         };
         let outcome = catch_unwind(AssertUnwindSafe(|| {
+            if !call.belongs_to(inst.interface) {
+                return Err(format!(
+                    "{}: illegal call: a function of {} only, and this instance was instantiated for {}",
+                    call.name,
+                    call.only.map_or("both interfaces", |i| i.name()),
+                    inst.interface.name()
+                ));
+            }
             if !call.allows(inst.mode) {
                 return Err(format!(
                     "{}: illegal call sequence: the instance is in state {}, the call is allowed in {}",
@@ -213,16 +223,15 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let Some(name) = name else {
             return fail("instanceName is NULL".into());
         };
-        if fmu_type != FMI2_CO_SIMULATION {
-            let what = if fmu_type == FMI2_MODEL_EXCHANGE {
-                "model exchange".to_string()
-            } else {
-                format!("fmuType {fmu_type}")
-            };
-            return fail(format!(
-                "{what} is not supported: this FMU is co-simulation only (fmi2CoSimulation = 1)"
-            ));
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => crate::state_machine::Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE => crate::state_machine::Interface::ModelExchange,
+            k => {
+                return fail(format!(
+                    "fmuType {k} is not supported: expected fmi2ModelExchange = 0 or fmi2CoSimulation = 1"
+                ))
+            }
+        };
         let Some(guid) = string(fmu_guid) else {
             return fail("fmuGUID is NULL".into());
         };
@@ -253,11 +262,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
             callbacks,
             logging_on != FMI2_FALSE,
             dir,
+            interface,
         );
         inst.log.call(|| {
             format!(
-                "fmi2Instantiate: {} with parameters from {source}",
-                kind.model_identifier()
+                "fmi2Instantiate: {} ({}) with parameters from {source}",
+                kind.model_identifier(),
+                interface.name()
             )
         });
         Some(Box::into_raw(Box::new(inst)) as Fmi2Component)
@@ -628,7 +639,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             size,
             "fmi2DeSerializeFMUstate: serializedState",
         )?;
-        let snap = Snapshot::from_bytes(bytes, inst.kind)?;
+        let snap = Snapshot::from_bytes(bytes, inst.kind, inst.interface)?;
         if snap.data.values.len() != inst.table.len() {
             return Err(format!(
                 "fmi2DeSerializeFMUstate: the state has {} values, expected {}",
@@ -861,5 +872,163 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
             "fmi2GetStringStatus: {} is not available (no asynchronous steps)",
             status_kind_name(kind)
         ))
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// Model Exchange (FMI 2.0, section 3). No event indicators, no time events, no discrete
+// states: the event iteration is trivial.
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct Fmi2EventInfo {
+    pub new_discrete_states_needed: Fmi2Boolean,
+    pub terminate_simulation: Fmi2Boolean,
+    pub nominals_of_continuous_states_changed: Fmi2Boolean,
+    pub values_of_continuous_states_changed: Fmi2Boolean,
+    pub next_event_time_defined: Fmi2Boolean,
+    pub next_event_time: Fmi2Real,
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::ENTER_EVENT_MODE, |inst| {
+        inst.log.call(|| "fmi2EnterEventMode".into());
+        inst.mode = Mode::EventMode;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `event_info` is NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: Fmi2Component, event_info: *mut Fmi2EventInfo) -> Fmi2Status {
+    run(c, sm::NEW_DISCRETE_STATES, |inst| {
+        let info = out(event_info, "fmi2NewDiscreteStates: fmi2eventInfo")?;
+        *info = Fmi2EventInfo {
+            new_discrete_states_needed: FMI2_FALSE,
+            terminate_simulation: FMI2_FALSE,
+            nominals_of_continuous_states_changed: FMI2_FALSE,
+            values_of_continuous_states_changed: FMI2_FALSE,
+            next_event_time_defined: FMI2_FALSE,
+            next_event_time: 0.0,
+        };
+        inst.log.call(|| "fmi2NewDiscreteStates -> no discrete states, no time event".into());
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: Fmi2Component) -> Fmi2Status {
+    run(c, sm::ENTER_CONTINUOUS_TIME_MODE, |inst| {
+        inst.log.call(|| "fmi2EnterContinuousTimeMode".into());
+        inst.mode = Mode::ContinuousTimeMode;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `enter_event_mode` and `terminate_simulation` are NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: Fmi2Component,
+    _no_set_fmu_state_prior_to_current_point: Fmi2Boolean,
+    enter_event_mode: *mut Fmi2Boolean,
+    terminate_simulation: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    run(c, sm::COMPLETED_INTEGRATOR_STEP, |inst| {
+        const F: &str = "fmi2CompletedIntegratorStep";
+        let event = out(enter_event_mode, "fmi2CompletedIntegratorStep: enterEventMode")?;
+        let terminate = out(terminate_simulation, "fmi2CompletedIntegratorStep: terminateSimulation")?;
+        let stop = inst.completed_integrator_step()?;
+        *event = FMI2_FALSE;
+        *terminate = if stop.is_some() { FMI2_TRUE } else { FMI2_FALSE };
+        inst.log.call(|| format!("{F} -> enterEventMode = false, terminateSimulation = {}", stop.is_some()));
+        // The accepted state is outside the workspace: the run ends here, with the reason.
+        match stop {
+            Some(why) => {
+                inst.log.warning(&why);
+                Ok(Fmi2Status::Warning)
+            }
+            None => Ok(Fmi2Status::Ok),
+        }
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live instance.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetTime(c: Fmi2Component, time: Fmi2Real) -> Fmi2Status {
+    run(c, sm::SET_TIME, |inst| {
+        inst.log.call(|| format!("fmi2SetTime({time})"));
+        inst.set_time(time)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `x` holds `nx` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: Fmi2Component, x: *const Fmi2Real, nx: usize) -> Fmi2Status {
+    run(c, sm::SET_CONTINUOUS_STATES, |inst| {
+        let values = slice(x, nx, "fmi2SetContinuousStates: x")?;
+        inst.log.call(|| format!("fmi2SetContinuousStates({values:?})"));
+        inst.set_states(values)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `derivatives` holds `nx` writable values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: Fmi2Component, derivatives: *mut Fmi2Real, nx: usize) -> Fmi2Status {
+    run(c, sm::GET_DERIVATIVES, |inst| {
+        let values = slice_mut(derivatives, nx, "fmi2GetDerivatives: derivatives")?;
+        let verdict = inst.get_derivatives(values)?;
+        inst.log.call(|| format!("fmi2GetDerivatives -> {values:?}"));
+        Ok(status_of(inst, verdict))
+    })
+}
+
+/// # Safety
+/// `indicators` holds `ni` writable values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(c: Fmi2Component, indicators: *mut Fmi2Real, ni: usize) -> Fmi2Status {
+    run(c, sm::GET_EVENT_INDICATORS, |inst| {
+        slice_mut(indicators, ni, "fmi2GetEventIndicators: eventIndicators")?;
+        inst.get_event_indicators(ni)?;
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `x` holds `nx` writable values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: Fmi2Component, x: *mut Fmi2Real, nx: usize) -> Fmi2Status {
+    run(c, sm::GET_CONTINUOUS_STATES, |inst| {
+        let values = slice_mut(x, nx, "fmi2GetContinuousStates: x")?;
+        inst.get_states(values)?;
+        inst.log.call(|| format!("fmi2GetContinuousStates -> {values:?}"));
+        Ok(Fmi2Status::Ok)
+    })
+}
+
+/// # Safety
+/// `x_nominal` holds `nx` writable values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: Fmi2Component,
+    x_nominal: *mut Fmi2Real,
+    nx: usize,
+) -> Fmi2Status {
+    run(c, sm::GET_NOMINALS_OF_CONTINUOUS_STATES, |inst| {
+        let values = slice_mut(x_nominal, nx, "fmi2GetNominalsOfContinuousStates: x_nominal")?;
+        inst.get_nominals(values)?;
+        Ok(Fmi2Status::Ok)
     })
 }

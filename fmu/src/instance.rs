@@ -14,7 +14,7 @@ use crate::fmi2::Fmi2CallbackFunctions;
 use crate::logging::Logger;
 use crate::derivatives::{self, Known};
 use crate::model::{self, ForceSignal, LoadedMotion};
-use crate::state_machine::Mode;
+use crate::state_machine::{Interface, Mode};
 use crate::variables::{limit_value_admissible, table, Causality, Output, Role, VarType, Variable};
 use crate::FmuKind;
 
@@ -65,6 +65,8 @@ type Evaluated = Fallible<Result<[f64; N_OUTPUT_SLOTS], String>>;
 pub struct Instance {
     pub magic: u64,
     pub kind: FmuKind,
+    /// Co-simulation or Model Exchange (`fmuType` of `fmi2Instantiate`).
+    pub interface: Interface,
     pub mode: Mode,
     pub data: ModelData,
     /// The data right after instantiation, for `fmi2Reset`.
@@ -88,6 +90,7 @@ impl Instance {
         callbacks: Fmi2CallbackFunctions,
         logging_on: bool,
         resources: Option<PathBuf>,
+        interface: Interface,
     ) -> Instance {
         let table = table(kind, params);
         let values: Vec<f64> = table.iter().map(|v| v.start.unwrap_or(f64::NAN)).collect();
@@ -106,6 +109,7 @@ impl Instance {
         let mut inst = Instance {
             magic: INSTANCE_MAGIC,
             kind,
+            interface,
             mode: Mode::Instantiated,
             initial: data.clone(),
             data,
@@ -261,7 +265,7 @@ impl Instance {
     fn check_set(&self, vr: u32, value: f64, ty: VarType, func: &str) -> Fallible<usize> {
         let v = self.typed(vr, ty, func)?;
         match v.causality {
-            Causality::Output => return Err(format!("{func}: {} (value reference {vr}) is an output; outputs cannot be set", v.name)),
+            Causality::Output | Causality::Local => return Err(format!("{func}: {} (value reference {vr}) is an output; outputs cannot be set", v.name)),
             Causality::Parameter if !matches!(self.mode, Mode::Instantiated | Mode::InitializationMode) => {
                 return Err(format!(
                     "{func}: {} (value reference {vr}) is a fixed parameter; it can only be set before fmi2ExitInitializationMode (state is {})",
@@ -364,7 +368,7 @@ impl Instance {
             vars.push((vr as usize, v.role, v.causality));
         }
         let mut verdict = Verdict::Done;
-        let outputs = if vars.iter().any(|(_, _, c)| *c == Causality::Output) {
+        let outputs = if vars.iter().any(|(_, role, _)| matches!(role, Role::Out(_))) {
             match self.outputs()? {
                 Ok(values) => {
                     self.data.last_outputs = values;
@@ -473,15 +477,21 @@ impl Instance {
         let mut directions: Vec<(Known, f64, &str)> = Vec::with_capacity(knowns.len());
         for (&vr, &seed) in knowns.iter().zip(seeds) {
             let v = self.variable(vr)?;
-            let known = match v.role {
-                Role::Motion(i) => Known::Motion(i),
-                Role::Wrench(i) => Known::Wrench(i),
-                Role::Force(i) => Known::Force(i),
+            let state = crate::variables::states(self.kind, &self.table).iter().position(|s| *s == vr as usize);
+            let known = match (v.role, state) {
+                (Role::Motion(i), _) => Known::Motion(i),
+                (Role::Wrench(i), _) => Known::Wrench(i),
+                (Role::Force(i), _) => Known::Force(i),
+                (_, Some(k)) if self.interface == Interface::ModelExchange => Known::State(k),
                 _ => {
+                    let knowns = match self.interface {
+                        Interface::CoSimulation => "the inputs",
+                        Interface::ModelExchange => "the inputs and the continuous states",
+                    };
                     return Err(format!(
-                        "{F}: {} (value reference {vr}) is not an input: the knowns are the inputs (derivatives with respect to parameters are not provided)",
+                        "{F}: {} (value reference {vr}) is not a known: the knowns are {knowns} (derivatives with respect to parameters are not provided)",
                         v.name
-                    ))
+                    ));
                 }
             };
             if !seed.is_finite() {
@@ -553,6 +563,104 @@ impl Instance {
         Ok(Verdict::Done)
     }
 
+    /// The number of continuous states (Model Exchange): the forward FMU's z .. gammad.
+    pub fn n_states(&self) -> usize {
+        match self.kind {
+            FmuKind::Forward => 6,
+            FmuKind::Inverse => 0,
+        }
+    }
+
+    fn check_nx(&self, nx: usize, func: &str) -> Fallible<()> {
+        if nx != self.n_states() {
+            return Err(format!(
+                "{func}: nx = {nx}: {} has {} continuous states{}",
+                self.kind.model_identifier(),
+                self.n_states(),
+                if self.n_states() > 0 { " (z, beta, gamma, zd, betad, gammad)" } else { "" }
+            ));
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetTime` (Model Exchange).
+    pub fn set_time(&mut self, t: f64) -> Fallible<()> {
+        if !t.is_finite() {
+            return Err(format!("fmi2SetTime: time = {t}: expected a finite time"));
+        }
+        self.data.time = t;
+        Ok(())
+    }
+
+    /// `fmi2SetContinuousStates`: (z, beta, gamma, zd, betad, gammad), any values (a state
+    /// the model refuses is refused where it is evaluated).
+    pub fn set_states(&mut self, x: &[f64]) -> Fallible<()> {
+        self.check_nx(x.len(), "fmi2SetContinuousStates")?;
+        for (s, v) in self.data.x.iter_mut().zip(x) {
+            *s = *v;
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetContinuousStates`: the start values until initialization ends.
+    pub fn get_states(&self, out: &mut [f64]) -> Fallible<()> {
+        self.check_nx(out.len(), "fmi2GetContinuousStates")?;
+        let x = self.forward_state();
+        out.copy_from_slice(&x[..out.len()]);
+        Ok(())
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`: 1 (m, rad, m/s, rad/s: the states are of order 1
+    /// and below).
+    pub fn get_nominals(&self, out: &mut [f64]) -> Fallible<()> {
+        self.check_nx(out.len(), "fmi2GetNominalsOfContinuousStates")?;
+        out.fill(1.0);
+        Ok(())
+    }
+
+    /// `fmi2GetEventIndicators`: there are none.
+    pub fn get_event_indicators(&self, n: usize) -> Fallible<()> {
+        if n != 0 {
+            return Err(format!("fmi2GetEventIndicators: ni = {n}: this FMU has no event indicators (numberOfEventIndicators = 0)"));
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetDerivatives`: `(qd, qdd)` at the current time, state and inputs; a state the
+    /// model refuses (outside the workspace, or not evaluable) is a discard (FMI 2.0, 2.1.3:
+    /// the integrator should retry with a smaller step), and `out` is not written.
+    pub fn get_derivatives(&self, out: &mut [f64]) -> Fallible<Verdict> {
+        const F: &str = "fmi2GetDerivatives";
+        self.check_nx(out.len(), F)?;
+        if out.is_empty() {
+            return Ok(Verdict::Done);
+        }
+        let params = self.params()?;
+        self.check_own_parameters()?;
+        match self.outputs_at(&params, self.data.time) {
+            Ok(slots) => {
+                out.copy_from_slice(&slots[N_DESIGN_OUT + 3..]);
+                Ok(Verdict::Done)
+            }
+            Err(why) => Ok(Verdict::Discarded(format!("{F}: {why}"))),
+        }
+    }
+
+    /// `fmi2CompletedIntegratorStep`: whether the simulation must end (the accepted state
+    /// or motion is refused: `Some(reason)`).
+    pub fn completed_integrator_step(&mut self) -> Fallible<Option<String>> {
+        let params = self.params()?;
+        match self.outputs_at(&params, self.data.time) {
+            Ok(values) => {
+                self.data.last_outputs = values;
+                Ok(None)
+            }
+            Err(why) => Ok(Some(format!(
+                "fmi2CompletedIntegratorStep: {why}; the simulation must end (terminateSimulation = fmi2True)"
+            ))),
+        }
+    }
+
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fallible<()> {
         if !start.is_finite() {
             return Err(format!(
@@ -600,7 +708,10 @@ impl Instance {
         let t = self.data.time;
         let from_inputs = self.kind == FmuKind::Inverse && self.value(Role::Trajectory) == 0.0;
         self.data.x = x;
-        self.mode = Mode::StepComplete;
+        self.mode = match self.interface {
+            Interface::CoSimulation => Mode::StepComplete,
+            Interface::ModelExchange => Mode::EventMode,
+        };
         match self.outputs_at(&params, t) {
             Ok(values) => self.data.last_outputs = values,
             Err(_) if from_inputs => {

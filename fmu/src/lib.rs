@@ -1,4 +1,4 @@
-//! FMI 2.0 co-simulation FMUs of the 3-RPS robot: `RPS3InverseDynamics` (motion in,
+//! FMI 2.0 FMUs (co-simulation and Model Exchange) of the 3-RPS robot: `RPS3InverseDynamics` (motion in,
 //! actuator forces out) and `RPS3ForwardDynamics` (forces in, motion out, RK4 inside
 //! `fmi2DoStep`).
 //!

@@ -4,7 +4,8 @@
 //! restored into another instance of the same model (even in another process).
 //!
 //! Byte layout (little endian): magic `RPS3FMU` + format version 5 (8 bytes), kind (u8),
-//! mode (u8), stop time defined (u8), reserved (u8), number of values n (u32), then f64s:
+//! mode (u8), stop time defined (u8), interface (u8: 0 co-simulation, 1 Model Exchange),
+//! number of values n (u32), then f64s:
 //! time, start time, stop time, x[6], input derivatives[6], the last valid outputs
 //! (`N_OUTPUT_SLOTS`: the evaluated `DesignOutput::to_array`, then the motion's 9 values),
 //! values[n]; then the strings, each a u32 byte count and UTF-8 bytes: `motion_file`, and a
@@ -13,7 +14,7 @@
 
 use crate::instance::{Fallible, Instance, ModelData, N_OUTPUT_SLOTS};
 use crate::model::LoadedMotion;
-use crate::state_machine::Mode;
+use crate::state_machine::{Interface, Mode};
 use crate::FmuKind;
 
 pub const SNAPSHOT_MAGIC: u64 = 0x5250_5333_5354_4154; // "RPS3STAT"
@@ -25,6 +26,7 @@ const FIXED_F64: usize = 3 + 6 + 6 + N_OUTPUT_SLOTS;
 pub struct Snapshot {
     pub magic: u64,
     pub kind: FmuKind,
+    pub interface: Interface,
     pub mode: Mode,
     pub data: ModelData,
 }
@@ -34,6 +36,7 @@ impl Snapshot {
         Snapshot {
             magic: SNAPSHOT_MAGIC,
             kind: inst.kind,
+            interface: inst.interface,
             mode: inst.mode,
             data: inst.data.clone(),
         }
@@ -45,6 +48,13 @@ impl Snapshot {
                 "fmi2SetFMUstate: the state belongs to {}, this instance is {}",
                 self.kind.model_identifier(),
                 inst.kind.model_identifier()
+            ));
+        }
+        if self.interface != inst.interface {
+            return Err(format!(
+                "fmi2SetFMUstate: the state belongs to a {} instance, this instance is {}",
+                self.interface.name(),
+                inst.interface.name()
             ));
         }
         if self.data.values.len() != inst.table.len() {
@@ -76,7 +86,10 @@ impl Snapshot {
         });
         b.push(self.mode as u8);
         b.push(d.stop_time.is_some() as u8);
-        b.push(0);
+        b.push(match self.interface {
+            Interface::CoSimulation => 0,
+            Interface::ModelExchange => 1,
+        });
         b.extend_from_slice(&(d.values.len() as u32).to_le_bytes());
         let fixed = [d.time, d.start_time, d.stop_time.unwrap_or(0.0)];
         let derivs = d.input_derivs.as_flattened();
@@ -100,7 +113,7 @@ impl Snapshot {
         b
     }
 
-    pub fn from_bytes(b: &[u8], expected_kind: FmuKind) -> Fallible<Snapshot> {
+    pub fn from_bytes(b: &[u8], expected_kind: FmuKind, expected_interface: Interface) -> Fallible<Snapshot> {
         const F: &str = "fmi2DeSerializeFMUstate";
         if b.len() < HEADER || b[..8] != BYTES_MAGIC {
             return Err(format!(
@@ -122,6 +135,24 @@ impl Snapshot {
         }
         let mode =
             Mode::from_u8(b[9]).ok_or_else(|| format!("{F}: unknown instance state {}", b[9]))?;
+        let interface = match b[11] {
+            0 => Interface::CoSimulation,
+            1 => Interface::ModelExchange,
+            k => return Err(format!("{F}: unknown interface {k}")),
+        };
+        if interface != expected_interface {
+            return Err(format!(
+                "{F}: the state belongs to a {} instance, this instance is {}",
+                interface.name(),
+                expected_interface.name()
+            ));
+        }
+        // A state of one interface in a mode of the other cannot be restored.
+        let me_mode = matches!(mode, Mode::EventMode | Mode::ContinuousTimeMode);
+        let cs_mode = matches!(mode, Mode::StepComplete | Mode::StepFailed | Mode::StepCanceled);
+        if (interface == Interface::CoSimulation && me_mode) || (interface == Interface::ModelExchange && cs_mode) {
+            return Err(format!("{F}: state {} is not a state of {}", mode.name(), interface.name()));
+        }
         let n = u32::from_le_bytes([b[12], b[13], b[14], b[15]]) as usize;
         let size = HEADER + 8 * (FIXED_F64 + n);
         if b.len() < size {
@@ -175,6 +206,7 @@ impl Snapshot {
         Ok(Snapshot {
             magic: SNAPSHOT_MAGIC,
             kind,
+            interface,
             mode,
             data,
         })

@@ -21,6 +21,9 @@ pub enum Causality {
     Input,
     /// `output`, `continuous`, `initial="calculated"`.
     Output,
+    /// `local`, `continuous`, `initial="calculated"`: the forward FMU's state derivatives
+    /// `der(z)` .. `der(gammad)` (Model Exchange).
+    Local,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -523,39 +526,87 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             registry_outputs(kind, &mut v);
             // Added after the first interface (value references 0 to 84 are unchanged).
             wrench_inputs(&mut v);
+            // Model Exchange: the derivatives of the continuous states z .. gammad (the
+            // outputs of the same names), der(z) = zd, .., der(gammad) = gammadd.
+            for i in 0..6 {
+                v.push(Variable {
+                    name: format!("der({})", STATE_NAMES[i]),
+                    var_type: VarType::Real,
+                    causality: Causality::Local,
+                    unit: Some(Q_UNITS[3 + i]),
+                    description: format!(
+                        "Model Exchange: the derivative of the continuous state {} (the output {})",
+                        STATE_NAMES[i],
+                        STATE_NAMES[3 + i]
+                    ),
+                    start: None,
+                    role: Role::Out(Output::State(3 + i)),
+                });
+            }
         }
     }
     v
 }
 
-/// Value references of the inputs an output depends on directly (its `dependencies`), from
-/// the registry's `depends_on` and `depends_on_loads`.
+/// The continuous states of Model Exchange (the forward FMU's z .. gammad, in this order;
+/// none in the inverse FMU): their value references.
+pub fn states(kind: FmuKind, table: &[Variable]) -> Vec<usize> {
+    match kind {
+        FmuKind::Inverse => Vec::new(),
+        FmuKind::Forward => (0..6)
+            .map(|i| {
+                table
+                    .iter()
+                    .position(|v| v.causality == Causality::Output && v.role == Role::Out(Output::State(i)))
+                    .expect("the forward FMU has the state outputs")
+            })
+            .collect(),
+    }
+}
+
+/// The value reference of the state a `der(...)` variable is the derivative of.
+pub fn derivative_of(kind: FmuKind, table: &[Variable], v: &Variable) -> Option<usize> {
+    match (v.causality, v.role) {
+        (Causality::Local, Role::Out(Output::State(j))) => states(kind, table).get(j - 3).copied(),
+        _ => None,
+    }
+}
+
+/// Value references of the knowns an output (or state derivative) depends on directly (its
+/// `dependencies`), from the registry's `depends_on` and `depends_on_loads`.
 ///
 /// Inverse FMU: the motion inputs up to that derivative (position: q; velocity: q, qd;
 /// acceleration: q, qd, qdd), and the external-wrench inputs for what depends on the loads
 /// (forces, reactions, pressures, powers, margins); `traj_*` on its own input. (In trajectory
 /// mode the motion inputs are ignored: the declared dependencies are the input mode's, a
-/// superset.) Forward FMU: the motion is its state, so only what depends on the
-/// acceleration, `qdd = M^-1 (F - h)`, depends on inputs: the forces and the wrench.
+/// superset.) Forward FMU: the continuous states (Model Exchange's knowns) up to the
+/// derivative the output depends on, and only what depends on the acceleration,
+/// `qdd = M^-1 (F - h)`, on inputs: the forces and the wrench. A state output (z .. gammad)
+/// is its state, and der(z) = zd depends on the state zd.
 pub fn output_dependencies(kind: FmuKind, table: &[Variable], out: Output) -> Vec<usize> {
     let order = match out.depends_on() {
         DependsOn::Position => 1,
         DependsOn::Velocity => 2,
         DependsOn::Acceleration => 3,
     };
-    let input = |role: Role| match (kind, out) {
+    let states = states(kind, table);
+    let input = |vr: usize, role: Role| match (kind, out) {
         (FmuKind::Inverse, Output::Registry(o)) => match role {
             Role::Motion(i) => i < 3 * order,
             Role::Wrench(_) => o.depends_on_loads,
             _ => false,
         },
         (FmuKind::Inverse, Output::State(i)) => role == Role::Motion(i),
-        (FmuKind::Forward, _) => order == 3 && matches!(role, Role::Force(_) | Role::Wrench(_)),
+        (FmuKind::Forward, Output::State(i)) if i < 6 => states.get(i) == Some(&vr),
+        (FmuKind::Forward, _) => match states.iter().position(|s| *s == vr) {
+            Some(k) => k < 3 * order.min(2),
+            None => order == 3 && matches!(role, Role::Force(_) | Role::Wrench(_)),
+        },
     };
     table
         .iter()
         .enumerate()
-        .filter(|(_, v)| input(v.role))
+        .filter(|(vr, v)| input(*vr, v.role))
         .map(|(i, _)| i)
         .collect()
 }
@@ -596,7 +647,10 @@ mod tests {
             assert!(first.iter().all(|v| !matches!(v.role, Role::Wrench(_) | Role::Hydraulic(_))));
             let added: Vec<&str> = t[n_first..].iter().map(|v| v.name.as_str()).collect();
             match kind {
-                FmuKind::Forward => assert_eq!(added, WRENCH_NAMES),
+                FmuKind::Forward => {
+                    let der: Vec<String> = STATE_NAMES[..6].iter().map(|n| format!("der({n})")).collect();
+                    assert_eq!(added, [&WRENCH_NAMES[..], &der.iter().map(String::as_str).collect::<Vec<_>>()].concat());
+                }
                 FmuKind::Inverse => {
                     let mut want: Vec<String> = ["Ldd1", "Ldd2", "Ldd3", "xd", "yd"].map(String::from).to_vec();
                     want.extend(STATE_NAMES.iter().map(|n| format!("traj_{n}")));
@@ -680,8 +734,13 @@ mod tests {
         assert_eq!(deps(FmuKind::Inverse, "Q2"), STATE_NAMES[..6]);
         assert_eq!(deps(FmuKind::Inverse, "detJA"), STATE_NAMES[..3]);
         assert_eq!(deps(FmuKind::Inverse, "traj_betad"), ["betad"]);
-        assert!(deps(FmuKind::Forward, "Ld1").is_empty());
-        assert!(deps(FmuKind::Forward, "betad").is_empty());
-        assert_eq!(deps(FmuKind::Forward, "gammadd"), [&["F1", "F2", "F3"][..], &WRENCH_NAMES].concat());
+        // The forward FMU's knowns are its continuous states and its inputs.
+        assert_eq!(deps(FmuKind::Forward, "Ld1"), STATE_NAMES[..6]);
+        assert_eq!(deps(FmuKind::Forward, "L3"), STATE_NAMES[..3]);
+        assert_eq!(deps(FmuKind::Forward, "betad"), ["betad"]);
+        assert_eq!(deps(FmuKind::Forward, "der(beta)"), ["betad"]);
+        let accel = [&["F1", "F2", "F3"][..], &STATE_NAMES[..6], &WRENCH_NAMES].concat();
+        assert_eq!(deps(FmuKind::Forward, "gammadd"), accel);
+        assert_eq!(deps(FmuKind::Forward, "der(zd)"), accel);
     }
 }

@@ -6,6 +6,7 @@ mod common;
 mod derivatives;
 mod design;
 mod limits;
+mod model_exchange;
 mod motion;
 
 use std::ffi::{c_char, c_int, CString};
@@ -19,9 +20,10 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 #[test]
-fn every_fmi2_cosimulation_function_is_exported() {
+fn every_fmi2_function_of_both_interfaces_is_exported() {
     let lib = unsafe { libloading::Library::new(library_path()) }.unwrap();
-    assert_eq!(NAMES.len(), 34);
+    // 34 of co-simulation (27 shared with Model Exchange) and 10 of Model Exchange only.
+    assert_eq!(NAMES.len(), 44);
     for name in NAMES {
         let sym = unsafe { lib.get::<unsafe extern "C" fn()>(format!("{name}\0").as_bytes()) };
         assert!(sym.is_ok(), "{name} is not exported");
@@ -200,16 +202,21 @@ fn instantiate_checks_guid_and_type() {
     .unwrap();
     f.init();
     assert_eq!(f.get(&["z"]), vec![0.516]);
-    // Model exchange is refused with a reason.
+    // Another fmuType is refused with a reason; Model Exchange (0) is served.
     let log = Log::default();
     let cb = callbacks(&log);
     let guid = CString::new(rps3_fmu::guid(Inverse, &Params::paper())).unwrap();
     let name = CString::new("me").unwrap();
     let c = unsafe {
-        (api().instantiate)(name.as_ptr(), 0, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
+        (api().instantiate)(name.as_ptr(), 2, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
     };
     assert!(c.is_null());
-    assert!(log.contains("logStatusError", "model exchange is not supported"));
+    assert!(log.contains("logStatusError", "fmuType 2 is not supported: expected fmi2ModelExchange = 0 or fmi2CoSimulation = 1"));
+    let c = unsafe {
+        (api().instantiate)(name.as_ptr(), 0, guid.as_ptr(), std::ptr::null(), &cb, 0, 0)
+    };
+    assert!(!c.is_null(), "{}", log.dump());
+    unsafe { (api().free_instance)(c) };
 }
 
 #[test]

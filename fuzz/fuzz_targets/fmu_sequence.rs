@@ -54,6 +54,9 @@ enum Mode {
     Terminated = 5,
     Error = 6,
     Fatal = 7,
+    /// Model Exchange (FMI 2.0, section 3.2.3).
+    EventMode = 8,
+    ContinuousTime = 9,
 }
 
 use Mode::*;
@@ -61,14 +64,31 @@ use Mode::*;
 impl Mode {
     /// The byte 9 of a serialized state (see fmu/src/snapshot.rs).
     fn from_byte(b: u8) -> Option<Mode> {
-        [Instantiated, Init, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal].get(usize::from(b)).copied()
+        [Instantiated, Init, StepComplete, StepFailed, StepCanceled, Terminated, Error, Fatal, EventMode, ContinuousTime]
+            .get(usize::from(b))
+            .copied()
     }
 }
 
-const ALIVE: &[Mode] = &[Instantiated, Init, StepComplete, StepFailed, StepCanceled, Terminated, Error];
-const READABLE: &[Mode] = &[Init, StepComplete, StepFailed, StepCanceled, Terminated, Error];
-const SETTABLE: &[Mode] = &[Instantiated, Init, StepComplete];
+// The states of both machines: an instance only ever enters those of its interface.
+const ALIVE: &[Mode] =
+    &[Instantiated, Init, StepComplete, StepFailed, StepCanceled, Terminated, Error, EventMode, ContinuousTime];
+const READABLE: &[Mode] = &[Init, StepComplete, StepFailed, StepCanceled, Terminated, Error, EventMode, ContinuousTime];
+/// fmi2SetReal (Model Exchange: also in ContinuousTimeMode).
+const SETTABLE: &[Mode] = &[Instantiated, Init, StepComplete, EventMode, ContinuousTime];
+/// fmi2SetInteger, fmi2SetBoolean, fmi2SetString.
+const SETTABLE_DISCRETE: &[Mode] = &[Instantiated, Init, StepComplete, EventMode];
 const STATUS_QUERY: &[Mode] = &[StepComplete, StepFailed, Terminated];
+/// Model Exchange's fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates,
+/// fmi2GetNominalsOfContinuousStates.
+const ME_READABLE: &[Mode] = &[Init, EventMode, ContinuousTime, Terminated, Error];
+
+/// fmuType of fmi2Instantiate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
 
 // ---------------------------------------------------------------------------------------
 // Callbacks: a logger that records what it is given, per instance (its environment).
@@ -181,7 +201,7 @@ struct Instantiate {
     forward: bool,
     guid: Guid,
     resources: Resources,
-    /// 1 = co-simulation; anything else is refused.
+    /// `% 3`: 1 = co-simulation, 0 = Model Exchange; 2 is refused.
     fmu_type: u8,
     null_name: bool,
     null_functions: bool,
@@ -205,7 +225,8 @@ impl Instantiate {
         Instantiate {
             guid: Guid::Right,
             resources,
-            fmu_type: 1,
+            // Model Exchange (0) or co-simulation (1).
+            fmu_type: if self.fmu_type % 3 == 0 { 0 } else { 1 },
             null_name: false,
             null_functions: false,
             null_logger: false,
@@ -263,6 +284,17 @@ enum Op {
     DoStep { at: Num, h: Num },
     CancelStep,
     GetStatus { kind: i8, null_value: bool, which: u8 },
+    // Model Exchange.
+    EnterEventMode,
+    NewDiscreteStates { null_info: bool },
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep { null_event: bool, null_terminate: bool },
+    SetTime { t: Num },
+    /// `nums` relative to the home pose at rest; `n % 8` values.
+    SetContinuousStates { n: u8, nums: Vec<Num>, null_x: bool },
+    /// `which % 4`: fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates,
+    /// fmi2GetNominalsOfContinuousStates, of `n % 8` values.
+    GetStateVector { which: u8, n: u8, null_x: bool },
 }
 
 /// Bytes handed to fmi2DeSerializeFMUstate.
@@ -286,6 +318,7 @@ struct Input {
 struct Inst {
     c: Fmi2Component,
     kind: FmuKind,
+    interface: Interface,
     mode: Mode,
     sink: Box<Sink>,
     table: &'static [Variable],
@@ -302,6 +335,7 @@ struct Slot {
     state: Fmi2FmuState,
     mode: Mode,
     kind: FmuKind,
+    interface: Interface,
     /// How many variable values the state holds (the instance's table: robots differ).
     values: usize,
     serialized: Vec<u8>,
@@ -446,7 +480,12 @@ fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
         (Guid::H2, Some(p)) => p == h2(),
         _ => false,
     };
-    let must_work = guid_right && params.is_some() && !spec.null_name && !spec.null_functions && !spec.null_logger && fmu_type == FMI2_CO_SIMULATION;
+    let interface = match fmu_type {
+        FMI2_CO_SIMULATION => Some(Interface::CoSimulation),
+        FMI2_MODEL_EXCHANGE => Some(Interface::ModelExchange),
+        _ => None,
+    };
+    let must_work = guid_right && params.is_some() && !spec.null_name && !spec.null_functions && !spec.null_logger && interface.is_some();
     assert_eq!(!c.is_null(), must_work, "fmi2Instantiate({spec:?}): got {c:?}");
     if c.is_null() {
         if !spec.null_functions && !spec.null_logger {
@@ -455,7 +494,8 @@ fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
         return None;
     }
     let table = &tables()[robot.expect("an instance has a robot")][kind_index(kind)];
-    Some(Inst { c, kind, mode: Instantiated, sink, table, last_read: None, tainted: false })
+    let interface = interface.expect("an instance has an interface");
+    Some(Inst { c, kind, interface, mode: Instantiated, sink, table, last_read: None, tainted: false })
 }
 
 /// The GUIDs of both models for each robot (computed once: a GUID is a hash of the whole
@@ -587,13 +627,16 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             (unsafe { fmi2EnterInitializationMode(c) }, expect(mode, &[Instantiated], Some(true)))
         }
         Op::ExitInit => {
-            new_mode_on_ok = StepComplete;
+            new_mode_on_ok = match inst.interface {
+                Interface::CoSimulation => StepComplete,
+                Interface::ModelExchange => EventMode,
+            };
             // Whether the set parameters and start state are usable is the model's business.
             (unsafe { fmi2ExitInitializationMode(c) }, expect(mode, &[Init], None))
         }
         Op::Terminate => {
             new_mode_on_ok = Terminated;
-            (unsafe { fmi2Terminate(c) }, expect(mode, &[StepComplete, StepFailed], Some(true)))
+            (unsafe { fmi2Terminate(c) }, expect(mode, &[StepComplete, StepFailed, EventMode, ContinuousTime], Some(true)))
         }
         Op::Reset => {
             new_mode_on_ok = Instantiated;
@@ -612,7 +655,9 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let st = unsafe { fmi2GetReal(c, a.vr_ptr, a.vrs.len(), out_ptr) };
             let vars: Option<Vec<&Variable>> = a.vrs.iter().map(|&vr| var(table, vr)).collect();
             let typed = vars.as_ref().is_some_and(|vs| vs.iter().all(|v| v.var_type == VarType::Real));
-            let any_output = vars.as_ref().is_some_and(|vs| vs.iter().any(|v| v.causality == Causality::Output));
+            let any_output = vars
+                .as_ref()
+                .is_some_and(|vs| vs.iter().any(|v| matches!(v.causality, Causality::Output | Causality::Local)));
             // Outputs need a state the model can evaluate (a refused one is a discard, with
             // the last valid values); everything else is stored.
             let args_ok = if !(a.nulls_ok && typed) { Some(false) } else if any_output { None } else { Some(true) };
@@ -684,7 +729,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let each_ok = a.vrs.iter().zip(&values).all(|(&vr, x)| {
                 var(table, vr).is_some_and(|v| {
                     v.var_type == VarType::Real
-                        && v.causality != Causality::Output
+                        && !matches!(v.causality, Causality::Output | Causality::Local)
                         && (v.causality != Causality::Parameter || matches!(mode, Instantiated | Init))
                         && (x.is_finite() || (unbounded_limit(table, vr) && x.is_infinite()))
                 })
@@ -700,14 +745,14 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let each_ok = a.vrs.iter().zip(&values).all(|(&vr, &x)| {
                 var(table, vr).is_some_and(|v| v.var_type == VarType::Integer && matches!(mode, Instantiated | Init) && (x == 0 || x == 1))
             });
-            (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
+            (st, expect(mode, SETTABLE_DISCRETE, Some(a.nulls_ok && each_ok)))
         }
         Op::SetBoolean(v) => {
             let a = arrays(table, v);
             let n = a.vrs.len();
             let vals = vec![FMI2_TRUE; n];
             let st = unsafe { fmi2SetBoolean(c, a.vr_ptr, n, if v.null_value { null() } else { vals.as_ptr() }) };
-            (st, expect(mode, SETTABLE, Some(n == 0)))
+            (st, expect(mode, SETTABLE_DISCRETE, Some(n == 0)))
         }
         Op::SetString { values: v, texts } => {
             let a = arrays(table, v);
@@ -720,7 +765,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let each_ok = a.vrs.iter().all(|&vr| {
                 var(table, vr).is_some_and(|v| v.var_type == VarType::String && matches!(mode, Instantiated | Init))
             });
-            (st, expect(mode, SETTABLE, Some(a.nulls_ok && each_ok)))
+            (st, expect(mode, SETTABLE_DISCRETE, Some(a.nulls_ok && each_ok)))
         }
         Op::GetState { slot, null_out } => {
             changes_values = false;
@@ -730,6 +775,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             if st == Fmi2Status::Ok {
                 s.mode = mode;
                 s.kind = inst.kind;
+                s.interface = inst.interface;
                 s.values = inst.table.len();
                 s.tainted = inst.tainted;
             }
@@ -742,7 +788,8 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             if st == Fmi2Status::Ok {
                 inst.tainted = s.tainted;
             }
-            (st, expect(mode, ALIVE, Some(!s.state.is_null() && s.kind == inst.kind && s.values == inst.table.len())))
+            let fits = s.kind == inst.kind && s.interface == inst.interface && s.values == inst.table.len();
+            (st, expect(mode, ALIVE, Some(!s.state.is_null() && fits)))
         }
         Op::FreeState { slot, null_out } => {
             changes_values = false;
@@ -800,6 +847,8 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                 let kind = if bytes[8] == 0 { FmuKind::Inverse } else { FmuKind::Forward };
                 assert_eq!(kind, inst.kind, "deserialized a state of the other model");
                 s.kind = kind;
+                s.interface = if bytes[11] == 1 { Interface::ModelExchange } else { Interface::CoSimulation };
+                assert_eq!(s.interface, inst.interface, "deserialized a state of the other interface");
                 s.values = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
                 assert_eq!(s.values, inst.table.len(), "deserialized a state of another variable table");
                 s.mode = Mode::from_byte(bytes[9]).expect("a state with an unknown mode was accepted");
@@ -824,8 +873,18 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             // finite. Which pairs the inverse FMU provides is the model's business (the
             // derivatives of the reactions with respect to the pose, e.g., are not provided);
             // every pair of the forward FMU is. A refused state is a discard.
-            let outputs = u.vrs.iter().all(|&vr| var(table, vr).is_some_and(|v| v.causality == Causality::Output));
-            let inputs = k.vrs.iter().all(|&vr| var(table, vr).is_some_and(|v| v.causality == Causality::Input));
+            let outputs = u
+                .vrs
+                .iter()
+                .all(|&vr| var(table, vr).is_some_and(|v| matches!(v.causality, Causality::Output | Causality::Local)));
+            // Model Exchange: the forward FMU's continuous states are knowns too.
+            let state = |vr: u32| {
+                inst.interface == Interface::ModelExchange
+                    && inst.kind == FmuKind::Forward
+                    && var(table, vr).is_some_and(|v| v.causality == Causality::Output && STATES.contains(&v.name.as_str()))
+            };
+            let any_state = k.vrs.iter().any(|&vr| state(vr));
+            let inputs = k.vrs.iter().all(|&vr| state(vr) || var(table, vr).is_some_and(|v| v.causality == Causality::Input));
             let args_ok = u.nulls_ok && k.nulls_ok && outputs && inputs && seeds.iter().all(|x| x.is_finite());
             also = &[Fmi2Status::Ok, Fmi2Status::Discard];
             if st == Fmi2Status::Ok {
@@ -835,7 +894,8 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let initialized = !inst.tainted && matches!(mode, StepComplete | StepFailed | Terminated);
             let exp = match (args_ok, inst.kind) {
                 (false, _) => Some(false),
-                (true, FmuKind::Forward) if initialized => Some(true),
+                // With respect to a state, not every pair is provided (dLd/dz, e.g.).
+                (true, FmuKind::Forward) if initialized && !any_state => Some(true),
                 (true, _) => None,
             };
             (st, expect(mode, READABLE, exp))
@@ -851,7 +911,7 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
             let each_ok = a.vrs.iter().zip(&ord).zip(&vals).all(|((&vr, &o), x)| {
                 var(table, vr).is_some_and(|v| matches!(v.role, Role::Force(_))) && (1..=2).contains(&o) && x.is_finite()
             });
-            let args_ok = inst.kind == FmuKind::Forward && a.nulls_ok && each_ok;
+            let args_ok = inst.kind == FmuKind::Forward && inst.interface == Interface::CoSimulation && a.nulls_ok && each_ok;
             (st, expect(mode, SETTABLE, Some(args_ok)))
         }
         Op::GetOutputDerivatives => {
@@ -950,11 +1010,125 @@ fn run_op(w: &mut World, which: usize, op: &Op) {
                     (unsafe { fmi2GetStringStatus(c, k, p) }, false)
                 }
             };
-            (st, expect(mode, STATUS_QUERY, Some(ok && !null_value)))
+            // Co-simulation only.
+            let cs = inst.interface == Interface::CoSimulation;
+            (st, expect(mode, STATUS_QUERY, Some(ok && !null_value && cs)))
+        }
+        Op::EnterEventMode => {
+            changes_values = false;
+            new_mode_on_ok = EventMode;
+            (unsafe { fmi2EnterEventMode(c) }, me_only(inst, expect(mode, &[EventMode, ContinuousTime], Some(true))))
+        }
+        Op::NewDiscreteStates { null_info } => {
+            changes_values = false;
+            let mut info = Fmi2EventInfo {
+                new_discrete_states_needed: 7,
+                terminate_simulation: 7,
+                nominals_of_continuous_states_changed: 7,
+                values_of_continuous_states_changed: 7,
+                next_event_time_defined: 7,
+                next_event_time: f64::NAN,
+            };
+            let p: *mut Fmi2EventInfo = if *null_info { null_mut() } else { &mut info };
+            let st = unsafe { fmi2NewDiscreteStates(c, p) };
+            if st == Fmi2Status::Ok {
+                // No discrete states, no time events, no event indicators.
+                let flags = [
+                    info.new_discrete_states_needed,
+                    info.terminate_simulation,
+                    info.nominals_of_continuous_states_changed,
+                    info.values_of_continuous_states_changed,
+                    info.next_event_time_defined,
+                ];
+                assert_eq!(flags, [FMI2_FALSE; 5], "fmi2NewDiscreteStates: {info:?}");
+            }
+            (st, me_only(inst, expect(mode, &[EventMode], Some(!null_info))))
+        }
+        Op::EnterContinuousTimeMode => {
+            changes_values = false;
+            new_mode_on_ok = ContinuousTime;
+            (unsafe { fmi2EnterContinuousTimeMode(c) }, me_only(inst, expect(mode, &[EventMode], Some(true))))
+        }
+        Op::CompletedIntegratorStep { null_event, null_terminate } => {
+            let (mut event, mut terminate) = (7, 7);
+            let pe: *mut Fmi2Boolean = if *null_event { null_mut() } else { &mut event };
+            let pt: *mut Fmi2Boolean = if *null_terminate { null_mut() } else { &mut terminate };
+            let st = unsafe { fmi2CompletedIntegratorStep(c, FMI2_TRUE, pe, pt) };
+            // fmi2Warning with terminateSimulation when the accepted state is refused.
+            also = &[Fmi2Status::Ok, Fmi2Status::Warning];
+            if matches!(st, Fmi2Status::Ok | Fmi2Status::Warning) {
+                assert_eq!(event, FMI2_FALSE, "enterEventMode without event indicators");
+                assert_eq!(terminate == FMI2_TRUE, st == Fmi2Status::Warning, "terminateSimulation with {st:?}");
+            }
+            let args_ok = if *null_event || *null_terminate { Some(false) } else if inst.tainted { None } else { Some(true) };
+            (st, me_only(inst, expect(mode, &[ContinuousTime], args_ok)))
+        }
+        Op::SetTime { t } => {
+            let t = t.value(0.5);
+            let st = unsafe { fmi2SetTime(c, t) };
+            (st, me_only(inst, expect(mode, &[EventMode, ContinuousTime], Some(t.is_finite()))))
+        }
+        Op::SetContinuousStates { n, nums, null_x } => {
+            let n = usize::from(*n % 8);
+            let home = [0.516, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            let x: Vec<f64> = (0..n).map(|i| nums.get(i).copied().unwrap_or(Num::Base).value(home[i])).collect();
+            let p = if *null_x { null() } else { x.as_ptr() };
+            let st = unsafe { fmi2SetContinuousStates(c, p, n) };
+            let args_ok = n == n_states(inst) && (n == 0 || !null_x);
+            (st, me_only(inst, expect(mode, &[ContinuousTime], Some(args_ok))))
+        }
+        Op::GetStateVector { which, n, null_x } => {
+            changes_values = false;
+            let n = usize::from(*n % 8);
+            let mut x = vec![f64::NAN; n];
+            let p = if *null_x { null_mut() } else { x.as_mut_ptr() };
+            let nulls_ok = n == 0 || !null_x;
+            let initialized = !inst.tainted && matches!(mode, EventMode | ContinuousTime | Terminated);
+            let (st, args_ok) = match which % 4 {
+                0 => {
+                    let st = unsafe { fmi2GetDerivatives(c, p, n) };
+                    // A refused state is a discard (the integrator retries).
+                    also = &[Fmi2Status::Ok, Fmi2Status::Discard];
+                    if st == Fmi2Status::Ok {
+                        assert!(inst.tainted || x.iter().all(|v| v.is_finite()), "fmi2GetDerivatives = {x:?}");
+                    }
+                    let ok = nulls_ok && n == n_states(inst);
+                    (st, if !ok { Some(false) } else if initialized || n == 0 { Some(true) } else { None })
+                }
+                1 => (unsafe { fmi2GetEventIndicators(c, p, n) }, Some(n == 0)),
+                2 => (unsafe { fmi2GetContinuousStates(c, p, n) }, Some(nulls_ok && n == n_states(inst))),
+                _ => {
+                    let st = unsafe { fmi2GetNominalsOfContinuousStates(c, p, n) };
+                    if st == Fmi2Status::Ok {
+                        assert!(x.iter().all(|v| *v == 1.0), "nominals {x:?}");
+                    }
+                    (st, Some(nulls_ok && n == n_states(inst)))
+                }
+            };
+            (st, me_only(inst, expect(mode, ME_READABLE, args_ok)))
         }
     };
     check(inst, mode, &before, status, exp, also, op_name(op));
     finish(inst, mode, status, new_mode_on_ok, new_mode_on_discard, changes_values);
+}
+
+/// The forward FMU's continuous states (Model Exchange), by name.
+const STATES: [&str; 6] = ["z", "beta", "gamma", "zd", "betad", "gammad"];
+
+fn n_states(inst: &Inst) -> usize {
+    match inst.kind {
+        FmuKind::Forward => 6,
+        FmuKind::Inverse => 0,
+    }
+}
+
+/// A Model Exchange function: illegal for a co-simulation instance.
+fn me_only(inst: &Inst, exp: Expect) -> Expect {
+    if inst.interface == Interface::ModelExchange {
+        exp
+    } else {
+        Some(false)
+    }
 }
 
 /// Whether `vr` is one of the workspace limits that may be unbounded (-INF / INF): the
@@ -1005,6 +1179,16 @@ fn op_name(op: &Op) -> &'static str {
         Op::DoStep { .. } => "fmi2DoStep",
         Op::CancelStep => "fmi2CancelStep",
         Op::GetStatus { .. } => "fmi2Get*Status",
+        Op::EnterEventMode => "fmi2EnterEventMode",
+        Op::NewDiscreteStates { .. } => "fmi2NewDiscreteStates",
+        Op::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+        Op::CompletedIntegratorStep { .. } => "fmi2CompletedIntegratorStep",
+        Op::SetTime { .. } => "fmi2SetTime",
+        Op::SetContinuousStates { .. } => "fmi2SetContinuousStates",
+        Op::GetStateVector { which, .. } => {
+            ["fmi2GetDerivatives", "fmi2GetEventIndicators", "fmi2GetContinuousStates", "fmi2GetNominalsOfContinuousStates"]
+                [usize::from(*which % 4)]
+        }
     }
 }
 
@@ -1097,6 +1281,7 @@ fuzz_target!(|input: Input| {
             state: null_mut(),
             mode: Instantiated,
             kind: FmuKind::Inverse,
+            interface: Interface::CoSimulation,
             values: 0,
             serialized: Vec::new(),
             tainted: false,

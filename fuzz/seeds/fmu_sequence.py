@@ -26,13 +26,14 @@ def b(x):
 NULL, MISSING, HYDRAULIC = 0, 2, 6
 
 
-def inst(forward, resources=NULL):
-    # Instantiate { forward, guid: Right, resources, fmu_type: 1, four false, spoil: 255 }
-    return b(forward) + tag(0, 5) + tag(resources, 7) + b(1) + b(0) * 4 + b(255)
+def inst(forward, resources=NULL, fmu_type=1):
+    # Instantiate { forward, guid: Right, resources, fmu_type (1 co-simulation, 0 Model
+    # Exchange), four false, spoil: 255 }
+    return b(forward) + tag(0, 5) + tag(resources, 7) + b(fmu_type) + b(0) * 4 + b(255)
 
 
 def op(i):
-    return tag(i, 27)  # the 27 variants of Op, in declaration order
+    return tag(i, 34)  # the 34 variants of Op, in declaration order
 
 
 def num_base():
@@ -59,8 +60,9 @@ def on(which, o):
     return b(1) + b(which) + o
 
 
-def sequence(first_forward, ops, first_resources=NULL):
-    return inst(first_forward, first_resources) + inst(1 - first_forward) + b"".join(ops) + b(0)
+def sequence(first_forward, ops, first_resources=NULL, first_type=1, second_type=1):
+    return (inst(first_forward, first_resources, first_type) + inst(1 - first_forward, NULL, second_type)
+            + b"".join(ops) + b(0))
 
 
 DO_STEP = op(24) + num_base() + num_base()  # fmi2DoStep(current time, 1e-3 s)
@@ -176,6 +178,28 @@ def directional_derivatives():
     return sequence(0, [on(0, o) for o in i] + [on(1, o) for o in f])
 
 
+# Model Exchange's operations (after GetStatus = 26).
+ENTER_EVENT, NEW_DISCRETE, ENTER_CONTINUOUS, COMPLETED, SET_TIME, SET_STATES, GET_VECTOR = range(27, 34)
+
+
+def model_exchange():
+    """Both FMUs as Model Exchange: initialization to EventMode, the event iteration, continuous
+    time; the forward FMU's states set, derivatives read (inside the workspace, then z far
+    outside: fmi2Discard, and terminateSimulation from fmi2CompletedIntegratorStep), a state
+    saved and restored; the inverse FMU's time set and outputs read; a co-simulation call on
+    a Model Exchange instance (an error)."""
+    states = lambda *nums: op(SET_STATES) + b(6) + vec(list(nums)) + b(0)
+    vector = lambda which, n: op(GET_VECTOR) + b(which) + b(n) + b(0)
+    f = [op(4), op(5), op(NEW_DISCRETE) + b(0), op(ENTER_CONTINUOUS), vector(2, 6), vector(3, 6), vector(1, 0),
+         op(SET_TIME) + num_offset(64), states(num_base(), num_offset(3), num_base(), num_offset(2)), vector(0, 6),
+         op(COMPLETED) + b(0) + b(0), op(8) + values(FORWARD_OUTPUTS + [91, 96]), GET_STATE,
+         states(num_offset(-60)), vector(0, 6), op(COMPLETED) + b(0) + b(0), SET_STATE, vector(0, 6),
+         op(ENTER_EVENT), op(NEW_DISCRETE) + b(0), op(ENTER_CONTINUOUS), op(6), DO_STEP]
+    i = [op(4), op(5), op(ENTER_CONTINUOUS), op(SET_TIME) + num_offset(400), op(8) + values(INVERSE_OUTPUTS),
+         vector(0, 0), vector(0, 6), op(7)]
+    return sequence(1, [on(0, o) for o in f] + [on(1, o) for o in i], first_type=0, second_type=0)
+
+
 def design_outputs_and_wrench():
     """The inverse FMU of a robot with a [hydraulics] table: reactions, hydraulic outputs and
     traj_* read, the wrench inputs changed between steps; the forward FMU pushed by F_ext_z;
@@ -202,5 +226,6 @@ if __name__ == "__main__":
                        ("limits_and_log_categories", limits_and_log_categories()),
                        ("design_outputs_and_wrench", design_outputs_and_wrench()),
                        ("motion_files", motion_files()),
-                       ("directional_derivatives", directional_derivatives())]:
+                       ("directional_derivatives", directional_derivatives()),
+                       ("model_exchange", model_exchange())]:
         (out / name).write_bytes(data)

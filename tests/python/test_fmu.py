@@ -189,7 +189,10 @@ def test_model_structure_declares_direct_feedthrough(fmu_dist, hydraulic_fmus):
     assert deps["Q1"] == {"z", "beta", "gamma", "zd", "betad", "gammad"}
     fwd = read_model_description(fmu_dist["forward"])
     deps = {u.variable.name: {d.name for d in u.dependencies} for u in fwd.outputs}
-    assert deps["zdd"] == {"F1", "F2", "F3"} | set(WRENCH) and deps["z"] == set() and deps["detJA"] == set()
+    # The forward FMU's knowns are its continuous states (Model Exchange) and its inputs.
+    states = set(STATE_NAMES[:6])
+    assert deps["zdd"] == {"F1", "F2", "F3"} | set(WRENCH) | states
+    assert deps["z"] == {"z"} and deps["detJA"] == {"z", "beta", "gamma"} and deps["Ld1"] == states
     assert fwd.coSimulation.canInterpolateInputs and fwd.coSimulation.canGetAndSetFMUstate
     units = {v.name: v.unit for v in fwd.modelVariables}
     assert units["F1"] == "N" and units["beta"] == "rad" and units["platform.inertia[2,3]"] == "kg.m2"
@@ -462,6 +465,41 @@ def test_directional_derivatives_through_fmpy_equal_rpsgen_linearize(fmu_dist, r
     print(f"fmi2GetDirectionalDerivative through FMPy vs rpsgen linearize: max rel. diff {worst:.3e}")
 
 
+#: Model Exchange (CVode, relative tolerance 1e-10) against co-simulation (RK4, 1 ms) over
+#: 1 s of the forward FMU pushed off its rest (measured 3.2e-9 m, rad and their rates).
+ME_CS_TOL = 1e-6
+
+
+def test_model_exchange_and_co_simulation_agree_under_fmpy(fmu_dist):
+    """The same archives as Model Exchange FMUs under FMPy's CVode: the forward FMU's states
+    z .. gammad (derivatives der(z) .. der(gammad)) agree with its co-simulation run over 1 s
+    with the same inputs, and the inverse FMU (no states) reproduces its co-simulation run of
+    the paper trajectory."""
+    fwd = fmu_dist["forward"]
+    md = read_model_description(fwd)
+    assert md.numberOfContinuousStates == 6
+    assert [d.variable.name for d in md.derivatives] == ["der(z)", "der(beta)", "der(gamma)", "der(zd)", "der(betad)", "der(gammad)"]
+    assert [d.variable.derivative.name for d in md.derivatives] == STATE_NAMES[:6]
+    hold = {v.name: float(v.start) for v in md.modelVariables if v.name in ("F1", "F2", "F3")}
+    push = {"F1": hold["F1"] + 15.0, "F2": hold["F2"] - 5.0, "F_ext_x": 10.0}
+    me = simulate_fmu(str(fwd), fmi_type="ModelExchange", stop_time=1.0, output_interval=0.01, start_values=push,
+                      relative_tolerance=1e-10)
+    cs = simulate_fmu(str(fwd), fmi_type="CoSimulation", stop_time=1.0, output_interval=0.01, start_values=push)
+    assert len(me) == len(cs) == 101
+    diff = max(float(np.max(np.abs(me[n] - cs[n]))) for n in STATE_NAMES[:6])
+    moved = float(np.max(np.abs(cs["z"] - 0.516)))
+    print(f"forward FMU over 1 s: Model Exchange (CVode) vs co-simulation (RK4 1 ms): max |diff| {diff:.3e} "
+          f"(the platform moved by {moved:.3e} m)")
+    assert diff <= ME_CS_TOL and moved > 1e-4
+    inv = fmu_dist["inverse"]
+    assert read_model_description(inv).numberOfContinuousStates == 0
+    me = simulate_fmu(str(inv), fmi_type="ModelExchange", stop_time=5.0, output_interval=0.01)
+    cs = simulate_fmu(str(inv), fmi_type="CoSimulation", stop_time=5.0, output_interval=0.01)
+    assert len(me) == len(cs)
+    for n in INVERSE_OUTPUTS + ["fS1y", "nR2x", "Ldd3"]:
+        np.testing.assert_allclose(me[n], cs[n], rtol=1e-12, atol=1e-9, err_msg=n)
+
+
 def paper_q(t):
     return np.stack([np.full_like(t, 0.516), 0.03 * np.sin(t), 0.03 * np.cos(t)])
 
@@ -545,7 +583,8 @@ def test_archive_layout_and_documentation(fmu_dist, kind, model):
         doc = html.unescape(z.read("documentation/index.html").decode())
         record = z.read("resources/model.txt").decode().split()
     md = read_model_description(fmu_dist[kind])
-    assert md.coSimulation.modelIdentifier == model and md.modelExchange is None
+    # Both interfaces, one shared library.
+    assert md.coSimulation.modelIdentifier == model and md.modelExchange.modelIdentifier == model
     assert md.generationTool.startswith("rpsgen ")
     assert re.fullmatch(r"\{[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}\}", md.guid)
     assert md.guid in doc

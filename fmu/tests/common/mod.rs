@@ -191,6 +191,16 @@ api! {
     get_integer_status: "fmi2GetIntegerStatus" => fn(C, c_int, *mut c_int) -> St;
     get_boolean_status: "fmi2GetBooleanStatus" => fn(C, c_int, *mut c_int) -> St;
     get_string_status: "fmi2GetStringStatus" => fn(C, c_int, *mut *const c_char) -> St;
+    enter_event_mode: "fmi2EnterEventMode" => fn(C) -> St;
+    new_discrete_states: "fmi2NewDiscreteStates" => fn(C, *mut rps3_fmu::exports::Fmi2EventInfo) -> St;
+    enter_continuous_time_mode: "fmi2EnterContinuousTimeMode" => fn(C) -> St;
+    completed_integrator_step: "fmi2CompletedIntegratorStep" => fn(C, c_int, *mut c_int, *mut c_int) -> St;
+    set_time: "fmi2SetTime" => fn(C, f64) -> St;
+    set_continuous_states: "fmi2SetContinuousStates" => fn(C, *const f64, usize) -> St;
+    get_derivatives: "fmi2GetDerivatives" => fn(C, *mut f64, usize) -> St;
+    get_event_indicators: "fmi2GetEventIndicators" => fn(C, *mut f64, usize) -> St;
+    get_continuous_states: "fmi2GetContinuousStates" => fn(C, *mut f64, usize) -> St;
+    get_nominals: "fmi2GetNominalsOfContinuousStates" => fn(C, *mut f64, usize) -> St;
 }
 
 pub fn api() -> &'static Api {
@@ -236,6 +246,23 @@ impl Inst {
         resources: Option<&str>,
         logging_on: bool,
     ) -> Result<Inst, Box<Log>> {
+        Inst::with_type(kind, guid, resources, logging_on, 1)
+    }
+
+    /// A Model Exchange instance of the paper robot's FMU.
+    pub fn model_exchange(kind: FmuKind) -> Inst {
+        Inst::with_type(kind, &rps3_fmu::guid(kind, &rps3_model::Params::paper()), None, false, 0)
+            .unwrap_or_else(|log| panic!("instantiate: {}", log.dump()))
+    }
+
+    /// `fmu_type`: 0 Model Exchange, 1 co-simulation.
+    pub fn with_type(
+        kind: FmuKind,
+        guid: &str,
+        resources: Option<&str>,
+        logging_on: bool,
+        fmu_type: c_int,
+    ) -> Result<Inst, Box<Log>> {
         let log = Box::new(Log::default());
         let cb = callbacks(&log);
         let name = CString::new(format!("test-{kind:?}")).unwrap();
@@ -244,7 +271,7 @@ impl Inst {
         let c = unsafe {
             (api().instantiate)(
                 name.as_ptr(),
-                1,
+                fmu_type,
                 guid.as_ptr(),
                 res.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
                 &cb,

@@ -247,7 +247,7 @@ fn what_is_not_provided_is_an_error_naming_the_pair() {
     w.check(&column(&i, &FORCES, "F_ext_z"), &g.motion.force, "trajectory mode, dF/dF_ext_z");
     // Knowns that are not inputs, unknowns that are not outputs, non-finite seeds, NULLs.
     for (unknowns, knowns, why) in [
-        (&["F1"][..], &["platform.mass"][..], "platform.mass (value reference 3) is not an input"),
+        (&["F1"][..], &["platform.mass"][..], "platform.mass (value reference 3) is not a known: the knowns are the inputs"),
         (&["z"][..], &["zd"][..], "z (value reference 62) is not an output"),
     ] {
         let j = Inst::of(Inverse, &p, &dir);
