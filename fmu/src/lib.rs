@@ -1,17 +1,20 @@
-//! FMI 2.0 FMUs (co-simulation and Model Exchange) of the 3-RPS robot: `RPS3InverseDynamics` (motion in,
-//! actuator forces out) and `RPS3ForwardDynamics` (forces in, motion out, RK4 inside
-//! `fmi2DoStep`).
+//! FMI 2.0 FMUs of the 3-RPS robot, each as co-simulation and as Model Exchange:
+//! `RPS3InverseDynamics` (motion in, actuator forces, joint reactions and hydraulic quantities
+//! out) and `RPS3ForwardDynamics` (forces in, motion out: RK4 inside `fmi2DoStep`, or the
+//! continuous states z .. gammad for the importer's integrator).
 //!
-//! One shared library (this crate's cdylib) serves both models; `fmi2Instantiate` tells
-//! them apart by the GUID, which is a hash of the model description (recorded in the
-//! archive's `resources/model.txt`, next to the parameters in `resources/params.toml`).
-//! The rlib side offers the packager: [`write_fmu`] builds an archive around the shared
-//! library.
+//! One shared library (this crate's cdylib) serves both models and both interfaces;
+//! `fmi2Instantiate` tells the models apart by the GUID, which is a hash of the model
+//! description (recorded in the archive's `resources/model.txt`, next to the parameters in
+//! `resources/params.toml`), and the interface by `fmuType`. The rlib side offers the
+//! packager: [`write_fmu`] builds an archive around the shared library.
 //!
 //! Code map: `fmi2` (the C types), `variables` (the one table of variables), `description`
-//! (XML, GUID, HTML from that table), `model` (dynamics and RK4), `instance` (values and
-//! operations), `state_machine` (which call is legal when), `logging`, `snapshot` (FMU
-//! states), `exports` (the 34 `extern "C"` functions), `resources`, `package`.
+//! (XML, GUID, HTML from that table), `model` (the kernels' calls, RK4, motion files),
+//! `derivatives` (the exact Jacobian columns of `fmi2GetDirectionalDerivative`), `instance`
+//! (values and operations), `state_machine` (which call is legal when, for which interface),
+//! `logging`, `snapshot` (FMU states), `exports` (the 44 `extern "C"` functions), `resources`,
+//! `package`.
 //!
 //! # Example
 //! ```
