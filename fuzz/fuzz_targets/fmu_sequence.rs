@@ -474,10 +474,11 @@ fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
             if spec.logging_on { FMI2_TRUE } else { FMI2_FALSE },
         )
     };
-    let guid_right = match (spec.guid, params) {
-        (Guid::Right, Some(_)) => true,
-        (Guid::Paper, Some(p)) => p == paper(),
-        (Guid::H2, Some(p)) => p == h2(),
+    // The FMU accepts exactly the GUID of its own description. Two robots can share one: the
+    // forward FMU has no hydraulic variables, so the paper robot with a [hydraulics] table has
+    // the paper robot's forward GUID.
+    let guid_right = match (guid.as_ref(), robot) {
+        (Some(g), Some(r)) => *g == self::guid(kind, r),
         _ => false,
     };
     let interface = match fmu_type {
