@@ -42,31 +42,16 @@ pub fn write_fmu(kind: FmuKind, shared_lib: &Path, params: &Params, out: &Path) 
             ),
         )
     })?;
-    let dir = match out.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = out.file_name().ok_or_else(|| {
-        io::Error::new(
-            io::ErrorKind::InvalidInput,
-            format!("{}: not a file name", out.display()),
-        )
-    })?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = write_archive(kind, &lib, params, &tmp).and_then(|()| std::fs::rename(&tmp, out));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", out.display())))
+    // The archive (a few MB) is made in memory, then written through rps3_atomic (temporary
+    // sibling, fsync, rename), the project's one way of writing an output.
+    let mut archive = io::Cursor::new(Vec::new());
+    write_archive(kind, &lib, params, &mut archive)
+        .and_then(|()| rps3_atomic::write(out, archive.into_inner()))
+        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", out.display())))
 }
 
-fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, path: &Path) -> io::Result<()> {
-    let file = std::fs::File::create(path)?;
-    let mut zip = ZipWriter::new(io::BufWriter::new(file));
+fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, sink: &mut io::Cursor<Vec<u8>>) -> io::Result<()> {
+    let mut zip = ZipWriter::new(sink);
     let text = SimpleFileOptions::default()
         .compression_method(CompressionMethod::Deflated)
         .unix_permissions(0o644);
@@ -105,7 +90,5 @@ fn write_archive(kind: FmuKind, lib: &[u8], params: &Params, path: &Path) -> io:
         zip.start_file(name, options).map_err(io::Error::other)?;
         zip.write_all(&bytes)?;
     }
-    let mut w = zip.finish().map_err(io::Error::other)?;
-    w.flush()?;
-    w.into_inner().map_err(|e| e.into_error())?.sync_all()
+    zip.finish().map_err(io::Error::other)?.flush()
 }
