@@ -33,6 +33,7 @@ mod model;
 mod package;
 mod resources;
 mod snapshot;
+pub mod sources;
 mod state_machine;
 pub mod variables;
 
