@@ -2,8 +2,12 @@
 //! and the value handling of the shared library are all derived from it, so the three can
 //! never disagree.
 //!
-//! Value references are the positions in the table (0-based), and the table order is the
-//! order of `ModelVariables` in the XML (whose 1-based indices `ModelStructure` uses).
+//! Every variable has a declared value reference (`Variable::vr`): the same for a variable
+//! in every parameter set, since the variables a robot may lack (the `[hydraulics]` table's,
+//! and of those the supply pressure's) come last, in the order they are dropped. The table
+//! order is the order of `ModelVariables` in the XML (whose 1-based indices `ModelStructure`
+//! uses); `full_table` lists every variable any robot can have, with when it is present, for
+//! the generated C tables of the FMU runtime.
 
 use rps3_model::{
     outputs_of, DependsOn, Group, Hydraulics, InverseOutput, OutputDef, PaperTrajectory, Params,
@@ -128,6 +132,8 @@ fn force_of(o: &OutputDef) -> Option<usize> {
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
+    /// The declared value reference (see the module documentation).
+    pub vr: u32,
     pub name: String,
     pub var_type: VarType,
     pub causality: Causality,
@@ -212,6 +218,7 @@ fn real(
     role: Role,
 ) -> Variable {
     Variable {
+        vr: 0,
         name: name.into(),
         var_type: VarType::Real,
         causality,
@@ -376,8 +383,9 @@ pub const HYDRAULIC_PARAM_NAMES: [&str; 4] = [
     "hydraulics.supply_pressure",
 ];
 
-/// The `[hydraulics]` table as parameters (the supply pressure only when the table has
-/// one), then the hydraulic outputs; nothing without the table.
+/// The `[hydraulics]` table: its parameters and outputs, nothing without the table. The
+/// supply pressure and the margins it gives come last (a table without a supply pressure
+/// drops them and keeps every other value reference).
 fn hydraulic_vars(params: &Params, v: &mut Vec<Variable>) {
     let Some(h) = params.hydraulics() else { return };
     let values = [Some(h.bore_diameter), Some(h.rod_diameter), Some(h.return_pressure), h.supply_pressure];
@@ -387,10 +395,9 @@ fn hydraulic_vars(params: &Params, v: &mut Vec<Variable>) {
         ("Pa", "return (tank) pressure p_T"),
         ("Pa", "supply pressure p_S (the margins margin1..3 are p_S minus the load pressures)"),
     ];
-    for (i, value) in values.into_iter().enumerate() {
-        let Some(value) = value else { continue };
+    let param = |i: usize, value: f64| {
         let (unit, what) = docs[i];
-        v.push(real(
+        real(
             HYDRAULIC_PARAM_NAMES[i],
             Causality::Parameter,
             unit,
@@ -400,9 +407,57 @@ fn hydraulic_vars(params: &Params, v: &mut Vec<Variable>) {
             ),
             Some(value),
             Role::Hydraulic(i),
-        ));
+        )
+    };
+    for (i, value) in values.into_iter().enumerate().take(3) {
+        v.push(param(i, value.expect("the table has these three")));
     }
-    v.extend(hydraulic_outputs(Some(h)).map(output_var));
+    let outputs: Vec<&'static OutputDef> = hydraulic_outputs(Some(h)).collect();
+    v.extend(outputs.iter().filter(|o| !o.needs_supply_pressure).map(|o| output_var(o)));
+    if let Some(supply) = values[3] {
+        v.push(param(3, supply));
+        v.extend(outputs.iter().filter(|o| o.needs_supply_pressure).map(|o| output_var(o)));
+    }
+}
+
+/// When a variable of [`full_table`] is present.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Presence {
+    Always,
+    /// Only when the robot has a `[hydraulics]` table.
+    WithHydraulics,
+    /// Only when that table has a supply pressure.
+    WithSupply,
+}
+
+/// Every variable of `kind` that any robot can have (value references and start values as
+/// for `params` with a `[hydraulics]` table with a supply pressure added when it has none),
+/// each with when it is present.
+pub fn full_table(kind: FmuKind, params: &Params) -> Vec<(Variable, Presence)> {
+    let mut file = params.get().clone();
+    if file.hydraulics.is_none() {
+        file.hydraulics = Some(Hydraulics { bore_diameter: 0.1, rod_diameter: 0.05, return_pressure: 0.0, supply_pressure: None });
+    }
+    let h = file.hydraulics.as_mut().expect("just set");
+    if h.supply_pressure.is_none() {
+        h.supply_pressure = Some(1e7);
+    }
+    let full = Params::new(file).expect("adding a valid [hydraulics] table keeps the parameters valid");
+    table(kind, &full)
+        .into_iter()
+        .map(|v| {
+            let presence = match v.role {
+                Role::Hydraulic(3) => Presence::WithSupply,
+                Role::Hydraulic(_) => Presence::WithHydraulics,
+                Role::Out(Output::Registry(o)) if o.group == Group::Hydraulics && o.needs_supply_pressure => {
+                    Presence::WithSupply
+                }
+                Role::Out(Output::Registry(o)) if o.group == Group::Hydraulics => Presence::WithHydraulics,
+                _ => Presence::Always,
+            };
+            (v, presence)
+        })
+        .collect()
 }
 
 /// The default start state of the forward FMU (and the default motion of the inverse FMU's
@@ -425,6 +480,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
     match kind {
         FmuKind::Inverse => {
             v.push(Variable {
+                vr: 0,
                 name: "trajectory".into(),
                 var_type: VarType::Integer,
                 causality: Causality::Parameter,
@@ -484,6 +540,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             v.extend(outputs_of(&[Group::Reactions]).map(output_var));
             wrench_inputs(&mut v);
             v.push(Variable {
+                vr: 0,
                 name: "motion_file".into(),
                 var_type: VarType::String,
                 causality: Causality::Parameter,
@@ -530,6 +587,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
             // outputs of the same names), der(z) = zd, .., der(gammad) = gammadd.
             for i in 0..6 {
                 v.push(Variable {
+                    vr: 0,
                     name: format!("der({})", STATE_NAMES[i]),
                     var_type: VarType::Real,
                     causality: Causality::Local,
@@ -544,6 +602,9 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                 });
             }
         }
+    }
+    for (i, var) in v.iter_mut().enumerate() {
+        var.vr = i as u32;
     }
     v
 }
@@ -682,11 +743,49 @@ mod tests {
         assert_eq!(paper.len(), all.len() - 15);
         let t = table(FmuKind::Inverse, &with_hydraulics(Some(1e7)));
         let tail: Vec<&str> = t[t.len() - 19..].iter().map(|v| v.name.as_str()).collect();
-        assert_eq!(&tail[..4], HYDRAULIC_PARAM_NAMES);
-        assert_eq!(tail[4..], rps3_model::HYDRAULIC_NAMES);
+        let h = rps3_model::HYDRAULIC_NAMES;
+        assert_eq!(&tail[..3], &HYDRAULIC_PARAM_NAMES[..3]);
+        assert_eq!(tail[3..15], h[..12]);
+        assert_eq!(tail[15], HYDRAULIC_PARAM_NAMES[3]);
+        assert_eq!(tail[16..], h[12..]);
         let t = table(FmuKind::Inverse, &with_hydraulics(None));
         assert_eq!(t.iter().filter(|v| matches!(v.role, Role::Hydraulic(_))).count(), 3);
         assert_eq!(t.iter().find(|v| v.name == "hydraulics.return_pressure").unwrap().start, Some(2e5));
+    }
+
+    /// A variable has the same value reference in every parameter set that has it, and the
+    /// full table (the generated C tables' source) is every robot's table plus what it lacks.
+    #[test]
+    fn value_references_are_declared_once_for_every_parameter_set() {
+        let sets = [Params::paper(), with_hydraulics(None), with_hydraulics(Some(1e7))];
+        for kind in FmuKind::ALL {
+            let full = full_table(kind, &Params::paper());
+            for (i, (v, _)) in full.iter().enumerate() {
+                assert_eq!(v.vr as usize, i, "{}", v.name);
+            }
+            for p in &sets {
+                let t = table(kind, p);
+                for v in &t {
+                    let (f, presence) = full.iter().find(|(f, _)| f.name == v.name).expect("in the full table");
+                    assert_eq!(f.vr, v.vr, "{kind:?} {}", v.name);
+                    let has = match presence {
+                        Presence::Always => true,
+                        Presence::WithHydraulics => p.hydraulics().is_some(),
+                        Presence::WithSupply => p.hydraulics().is_some_and(|h| h.supply_pressure.is_some()),
+                    };
+                    assert!(has, "{kind:?} {} is present without its condition {presence:?}", v.name);
+                }
+                let present = full
+                    .iter()
+                    .filter(|(_, pr)| match pr {
+                        Presence::Always => true,
+                        Presence::WithHydraulics => p.hydraulics().is_some(),
+                        Presence::WithSupply => p.hydraulics().is_some_and(|h| h.supply_pressure.is_some()),
+                    })
+                    .count();
+                assert_eq!(present, t.len(), "{kind:?}");
+            }
+        }
     }
 
     /// Name, unit and description of every registry variable are its registry row's, and
