@@ -33,8 +33,9 @@ mod model;
 mod package;
 mod resources;
 mod snapshot;
+pub mod c_tables;
 pub mod sources;
-mod state_machine;
+pub mod state_machine;
 pub mod variables;
 
 pub use description::{documentation, guid, model_description, LOG_CATEGORIES};

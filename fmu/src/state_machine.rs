@@ -102,6 +102,11 @@ pub struct Call {
 }
 
 impl Call {
+    /// The allowed states as a bit set (bit `1 << mode`).
+    pub fn allowed_mask(self) -> u16 {
+        self.allowed
+    }
+
     pub fn allows(self, mode: Mode) -> bool {
         self.allowed & mode.bit() != 0
     }
@@ -127,6 +132,9 @@ const ME: Option<Interface> = Some(Interface::ModelExchange);
 macro_rules! calls {
     ($($id:ident = $name:literal : $mask:expr $(, $only:expr)?;)*) => {
         $(pub const $id: Call = Call { name: $name, allowed: $mask, only: calls!(@only $($only)?) };)*
+        /// Every entry point with its constant's name, in declaration order (the generated C
+        /// table `rps3_calls` and its `RPS3_CALL_<NAME>` indices).
+        pub const ALL_CALLS: &[(&str, Call)] = &[$((stringify!($id), $id)),*];
     };
     (@only) => { None };
     (@only $only:expr) => { $only };

@@ -8,6 +8,7 @@
 //! | [`Part::Header`] | `ffi/include/rps3.h` | cbindgen with `ffi/cbindgen.toml` |
 //! | [`Part::Golden`] | `tests/golden/*.csv` | the reference solver ([`crate::golden_files`]) |
 //! | [`Part::COutputs`] | `tests/c/outputs.h` | the output registry ([`c_outputs_header`]) |
+//! | [`Part::FmuTables`] | `generated/c/rps3_fmu_tables.{h,c}` | the FMU variable and state-machine tables (`rps3_fmu::c_tables`) |
 //!
 //! Every file is compared byte for byte, except the golden files: their values pass through
 //! the platform's sin and cos, which may differ in the last bit between C libraries, so they
@@ -35,10 +36,11 @@ pub enum Part {
     Header,
     Golden,
     COutputs,
+    FmuTables,
 }
 
 impl Part {
-    pub const ALL: [Part; 4] = [Part::Kernels, Part::Header, Part::Golden, Part::COutputs];
+    pub const ALL: [Part; 5] = [Part::Kernels, Part::Header, Part::Golden, Part::COutputs, Part::FmuTables];
 }
 
 /// One generated file: where it is committed (relative to the repository root) and what a
@@ -86,6 +88,11 @@ pub fn generated(parts: &[Part]) -> Result<Vec<Generated>, String> {
     }
     if parts.contains(&Part::COutputs) {
         push(Part::COutputs, PathBuf::from("tests/c/outputs.h"), c_outputs_header()?);
+    }
+    if parts.contains(&Part::FmuTables) {
+        use rps3_fmu::c_tables;
+        push(Part::FmuTables, Path::new("generated/c").join(c_tables::HEADER), c_tables::header());
+        push(Part::FmuTables, Path::new("generated/c").join(c_tables::SOURCE), c_tables::source());
     }
     Ok(files)
 }
