@@ -205,4 +205,39 @@ rps3_result rps3_get_derivatives(rps3_instance *inst, double *dx, size_t nx, cha
 rps3_result rps3_completed_integrator_step(rps3_instance *inst, int *terminate, char *msg,
                                            size_t size);
 
+
+/* ---- added with rps3_fmu_params.c: shared helpers of rps3_fmu_params.c and
+ * rps3_fmu_motion.c (numbers as Rust prints and reads them, files, paths) ------------- */
+
+/* The resource files (fmu/src/resources.rs PARAMS_TXT_FILE, MODEL_FILE). */
+#define RPS3_PARAMS_TXT_FILE "params.txt"
+#define RPS3_MODEL_TXT_FILE "model.txt"
+
+/* Rust's formatting of an f64: `{}` (DISPLAY), `{:?}` (DEBUG), `{:e}` (EXP), all with the
+ * shortest digits that read back to the same double; NaN, inf, -inf. Returns buf. */
+enum { RPS3_FMT_DISPLAY = 0, RPS3_FMT_DEBUG = 1, RPS3_FMT_EXP = 2 };
+#define RPS3_F64_BUF 400
+const char *rps3_fmt_f64(char buf[RPS3_F64_BUF], double v, int style);
+/* Rust's `{:?}` of a string (quotes, escapes), truncated to size. Returns buf. */
+const char *rps3_fmt_debug_str(char *buf, size_t size, const char *s);
+/* The double nearest to (-1)^negative x digits[0..n] x 10^exp10 (digits: '0'..'9'),
+ * independent of the locale. */
+double rps3_decimal_to_f64(int negative, const char *digits, size_t n, long exp10);
+/* s[0..n] as a number: [+-] digits [. digits] [(e|E) [+-] digits], inf, NaN or nan (the
+ * forms Rust's `{:?}` prints); 0 if it is not one. Locale-independent. */
+int rps3_parse_number(const char *s, size_t n, double *out);
+/* Whether s[0..n] is valid UTF-8. */
+int rps3_is_utf8(const char *s, size_t n);
+/* The whole file, NUL-terminated, callback-allocated (length in *len); NULL with the errno
+ * value in *err. rps3_io_error: its text as Rust's io::Error shows it ("... (os error N)"). */
+char *rps3_read_file(const fmi2CallbackFunctions *cb, const char *path, size_t *len, int *err);
+void rps3_io_error(char *buf, size_t size, int err);
+/* resources.rs path_of_uri (callback-allocated), and dir/name. */
+char *rps3_path_of_uri(const fmi2CallbackFunctions *cb, const char *uri, char *msg, size_t size);
+char *rps3_path_join(const fmi2CallbackFunctions *cb, const char *dir, const char *name);
+/* The text of resources/params.txt (fmu/src/resources.rs params_txt); `file` names it in
+ * the messages ("<file>:<line>: unknown key ..."). Not validated. */
+rps3_result rps3_params_txt_parse(const char *text, size_t len, const char *file,
+                                  rps3_param_set *out, char *msg, size_t size);
+
 #endif
