@@ -12,7 +12,6 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "rps3_fmu.h"
@@ -89,124 +88,23 @@ static void sb_printf(sbuf *b, const char *fmt, ...)
     }
 }
 
-/* The shortest decimal digits that read back as x (x finite, > 0): digits[0..n] with
- * x = d0.d1d2... * 10^e10, as Rust's shortest float printing finds them (the closest of the
- * shortest, which is what correct rounding to that many digits gives). */
-static void shortest_digits(double x, char digits[24], int *n, int *e10)
-{
-    char tmp[48];
-    int p, k = 0;
-    const char *c;
-    for (p = 1; p <= 17; p++) {
-        snprintf(tmp, sizeof tmp, "%.*e", p - 1, x);
-        if (strtod(tmp, NULL) == x) {
-            break;
-        }
-    }
-    for (c = tmp; *c != '\0' && *c != 'e' && *c != 'E'; c++) {
-        if (*c >= '0' && *c <= '9' && k < 23) {
-            digits[k++] = *c;
-        }
-    }
-    *e10 = (*c != '\0') ? atoi(c + 1) : 0;
-    while (k > 1 && digits[k - 1] == '0') {
-        k--;
-    }
-    digits[k] = '\0';
-    *n = k;
-}
-
-/* Rust's `{}` of an f64: no exponent, shortest digits ("1", "0.516", "NaN", "inf", "-0"). */
+/* Rust's `{}`, `{:e}` and `{:?}` of an f64 (rps3_fmt_f64). */
 static void sb_display(sbuf *b, double x)
 {
-    char d[24];
-    int n, e, i;
-    if (isnan(x)) {
-        sb_puts(b, "NaN");
-        return;
-    }
-    if (signbit(x)) {
-        sb_puts(b, "-");
-    }
-    if (isinf(x)) {
-        sb_puts(b, "inf");
-        return;
-    }
-    if (x == 0.0) {
-        sb_puts(b, "0");
-        return;
-    }
-    shortest_digits(fabs(x), d, &n, &e);
-    if (e >= 0) {
-        for (i = 0; i < n && i <= e; i++) {
-            char one[2] = {d[i], '\0'};
-            sb_puts(b, one);
-        }
-        for (; i <= e; i++) {
-            sb_puts(b, "0");
-        }
-        if (n > e + 1) {
-            sb_puts(b, ".");
-            sb_puts(b, d + e + 1);
-        }
-    } else {
-        sb_puts(b, "0.");
-        for (i = 0; i < -e - 1; i++) {
-            sb_puts(b, "0");
-        }
-        sb_puts(b, d);
-    }
+    char buf[RPS3_F64_BUF];
+    sb_puts(b, rps3_fmt_f64(buf, x, RPS3_FMT_DISPLAY));
 }
 
-/* Rust's `{:e}` of an f64 ("1e7", "1.5e-9", "0e0"). */
 static void sb_exp(sbuf *b, double x)
 {
-    char d[24];
-    int n, e;
-    if (isnan(x)) {
-        sb_puts(b, "NaN");
-        return;
-    }
-    if (signbit(x)) {
-        sb_puts(b, "-");
-    }
-    if (isinf(x)) {
-        sb_puts(b, "inf");
-        return;
-    }
-    if (x == 0.0) {
-        sb_puts(b, "0e0");
-        return;
-    }
-    shortest_digits(fabs(x), d, &n, &e);
-    {
-        char one[2] = {d[0], '\0'};
-        sb_puts(b, one);
-    }
-    if (n > 1) {
-        sb_puts(b, ".");
-        sb_puts(b, d + 1);
-    }
-    sb_printf(b, "e%d", e);
+    char buf[RPS3_F64_BUF];
+    sb_puts(b, rps3_fmt_f64(buf, x, RPS3_FMT_EXP));
 }
 
-/* Rust's `{:?}` of an f64: "1.0", "0.516", and the exponent form outside [1e-4, 1e16). */
 static void sb_debug(sbuf *b, double x)
 {
-    double a = fabs(x);
-    if (isnan(x)) {
-        sb_puts(b, "NaN");
-        return;
-    }
-    if (x == 0.0 || (a >= 1e-4 && a < 1e16)) {
-        size_t start = b->len;
-        sb_display(b, x);
-        if (strchr(b->buf + start, '.') == NULL) {
-            sb_puts(b, ".0");
-        }
-        return;
-    }
-    sb_exp(b, x);
+    char buf[RPS3_F64_BUF];
+    sb_puts(b, rps3_fmt_f64(buf, x, RPS3_FMT_DEBUG));
 }
 
 /* Rust's `{:?}` of an [f64; n]: "[0.3, 0.0, 1e-7]". */
