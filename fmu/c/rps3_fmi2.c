@@ -1046,7 +1046,8 @@ typedef struct {
     int kind;
     int interface;
     int mode;
-    size_t n_values;                 /* the instance's variables (their presence) */
+    size_t n_values;                 /* the variables of its instance: */
+    unsigned char present[RPS3_VR_LIMIT]; /* by value reference (the serialized ones) */
     fmi2CallbackFunctions cb;        /* made the state and its data; frees them */
     rps3_data data;
 } rps3_state;
@@ -1061,6 +1062,16 @@ static size_t n_present(const rps3_instance *inst)
         n += inst->var_of_vr[vr] != 0;
     }
     return n;
+}
+
+/* What a state records of its instance's variables. */
+static void state_variables(rps3_state *st, const rps3_instance *inst)
+{
+    size_t vr;
+    for (vr = 0; vr < RPS3_VR_LIMIT; vr++) {
+        st->present[vr] = (unsigned char)(inst->var_of_vr[vr] != 0);
+    }
+    st->n_values = n_present(inst);
 }
 
 /* The state behind `s`, or NULL after failing the call. */
@@ -1145,7 +1156,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate)
     st->kind = inst->kind;
     st->interface = inst->interface;
     st->mode = inst->mode;
-    st->n_values = n_present(inst);
+    state_variables(st, inst);
     *FMUstate = (fmi2FMUstate)st;
     return fmi2OK;
 }
@@ -1289,10 +1300,8 @@ static size_t put_string(unsigned char *b, const char *s)
     return 4 + n;
 }
 
-/* The values of a state in the serialized order (the state's own data, by value reference;
- * which value references are serialized is the instance's business: the present ones). */
-static void state_write(const rps3_state *st, const rps3_instance *inst, unsigned char *b,
-                        size_t size)
+/* A state in the serialized order; b holds state_size(st) bytes. */
+static void state_write(const rps3_state *st, unsigned char *b)
 {
     const rps3_data *d = &st->data;
     size_t at = 0, i, vr;
@@ -1317,7 +1326,7 @@ static void state_write(const rps3_state *st, const rps3_instance *inst, unsigne
         put_f64(b + at, d->last_outputs[i]);
     }
     for (vr = 0, i = 0; vr < RPS3_VR_LIMIT && i < st->n_values; vr++) {
-        if (inst->var_of_vr[vr] != 0) {
+        if (st->present[vr]) {
             put_f64(b + at, d->values[vr]);
             at += 8;
             i++;
@@ -1332,7 +1341,6 @@ static void state_write(const rps3_state *st, const rps3_instance *inst, unsigne
         at += put_string(b + at, rps3_motion_text(d->motion));
     }
     put_u32(b + at, crc32_of(b, at));
-    (void)size;
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size)
@@ -1373,16 +1381,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate,
     if (!array_ok(inst, serializedState, size, "fmi2SerializeFMUstate: serializedState")) {
         return fmi2Error;
     }
-    /* The values are written by value reference of this instance's variables: a state of
-     * another robot (another number of values) cannot be written in its terms. */
-    if (st->kind != inst->kind || st->n_values != n_present(inst)) {
-        return fail(inst,
-                    "fmi2SerializeFMUstate: the state belongs to %s with %lu values, this "
-                    "instance is %s with %lu",
-                    rps3_model_identifiers[st->kind], (unsigned long)st->n_values,
-                    rps3_model_identifiers[inst->kind], (unsigned long)n_present(inst));
-    }
-    state_write(st, inst, (unsigned char *)serializedState, need);
+    state_write(st, (unsigned char *)serializedState);
     return fmi2OK;
 }
 
@@ -1593,7 +1592,7 @@ static rps3_result state_read(rps3_instance *inst, const unsigned char *b, size_
     st->kind = kind;
     st->interface = interface;
     st->mode = mode;
-    st->n_values = (size_t)n;
+    state_variables(st, inst);
     d->time = f[0];
     d->start_time = f[1];
     d->stop_defined = has_stop;
@@ -1681,6 +1680,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     old->interface = st->interface;
     old->mode = st->mode;
     old->n_values = st->n_values;
+    memcpy(old->present, st->present, sizeof old->present);
     state_free(st);
     return fmi2OK;
 }
