@@ -703,7 +703,161 @@ pub fn linearize_kernel() -> Kernel {
     k
 }
 
+/// The flat parameter indices of the platform's external force and torque (frame B): the
+/// directions `dw` of the tangent kernels (the FMUs' external-wrench inputs add to them).
+pub fn wrench_params() -> [usize; 6] {
+    let at = ParamFile::<usize>::from_array(&std::array::from_fn(|i| i));
+    let (f, n) = (at.platform.external_force, at.platform.external_torque);
+    [f[0], f[1], f[2], n[0], n[1], n[2]]
+}
+
+/// The names of the wrench directions.
+const DW_NAMES: [&str; 6] = ["dF_ext_x", "dF_ext_y", "dF_ext_z", "dN_ext_x", "dN_ext_y", "dN_ext_z"];
+
+/// Symbols `d<name>` for a direction of the inputs `names`.
+fn direction(g: &mut Graph, names: &[&str]) -> Vec<SymId> {
+    names.iter().map(|n| g.sym_id(&format!("d{n}"))).collect()
+}
+
+/// The seed of a directional derivative: each symbol of `of` moves along the symbol of the
+/// same position in `along` (a total derivative along one direction, without the kinematic
+/// identities of the time seed: the plain rules, exact).
+fn along(of: &[SymId], along: &[SymId]) -> TimeDerivative {
+    TimeDerivative { pairs: of.iter().copied().zip(along.iter().copied()).collect(), known: Vec::new() }
+}
+
+fn labels_d(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| format!("d{n}")).collect()
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+/// The design tangent kernel: `(p[45], s[9], ds[9], dw[6]) -> out[48]`: the directional
+/// derivative of the design kernel's 44 outputs along the state direction `ds` and the
+/// external-wrench direction `dw` (frame B, added to the parameters `platform.external_force`
+/// and `external_torque`), then the leg lengths and det JA for the workspace check. One
+/// call gives `fmi2GetDirectionalDerivative` of the inverse FMU for any seed: exact, every
+/// output with respect to every input.
+pub fn design_tangent_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let c = build_chain(&mut g, &ps, &st);
+    let reactions = build_reactions(&mut g, &c);
+    let ds = direction(&mut g, &STATE_NAMES);
+    let dw: Vec<SymId> = DW_NAMES.iter().map(|n| g.sym_id(n)).collect();
+    let mut of = st.ids.to_vec();
+    of.extend(wrench_params().map(|i| ps[i]));
+    let mut dirs = ds.clone();
+    dirs.extend(&dw);
+    let mut roots = c.out.to_array().to_vec();
+    roots.extend(reactions.to_array());
+    let mut out = differentiate(&mut g, &roots, &along(&of, &dirs));
+    out.extend(c.out.leg_len);
+    out.push(c.out.det_ja);
+    let names: Vec<&str> = INVERSE_OUT_NAMES.iter().chain(REACTION_NAMES.iter()).copied().collect();
+    let d = labels_d(&names);
+    let mut labels: Vec<&str> = d.iter().map(String::as_str).collect();
+    labels.extend(["L1", "L2", "L3", "detJA"]);
+    let dlabels = labels_d(&STATE_NAMES);
+    let dl: Vec<&str> = dlabels.iter().map(String::as_str).collect();
+    let mut k = Kernel {
+        name: "design_tangent".into(),
+        doc: "Directional derivative of the design outputs along a state and external-wrench direction (MODEL.md section 13).".into(),
+        graph: g,
+        inputs: vec![
+            input("p", ps, &PARAM_NAMES),
+            input("s", st.ids.to_vec(), &STATE_NAMES),
+            input("ds", ds, &dl),
+            input("dw", dw, &DW_NAMES),
+        ],
+        outputs: vec![output("out", out, &labels)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
+/// The forward tangent kernel: `(p[45], q[3], qd[3], force[3], dq[3], dqd[3], dforce[3],
+/// dw[6]) -> out[20]`: the directional derivative of the forward FMU's outputs, `qdd`, the
+/// leg lengths and rates, x, y and det JA, along a direction of the state, the forces and
+/// the external wrench; then qdd, the leg lengths, det JA and det M for the checks.
+pub fn forward_tangent_kernel() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
+    let c = build_chain(&mut g, &ps, &st);
+    let qdd = [st.ids[6], st.ids[7], st.ids[8]];
+    let mut m = [[c.out.force[0]; 3]; 3];
+    for (j, &a) in qdd.iter().enumerate() {
+        let col = differentiate(&mut g, &c.out.force, &Partial(a));
+        for i in 0..3 {
+            m[i][j] = col[i];
+        }
+    }
+    let zero = g.c(0.0);
+    let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
+    let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
+    roots.extend(c.out.force);
+    let sub = substitute(&mut g, &roots, &at_rest);
+    let m: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
+    let h = [sub[9], sub[10], sub[11]];
+    let f_in = fsyms.map(|s| g.sym_node(s));
+    let rhs = mx::sub(&mut g, f_in, h);
+    let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
+    let acc = mx::mat_vec(&mut g, &minv, rhs);
+    let dq = direction(&mut g, &STATE_NAMES[..3]);
+    let dqd = direction(&mut g, &STATE_NAMES[3..6]);
+    let dforce = direction(&mut g, &["F1", "F2", "F3"]);
+    let dw: Vec<SymId> = DW_NAMES.iter().map(|n| g.sym_id(n)).collect();
+    let mut of = st.ids[..6].to_vec();
+    of.extend(fsyms);
+    of.extend(wrench_params().map(|i| ps[i]));
+    let dirs: Vec<SymId> = dq.iter().chain(&dqd).chain(&dforce).chain(&dw).copied().collect();
+    let mut roots = acc.to_vec();
+    roots.extend(c.out.leg_len);
+    roots.extend(c.out.leg_rate);
+    roots.extend([c.out.x, c.out.y, c.out.det_ja]);
+    let mut out = differentiate(&mut g, &roots, &along(&of, &dirs));
+    out.extend(acc);
+    out.extend(c.out.leg_len);
+    out.extend([c.out.det_ja, det_m]);
+    let d = labels_d(&["zdd", "betadd", "gammadd", "L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"]);
+    let mut labels: Vec<&str> = d.iter().map(String::as_str).collect();
+    labels.extend(["zdd", "betadd", "gammadd", "L1", "L2", "L3", "detJA", "detM"]);
+    let (lq, lqd, lf) = (labels_d(&STATE_NAMES[..3]), labels_d(&STATE_NAMES[3..6]), labels_d(&["F1", "F2", "F3"]));
+    let (lq, lqd, lf) = (strs(&lq), strs(&lqd), strs(&lf));
+    let mut k = Kernel {
+        name: "forward_tangent".into(),
+        doc: "Directional derivative of the forward dynamics and leg kinematics along a state, force and external-wrench direction (MODEL.md section 13).".into(),
+        graph: g,
+        inputs: vec![
+            input("p", ps, &PARAM_NAMES),
+            input("q", qdd_free(&st, 0), &STATE_NAMES[..3]),
+            input("qd", qdd_free(&st, 3), &STATE_NAMES[3..6]),
+            input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
+            input("dq", dq, &lq),
+            input("dqd", dqd, &lqd),
+            input("dforce", dforce, &lf),
+            input("dw", dw, &DW_NAMES),
+        ],
+        outputs: vec![output("out", out, &labels)],
+    };
+    k.remove_dead_nodes();
+    k
+}
+
 /// All kernels, in emission order.
 pub fn all_kernels() -> Vec<Kernel> {
-    vec![inverse_kernel(), forward_kernel(), design_kernel(), jacobians_kernel(), linearize_kernel()]
+    vec![
+        inverse_kernel(),
+        forward_kernel(),
+        design_kernel(),
+        jacobians_kernel(),
+        linearize_kernel(),
+        design_tangent_kernel(),
+        forward_tangent_kernel(),
+    ]
 }

@@ -524,6 +524,248 @@ void rps3_kernel_jacobians(const double p[45], const double s[9], double out[31]
 #define RPS3_KERNEL_LINEARIZE_OUT_LEN 62
 void rps3_kernel_linearize(const double p[45], const double q[3], const double qd[3], const double force[3], double out[62]);
 
+/* Directional derivative of the design outputs along a state and external-wrench direction (MODEL.md section 13).
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * s[9] (in):
+ *   s[0] = z
+ *   s[1] = beta
+ *   s[2] = gamma
+ *   s[3] = zd
+ *   s[4] = betad
+ *   s[5] = gammad
+ *   s[6] = zdd
+ *   s[7] = betadd
+ *   s[8] = gammadd
+ * ds[9] (in):
+ *   ds[0] = dz
+ *   ds[1] = dbeta
+ *   ds[2] = dgamma
+ *   ds[3] = dzd
+ *   ds[4] = dbetad
+ *   ds[5] = dgammad
+ *   ds[6] = dzdd
+ *   ds[7] = dbetadd
+ *   ds[8] = dgammadd
+ * dw[6] (in):
+ *   dw[0] = dF_ext_x
+ *   dw[1] = dF_ext_y
+ *   dw[2] = dF_ext_z
+ *   dw[3] = dN_ext_x
+ *   dw[4] = dN_ext_y
+ *   dw[5] = dN_ext_z
+ * out[48] (out):
+ *   out[0] = dF1
+ *   out[1] = dF2
+ *   out[2] = dF3
+ *   out[3] = dL1
+ *   out[4] = dL2
+ *   out[5] = dL3
+ *   out[6] = dLd1
+ *   out[7] = dLd2
+ *   out[8] = dLd3
+ *   out[9] = dLdd1
+ *   out[10] = dLdd2
+ *   out[11] = dLdd3
+ *   out[12] = dx
+ *   out[13] = dy
+ *   out[14] = dxd
+ *   out[15] = dyd
+ *   out[16] = ddetJA
+ *   out[17] = dfS1x
+ *   out[18] = dfS1y
+ *   out[19] = dfS1z
+ *   out[20] = dfS2x
+ *   out[21] = dfS2y
+ *   out[22] = dfS2z
+ *   out[23] = dfS3x
+ *   out[24] = dfS3y
+ *   out[25] = dfS3z
+ *   out[26] = dfR1x
+ *   out[27] = dfR1y
+ *   out[28] = dfR1z
+ *   out[29] = dfR2x
+ *   out[30] = dfR2y
+ *   out[31] = dfR2z
+ *   out[32] = dfR3x
+ *   out[33] = dfR3y
+ *   out[34] = dfR3z
+ *   out[35] = dnR1x
+ *   out[36] = dnR1y
+ *   out[37] = dnR1z
+ *   out[38] = dnR2x
+ *   out[39] = dnR2y
+ *   out[40] = dnR2z
+ *   out[41] = dnR3x
+ *   out[42] = dnR3y
+ *   out[43] = dnR3z
+ *   out[44] = L1
+ *   out[45] = L2
+ *   out[46] = L3
+ *   out[47] = detJA
+ */
+#define RPS3_KERNEL_DESIGN_TANGENT_P_LEN 45
+#define RPS3_KERNEL_DESIGN_TANGENT_S_LEN 9
+#define RPS3_KERNEL_DESIGN_TANGENT_DS_LEN 9
+#define RPS3_KERNEL_DESIGN_TANGENT_DW_LEN 6
+#define RPS3_KERNEL_DESIGN_TANGENT_OUT_LEN 48
+void rps3_kernel_design_tangent(const double p[45], const double s[9], const double ds[9], const double dw[6], double out[48]);
+
+/* Directional derivative of the forward dynamics and leg kinematics along a state, force and external-wrench direction (MODEL.md section 13).
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * q[3] (in):
+ *   q[0] = z
+ *   q[1] = beta
+ *   q[2] = gamma
+ * qd[3] (in):
+ *   qd[0] = zd
+ *   qd[1] = betad
+ *   qd[2] = gammad
+ * force[3] (in):
+ *   force[0] = F1
+ *   force[1] = F2
+ *   force[2] = F3
+ * dq[3] (in):
+ *   dq[0] = dz
+ *   dq[1] = dbeta
+ *   dq[2] = dgamma
+ * dqd[3] (in):
+ *   dqd[0] = dzd
+ *   dqd[1] = dbetad
+ *   dqd[2] = dgammad
+ * dforce[3] (in):
+ *   dforce[0] = dF1
+ *   dforce[1] = dF2
+ *   dforce[2] = dF3
+ * dw[6] (in):
+ *   dw[0] = dF_ext_x
+ *   dw[1] = dF_ext_y
+ *   dw[2] = dF_ext_z
+ *   dw[3] = dN_ext_x
+ *   dw[4] = dN_ext_y
+ *   dw[5] = dN_ext_z
+ * out[20] (out):
+ *   out[0] = dzdd
+ *   out[1] = dbetadd
+ *   out[2] = dgammadd
+ *   out[3] = dL1
+ *   out[4] = dL2
+ *   out[5] = dL3
+ *   out[6] = dLd1
+ *   out[7] = dLd2
+ *   out[8] = dLd3
+ *   out[9] = dx
+ *   out[10] = dy
+ *   out[11] = ddetJA
+ *   out[12] = zdd
+ *   out[13] = betadd
+ *   out[14] = gammadd
+ *   out[15] = L1
+ *   out[16] = L2
+ *   out[17] = L3
+ *   out[18] = detJA
+ *   out[19] = detM
+ */
+#define RPS3_KERNEL_FORWARD_TANGENT_P_LEN 45
+#define RPS3_KERNEL_FORWARD_TANGENT_Q_LEN 3
+#define RPS3_KERNEL_FORWARD_TANGENT_QD_LEN 3
+#define RPS3_KERNEL_FORWARD_TANGENT_FORCE_LEN 3
+#define RPS3_KERNEL_FORWARD_TANGENT_DQ_LEN 3
+#define RPS3_KERNEL_FORWARD_TANGENT_DQD_LEN 3
+#define RPS3_KERNEL_FORWARD_TANGENT_DFORCE_LEN 3
+#define RPS3_KERNEL_FORWARD_TANGENT_DW_LEN 6
+#define RPS3_KERNEL_FORWARD_TANGENT_OUT_LEN 20
+void rps3_kernel_forward_tangent(const double p[45], const double q[3], const double qd[3], const double force[3], const double dq[3], const double dqd[3], const double dforce[3], const double dw[6], double out[20]);
+
 /* The workspace check of MODEL.md section 14, to run on every evaluated state.
  * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
  *   limits[0] = limits.leg_length[1]

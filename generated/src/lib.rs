@@ -25,9 +25,9 @@ use rps3_model::{
 pub mod batch;
 
 #[cfg(not(feature = "libm"))]
-rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward, design, jacobians, linearize]);
+rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward, design, jacobians, linearize, design_tangent, forward_tangent]);
 #[cfg(feature = "libm")]
-rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward, design, jacobians, linearize]);
+rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward, design, jacobians, linearize, design_tangent, forward_tangent]);
 
 /// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
 pub use rps3_model::INVERSE_OUT_NAMES;

@@ -63,7 +63,7 @@ enum Arg {
 /// most 16 (wider arrays only add register pressure on any current machine).
 const LANES: std::ops::RangeInclusive<usize> = 2..=16;
 
-const KERNEL_NAMES: [&str; 5] = ["inverse", "forward", "design", "jacobians", "linearize"];
+const KERNEL_NAMES: [&str; 7] = ["inverse", "forward", "design", "jacobians", "linearize", "design_tangent", "forward_tangent"];
 
 impl Parse for Arg {
     fn parse(input: ParseStream) -> syn::Result<Arg> {
