@@ -243,10 +243,6 @@ rps3_result rps3_params_txt_parse(const char *text, size_t len, const char *file
 
 /* ---- added with rps3_fmi2.c --------------------------------------------------------------- */
 
-/* The GUIDs of the two FMUs of the embedded paper robot (rps3_fmu::guid(kind,
- * &Params::paper())), by kind (RPS3_KIND_*). fmi2Instantiate without resources/model.txt
- * tells the models apart by them: a GUID is a hash of the XML description, which the C
- * runtime cannot compute. To be generated into generated/c/rps3_fmu_tables.c. */
-extern const char *const rps3_paper_guids[2];
+/* rps3_paper_guids: generated, in rps3_fmu_tables.h. */
 
 #endif

@@ -263,7 +263,8 @@ extern const size_t rps3_forward_n_vars;
     h.push_str("/* Log categories (fmu/src/description.rs LOG_CATEGORIES), in this order. */\nenum { RPS3_LOG_ERROR = 0, RPS3_LOG_DISCARD = 1, RPS3_LOG_WARNING = 2, RPS3_LOG_CALLS = 3 };\n");
     let _ = writeln!(h, "#define RPS3_N_LOG_CATEGORIES {}", LOG_CATEGORIES.len());
     h.push_str("extern const char *const rps3_log_categories[RPS3_N_LOG_CATEGORIES];\n\n");
-    h.push_str("/* The models, by kind. */\nenum { RPS3_KIND_INVERSE = 0, RPS3_KIND_FORWARD = 1 };\nextern const char *const rps3_model_identifiers[2];\n\n");
+    h.push_str("/* The models, by kind. */\nenum { RPS3_KIND_INVERSE = 0, RPS3_KIND_FORWARD = 1 };\nextern const char *const rps3_model_identifiers[2];\n");
+    h.push_str("/* The GUIDs of the paper robot's FMUs (rps3_fmu::guid(kind, &Params::paper())), by kind:\n * fmi2Instantiate without resources/model.txt tells the models apart by them (a GUID is a\n * hash of the model description, which the C runtime does not compute). */\nextern const char *const rps3_paper_guids[2];\n\n");
     h.push_str("/* Names of the flat layouts, for messages and the resource file. */\nextern const char *const rps3_param_names[RPS3_N_PARAMS];\nextern const char *const rps3_limit_names[RPS3_N_LIMITS];\nextern const char *const rps3_hydraulic_param_names[RPS3_N_HYDRAULIC_PARAMS];\n\n");
     let _ = writeln!(
         h,
@@ -353,6 +354,7 @@ pub fn source() -> String {
         LOG_CATEGORIES.map(|(n, _)| n.to_string()),
     );
     string_array(&mut c, "const char *const rps3_model_identifiers[2]", FmuKind::ALL.map(|k| k.model_identifier().to_string()));
+    string_array(&mut c, "const char *const rps3_paper_guids[2]", FmuKind::ALL.map(|k| crate::guid(k, &Params::paper())));
     string_array(&mut c, "const char *const rps3_param_names[RPS3_N_PARAMS]", PARAM_NAMES.map(String::from));
     string_array(&mut c, "const char *const rps3_limit_names[RPS3_N_LIMITS]", LIMIT_NAMES.map(String::from));
     string_array(

@@ -401,6 +401,11 @@ const char *const rps3_model_identifiers[2] = {
     "RPS3ForwardDynamics",
 };
 
+const char *const rps3_paper_guids[2] = {
+    "{396c355a-78e1-17de-1ce9-18ba2bb76b43}",
+    "{3a4ff806-ba38-e170-4995-f4b29d0cc4ae}",
+};
+
 const char *const rps3_param_names[RPS3_N_PARAMS] = {
     "gravity[1]",
     "gravity[2]",

@@ -171,6 +171,10 @@ extern const char *const rps3_log_categories[RPS3_N_LOG_CATEGORIES];
 /* The models, by kind. */
 enum { RPS3_KIND_INVERSE = 0, RPS3_KIND_FORWARD = 1 };
 extern const char *const rps3_model_identifiers[2];
+/* The GUIDs of the paper robot's FMUs (rps3_fmu::guid(kind, &Params::paper())), by kind:
+ * fmi2Instantiate without resources/model.txt tells the models apart by them (a GUID is a
+ * hash of the model description, which the C runtime does not compute). */
+extern const char *const rps3_paper_guids[2];
 
 /* Names of the flat layouts, for messages and the resource file. */
 extern const char *const rps3_param_names[RPS3_N_PARAMS];
