@@ -691,3 +691,71 @@ def test_input_mode_refuses_a_state_outside_the_workspace_under_simulate_fmu(fmu
     assert found and "m is below limits.leg_length min 0.3 m" in found[0], messages
     assert found[0].startswith("fmi2DoStep: the step from 3 s by 1 s is discarded: "), found
     assert not [m for m in messages if m[0] == 3], messages
+
+
+@pytest.mark.parametrize("kind", ["inverse", "forward"])
+def test_metadata_as_fmpy_reads_it(fmu_dist, hydraulic_fmus, kind):
+    """The model description's metadata through FMPy's reader: a declared type of the
+    variable's own unit for every Real variable, display units defined for their unit, the
+    validated bounds, trajectory as an Enumeration, the header's date, author and license, the
+    source files of both interfaces."""
+    for md in (read_model_description(fmu_dist[kind]), read_model_description(hydraulic_fmus[kind])):
+        display = {u.name: {d.name: d.factor for d in u.displayUnits} for u in md.unitDefinitions}
+        types = {t.name: t for t in md.typeDefinitions}
+        used = set()
+        for v in md.modelVariables:
+            if v.type == "String":
+                continue
+            assert v.declaredType is not None, f"{v.name} has no declaredType"
+            used.add(v.declaredType.name)
+            if v.type == "Real":
+                t = v.declaredType
+                assert t.unit == v.unit and t.quantity, (v.name, t.unit, v.unit)
+                assert t.displayUnit is None or t.displayUnit in display[t.unit], (v.name, t.displayUnit)
+                lo = v.min if v.min is not None else t.min
+                hi = v.max if v.max is not None else t.max
+                if v.start is not None:
+                    assert lo is None or float(lo) <= float(v.start), (v.name, lo, v.start)
+                    assert hi is None or float(v.start) <= float(hi), (v.name, v.start, hi)
+        assert used == set(types), set(types) ^ used
+        assert display["rad"]["deg"] == pytest.approx(180 / math.pi, rel=1e-15)
+        assert display["N"]["kN"] == 1e-3 and display["m"]["mm"] == 1e3
+        variables = {v.name: v for v in md.modelVariables}
+        assert float(variables["platform.mass"].min) == 0.0
+        assert (float(variables["limits.det_ja_ratio"].min), float(variables["limits.det_ja_ratio"].max)) == (0.0, 1.0)
+        assert variables["gravity[3]"].min is None and variables["leg[2].base[1]"].max is None
+        if kind == "inverse":
+            t = variables["trajectory"]
+            assert t.type == "Enumeration" and int(t.start) == 1
+            assert [(i.name, int(i.value)) for i in t.declaredType.items] == [("inputs", 0), ("builtin", 1)]
+        else:
+            assert float(variables["integrator_step"].min) == 0.0
+        assert re.fullmatch(r"\d{4}-\d{2}-\d{2}T\d{2}:\d{2}:\d{2}Z", md.generationDateAndTime), md.generationDateAndTime
+        assert md.license == "MIT OR Apache-2.0" and md.author and md.generationDateAndTime[:4] in md.copyright
+        sources = [s for c in md.buildConfigurations for fs in c.sourceFileSets for s in fs.sourceFiles]
+        assert sources, "no SourceFiles"
+        assert all(s.endswith(".c") for s in sources), sources
+
+
+def test_the_trajectory_enumeration_is_set_and_read_as_an_integer(fmu_dist):
+    """FMI 2.0 sets and gets enumerations with fmi2SetInteger / fmi2GetInteger: both items
+    round-trip, and input mode (0) then follows the inputs."""
+    path = fmu_dist["inverse"]
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="enum")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        assert fmu.getInteger([vr["trajectory"]]) == [1]
+        fmu.setInteger([vr["trajectory"]], [0])
+        assert fmu.getInteger([vr["trajectory"]]) == [0]
+        fmu.setReal([vr["z"]], [0.5])
+        fmu.exitInitializationMode()
+        assert fmu.getReal([vr["traj_z"]]) == [0.5]
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
