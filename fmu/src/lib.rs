@@ -39,7 +39,7 @@ pub mod state_machine;
 pub mod variables;
 
 pub use description::{documentation, guid, model_description, LOG_CATEGORIES};
-pub use package::write_fmu;
+pub use package::{read_binary, universal_macho, write_fmu, Platform};
 pub use resources::{EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE};
 
 /// The two models the shared library implements.

@@ -1,9 +1,9 @@
 //! `write_fmu`: the archive's contents, and that a failure leaves nothing half written.
 
 use std::io::Read;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use rps3_fmu::{guid, model_description, write_fmu, FmuKind};
+use rps3_fmu::{guid, model_description, write_fmu, FmuKind, Platform};
 use rps3_model::Params;
 
 fn scratch(name: &str) -> PathBuf {
@@ -28,35 +28,61 @@ fn entries(path: &std::path::Path) -> Vec<(String, Vec<u8>)> {
 #[test]
 fn the_archive_holds_description_binary_documentation_and_resources() {
     let dir = scratch("layout");
-    let lib = dir.join("fake.so");
-    std::fs::write(&lib, b"\x7fELF not really").unwrap();
+    let fakes = [
+        (Platform::Linux64, "fake.so", &b"\x7fELF not really"[..]),
+        (Platform::Win64, "fake.dll", b"MZ not really"),
+        (Platform::Darwin64, "fake.dylib", b"\xca\xfe\xba\xbe not really"),
+    ];
+    for (_, name, bytes) in fakes {
+        std::fs::write(dir.join(name), bytes).unwrap();
+    }
+    let paths: Vec<PathBuf> = fakes.iter().map(|(_, n, _)| dir.join(n)).collect();
+    let binaries: Vec<(Platform, &Path)> = fakes.iter().zip(&paths).map(|((p, _, _), f)| (*p, f.as_path())).collect();
     let h2 = Params::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../params/h2.toml")).unwrap();
     let out = dir.join("RPS3ForwardDynamics.fmu");
-    write_fmu(FmuKind::Forward, &lib, &h2, &out).unwrap();
+    write_fmu(FmuKind::Forward, &binaries, &h2, &out).unwrap();
     let e = entries(&out);
     let names: Vec<&str> = e.iter().map(|(n, _)| n.as_str()).collect();
+    let sources: Vec<String> = rps3_fmu::sources::C_FILES
+        .iter()
+        .chain(rps3_fmu::sources::H_FILES)
+        .map(|f| format!("sources/{f}"))
+        .collect();
+    let mut expected = vec![
+        "modelDescription.xml",
+        "binaries/linux64/RPS3ForwardDynamics.so",
+        "binaries/win64/RPS3ForwardDynamics.dll",
+        "binaries/darwin64/RPS3ForwardDynamics.dylib",
+        "documentation/index.html",
+        "resources/params.toml",
+        "resources/model.txt",
+    ];
+    expected.extend(sources.iter().map(String::as_str));
+    assert_eq!(names, expected);
+    let entry = |name: &str| &e.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no {name}")).1;
     assert_eq!(
-        names,
-        [
-            "modelDescription.xml",
-            "binaries/linux64/RPS3ForwardDynamics.so",
-            "documentation/index.html",
-            "resources/params.toml",
-            "resources/model.txt"
-        ]
-    );
-    assert_eq!(
-        e[0].1,
+        *entry("modelDescription.xml"),
         model_description(FmuKind::Forward, &h2).into_bytes()
     );
-    assert_eq!(e[1].1, b"\x7fELF not really");
+    for (platform, _, bytes) in fakes {
+        assert_eq!(entry(&platform.entry("RPS3ForwardDynamics")), bytes);
+    }
+    // sources/: the files of fmu/c/ and generated/c/ byte for byte.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for f in rps3_fmu::sources::C_FILES.iter().chain(rps3_fmu::sources::H_FILES) {
+        let on_disk = [root.join("c").join(f), root.join("../generated/c").join(f)]
+            .into_iter()
+            .find(|p| p.is_file())
+            .unwrap_or_else(|| panic!("{f} is in neither fmu/c/ nor generated/c/"));
+        assert_eq!(*entry(&format!("sources/{f}")), std::fs::read(&on_disk).unwrap(), "sources/{f}");
+    }
     let g = guid(FmuKind::Forward, &h2);
     assert_eq!(
-        String::from_utf8(e[4].1.clone()).unwrap(),
+        String::from_utf8(entry("resources/model.txt").clone()).unwrap(),
         format!("RPS3ForwardDynamics {g}\n")
     );
     let params = Params::parse(
-        std::str::from_utf8(&e[3].1).unwrap(),
+        std::str::from_utf8(entry("resources/params.toml")).unwrap(),
         rps3_model::Format::Toml,
         "resources",
     )
@@ -71,7 +97,7 @@ fn the_archive_holds_description_binary_documentation_and_resources() {
         .map(|d| d.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     left.sort();
-    assert_eq!(left, ["RPS3ForwardDynamics.fmu", "fake.so"]);
+    assert_eq!(left, ["RPS3ForwardDynamics.fmu", "fake.dll", "fake.dylib", "fake.so"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -81,7 +107,7 @@ fn the_inverse_archive_ships_the_example_motion_file() {
     let lib = dir.join("fake.so");
     std::fs::write(&lib, b"x").unwrap();
     let out = dir.join("RPS3InverseDynamics.fmu");
-    write_fmu(FmuKind::Inverse, &lib, &Params::paper(), &out).unwrap();
+    write_fmu(FmuKind::Inverse, &[(Platform::Linux64, &lib)], &Params::paper(), &out).unwrap();
     let e = entries(&out);
     let (name, text) = rps3_fmu::EXAMPLE_MOTION;
     let found = e.iter().find(|(n, _)| *n == format!("resources/{name}")).expect("resources/lift.toml");
@@ -103,7 +129,7 @@ fn a_failed_write_keeps_the_old_archive_and_leaves_no_temporary_file() {
     std::fs::write(&out, b"the previous archive").unwrap();
     let err = write_fmu(
         FmuKind::Inverse,
-        &dir.join("missing.so"),
+        &[(Platform::Linux64, &dir.join("missing.so"))],
         &Params::paper(),
         &out,
     )
@@ -120,8 +146,13 @@ fn a_failed_write_keeps_the_old_archive_and_leaves_no_temporary_file() {
     let lib = dir.join("lib.so");
     std::fs::write(&lib, b"x").unwrap();
     let nowhere = dir.join("no/such/folder/x.fmu");
-    let err = write_fmu(FmuKind::Inverse, &lib, &Params::paper(), &nowhere).unwrap_err();
+    let err = write_fmu(FmuKind::Inverse, &[(Platform::Linux64, &lib)], &Params::paper(), &nowhere).unwrap_err();
     assert!(err.to_string().contains("no/such/folder/x.fmu"), "{err}");
+    // One platform twice: refused, nothing written.
+    let err = write_fmu(FmuKind::Inverse, &[(Platform::Win64, &lib), (Platform::Win64, &lib)], &Params::paper(), &out)
+        .unwrap_err();
+    assert!(err.to_string().contains("two binaries for win64"), "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"the previous archive");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

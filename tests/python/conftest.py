@@ -82,17 +82,12 @@ def hydraulic_params(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def hydraulic_fmus(fmu_dist, hydraulic_params, tmp_path_factory) -> dict:
-    """Both FMUs built for the hydraulic robot, around the shared library of the
-    distribution's FMUs (`cargo run -p rps3-fmu --example package -- --params ... --lib ...`)."""
-    import zipfile
-
+    """Both FMUs built for the hydraulic robot, around the binaries of the distribution's FMUs
+    (`cargo run -p rps3-fmu --example package -- --params ... --binaries-from ...`)."""
     folder = tmp_path_factory.mktemp("hydraulic_fmus")
-    lib = folder / "librps3_fmu.so"
-    with zipfile.ZipFile(fmu_dist["inverse"]) as z:
-        lib.write_bytes(z.read("binaries/linux64/RPS3InverseDynamics.so"))
     subprocess.run(
         ["cargo", "run", "--quiet", "--release", "-p", "rps3-fmu", "--example", "package", "--",
-         "--out", str(folder), "--params", str(hydraulic_params), "--lib", str(lib)],
+         "--out", str(folder), "--params", str(hydraulic_params), "--binaries-from", str(fmu_dist["inverse"])],
         cwd=REPO, check=True,
     )
     return {kind: folder / name for kind, name in FMU_NAMES.items()}

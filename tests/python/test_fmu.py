@@ -578,8 +578,13 @@ def test_archive_layout_and_documentation(fmu_dist, kind, model):
     with zipfile.ZipFile(fmu_dist[kind]) as z:
         names = set(z.namelist())
         motion = {"resources/lift.toml"} if kind == "inverse" else set()
-        assert names == {"modelDescription.xml", f"binaries/linux64/{model}.so", "documentation/index.html",
-                         "resources/params.toml", "resources/model.txt"} | motion, names
+        # The C runtime's binaries of the three platforms (one universal darwin64 file) and its
+        # sources (fmu/src/sources.rs).
+        binaries = {f"binaries/linux64/{model}.so", f"binaries/win64/{model}.dll", f"binaries/darwin64/{model}.dylib"}
+        sources = {n for n in names if n.startswith("sources/")}
+        assert {"sources/rps3_fmi2.c", "sources/rps3_kernels.c", "sources/rps3_fmu.h"} <= sources, sources
+        assert names == {"modelDescription.xml", "documentation/index.html", "resources/params.toml",
+                         "resources/model.txt"} | binaries | sources | motion, names
         doc = html.unescape(z.read("documentation/index.html").decode())
         record = z.read("resources/model.txt").decode().split()
     md = read_model_description(fmu_dist[kind])

@@ -10,7 +10,7 @@
 //!   the file `lib/librps3.so.0` and the link `lib/librps3.so` -> `librps3.so.0`);
 //! - `cc -static` links through `pkg-config --static --libs rps3` and the program runs;
 //! - (the distribution) every shipped Linux binary, `bin/rpsgen`, `lib/librps3.so.0` and the
-//!   FMU libraries inside both `.fmu` archives, needs glibc 2.17 at most (the highest
+//!   FMUs' `binaries/linux64/<id>.so` (the C runtime), needs glibc 2.17 at most (the highest
 //!   `GLIBC_` version `objdump -T` lists) and is stripped (no `.symtab`, no debug sections).
 
 use std::path::{Path, PathBuf};
@@ -227,7 +227,11 @@ fn every_shipped_binary_needs_at_most_glibc_2_17_and_is_stripped() {
     let mut binaries = vec![dist.join("bin/rpsgen"), dist.join("lib").join(SONAME)];
     for fmu in ["RPS3InverseDynamics.fmu", "RPS3ForwardDynamics.fmu"] {
         let found = fmu_binaries(&dist.join("fmu").join(fmu), &work.join(fmu));
-        assert!(!found.is_empty(), "{fmu} holds no Linux binary");
+        // The C runtime's linux64 library (zig cc for x86_64-linux-gnu.2.17); the win64 and
+        // darwin64 binaries beside it are no Linux binaries (fmu/tests/binaries.rs).
+        let id = fmu.trim_end_matches(".fmu");
+        let expected = work.join(fmu).join(format!("binaries/linux64/{id}.so"));
+        assert_eq!(found, [expected], "{fmu}: expected exactly one Linux binary");
         binaries.extend(found);
     }
     let mut report = Vec::new();

@@ -168,17 +168,16 @@ fn build_into(dir: &Path, params: Option<&Path>, robot: &rps3_model::Params, rel
         copy(&root.join("examples/c").join(name), &dir.join("share/rps3/examples/c").join(name))?;
     }
 
-    // The FMUs get a stripped copy of the FMU library (the build's own stays as it is).
-    let fmu_lib = target_dir().join("dist-fmu-lib").join("librps3_fmu.so");
-    copy(&release.join("librps3_fmu.so"), &fmu_lib)?;
-    strip(&fmu_lib)?;
+    // The FMUs' binaries: the C runtime cross-compiled with zig for each platform.
+    let binaries = fmu_binaries(&target_dir().join("dist-fmu-c"))?;
+    let binaries: Vec<(rps3_fmu::Platform, &Path)> = binaries.iter().map(|(p, f)| (*p, f.as_path())).collect();
     std::fs::create_dir_all(dir.join("fmu")).map_err(|e| e.to_string())?;
     for (kind, name) in [
         (rps3_fmu::FmuKind::Inverse, "RPS3InverseDynamics.fmu"),
         (rps3_fmu::FmuKind::Forward, "RPS3ForwardDynamics.fmu"),
     ] {
         let out = dir.join("fmu").join(name);
-        rps3_fmu::write_fmu(kind, &fmu_lib, robot, &out).map_err(|e| format!("{}: {e}", out.display()))?;
+        rps3_fmu::write_fmu(kind, &binaries, robot, &out).map_err(|e| format!("{}: {e}", out.display()))?;
     }
     write(&dir.join("params.toml"), &robot.get().to_toml_string())?;
     Ok(())
@@ -193,13 +192,13 @@ const GLIBC_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 /// The oldest glibc the shipped binaries may need (tests/tests/packaging.rs checks them).
 const GLIBC_BASELINE: &str = "2.17";
 
-/// Builds the shipped binaries (rpsgen, librps3, the FMU library) and returns the folder that
+/// Builds the shipped Rust binaries (rpsgen, librps3) and returns the folder that
 /// holds them: with cargo-zigbuild for [`GLIBC_TARGET`] on x86_64 Linux when cargo-zigbuild
 /// and zig are found (`.ci/run` installs both: `cargo install cargo-zigbuild`, and zig from
 /// PyPI's `ziglang` in `.venv`), else with the host tool chain, whose binaries need the
 /// build machine's glibc (a warning says so, and the packaging test fails on them).
 fn build_release() -> Result<PathBuf> {
-    let packages = ["-p", "rpsgen", "-p", "rps3-ffi", "-p", "rps3-fmu"];
+    let packages = ["-p", "rpsgen", "-p", "rps3-ffi"];
     if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
         match zigbuild() {
             Ok(python) => {
@@ -237,6 +236,117 @@ fn zigbuild() -> Result<Option<PathBuf>> {
     }
     if works(Command::new("zig").arg("version")) || works(Command::new("python3").args(["-m", "ziglang", "version"])) {
         return Ok(None);
+    }
+    Err("no zig found (pip install ziglang into .venv)".into())
+}
+
+/// Flags of every shipped FMU binary, as fmu/build.rs compiles the test library: strict
+/// C99, warning-free, no fused multiply-adds (every platform rounds alike), only the `fmi2*`
+/// functions visible (`RPS3_FMI2_EXPORT`: default visibility, `__declspec(dllexport)` on
+/// Windows), stripped (`-s`).
+const FMU_C_FLAGS: &[&str] = &[
+    "-shared",
+    "-fPIC",
+    "-O2",
+    "-std=c99",
+    "-ffp-contract=off",
+    "-fvisibility=hidden",
+    "-pedantic",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+    "-s",
+];
+
+/// The oldest macOS the darwin64 binary loads on (LC_BUILD_VERSION minos of both slices;
+/// README.md states it).
+const MACOS_MIN: &str = "11.0";
+
+/// The FMU binaries: zig target, output file name (`None`: a slice of the universal darwin64
+/// file), and the libraries to link.
+fn fmu_targets() -> Vec<(String, Option<rps3_fmu::Platform>, &'static str, &'static [&'static str])> {
+    use rps3_fmu::Platform::*;
+    vec![
+        // glibc 2.17, like the Rust binaries (GLIBC_TARGET).
+        // -z defs: an unresolved symbol fails the link (a shared object would defer it to dlopen).
+        (format!("x86_64-linux-gnu.{GLIBC_BASELINE}"), Some(Linux64), "rps3_fmu.so", &["-Wl,-z,defs", "-lm"]),
+        ("x86_64-windows-gnu".into(), Some(Win64), "rps3_fmu.dll", &[]),
+        (format!("x86_64-macos.{MACOS_MIN}"), None, "rps3_fmu.x86_64.dylib", &[]),
+        (format!("aarch64-macos.{MACOS_MIN}"), None, "rps3_fmu.arm64.dylib", &[]),
+    ]
+}
+
+/// Compiles the C FMU runtime for linux64, win64 and darwin64 with `zig cc` in `work` (from
+/// the sources the archives ship, written there first: what is compiled is what ships) and
+/// returns the binary of each platform; darwin64 is one universal file of the x86_64 and
+/// arm64 slices (`rps3_fmu::universal_macho`: zig has no lipo).
+fn fmu_binaries(work: &Path) -> Result<Vec<(rps3_fmu::Platform, PathBuf)>> {
+    let sources = rps3_fmu::sources::files()?;
+    let _ = std::fs::remove_dir_all(work);
+    let src = work.join("sources");
+    std::fs::create_dir_all(&src).map_err(|e| format!("{}: {e}", src.display()))?;
+    for (name, text) in &sources {
+        std::fs::write(src.join(name), text).map_err(|e| format!("{}: {e}", src.join(name).display()))?;
+    }
+    let zig = zig_cc().map_err(|why| format!("{why}: the FMU binaries are cross-compiled with zig cc (.ci/run installs it)"))?;
+    // The four compiles run side by side, each in a folder of its own (the Windows link
+    // writes an import library and the like beside its working directory).
+    let mut jobs = Vec::new();
+    for (target, platform, name, libs) in fmu_targets() {
+        let dir = work.join(&target);
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let mut cmd = zig();
+        cmd.args(["cc", "-target", &target]).args(FMU_C_FLAGS).arg("-I").arg(&src);
+        cmd.args(rps3_fmu::sources::C_FILES.iter().map(|f| src.join(f)));
+        cmd.arg("-o").arg(dir.join(name)).args(libs).current_dir(&dir);
+        eprintln!("xtask: running {cmd:?}");
+        let child = cmd.spawn().map_err(|e| format!("cannot start {cmd:?}: {e}"))?;
+        jobs.push((cmd, child, platform, dir.join(name)));
+    }
+    let mut built = Vec::new();
+    let mut slices = Vec::new();
+    let mut failed = Vec::new();
+    for (cmd, mut child, platform, file) in jobs {
+        match child.wait() {
+            Ok(s) if s.success() => match platform {
+                Some(p) => built.push((p, file)),
+                None => slices.push(file),
+            },
+            Ok(s) => failed.push(format!("{cmd:?} failed ({s})")),
+            Err(e) => failed.push(format!("{cmd:?}: {e}")),
+        }
+    }
+    if !failed.is_empty() {
+        return Err(failed.join("\n"));
+    }
+    let bytes: Vec<Vec<u8>> = slices
+        .iter()
+        .map(|f| std::fs::read(f).map_err(|e| format!("{}: {e}", f.display())))
+        .collect::<Result<_>>()?;
+    let fat = rps3_fmu::universal_macho(&bytes.iter().map(Vec::as_slice).collect::<Vec<_>>())
+        .map_err(|e| format!("the universal darwin64 binary: {e}"))?;
+    let dylib = work.join("rps3_fmu.dylib");
+    std::fs::write(&dylib, fat).map_err(|e| format!("{}: {e}", dylib.display()))?;
+    built.push((rps3_fmu::Platform::Darwin64, dylib));
+    Ok(built)
+}
+
+/// A maker of `zig` commands: `.venv/bin/python -m ziglang` (PyPI's ziglang, as .ci/run
+/// installs it), else a `zig` or `python3 -m ziglang` found on the PATH.
+fn zig_cc() -> Result<Box<dyn Fn() -> Command>> {
+    let works = |cmd: &mut Command| cmd.output().map(|o| o.status.success()).unwrap_or(false);
+    let venv = root().join(".venv/bin/python");
+    for python in [venv, PathBuf::from("python3")] {
+        if works(Command::new(&python).args(["-m", "ziglang", "version"])) {
+            return Ok(Box::new(move || {
+                let mut c = Command::new(&python);
+                c.args(["-m", "ziglang"]);
+                c
+            }));
+        }
+    }
+    if works(Command::new("zig").arg("version")) {
+        return Ok(Box::new(|| Command::new("zig")));
     }
     Err("no zig found (pip install ziglang into .venv)".into())
 }
@@ -279,15 +389,30 @@ fn codegen_check() -> Result<()> {
     Err(format!("{} stale generated file(s):\n{}", stale.len(), lines.join("\n")))
 }
 
+/// The linux64 binary of the distribution's inverse FMU, extracted (both FMUs hold the same
+/// library) to `<target>/dist-test-fmu-lib/rps3_fmu.so`.
+fn shipped_fmu_lib(dist_dir: &Path) -> Result<PathBuf> {
+    let fmu = dist_dir.join("fmu/RPS3InverseDynamics.fmu");
+    let bytes = rps3_fmu::read_binary(&fmu, rps3_fmu::Platform::Linux64, rps3_fmu::FmuKind::Inverse)
+        .map_err(|e| format!("{}: {e}", fmu.display()))?;
+    let lib = target_dir().join("dist-test-fmu-lib/rps3_fmu.so");
+    std::fs::create_dir_all(lib.parent().unwrap()).map_err(|e| e.to_string())?;
+    std::fs::write(&lib, bytes).map_err(|e| format!("{}: {e}", lib.display()))?;
+    Ok(lib)
+}
+
 fn test() -> Result<()> {
     let root = root();
-    // The distribution first: it builds the FMU cdylib, which the FMU's ABI tests load
-    // (cargo builds only the rlib for tests), and it is what the Python tests exercise.
+    // The distribution first: it is what the Python tests and the packaging tests exercise.
     let dist_dir = target_dir().join("dist-test");
-    let fmu_lib = dist(&dist_dir, None)?.join("librps3_fmu.so");
+    dist(&dist_dir, None)?;
+    // The shipped linux64 FMU binary (zig, glibc 2.17, stripped), which the FMU's ABI tests
+    // load instead of the host build of fmu/build.rs.
+    let fmu_lib = shipped_fmu_lib(&dist_dir)?;
     // The default members: the benchmarks (criterion, the CasADi peer) are not part of the tests.
-    // Both point the tests at what was just built: the FMU ABI tests at its cdylib, the C
-    // harness at the distribution's header and libraries (no second build of librps3).
+    // Both point the tests at what was just built: the FMU ABI tests at the shipped linux64
+    // binary, the C harness at the distribution's header and libraries (no second build of
+    // librps3).
     run(cargo()
         .args(["test", "--release"])
         .env("RPS3_FMU_LIB", &fmu_lib)

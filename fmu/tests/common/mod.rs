@@ -15,11 +15,9 @@ pub type C = *mut c_void;
 pub type St = Fmi2Status;
 
 /// The shared library under test: $RPS3_FMU_LIB when set (a runner that has just built
-/// it), otherwise built here with `cargo build -p rps3-fmu --lib`.
-///
-/// Cargo builds only the rlib of this crate for its integration tests, so the cdylib is
-/// built explicitly, into a target folder of its own (`<target>/rps3-fmu-cdylib`): built
-/// in the same folder it would replace the rlib that the doctests link against next.
+/// it: `cargo xtask test` points it at the distribution's shipped linux64 binary), otherwise
+/// the C FMU runtime as fmu/build.rs compiles it with the system C compiler (strict C99,
+/// the shipped flags), `$OUT_DIR/librps3_fmu_c.so`.
 pub fn library_path() -> PathBuf {
     static PATH: OnceLock<PathBuf> = OnceLock::new();
     PATH.get_or_init(|| {
@@ -32,30 +30,12 @@ pub fn library_path() -> PathBuf {
             );
             return lib;
         }
-        let exe = std::env::current_exe().expect("test executable path");
-        // <target>/<profile>/deps/<test>
-        let profile_dir = exe
-            .parent()
-            .and_then(|p| p.parent())
-            .expect("target folder");
-        let release = profile_dir.file_name().is_some_and(|n| n == "release");
-        let target = profile_dir
-            .parent()
-            .expect("target root")
-            .join("rps3-fmu-cdylib");
-        let mut cmd = std::process::Command::new(env!("CARGO"));
-        cmd.args(["build", "--quiet", "-p", "rps3-fmu", "--lib"])
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env("CARGO_TARGET_DIR", &target);
-        if release {
-            cmd.arg("--release");
-        }
-        let status = cmd.status().expect("run cargo build for the cdylib");
-        assert!(status.success(), "cargo build -p rps3-fmu --lib failed");
-        let lib = target
-            .join(if release { "release" } else { "debug" })
-            .join("librps3_fmu.so");
-        assert!(lib.is_file(), "{} was not built", lib.display());
+        let lib = PathBuf::from(env!("RPS3_FMU_C_LIB"));
+        assert!(
+            lib.is_file(),
+            "{} was not built: the C FMU runtime is incomplete (see the warning of rps3-fmu's build script)",
+            lib.display()
+        );
         lib
     })
     .clone()
@@ -145,7 +125,7 @@ macro_rules! api {
         impl Api {
             pub fn load() -> Api {
                 // SAFETY: loading the FMU's own library runs no initialisers of concern.
-                let lib = unsafe { Library::new(library_path()) }.expect("load librps3_fmu.so");
+                let lib = unsafe { Library::new(library_path()) }.expect("load the FMU shared library");
                 unsafe {
                     $(let $field = *lib.get::<unsafe extern "C" fn($($arg),*) $(-> $ret)?>(concat!($name, "\0").as_bytes()).expect($name);)*
                     Api { _lib: lib, $($field),* }

@@ -1,0 +1,109 @@
+//! Builds the C FMU runtime (fmu/c/ and generated/c/) for the crate and its tests:
+//!
+//! - `$OUT_DIR/sources_embedded.rs`: every file that `src/sources.rs` lists, with its text
+//!   (`include_str!`), for the packager's `sources/` folder and `cargo xtask dist`;
+//! - `$OUT_DIR/librps3_fmu_c.so`: the C files compiled with the system C compiler into one
+//!   shared library, strict C99 and warning-free as shipped, whose path the ABI tests get as
+//!   `env!("RPS3_FMU_C_LIB")` (the shipped binaries are built by `cargo xtask dist` with zig).
+//!
+//! While the runtime is incomplete (a listed file missing) the library is not built and a
+//! warning names the missing files; the crate still builds. Once every file exists a compile
+//! error fails the build.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Warnings are errors: the shipped sources must compile cleanly with every importer's
+/// compiler. `-ffp-contract=off`: no fused multiply-adds, so every platform rounds alike.
+const FLAGS: &[&str] = &[
+    "-shared",
+    "-fPIC",
+    "-O2",
+    "-std=c99",
+    "-ffp-contract=off",
+    "-fvisibility=hidden",
+    "-pedantic",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+];
+
+/// The string literals of `pub const <name>: &[&str] = &[...];` in src/sources.rs.
+fn list(sources_rs: &str, name: &str) -> Vec<String> {
+    let head = format!("pub const {name}: &[&str] = &[");
+    let start = sources_rs.find(&head).unwrap_or_else(|| panic!("src/sources.rs: no `{head}`")) + head.len();
+    let body = &sources_rs[start..start + sources_rs[start..].find("];").expect("src/sources.rs: unterminated list")];
+    body.split('"').skip(1).step_by(2).map(str::to_string).collect()
+}
+
+fn main() {
+    let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap());
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap());
+    let dirs = [manifest.join("c"), manifest.join("../generated/c")];
+    println!("cargo:rerun-if-changed=src/sources.rs");
+    // A file appearing in either folder reruns this script.
+    for d in &dirs {
+        println!("cargo:rerun-if-changed={}", d.display());
+    }
+    let sources_rs = std::fs::read_to_string(manifest.join("src/sources.rs")).expect("read src/sources.rs");
+    let c_files = list(&sources_rs, "C_FILES");
+    let h_files = list(&sources_rs, "H_FILES");
+    assert!(!c_files.is_empty() && !h_files.is_empty(), "src/sources.rs: empty C_FILES or H_FILES");
+
+    let locate = |name: &str| -> Option<PathBuf> {
+        let found: Vec<PathBuf> = dirs.iter().map(|d| d.join(name)).filter(|p| p.is_file()).collect();
+        assert!(found.len() <= 1, "{name} is in both fmu/c/ and generated/c/: {found:?}");
+        found.into_iter().next().map(|p| p.canonicalize().expect("canonical path"))
+    };
+    let mut embedded = String::from("/// Written by fmu/build.rs.\npub(crate) const EMBEDDED: &[(&str, Option<&str>)] = &[\n");
+    let mut missing = Vec::new();
+    let mut c_paths = Vec::new();
+    for name in c_files.iter().chain(&h_files) {
+        match locate(name) {
+            Some(path) => {
+                println!("cargo:rerun-if-changed={}", path.display());
+                writeln!(embedded, "    ({name:?}, Some(include_str!({:?}))),", path.display().to_string()).unwrap();
+                if c_files.contains(name) {
+                    c_paths.push(path);
+                }
+            }
+            None => {
+                writeln!(embedded, "    ({name:?}, None),").unwrap();
+                missing.push(name.as_str());
+            }
+        }
+    }
+    embedded.push_str("];\n");
+    std::fs::write(out.join("sources_embedded.rs"), embedded).expect("write sources_embedded.rs");
+
+    let lib = out.join("librps3_fmu_c.so");
+    println!("cargo:rustc-env=RPS3_FMU_C_LIB={}", lib.display());
+    let _ = std::fs::remove_file(&lib);
+    if !missing.is_empty() {
+        println!(
+            "cargo:warning=the C FMU runtime is incomplete ({} missing in fmu/c/ and generated/c/): librps3_fmu_c.so not built",
+            missing.join(", ")
+        );
+        return;
+    }
+    compile(&dirs, &c_paths, &lib);
+}
+
+fn compile(include: &[PathBuf], sources: &[PathBuf], lib: &Path) {
+    let compiler = cc::Build::new().cargo_metadata(false).cargo_warnings(false).get_compiler();
+    let mut cmd: Command = compiler.to_command();
+    cmd.args(FLAGS);
+    for d in include {
+        cmd.arg("-I").arg(d);
+    }
+    cmd.args(sources).arg("-o").arg(lib).arg("-lm");
+    let output = cmd.output().unwrap_or_else(|e| panic!("cannot run the C compiler {cmd:?}: {e}"));
+    if !output.status.success() {
+        panic!(
+            "the C FMU runtime does not compile:\n{cmd:?}\n{}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+}
