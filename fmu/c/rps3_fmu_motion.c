@@ -4,7 +4,7 @@
  * every waypoint (fmu/src/model.rs LoadedMotion::load, check_waypoints). Part of the rpsgen
  * C FMU runtime (fmu/c/); see rps3_fmu.h.
  *
- * The reader is a TOML 1.0 parser into a small tree (all of the syntax: comments, every
+ * The reader is a TOML 1.1 parser (the spec of the Rust reader, toml 0.9) into a small tree (all of the syntax: comments, every
  * string form, integers in every base, floats, booleans, dates, arrays, inline tables,
  * [tables], [[arrays of tables]], dotted and quoted keys), followed by the walk that the
  * serde derive of motion.rs performs (FileRepr, WaypointRepr: unknown fields, missing
@@ -72,6 +72,7 @@ struct tnode {
     size_t end;
     double f;
     long long i;
+    int big;              /* an integer beyond i64 (s, slen: its text) */
     char *s;              /* strings; also the datetime's text */
     size_t slen;
     tnode **items;        /* array items, table values */
@@ -417,7 +418,7 @@ static int parse_string(parser *p, sbuf *out, int allow_multiline)
         }
         if (c == '\n' || (c == '\r' && at(p, 1) == '\n')) {
             if (!multi) {
-                return error_at(p, p->pos, "invalid basic string");
+                return error_at(p, p->pos, "invalid basic string, expected `\"`");
             }
             if (!sb_put(p, out, "\n", 1)) {
                 return 0;
@@ -442,6 +443,8 @@ static int parse_string(parser *p, sbuf *out, int allow_multiline)
             case 'r': cp = 13; break;
             case '"': cp = '"'; break;
             case '\\': cp = '\\'; break;
+            case 'e': cp = 0x1b; break; /* TOML 1.1 */
+            case 'x': nhex = 2; break;  /* TOML 1.1 */
             case 'u': nhex = 4; break;
             case 'U': nhex = 8; break;
             default:
@@ -567,6 +570,9 @@ static int digits_with_underscores(parser *p, sbuf *digits, int (*ok)(int))
     }
     if (p->pos == start) {
         return error_at(p, p->pos, "invalid number");
+    }
+    if (at(p, 0) == '_') {
+        return error_at(p, p->pos, "`_` may only go between digits, expected nothing");
     }
     return 1;
 }
@@ -695,7 +701,7 @@ static tnode *parse_number(parser *p)
         return NULL;
     }
     if (at(p, 0) == '0' && (is_digit(at(p, 1)) || at(p, 1) == '_')) {
-        error_at(p, start, "invalid number: leading zeros are not allowed");
+        error_at(p, start, "unexpected leading zero, expected nothing");
         return NULL;
     }
     if (!digits_with_underscores(p, &digits, ok_dec)) {
@@ -705,9 +711,11 @@ static tnode *parse_number(parser *p)
         size_t before;
         p->pos++;
         before = digits.n;
-        if (!is_digit(at(p, 0)) || !digits_with_underscores(p, &digits, ok_dec)) {
-            p->failed = 0;
-            error_at(p, start, "invalid floating-point number");
+        if (!is_digit(at(p, 0))) {
+            error_at(p, p->pos, "invalid fraction, expected digits");
+            return NULL;
+        }
+        if (!digits_with_underscores(p, &digits, ok_dec)) {
             return NULL;
         }
         exp10 -= (long)(digits.n - before);
@@ -747,14 +755,21 @@ static tnode *parse_number(parser *p)
     n->end = p->pos;
     if (is_float) {
         n->f = rps3_decimal_to_f64(negative, digits.b, digits.n, exp10);
+        if (isinf(n->f)) {
+            error_at(p, start, "floating-point number overflowed");
+            return NULL;
+        }
     } else {
         unsigned long long v = 0, lim = negative ? 9223372036854775808ULL : 9223372036854775807ULL;
         size_t k;
         for (k = 0; k < digits.n; k++) {
             unsigned long long d = (unsigned long long)(digits.b[k] - '0');
             if (v > (lim - d) / 10ULL) {
-                error_at(p, start, "integer number overflowed");
-                return NULL;
+                /* Beyond i64: the Rust reader holds it as an i128, which f64 refuses. */
+                n->big = 1;
+                n->s = (char *)p->text + start;
+                n->slen = p->pos - start;
+                return n;
             }
             v = v * 10ULL + d;
         }
@@ -775,19 +790,24 @@ static tnode *parse_inline_table(parser *p, int depth)
     if (t == NULL) {
         return NULL;
     }
+    /* TOML 1.1 (the spec the Rust reader follows): newlines, comments and a trailing comma
+     * are allowed inside. */
     p->pos++;
-    skip_ws(p);
-    if (at(p, 0) == '}') {
-        p->pos++;
-        t->end = p->pos;
-        return t;
-    }
     for (;;) {
-        skip_ws(p);
+        if (!skip_ws_comments_newlines(p)) {
+            return NULL;
+        }
+        if (at(p, 0) == '}') {
+            p->pos++;
+            t->end = p->pos;
+            return t;
+        }
         if (!keyval_into(p, t, depth + 1, 1)) {
             return NULL;
         }
-        skip_ws(p);
+        if (!skip_ws_comments_newlines(p)) {
+            return NULL;
+        }
         if (at(p, 0) == ',') {
             p->pos++;
             continue;
@@ -835,7 +855,7 @@ static tnode *parse_array(parser *p, int depth)
             a->end = p->pos;
             return a;
         }
-        error_at(p, p->pos, "invalid array: expected `,` or `]`");
+        error_at(p, p->pos, "missing comma between array elements, expected `,`");
         return NULL;
     }
 }
@@ -885,7 +905,7 @@ static tnode *parse_value(parser *p, int depth)
             }
             p->pos = start;
         }
-        error_at(p, p->pos, "invalid string: expected `\"`, `'`");
+        error_at(p, p->pos, "invalid boolean, expected `%s`", word);
         return NULL;
     }
     if (looks_like_date(p)) {
@@ -894,7 +914,15 @@ static tnode *parse_value(parser *p, int depth)
     if (c == '+' || c == '-' || is_digit(c) || c == 'i' || c == 'n') {
         return parse_number(p);
     }
-    error_at(p, p->pos, "invalid string: expected `\"`, `'`");
+    if (c == '.') {
+        error_at(p, p->pos, "invalid mantissa, expected digits");
+        return NULL;
+    }
+    if (c == '=') {
+        error_at(p, p->pos, "extra `=`, expected nothing");
+        return NULL;
+    }
+    error_at(p, p->pos, "string values must be quoted, expected literal string");
     return NULL;
 }
 
@@ -913,7 +941,7 @@ static tnode *descend(parser *p, tnode *t, const key_path *k, int upto, int dott
             next = next->items[next->n - 1];
         } else if (next->type != T_TABLE || next->kind == TB_INLINE ||
                    (dotted_kind == TB_DOTTED && next->kind == TB_HEADER)) {
-            error_at(p, k->pos[i], "duplicate key `%s`", k->part[i]);
+            error_at(p, k->pos[i], "duplicate key");
             return NULL;
         }
         t = next;
@@ -934,7 +962,7 @@ static int keyval_into(parser *p, tnode *table, int depth, int in_inline)
     p->pos++;
     skip_ws(p);
     if (is_newline(p) || at(p, 0) < 0 || at(p, 0) == '#') {
-        return error_at(p, p->pos, "expected value");
+        return error_at(p, p->pos, "string values must be quoted, expected literal string");
     }
     t = descend(p, table, &k, k.n - 1, TB_DOTTED);
     if (t == NULL) {
@@ -946,7 +974,7 @@ static int keyval_into(parser *p, tnode *table, int depth, int in_inline)
         return 0;
     }
     if (lookup(t, k.part[k.n - 1], k.len[k.n - 1]) != NULL) {
-        return error_at(p, k.pos[k.n - 1], "duplicate key `%s`", k.part[k.n - 1]);
+        return error_at(p, k.pos[k.n - 1], "duplicate key");
     }
     return insert(p, t, k.part[k.n - 1], k.len[k.n - 1], k.pos[k.n - 1], v);
 }
@@ -974,7 +1002,10 @@ static tnode *parse_document(parser *p)
     if (root == NULL) {
         return NULL;
     }
-    /* A byte-order mark is not TOML; the Rust reader refuses it as an invalid key. */
+    /* A byte-order mark at the start is skipped, as the Rust reader does. */
+    if (p->len >= 3 && memcmp(p->text, "\xef\xbb\xbf", 3) == 0) {
+        p->pos = 3;
+    }
     while (p->pos < p->len && !p->failed && !p->oom) {
         skip_ws(p);
         if (at(p, 0) == '#') {
@@ -1029,7 +1060,7 @@ static tnode *parse_document(parser *p)
                         return NULL;
                     }
                 } else {
-                    error_at(p, hdr, "duplicate key `%s`", k.part[k.n - 1]);
+                    error_at(p, k.pos[k.n - 1], "duplicate key");
                     return NULL;
                 }
             } else {
@@ -1043,7 +1074,7 @@ static tnode *parse_document(parser *p)
                     t->kind = TB_HEADER;
                     t->pos = hdr;
                 } else {
-                    error_at(p, hdr, "duplicate key `%s`", k.part[k.n - 1]);
+                    error_at(p, k.pos[k.n - 1], "duplicate key");
                     return NULL;
                 }
             }
@@ -1074,7 +1105,13 @@ static const char *unexpected(char *buf, size_t size, const tnode *v)
         break;
     }
     case T_INTEGER:
-        snprintf(buf, size, "integer `%lld`", v->i);
+        if (v->big) {
+            size_t skip = v->s[0] == '+' ? 1 : 0;
+            size_t len = v->slen - skip < 200 ? v->slen - skip : 200;
+            snprintf(buf, size, "integer `%.*s` as i128", (int)len, v->s + skip);
+        } else {
+            snprintf(buf, size, "integer `%lld`", v->i);
+        }
         break;
     case T_FLOAT:
         snprintf(buf, size, "floating point `%s`", rps3_fmt_f64(b, v->f, RPS3_FMT_DEBUG));
@@ -1102,7 +1139,7 @@ static int want_f64(parser *p, const tnode *v, double *out)
         *out = v->f;
         return 1;
     }
-    if (v->type == T_INTEGER) {
+    if (v->type == T_INTEGER && !v->big) {
         *out = (double)v->i;
         return 1;
     }
@@ -1177,8 +1214,8 @@ static int walk_file(parser *p, const tnode *root, file_repr *f)
         case 0: {
             int j;
             if (v->type != T_STRING) {
-                return error_at(p, v->pos, "invalid type: %s, expected enum Profile",
-                                unexpected(u, sizeof u, v));
+                (void)u;
+                return error_at(p, v->pos, "wanted string or table");
             }
             for (j = 0; j < 3; j++) {
                 if (strlen(variants[j]) == v->slen && memcmp(variants[j], v->s, v->slen) == 0) {
@@ -1204,7 +1241,9 @@ static int walk_file(parser *p, const tnode *root, file_repr *f)
                     return 0;
                 }
             }
-            if (v->n != 3) {
+            /* serde's [f64; 3] reads three elements and ignores more (as toml 0.9 hands
+             * them over). */
+            if (v->n < 3) {
                 return error_at(p, v->pos, "invalid length %lu, expected an array of length 3",
                                 (unsigned long)v->n);
             }

@@ -189,41 +189,73 @@ int rps3_parse_number(const char *s, size_t n, double *out)
     return 1;
 }
 
-/* The shortest digits of a finite v > 0 that read back to v: digits[0..*n] (no leading or
- * trailing zeros) and the exponent of the first digit (v = d.ddd x 10^*exp10). */
+/* Whether digits[0..p] x 10^(e - p + 1) reads back to v. */
+static int round_trips(double v, const char *digits, size_t p, int e)
+{
+    return rps3_decimal_to_f64(0, digits, p, (long)e - (long)(p - 1)) == v;
+}
+
+/* The shortest digits of a finite v > 0 that read back to v, as Rust's shortest formatting
+ * chooses them (core::num::flt2dec): of the fewest digits, the ones nearest v, a tie
+ * rounded up. digits[0..*n] has no trailing zeros; v = d.ddd x 10^*exp10. The exact
+ * decimal expansion comes from printf (%.780e is exact for every double); only its digits
+ * are read, so the locale's decimal point does not matter. */
 static void shortest_digits(double v, char digits[24], size_t *n, int *exp10)
 {
-    int p;
+    char ex[840], all[800];
+    size_t ne = 0, i = 0, p;
+    int e = 0, eneg = 0;
+    snprintf(ex, sizeof ex, "%.780e", v);
+    for (; ex[i] != '\0' && ex[i] != 'e' && ex[i] != 'E'; i++) {
+        if (is_digit(ex[i]) && ne < sizeof all) {
+            all[ne++] = ex[i];
+        }
+    }
+    if (ex[i] != '\0') {
+        i++;
+    }
+    if (ex[i] == '-' || ex[i] == '+') {
+        eneg = ex[i] == '-';
+        i++;
+    }
+    for (; is_digit(ex[i]); i++) {
+        e = e * 10 + (ex[i] - '0');
+    }
+    if (eneg) {
+        e = -e;
+    }
     for (p = 1; p <= 17; p++) {
-        char tmp[64];
-        size_t nd = 0, i = 0;
-        int e = 0, eneg = 0;
-        snprintf(tmp, sizeof tmp, "%.*e", p - 1, v);
-        for (; tmp[i] != '\0' && tmp[i] != 'e' && tmp[i] != 'E'; i++) {
-            if (is_digit(tmp[i]) && nd < 20) {
-                digits[nd++] = tmp[i];
+        char down[24], up[24];
+        int e_up = e, up_first, k;
+        size_t j;
+        memcpy(down, all, p);
+        memcpy(up, all, p);
+        for (k = (int)p - 1; k >= 0 && up[k] == '9'; k--) {
+            up[k] = '0';
+        }
+        if (k < 0) {
+            up[0] = '1';
+            e_up = e + 1;
+        } else {
+            up[k]++;
+        }
+        /* The nearest: up when the rest is half a unit or more (ties up, as Rust). */
+        up_first = p < ne && all[p] >= '5';
+        for (k = 0; k < 2; k++) {
+            int use_up = k == 0 ? up_first : !up_first;
+            const char *d = use_up ? up : down;
+            int ed = use_up ? e_up : e;
+            if (round_trips(v, d, p, ed) || (p == 17 && k == 0)) {
+                for (j = 0; j < p; j++) {
+                    digits[j] = d[j];
+                }
+                while (p > 1 && digits[p - 1] == '0') {
+                    p--;
+                }
+                *n = p;
+                *exp10 = ed;
+                return;
             }
-        }
-        if (tmp[i] != '\0') {
-            i++;
-        }
-        if (tmp[i] == '-' || tmp[i] == '+') {
-            eneg = tmp[i] == '-';
-            i++;
-        }
-        for (; is_digit(tmp[i]); i++) {
-            e = e * 10 + (tmp[i] - '0');
-        }
-        if (eneg) {
-            e = -e;
-        }
-        if (p == 17 || rps3_decimal_to_f64(0, digits, nd, (long)e - (long)(nd - 1)) == v) {
-            while (nd > 1 && digits[nd - 1] == '0') {
-                nd--;
-            }
-            *n = nd;
-            *exp10 = e;
-            return;
         }
     }
 }

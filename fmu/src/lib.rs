@@ -40,7 +40,7 @@ pub mod variables;
 
 pub use description::{documentation, guid, model_description, LOG_CATEGORIES};
 pub use package::{read_binary, universal_macho, write_fmu, Platform};
-pub use resources::{EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE};
+pub use resources::{params_txt, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE, PARAMS_TXT_FILE};
 
 /// The two models the shared library implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

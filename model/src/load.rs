@@ -59,6 +59,13 @@ impl Params {
 }
 
 pub(crate) fn parse_str(text: &str, format: Format, source: &str) -> Result<Params, LoadError> {
+    let file = parse_file(text, format, source)?;
+    Params::with_source(file, source).map_err(LoadError::Invalid)
+}
+
+/// The syntax and the schema walk, without the validation rules (for the tests that hand a
+/// file's values to another implementation of the rules: `testing::parse_unvalidated`).
+pub(crate) fn parse_file(text: &str, format: Format, source: &str) -> Result<ParamFile, LoadError> {
     let tree = match format {
         Format::Toml => match text.parse::<toml::Table>() {
             Ok(t) => Node::from_toml(&toml::Value::Table(t)),
@@ -91,7 +98,7 @@ pub(crate) fn parse_str(text: &str, format: Format, source: &str) -> Result<Para
     if !walker.errors.is_empty() {
         return Err(LoadError::Invalid(ParamErrors(walker.errors)));
     }
-    Params::with_source(file, source).map_err(LoadError::Invalid)
+    Ok(file)
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {

@@ -182,3 +182,9 @@ pub fn assert_checkpoints(
         }
     }
 }
+
+/// A parameter file read through the syntax and the schema walk only, not validated: for the
+/// tests that give its values to another implementation of the rules (the C FMU runtime).
+pub fn parse_unvalidated(text: &str, format: crate::Format, source: &str) -> Result<crate::ParamFile, crate::LoadError> {
+    crate::load::parse_file(text, format, source)
+}

@@ -11,56 +11,9 @@ fn errors_of(text: &str, format: Format) -> Vec<String> {
     }
 }
 
-/// `(what, text to find in the paper file, replacement, expected message fragments)`.
-const CASES: &[(&str, &str, &str, &[&str])] = &[
-    ("zero platform mass", "mass = 1821.55", "mass = 0.0", &["robot.toml: platform.mass = 0", "a mass > 0"]),
-    ("negative cylinder mass", "mass = 5.32", "mass = -5.32", &["cylinder.mass = -5.32", "> 0"]),
-    ("negative com offset", "com_from_tip = 0.141", "com_from_tip = -0.1", &["piston.com_from_tip = -0.1", ">= 0"]),
-    ("negative inertia", "inertia_transverse = 0.048", "inertia_transverse = -0.048", &["cylinder.inertia_transverse = -0.048"]),
-    ("axial above twice transverse", "inertia_axial = 0.0004", "inertia_axial = 0.05", &["piston.inertia_axial = 0.05", "<= 2 x piston.inertia_transverse"]),
-    ("non-finite gravity", "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]", &["gravity[2] = NaN", "a finite number"]),
-    ("infinite leg coordinate", "base = [0.0, -2.1, 1.336]", "base = [0.0, -inf, 1.336]", &["leg[1].base[2] = -inf", "finite"]),
-    ("asymmetric inertia", "[0.0, 840.0, -1070.0]", "[0.0, 840.0, -1000.0]", &["platform.inertia[2,3] = -1000", "symmetric"]),
-    ("not positive definite", "[3760.0, 0.0, 0.0], [0.0, 840.0, -1070.0]", "[-3760.0, 0.0, 0.0], [0.0, 840.0, -1070.0]", &["platform.inertia", "positive definite"]),
-    ("triangle inequality", "[[3760.0, 0.0, 0.0]", "[[9760.0, 0.0, 0.0]", &["platform.inertia", "triangle inequality"]),
-    ("geometry a2y != a3y", "base = [0.208, 2.135, 0.03]", "base = [0.208, 2.136, 0.03]", &["leg[3].base[2] = 2.136", "leg[2].base[2] = 2.135"]),
-    ("geometry b2y != b3y", "platform = [0.208, 2.057, -0.056]", "platform = [0.208, 2.05, -0.056]", &["leg[3].platform[2] = 2.05"]),
-    ("geometry b2z != b3z", "platform = [0.208, 2.057, -0.056]", "platform = [0.208, 2.057, -0.05]", &["leg[3].platform[3] = -0.05"]),
-    ("unknown key", "mass = 2.52", "mass = 2.52\ncolour = 1.0", &["piston.colour", "no such key"]),
-    ("missing key", "com_from_base = 0.17", "", &["cylinder.com_from_base = missing", "required"]),
-    ("wrong type", "mass = 2.52", "mass = \"heavy\"", &["piston.mass = \"heavy\"", "a number, found a string"]),
-    ("short vector", "external_force = [0.0, 0.0, 0.0]", "external_force = [0.0, 0.0]", &["platform.external_force", "an array of 3 numbers"]),
-    ("ragged matrix", "[0.0, -1070.0, 3027.0]]", "[0.0, -1070.0]]", &["platform.inertia[3]", "a row of 3 numbers"]),
-    // The [limits] table (MODEL.md section 14).
-    ("leg length min >= max", "leg_length = [0.30, 0.60]", "leg_length = [0.60, 0.30]", &["limits.leg_length[2] = 0.3", "> limits.leg_length[1] = 0.6 (min < max)"]),
-    ("leg length min = max", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.30]", &["limits.leg_length[2] = 0.3", "min < max"]),
-    ("leg length min <= 0", "leg_length = [0.30, 0.60]", "leg_length = [-0.1, 0.60]", &["limits.leg_length[1] = -0.1", "a length > 0"]),
-    ("leg length not finite", "leg_length = [0.30, 0.60]", "leg_length = [0.30, inf]", &["limits.leg_length[2] = inf", "a finite number"]),
-    ("leg length wrong type", "leg_length = [0.30, 0.60]", "leg_length = 0.3", &["limits.leg_length = 0.3", "an array [min, max] of 2 numbers"]),
-    ("leg length not a number", "leg_length = [0.30, 0.60]", "leg_length = [0.30, \"long\"]", &["limits.leg_length[2] = \"long\"", "a number, found a string"]),
-    ("home legs outside the range", "leg_length = [0.30, 0.60]", "leg_length = [0.20, 0.435]", &["limits.home = [0.516, 0, 0] (leg 1 length 0.437", "inside limits.leg_length = [0.2, 0.435] m"]),
-    ("z min >= max", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nz = [0.6, 0.4]", &["limits.z[2] = 0.4", "> limits.z[1] = 0.6"]),
-    ("beta min = +inf", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nbeta = [inf, inf]", &["limits.beta[1] = inf", "the lower bound"]),
-    ("gamma max NaN", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ngamma = [-0.1, nan]", &["limits.gamma[2] = NaN", "the upper bound"]),
-    ("home outside z", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nz = [0.3, 0.5]", &["limits.home[1] = 0.516", "inside limits.z = [0.3, 0.5]"]),
-    ("home outside gamma", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nhome = [0.516, 0.0, 0.02]\ngamma = [-0.01, 0.01]", &["limits.home[3] = 0.02", "inside limits.gamma"]),
-    ("home not finite", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nhome = [0.516, nan, 0.0]", &["limits.home[2] = NaN", "a finite number"]),
-    ("home wrong length", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nhome = [0.516, 0.0]", &["limits.home", "an array [z, beta, gamma] of 3 numbers"]),
-    ("negative ratio", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = -0.05", &["limits.det_ja_ratio = -0.05", "a ratio in (0, 1]"]),
-    ("zero ratio", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = 0", &["limits.det_ja_ratio = 0", "a ratio in (0, 1]"]),
-    ("ratio above one", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = 1.5", &["limits.det_ja_ratio = 1.5", "(0, 1]"]),
-    ("ratio wrong type", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\ndet_ja_ratio = true", &["limits.det_ja_ratio = true", "a number, found a boolean"]),
-    // The [hydraulics] table (MODEL.md section 12).
-    ("rod not below bore", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.1\n[limits]", &["hydraulics.rod_diameter = 0.1", "< hydraulics.bore_diameter = 0.1"]),
-    ("non-positive bore", "[limits]", "[hydraulics]\nbore_diameter = -0.1\nrod_diameter = 0.05\n[limits]", &["hydraulics.bore_diameter = -0.1", "a finite diameter > 0"]),
-    ("zero rod", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.0\n[limits]", &["hydraulics.rod_diameter = 0", "> 0"]),
-    ("negative return pressure", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.05\nreturn_pressure = -1e5\n[limits]", &["hydraulics.return_pressure = -100000", "a finite pressure >= 0"]),
-    ("infinite supply pressure", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.05\nsupply_pressure = inf\n[limits]", &["hydraulics.supply_pressure = inf", "a finite pressure"]),
-    ("missing bore", "[limits]", "[hydraulics]\nrod_diameter = 0.05\n[limits]", &["hydraulics.bore_diameter = missing", "required"]),
-    ("hydraulics wrong type", "[limits]", "[hydraulics]\nbore_diameter = \"wide\"\nrod_diameter = 0.05\n[limits]", &["hydraulics.bore_diameter = \"wide\"", "a number, found a string"]),
-    ("unknown hydraulics key", "[limits]", "[hydraulics]\nbore_diameter = 0.1\nrod_diameter = 0.05\npump = 1.0\n[limits]", &["hydraulics.pump", "no such key"]),
-    ("unknown limit", "leg_length = [0.30, 0.60]", "leg_length = [0.30, 0.60]\nstroke = 1.0", &["limits.stroke", "no such key"]),
-];
+// `CASES`: every rule's case, shared with the C runtime's differential test
+// (tests/tests/c_fmu_checks.rs).
+include!("../../tests/fixtures/validation_cases.rs");
 
 #[test]
 fn each_rule_names_its_key() {
