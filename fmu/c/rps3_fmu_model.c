@@ -416,40 +416,7 @@ static int eval_design(const rps3_params *p, const double s[N_STATE],
     return 0;
 }
 
-/* rps3_generated::inverse_jacobians: out[0..27] dF/dq, dF/dqd, M (row-major blocks). */
-static int eval_jacobians(const rps3_params *p, const double s[N_STATE],
-                          double out[RPS3_KERNEL_JACOBIANS_OUT_LEN], char *err, size_t size)
-{
-    rps3_kernel_jacobians(p->set.model, s, out);
-    if (check_finite(s, STATE_NAMES, N_STATE, err, size)) {
-        return 1;
-    }
-    if (check_pose(p, s, out[N_JACOBIANS + 3], out + N_JACOBIANS, err, size)) {
-        return 1;
-    }
-    return check_output(out, NULL, "dF", N_JACOBIANS, err, size);
-}
 
-/* rps3_generated::linearize: out[0..36] A, out[36..54] B (row-major). */
-static int eval_linearize(const rps3_params *p, const double q[3], const double qd[3],
-                          const double force[3], double out[RPS3_KERNEL_LINEARIZE_OUT_LEN],
-                          char *err, size_t size)
-{
-    const int n = N_LINEARIZATION;
-    rps3_kernel_linearize(p->set.model, q, qd, force, out);
-    if (check_finite(force, FORCE_NAMES, 3, err, size) ||
-        check_finite(q, STATE_NAMES, 3, err, size) ||
-        check_finite(qd, STATE_NAMES + 3, 3, err, size)) {
-        return 1;
-    }
-    if (check_pose(p, q, out[n + 6], out + n + 3, err, size)) {
-        return 1;
-    }
-    if (check_det_m(out[n + 7], err, size)) {
-        return 1;
-    }
-    return check_output(out, NULL, "A, B", (size_t)n, err, size);
-}
 
 /* rps3_generated::forward_dynamics: qdd of the forces. */
 static int eval_accel(const rps3_params *p, const double q[3], const double qd[3],
@@ -633,30 +600,6 @@ static int loaded(const rps3_instance *inst, const rps3_params *p, rps3_params *
     return 0;
 }
 
-/* derivatives::only_wrench: `p` without gravity and with `w` as the only load. */
-static int only_wrench(const rps3_params *p, const double w[6], rps3_params *out, char *err,
-                       size_t size)
-{
-    load_indices ix;
-    rps3_param_set set = p->set;
-    int k;
-    char why[RPS3_MSG_MAX];
-    get_load_indices(&ix);
-    for (k = 0; k < 3; k++) {
-        set.model[ix.gravity[k]] = 0.0;
-    }
-    for (k = 0; k < 6; k++) {
-        set.model[ix.load[k]] = w[k];
-    }
-    if (rps3_params_validate(&set, out, why, sizeof why) != RPS3_OK) {
-        sbuf b;
-        sb_init(&b, err, size);
-        sb_puts(&b, "the parameters without loads are invalid: ");
-        sb_puts(&b, why);
-        return 1;
-    }
-    return 0;
-}
 
 /* ---- states and outputs ------------------------------------------------------------------ */
 
@@ -1641,268 +1584,7 @@ rps3_result rps3_completed_integrator_step(rps3_instance *inst, int *terminate, 
     return RPS3_OK;
 }
 
-/* ---- directional derivatives (derivatives.rs) -------------------------------------------- */
-
-/* derivatives::Known. */
-enum { KNOWN_MOTION, KNOWN_WRENCH, KNOWN_FORCE, KNOWN_STATE };
-/* At most 9 motion inputs + 6 wrench + 3 forces + 6 states are distinct knowns. */
-enum { MAX_KNOWNS = 24 };
-
-typedef struct {
-    int kind;
-    int index;
-    double seed;
-    const char *name;
-} direction;
-
-/* derivatives::Column: a value, or not provided (ok = 0). */
-typedef struct {
-    double v[RPS3_N_OUTPUT_SLOTS];
-    unsigned char ok[RPS3_N_OUTPUT_SLOTS];
-} column;
-
-static void col_fill(column *c)
-{
-    int i;
-    for (i = 0; i < RPS3_N_OUTPUT_SLOTS; i++) {
-        c->v[i] = 0.0;
-        c->ok[i] = 1;
-    }
-}
-
-static void col_set(column *c, int slot, double v)
-{
-    c->v[slot] = v;
-    c->ok[slot] = 1;
-}
-
-static void col_none(column *c, int slot)
-{
-    c->v[slot] = 0.0;
-    c->ok[slot] = 0;
-}
-
-static void unit3(int k, double u[3])
-{
-    int i;
-    for (i = 0; i < 3; i++) {
-        u[i] = i == k ? 1.0 : 0.0;
-    }
-}
-
-/* derivatives::inverse_column. */
-static int inverse_column(const rps3_params *p, const double s[N_STATE],
-                          const double out[RPS3_N_DESIGN_OUT], int from_inputs,
-                          const direction *known, column *col, char *err, size_t size)
-{
-    double df[3] = {0, 0, 0}, dld[3] = {0, 0, 0};
-    int i;
-    col_fill(col);
-    if (known->kind == KNOWN_MOTION) {
-        int k = known->index, order = k / 3, c = k % 3;
-        double jac[RPS3_KERNEL_JACOBIANS_OUT_LEN];
-        if (!from_inputs) {
-            return 0;
-        }
-        col_set(col, RPS3_SLOT_MOTION + k, 1.0);
-        if (eval_jacobians(p, s, jac, err, size)) {
-            return 1;
-        }
-        for (i = 0; i < 3; i++) {
-            df[i] = jac[9 * order + 3 * i + c];
-        }
-        if (order < 2) {
-            /* J(q) e_c: the leg rates and platform velocity of the unit rate. */
-            double sv[N_STATE] = {0}, v[RPS3_N_DESIGN_OUT];
-            sv[0] = s[0];
-            sv[1] = s[1];
-            sv[2] = s[2];
-            unit3(c, sv + 3);
-            if (eval_design(p, sv, v, err, size)) {
-                return 1;
-            }
-            for (i = 0; i < RPS3_N_REACTIONS; i++) {
-                col_none(col, RPS3_SLOT_REACTIONS + i);
-            }
-            for (i = 0; i < 3; i++) {
-                col_none(col, RPS3_OUT_LEG_ACC + i);
-            }
-            if (order == 0) {
-                /* dL/dq = dLd/dqd, dx/dq = dxd/dqd; no second derivatives of the
-                 * kinematics, so neither flows nor powers. */
-                for (i = 0; i < 3; i++) {
-                    col_set(col, RPS3_OUT_LEG_LEN + i, v[RPS3_OUT_LEG_RATE + i]);
-                    col_none(col, RPS3_OUT_LEG_RATE + i);
-                    col_none(col, RPS3_SLOT_HYDRAULICS + RPS3_HYD_FLOW + i);
-                    col_none(col, RPS3_SLOT_HYDRAULICS + RPS3_HYD_POWER + i);
-                }
-                col_set(col, RPS3_OUT_X, v[RPS3_OUT_XD]);
-                col_set(col, RPS3_OUT_Y, v[RPS3_OUT_YD]);
-                col_none(col, RPS3_OUT_XD);
-                col_none(col, RPS3_OUT_YD);
-                col_none(col, RPS3_OUT_DET_JA);
-            } else {
-                for (i = 0; i < 3; i++) {
-                    col_set(col, RPS3_OUT_LEG_RATE + i, v[RPS3_OUT_LEG_RATE + i]);
-                }
-                col_set(col, RPS3_OUT_XD, v[RPS3_OUT_XD]);
-                col_set(col, RPS3_OUT_YD, v[RPS3_OUT_YD]);
-                for (i = 0; i < 3; i++) {
-                    dld[i] = v[RPS3_OUT_LEG_RATE + i];
-                }
-            }
-        } else {
-            /* At rest, no gravity, no wrench, unit acceleration: J_L e_c and K e_c. */
-            static const double none[6] = {0, 0, 0, 0, 0, 0};
-            rps3_params bare;
-            double sa[N_STATE] = {0}, a[RPS3_N_DESIGN_OUT];
-            if (only_wrench(p, none, &bare, err, size)) {
-                return 1;
-            }
-            sa[0] = s[0];
-            sa[1] = s[1];
-            sa[2] = s[2];
-            unit3(c, sa + 6);
-            if (eval_design(&bare, sa, a, err, size)) {
-                return 1;
-            }
-            for (i = 0; i < 3; i++) {
-                col_set(col, RPS3_OUT_LEG_ACC + i, a[RPS3_OUT_LEG_ACC + i]);
-            }
-            for (i = 0; i < RPS3_N_REACTIONS; i++) {
-                col_set(col, RPS3_SLOT_REACTIONS + i, a[RPS3_SLOT_REACTIONS + i]);
-            }
-        }
-    } else if (known->kind == KNOWN_WRENCH) {
-        double w[6] = {0, 0, 0, 0, 0, 0}, sg[N_STATE] = {0}, g[RPS3_N_DESIGN_OUT];
-        rps3_params wp;
-        w[known->index] = 1.0;
-        if (only_wrench(p, w, &wp, err, size)) {
-            return 1;
-        }
-        sg[0] = s[0];
-        sg[1] = s[1];
-        sg[2] = s[2];
-        if (eval_design(&wp, sg, g, err, size)) {
-            return 1;
-        }
-        for (i = 0; i < RPS3_N_REACTIONS; i++) {
-            col_set(col, RPS3_SLOT_REACTIONS + i, g[RPS3_SLOT_REACTIONS + i]);
-        }
-        for (i = 0; i < 3; i++) {
-            df[i] = g[RPS3_OUT_FORCE + i];
-        }
-    } else {
-        rps3_msg(err, size, "the inverse FMU has neither force inputs nor states");
-        return 1;
-    }
-    for (i = 0; i < 3; i++) {
-        col_set(col, RPS3_OUT_FORCE + i, df[i]);
-    }
-    if (p->set.has_hydraulics) {
-        const int hy = RPS3_SLOT_HYDRAULICS;
-        double a_cap, a_ann;
-        hydraulic_areas(p->set.hydraulics, &a_cap, &a_ann);
-        for (i = 0; i < 3; i++) {
-            double f = out[RPS3_OUT_FORCE + i], ld = out[RPS3_OUT_LEG_RATE + i];
-            /* The branch the values use (F >= 0: cap side; Ld >= 0: flow into the cap side). */
-            double dp_df = f >= 0.0 ? 1.0 / a_cap : -1.0 / a_ann;
-            double dq_dld = ld >= 0.0 ? a_cap : -a_ann;
-            col_set(col, hy + RPS3_HYD_PRESSURE + i, dp_df * df[i]);
-            col_set(col, hy + RPS3_HYD_MARGIN + i, -dp_df * df[i]);
-            col_set(col, hy + RPS3_HYD_SIDE + i, 0.0);
-            if (col->ok[hy + RPS3_HYD_FLOW + i]) {
-                col_set(col, hy + RPS3_HYD_FLOW + i, dq_dld * dld[i]);
-            }
-            if (col->ok[hy + RPS3_HYD_POWER + i]) {
-                col_set(col, hy + RPS3_HYD_POWER + i, df[i] * ld + f * dld[i]);
-            }
-        }
-    }
-    return 0;
-}
-
-/* derivatives::forward_column. */
-static int forward_column(const rps3_params *p, const double x[N_X], const double force[3],
-                          const direction *known, column *col, char *err, size_t size)
-{
-    double lin[RPS3_KERNEL_LINEARIZE_OUT_LEN], m_inv[3][3], dqdd[3];
-    int i, j;
-    if (eval_linearize(p, x, x + 3, force, lin, err, size)) {
-        return 1;
-    }
-    for (i = 0; i < 3; i++) {
-        for (j = 0; j < 3; j++) {
-            m_inv[i][j] = lin[36 + 3 * (3 + i) + j];
-        }
-    }
-    col_fill(col);
-    if (known->kind == KNOWN_STATE) {
-        int k = known->index;
-        double sv[N_STATE] = {0}, v[RPS3_N_INVERSE_OUT];
-        for (j = 0; j < N_X; j++) {
-            col_set(col, RPS3_SLOT_MOTION + j, j == k ? 1.0 : 0.0);
-        }
-        for (i = 0; i < 3; i++) {
-            col_set(col, RPS3_SLOT_MOTION + 6 + i, lin[6 * (3 + i) + k]);
-        }
-        sv[0] = x[0];
-        sv[1] = x[1];
-        sv[2] = x[2];
-        unit3(k % 3, sv + 3);
-        if (eval_inverse(p, sv, v, err, size)) {
-            return 1;
-        }
-        if (k < 3) {
-            for (i = 0; i < 3; i++) {
-                col_set(col, RPS3_OUT_LEG_LEN + i, v[RPS3_OUT_LEG_RATE + i]);
-                col_none(col, RPS3_OUT_LEG_RATE + i);
-            }
-            col_set(col, RPS3_OUT_X, v[RPS3_OUT_XD]);
-            col_set(col, RPS3_OUT_Y, v[RPS3_OUT_YD]);
-            col_none(col, RPS3_OUT_DET_JA);
-        } else {
-            for (i = 0; i < 3; i++) {
-                col_set(col, RPS3_OUT_LEG_RATE + i, v[RPS3_OUT_LEG_RATE + i]);
-            }
-        }
-        return 0;
-    }
-    if (known->kind == KNOWN_FORCE) {
-        for (i = 0; i < 3; i++) {
-            dqdd[i] = m_inv[i][known->index];
-        }
-    } else if (known->kind == KNOWN_WRENCH) {
-        /* qdd = M^-1 (F - h(q, qd, W)), h affine in W: dqdd/dW_k = -M^-1 G e_k. */
-        double w[6] = {0, 0, 0, 0, 0, 0}, sg[N_STATE] = {0}, g[RPS3_N_INVERSE_OUT];
-        rps3_params wp;
-        w[known->index] = 1.0;
-        if (only_wrench(p, w, &wp, err, size)) {
-            return 1;
-        }
-        sg[0] = x[0];
-        sg[1] = x[1];
-        sg[2] = x[2];
-        if (eval_inverse(&wp, sg, g, err, size)) {
-            return 1;
-        }
-        for (i = 0; i < 3; i++) {
-            /* Rust's f64 Sum starts at -0.0. */
-            double sum = -0.0;
-            for (j = 0; j < 3; j++) {
-                sum += m_inv[i][j] * g[RPS3_OUT_FORCE + j];
-            }
-            dqdd[i] = -sum;
-        }
-    } else {
-        rps3_msg(err, size, "the forward FMU has no motion inputs");
-        return 1;
-    }
-    for (i = 0; i < 3; i++) {
-        col_set(col, RPS3_SLOT_MOTION + 6 + i, dqdd[i]);
-    }
-    return 0;
-}
+/* ---- directional derivatives ----------------------------------------------------------- */
 
 /* The index of a forward FMU's continuous state z .. gammad (variables.rs `states`: the
  * output of that motion slot, not the der() local of the same slot), or -1. */
@@ -1918,40 +1600,44 @@ static int state_of_vr(const rps3_instance *inst, fmi2ValueReference vr)
     return k >= 0 && k < N_X ? k : -1;
 }
 
+/* fmi2GetDirectionalDerivative: dv_unknown = J dv_known, J the exact Jacobian of the outputs
+ * with respect to the knowns (the inputs; in Model Exchange also the continuous states) at the
+ * current time, state and inputs. One call of a tangent kernel gives the derivative of every
+ * output along the seed direction: the symbolic generator differentiated the model along
+ * (ds, dw) (inverse FMU: the motion inputs and the external wrench) or (dq, dqd, dF, dw)
+ * (forward FMU), MODEL.md section 13; no finite differences. The hydraulic quantities follow by
+ * the chain rule on the branch their values use. A refused state is a discard (nothing is
+ * written). */
 rps3_result rps3_directional_derivative(rps3_instance *inst, const fmi2ValueReference *unknown,
                                         size_t n_unknown, const fmi2ValueReference *known,
                                         size_t n_known, const double *dv_known,
                                         double *dv_unknown, char *msg, size_t size)
 {
     static const char *const F = "fmi2GetDirectionalDerivative";
-    direction dirs[MAX_KNOWNS];
-    column cols[MAX_KNOWNS];
-    size_t n_dirs = 0, i, d;
-    rps3_params p, ld;
+    /* The direction: motion inputs (inverse), continuous states (forward, Model Exchange),
+     * forces (forward), wrench (both). */
+    double ds[N_STATE] = {0}, dx[N_X] = {0}, df[3] = {0}, dw[6] = {0};
+    double d[RPS3_N_OUTPUT_SLOTS] = {0};
     double t = inst->data.time, out[RPS3_N_OUTPUT_SLOTS];
     double s[N_STATE], design[RPS3_N_DESIGN_OUT], x[N_X], f[3];
-    char why[RPS3_MSG_MAX], point_err[RPS3_MSG_MAX];
-    int point_failed = 0;
+    double tangent[RPS3_KERNEL_FORWARD_TANGENT_OUT_LEN > RPS3_KERNEL_DESIGN_TANGENT_OUT_LEN
+                       ? RPS3_KERNEL_FORWARD_TANGENT_OUT_LEN
+                       : RPS3_KERNEL_DESIGN_TANGENT_OUT_LEN];
+    rps3_params p, ld;
+    char why[RPS3_MSG_MAX];
+    size_t i;
+    int k;
     sbuf b;
     for (i = 0; i < n_known; i++) {
         const rps3_var *v = variable(inst, known[i], msg, size);
-        int state, kind, index;
+        int state;
         double seed = dv_known[i];
         if (v == NULL) {
             return RPS3_ERROR;
         }
         state = state_of_vr(inst, known[i]);
-        index = v->index;
-        if (v->role == RPS3_ROLE_MOTION) {
-            kind = KNOWN_MOTION;
-        } else if (v->role == RPS3_ROLE_WRENCH) {
-            kind = KNOWN_WRENCH;
-        } else if (v->role == RPS3_ROLE_FORCE) {
-            kind = KNOWN_FORCE;
-        } else if (state >= 0 && inst->interface == RPS3_ME) {
-            kind = KNOWN_STATE;
-            index = state;
-        } else {
+        if (!(v->role == RPS3_ROLE_MOTION || v->role == RPS3_ROLE_WRENCH ||
+              v->role == RPS3_ROLE_FORCE || (state >= 0 && inst->interface == RPS3_ME))) {
             rps3_msg(msg, size,
                      "%s: %s (value reference %u) is not a known: the knowns are %s (derivatives "
                      "with respect to parameters are not provided)",
@@ -1967,18 +1653,14 @@ rps3_result rps3_directional_derivative(rps3_instance *inst, const fmi2ValueRefe
             sb_puts(&b, ": expected a finite number");
             return RPS3_ERROR;
         }
-        for (d = 0; d < n_dirs; d++) {
-            if (dirs[d].kind == kind && dirs[d].index == index) {
-                dirs[d].seed += seed;
-                break;
-            }
-        }
-        if (d == n_dirs && n_dirs < MAX_KNOWNS) {
-            dirs[n_dirs].kind = kind;
-            dirs[n_dirs].index = index;
-            dirs[n_dirs].seed = seed;
-            dirs[n_dirs].name = v->name;
-            n_dirs++;
+        if (v->role == RPS3_ROLE_MOTION) {
+            ds[v->index] += seed;
+        } else if (v->role == RPS3_ROLE_WRENCH) {
+            dw[v->index] += seed;
+        } else if (v->role == RPS3_ROLE_FORCE) {
+            df[v->index] += seed;
+        } else {
+            dx[state] += seed;
         }
     }
     for (i = 0; i < n_unknown; i++) {
@@ -2008,55 +1690,71 @@ rps3_result rps3_directional_derivative(rps3_instance *inst, const fmi2ValueRefe
         return RPS3_DISCARD;
     }
     if (!is_forward(inst)) {
+        /* In trajectory mode the motion inputs are ignored: nothing depends on them. */
+        if (role_value(inst, RPS3_ROLE_TRAJECTORY, 0) != 0.0) {
+            for (k = 0; k < N_STATE; k++) {
+                ds[k] = 0.0;
+            }
+        }
         inverse_state(inst, t, s);
-        point_failed = eval_design(&ld, s, design, point_err, sizeof point_err);
-    } else {
-        forward_state(inst, x);
-        forces(inst, f);
-    }
-    for (d = 0; d < n_dirs; d++) {
-        int failed;
-        if (dirs[d].seed == 0.0) {
-            continue;
-        }
-        if (is_forward(inst)) {
-            failed = forward_column(&ld, x, f, &dirs[d], &cols[d], why, sizeof why);
-        } else if (point_failed) {
-            failed = 1;
-            memcpy(why, point_err, sizeof why);
-        } else {
-            int from_inputs = role_value(inst, RPS3_ROLE_TRAJECTORY, 0) == 0.0;
-            failed = inverse_column(&ld, s, design, from_inputs, &dirs[d], &cols[d], why,
-                                    sizeof why);
-        }
-        if (failed) {
+        if (eval_design(&ld, s, design, why, sizeof why)) {
             sb_init(&b, msg, size);
             sb_printf(&b, "%s: at t = ", F);
             sb_display(&b, t);
             sb_printf(&b, " s the derivatives cannot be evaluated: %s", why);
             return RPS3_DISCARD;
         }
-        for (i = 0; i < n_unknown; i++) {
-            const rps3_var *v = rps3_var_of(inst, unknown[i]);
-            if (!cols[d].ok[v->index]) {
-                rps3_msg(msg, size,
-                         "%s: the derivative of %s with respect to %s is not provided (no exact "
-                         "derivative of it is available; documentation/index.html lists the "
-                         "provided ones)",
-                         F, v->name, dirs[d].name);
-                return RPS3_ERROR;
+        rps3_kernel_design_tangent(ld.set.model, s, ds, dw, tangent);
+        /* The design outputs (forces, kinematics, reactions) in DesignOutput order. */
+        memcpy(d, tangent, (RPS3_N_INVERSE_OUT + RPS3_N_REACTIONS) * sizeof d[0]);
+        if (ld.set.has_hydraulics) {
+            double a_cap, a_ann;
+            hydraulic_areas(ld.set.hydraulics, &a_cap, &a_ann);
+            for (k = 0; k < 3; k++) {
+                double fk = design[RPS3_OUT_FORCE + k], ldk = design[RPS3_OUT_LEG_RATE + k];
+                double dfk = d[RPS3_OUT_FORCE + k], dldk = d[RPS3_OUT_LEG_RATE + k];
+                double dp = (fk >= 0.0 ? 1.0 / a_cap : -1.0 / a_ann) * dfk;
+                d[RPS3_SLOT_HYDRAULICS + RPS3_HYD_PRESSURE + k] = dp;
+                d[RPS3_SLOT_HYDRAULICS + RPS3_HYD_SIDE + k] = 0.0;
+                d[RPS3_SLOT_HYDRAULICS + RPS3_HYD_FLOW + k] = (ldk >= 0.0 ? a_cap : -a_ann) * dldk;
+                d[RPS3_SLOT_HYDRAULICS + RPS3_HYD_POWER + k] = dfk * ldk + fk * dldk;
+                d[RPS3_SLOT_HYDRAULICS + RPS3_HYD_MARGIN + k] = ld.set.has_supply ? -dp : 0.0;
             }
         }
+        /* traj_* is the motion input itself. */
+        for (k = 0; k < N_STATE; k++) {
+            d[RPS3_SLOT_MOTION + k] = ds[k];
+        }
+    } else {
+        forward_state(inst, x);
+        forces(inst, f);
+        rps3_kernel_forward_tangent(ld.set.model, x, x + 3, f, dx, dx + 3, df, dw, tangent);
+        /* The states (and der(z) .. der(gammad), the same slots) and qdd. */
+        for (k = 0; k < N_X; k++) {
+            d[RPS3_SLOT_MOTION + k] = dx[k];
+        }
+        for (k = 0; k < 3; k++) {
+            d[RPS3_SLOT_MOTION + 6 + k] = tangent[k];
+            d[RPS3_OUT_LEG_LEN + k] = tangent[3 + k];
+            d[RPS3_OUT_LEG_RATE + k] = tangent[6 + k];
+        }
+        d[RPS3_OUT_X] = tangent[9];
+        d[RPS3_OUT_Y] = tangent[10];
+        d[RPS3_OUT_DET_JA] = tangent[11];
     }
     for (i = 0; i < n_unknown; i++) {
         const rps3_var *v = rps3_var_of(inst, unknown[i]);
-        double acc = 0.0;
-        for (d = 0; d < n_dirs; d++) {
-            if (dirs[d].seed != 0.0) {
-                acc += cols[d].v[v->index] * dirs[d].seed;
-            }
+        if (!isfinite(d[v->index])) {
+            sb_init(&b, msg, size);
+            sb_printf(&b, "%s: at t = ", F);
+            sb_display(&b, t);
+            sb_printf(&b, " s the derivative of %s is not finite; the state is out of range",
+                      v->name);
+            return RPS3_DISCARD;
         }
-        dv_unknown[i] = acc;
+    }
+    for (i = 0; i < n_unknown; i++) {
+        dv_unknown[i] = d[rps3_var_of(inst, unknown[i])->index];
     }
     return RPS3_OK;
 }

@@ -38,7 +38,7 @@ pub mod sources;
 pub mod state_machine;
 pub mod variables;
 
-pub use description::{documentation, guid, model_description, LOG_CATEGORIES};
+pub use description::{documentation, guid, model_description, model_png, LOG_CATEGORIES};
 pub use package::{read_binary, universal_macho, write_fmu, Platform};
 pub use resources::{params_txt, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE, PARAMS_TXT_FILE};
 

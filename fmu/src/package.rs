@@ -1,7 +1,7 @@
 //! Writing an `.fmu` archive: `modelDescription.xml`, the binaries
 //! (`binaries/linux64/<id>.so`, `binaries/win64/<id>.dll`, `binaries/darwin64/<id>.dylib`,
-//! each present when given), `documentation/index.html`, `resources/params.toml`,
-//! `resources/model.txt`,
+//! each present when given), `model.png` (the icon), `documentation/index.html`, `resources/params.toml`,
+//! `resources/params.txt` (the same parameters for the C runtime), `resources/model.txt`,
 //! in the inverse FMU the example motion file `resources/lift.toml`,
 //! and `sources/` with the C runtime ([`crate::sources`]); and [`universal_macho`], which
 //! joins single-architecture Mach-O files into one universal ("fat") file, as `lipo` does.
@@ -13,7 +13,7 @@ use rps3_model::Params;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
 
-use crate::resources::{model_record, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE};
+use crate::resources::{model_record, params_txt, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE, PARAMS_TXT_FILE};
 use crate::variables::table;
 use crate::{documentation, guid, model_description, FmuKind};
 
@@ -120,6 +120,8 @@ fn write_archive(
         entries.push((platform.entry(id), bytes.clone(), binary));
     }
     entries.extend([
+        // The icon (FMI 2.0, section 2.2.1).
+        ("model.png".into(), crate::description::model_png(), text),
         (
             "documentation/index.html".into(),
             documentation(kind, params).into_bytes(),
@@ -130,8 +132,8 @@ fn write_archive(
             params.get().to_toml_string().into_bytes(),
             text,
         ),
-        // TODO (with helper V's resources::params_txt): resources/params.txt, the
-        // parameters as the C runtime reads them (params.toml stays, for people).
+        // The parameters as the C runtime reads them (params.toml stays, for people).
+        (format!("resources/{PARAMS_TXT_FILE}"), params_txt(params).into_bytes(), text),
         (
             format!("resources/{MODEL_FILE}"),
             model_record(kind, &guid(kind, params)).into_bytes(),

@@ -701,9 +701,14 @@ fn parameters_come_from_the_resources_folder() {
     let dir = std::env::temp_dir().join(format!("rps3-fmu-res-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let h2 = Params::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../params/h2.toml")).unwrap();
-    std::fs::write(dir.join(rps3_fmu::PARAMS_FILE), h2.get().to_toml_string()).unwrap();
+    std::fs::write(dir.join(rps3_fmu::PARAMS_TXT_FILE), rps3_fmu::params_txt(&h2)).unwrap();
     let uri = format!("file://{}", dir.display());
-    // The paper GUID does not match the h2 resources; the h2 GUID does.
+    // Without the archive's record (model.txt) the runtime knows only the paper robot's
+    // GUIDs: the h2 GUID is refused, naming where the parameters came from.
+    let refused = Inst::with(Inverse, &rps3_fmu::guid(Inverse, &h2), Some(&uri), false).err().unwrap();
+    assert!(refused.contains("logStatusError", "rps3-fmu-res"), "{}", refused.dump());
+    // With the record: the paper GUID does not match the h2 resources; the h2 GUID does.
+    write_resources(Inverse, &h2, &dir);
     let refused = Inst::with(
         Inverse,
         &rps3_fmu::guid(Inverse, &Params::paper()),
@@ -712,7 +717,8 @@ fn parameters_come_from_the_resources_folder() {
     )
     .err()
     .unwrap();
-    assert!(refused.contains("logStatusError", "rps3-fmu-res"));
+    let want = format!("does not match the GUID {} that this RPS3InverseDynamics archive was written with", rps3_fmu::guid(Inverse, &h2));
+    assert!(refused.contains("logStatusError", &want), "{}", refused.dump());
     let i = Inst::with(Inverse, &rps3_fmu::guid(Inverse, &h2), Some(&uri), false).unwrap();
     i.init();
     assert_eq!(i.get(&["platform.mass"]), vec![2100.0]);

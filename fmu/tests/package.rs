@@ -53,8 +53,10 @@ fn the_archive_holds_description_binary_documentation_and_resources() {
         "binaries/linux64/RPS3ForwardDynamics.so",
         "binaries/win64/RPS3ForwardDynamics.dll",
         "binaries/darwin64/RPS3ForwardDynamics.dylib",
+        "model.png",
         "documentation/index.html",
         "resources/params.toml",
+        "resources/params.txt",
         "resources/model.txt",
     ];
     expected.extend(sources.iter().map(String::as_str));
@@ -76,6 +78,8 @@ fn the_archive_holds_description_binary_documentation_and_resources() {
             .unwrap_or_else(|| panic!("{f} is in neither fmu/c/ nor generated/c/"));
         assert_eq!(*entry(&format!("sources/{f}")), std::fs::read(&on_disk).unwrap(), "sources/{f}");
     }
+    assert_eq!(*entry("resources/params.txt"), rps3_fmu::params_txt(&h2).into_bytes());
+    assert_eq!(*entry("model.png"), rps3_fmu::model_png());
     let g = guid(FmuKind::Forward, &h2);
     assert_eq!(
         String::from_utf8(entry("resources/model.txt").clone()).unwrap(),

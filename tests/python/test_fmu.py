@@ -579,12 +579,12 @@ def test_archive_layout_and_documentation(fmu_dist, kind, model):
         names = set(z.namelist())
         motion = {"resources/lift.toml"} if kind == "inverse" else set()
         # The C runtime's binaries of the three platforms (one universal darwin64 file) and its
-        # sources (fmu/src/sources.rs).
+        # sources (fmu/src/sources.rs); resources/params.txt is the parameter file it reads.
         binaries = {f"binaries/linux64/{model}.so", f"binaries/win64/{model}.dll", f"binaries/darwin64/{model}.dylib"}
         sources = {n for n in names if n.startswith("sources/")}
         assert {"sources/rps3_fmi2.c", "sources/rps3_kernels.c", "sources/rps3_fmu.h"} <= sources, sources
-        assert names == {"modelDescription.xml", "documentation/index.html", "resources/params.toml",
-                         "resources/model.txt"} | binaries | sources | motion, names
+        assert names == {"modelDescription.xml", "model.png", "documentation/index.html", "resources/params.toml",
+                         "resources/params.txt", "resources/model.txt"} | binaries | sources | motion, names
         doc = html.unescape(z.read("documentation/index.html").decode())
         record = z.read("resources/model.txt").decode().split()
     md = read_model_description(fmu_dist[kind])

@@ -165,8 +165,6 @@ fn chunk(png: &mut Vec<u8>, kind: &[u8; 4], body: &[u8]) {
 }
 
 /// The bytes of `model.png`: the same on every call, platform and build.
-// Until the packager (package.rs) writes it into the archives, only the tests call it.
-#[allow(dead_code)]
 pub fn model_png() -> Vec<u8> {
     let rgba = pixels();
     // Every row starts with its filter type (0: none).

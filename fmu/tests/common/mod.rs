@@ -41,6 +41,17 @@ pub fn library_path() -> PathBuf {
     .clone()
 }
 
+/// The resources folder `write_fmu` puts in an archive of `kind` for `params`:
+/// `params.toml` (for people), `params.txt` (what the C runtime reads) and `model.txt` (the
+/// model and its GUID).
+pub fn write_resources(kind: FmuKind, params: &rps3_model::Params, dir: &std::path::Path) {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join(rps3_fmu::PARAMS_FILE), params.get().to_toml_string()).unwrap();
+    std::fs::write(dir.join(rps3_fmu::PARAMS_TXT_FILE), rps3_fmu::params_txt(params)).unwrap();
+    let record = format!("{} {}\n", kind.model_identifier(), rps3_fmu::guid(kind, params));
+    std::fs::write(dir.join(rps3_fmu::MODEL_FILE), record).unwrap();
+}
+
 /// Messages received by the logger of one instance: (status, category, message).
 #[derive(Default, Debug)]
 pub struct Log(pub Mutex<Vec<(c_int, String, String)>>);
@@ -268,10 +279,10 @@ impl Inst {
     }
 
     /// An instance of the FMU built for `params`: its resources folder (`dir`, made here)
-    /// holds the parameter file, as in an archive written by `write_fmu`.
+    /// holds the parameter files and the model's record, as in an archive written by
+    /// `write_fmu`.
     pub fn of(kind: FmuKind, params: &rps3_model::Params, dir: &std::path::Path) -> Inst {
-        std::fs::create_dir_all(dir).unwrap();
-        std::fs::write(dir.join(rps3_fmu::PARAMS_FILE), params.get().to_toml_string()).unwrap();
+        write_resources(kind, params, dir);
         let uri = format!("file://{}", dir.display());
         let mut inst = Inst::with(kind, &rps3_fmu::guid(kind, params), Some(&uri), false)
             .unwrap_or_else(|log| panic!("instantiate: {}", log.dump()));

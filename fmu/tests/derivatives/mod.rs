@@ -2,7 +2,7 @@
 //! against rps3-reference: its exact Jacobians (`inverse_jacobians`, `linearize`, both by
 //! dual numbers), its chain on dual numbers for the kinematics, and its design outputs for the
 //! maps that are linear in the accelerations and the loads. No finite differences on either
-//! side. The pairs the FMU does not provide are errors naming the pair.
+//! side. Every output has a derivative with respect to every input.
 //!
 //! A module of the `abi` test crate, so that `.ci/sanitize.sh` runs it under valgrind too.
 //! Run with `--nocapture` to see the measured numbers.
@@ -130,30 +130,35 @@ fn inverse_fmu_derivatives_equal_the_reference() {
                 let df = column(&i, &FORCES, known);
                 worst.check(&df, &want, &format!("{label}: dF/d{known}"));
                 let c = dual_chain(&loaded, &s, k);
-                match k / 3 {
-                    0 => {
-                        let got = column(&i, &["L1", "L2", "L3", "x", "y"], known);
-                        let want = [c.leg_len[0].d, c.leg_len[1].d, c.leg_len[2].d, c.pos[0].d, c.pos[1].d];
-                        worst.check(&got, &want, &format!("{label}: d(L, x, y)/d{known}"));
-                    }
-                    1 => {
-                        let got = column(&i, &["Ld1", "Ld2", "Ld3", "xd", "yd"], known);
-                        let want = [c.leg_rate[0].d, c.leg_rate[1].d, c.leg_rate[2].d, c.vel[0].d, c.vel[1].d];
-                        worst.check(&got, &want, &format!("{label}: d(Ld, xd, yd)/d{known}"));
-                    }
-                    _ => {
-                        let got = column(&i, &["Ldd1", "Ldd2", "Ldd3"], known);
-                        let want = [c.leg_acc[0].d, c.leg_acc[1].d, c.leg_acc[2].d];
-                        worst.check(&got, &want, &format!("{label}: dLdd/d{known}"));
-                        // The reactions are affine in qdd: their coefficients are the
-                        // reference's reactions of a unit acceleration at rest without loads.
-                        let mut e = [0.0; 3];
-                        e[k % 3] = 1.0;
-                        let bare = only_wrench(p, [0.0; 6]);
-                        let r = rps3_reference::design_outputs(&bare, &State { q: s.q, qd: [0.0; 3], qdd: e }).unwrap().to_array();
-                        let want: Vec<f64> = REACTIONS.iter().map(|n| rps3_model::output(n).unwrap().of(&r)).collect();
-                        worst.check(&column(&i, &REACTIONS, known), &want, &format!("{label}: dR/d{known}"));
-                    }
+                // Every kinematic output along every motion input, on the reference's duals.
+                let kin = ["L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "Ldd1", "Ldd2", "Ldd3", "x", "y", "xd", "yd", "detJA"];
+                let want: Vec<f64> = (0..3)
+                    .map(|r| c.leg_len[r].d)
+                    .chain((0..3).map(|r| c.leg_rate[r].d))
+                    .chain((0..3).map(|r| c.leg_acc[r].d))
+                    .chain([c.pos[0].d, c.pos[1].d, c.vel[0].d, c.vel[1].d, c.det_ja.d])
+                    .collect();
+                worst.check(&column(&i, &kin, known), &want, &format!("{label}: kinematics/d{known}"));
+                // The reactions: along the accelerations against the reference (they are affine
+                // in qdd: the reactions of a unit acceleration at rest without loads); along
+                // the pose and the rates against the Rust build of the same tangent kernel
+                // (generated/tests/tangent.rs checks its mathematics).
+                if k >= 6 {
+                    let mut e = [0.0; 3];
+                    e[k % 3] = 1.0;
+                    let bare = only_wrench(p, [0.0; 6]);
+                    let r = rps3_reference::design_outputs(&bare, &State { q: s.q, qd: [0.0; 3], qdd: e }).unwrap().to_array();
+                    let want: Vec<f64> = REACTIONS.iter().map(|n| rps3_model::output(n).unwrap().of(&r)).collect();
+                    worst.check(&column(&i, &REACTIONS, known), &want, &format!("{label}: dR/d{known}"));
+                } else {
+                    let mut ds = [0.0; 9];
+                    ds[k] = 1.0;
+                    let mut t = [0.0; 48];
+                    rps3_generated::design_tangent_kernel(&loaded.to_array(), &s.to_array(), &ds, &[0.0; 6], &mut t);
+                    let mut design = [0.0; rps3_model::N_DESIGN_OUT];
+                    design[..44].copy_from_slice(&t[..44]);
+                    let want: Vec<f64> = REACTIONS.iter().map(|n| rps3_model::output(n).unwrap().of(&design)).collect();
+                    worst.check(&column(&i, &REACTIONS, known), &want, &format!("{label}: dR/d{known}"));
                 }
                 // traj_* is its input.
                 let traj: Vec<String> = STATE_NAMES.iter().map(|q| format!("traj_{q}")).collect();
@@ -165,18 +170,12 @@ fn inverse_fmu_derivatives_equal_the_reference() {
                     let (a_cap, a_ann) = h.areas();
                     let f = out.motion.force;
                     let dp: Vec<f64> = (0..3).map(|r| want_dp(f[r], a_cap, a_ann) * block[r][k % 3]).collect();
-                    let mut names = vec!["p1", "p2", "p3", "margin1", "side2"];
+                    let names = vec!["p1", "p2", "p3", "margin1", "side2", "P1", "P2", "P3", "Q2"];
                     let mut want = vec![dp[0], dp[1], dp[2], -dp[0], 0.0];
-                    if k >= 3 {
-                        names.extend(["P1", "P2", "P3"]);
-                        let dld: Vec<f64> = (0..3).map(|r| if k < 6 { c.leg_rate[r].d } else { 0.0 }).collect();
-                        want.extend((0..3).map(|r| block[r][k % 3] * out.motion.leg_rate[r] + f[r] * dld[r]));
-                    }
-                    if (3..6).contains(&k) {
-                        names.push("Q2");
-                        let ld = out.motion.leg_rate[1];
-                        want.push(if ld >= 0.0 { a_cap } else { -a_ann } * c.leg_rate[1].d);
-                    }
+                    let dld: Vec<f64> = (0..3).map(|r| c.leg_rate[r].d).collect();
+                    want.extend((0..3).map(|r| block[r][k % 3] * out.motion.leg_rate[r] + f[r] * dld[r]));
+                    let ld = out.motion.leg_rate[1];
+                    want.push(if ld >= 0.0 { a_cap } else { -a_ann } * dld[1]);
                     worst.check(&column(&i, &names, known), &want, &format!("{label}: hydraulics/d{known}"));
                 }
             }
@@ -213,23 +212,20 @@ fn want_dp(f: f64, a_cap: f64, a_ann: f64) -> f64 {
     }
 }
 
-/// The pairs the FMU does not provide are errors that name them; trajectory mode has no
-/// dependence on the motion inputs; the arguments are checked.
+/// Every output has a derivative with respect to every input (one tangent kernel call);
+/// trajectory mode has no dependence on the motion inputs; the arguments are checked.
 #[test]
-fn what_is_not_provided_is_an_error_naming_the_pair() {
+fn every_pair_is_provided_and_the_arguments_are_checked() {
     let p = hydraulic(Params::paper());
-    let dir = scratch("missing");
+    let dir = scratch("every");
+    // The pairs the first version refused (second derivatives of the kinematics) are there
+    // and finite.
+    let i = Inst::of(Inverse, &p, &dir);
+    input_mode(&i);
     for (unknown, known) in [("fS1x", "z"), ("nR2y", "betad"), ("Ld1", "beta"), ("xd", "gamma"), ("detJA", "z"), ("Ldd2", "zd"), ("Ldd1", "gamma"), ("Q1", "z"), ("P3", "beta")] {
-        let i = Inst::of(Inverse, &p, &dir);
-        input_mode(&i);
-        let (st, _) = dd(&i, &["F1", unknown], &[known], &[1.0]);
-        assert_eq!(st, St::Error, "d{unknown}/d{known}");
-        let msg = i.last("logStatusError").unwrap();
-        assert!(msg.contains(&format!("the derivative of {unknown} with respect to {known} is not provided")), "{msg}");
-        // A zero seed asks for nothing.
-        let j = Inst::of(Inverse, &p, &dir);
-        input_mode(&j);
-        assert_eq!(dd(&j, &[unknown], &[known, "zdd"], &[0.0, 1.0]).0, St::Ok, "{}", j.log.dump());
+        let (st, v) = dd(&i, &["F1", unknown], &[known], &[1.0]);
+        assert_eq!(st, St::Ok, "d{unknown}/d{known}: {}", i.log.dump());
+        assert!(v.iter().all(|x| x.is_finite()), "d{unknown}/d{known} = {v:?}");
     }
     // Trajectory mode: nothing depends on the motion inputs, everything is provided (0).
     let i = Inst::of(Inverse, &p, &dir);

@@ -280,11 +280,26 @@ fn derivatives_with_respect_to_the_states_are_a() {
         worst = worst.max(r);
     }
     println!("forward FMU, Model Exchange: d der(x)/dx vs rps3_reference::linearize A: max rel. diff {worst:.3e}");
-    // Ld with respect to a position is not provided; the states are not knowns in CS.
-    let (u, k) = ([i.vr("Ld1")], [i.vr("z")]);
+    // The leg kinematics with respect to every state, on the reference's duals.
+    let kin = ["L1", "L2", "L3", "Ld1", "Ld2", "Ld3", "x", "y", "detJA"];
+    let u: Vec<u32> = kin.iter().map(|n| i.vr(n)).collect();
+    for (k, known) in STATE_NAMES[..6].iter().enumerate() {
+        let a = [s.q, s.qd].concat();
+        let d = |j: usize| rps3_reference::dual::Dual::new(a[j], if j == k { 1.0 } else { 0.0 });
+        let z = rps3_reference::dual::Dual::new(0.0, 0.0);
+        let c = rps3_reference::chain::ChainOf::<rps3_reference::dual::Dual>::evaluate_at(&p, [d(0), d(1), d(2)], [d(3), d(4), d(5)], [z; 3], rps3_reference::chain::Loads::All);
+        let want: Vec<f64> = (0..3).map(|r| c.leg_len[r].d).chain((0..3).map(|r| c.leg_rate[r].d)).chain([c.pos[0].d, c.pos[1].d, c.det_ja.d]).collect();
+        let mut out = [f64::NAN; 9];
+        let st = unsafe { (api().get_directional_derivative)(i.c, u.as_ptr(), 9, [i.vr(known)].as_ptr(), 1, [1.0].as_ptr(), out.as_mut_ptr()) };
+        assert_eq!(st, St::Ok, "{}", i.log.dump());
+        let scale = want.iter().fold(1.0f64, |m, w| m.max(w.abs()));
+        for (g, w) in out.iter().zip(&want) {
+            assert!((g - w).abs() <= 1e-9 * scale, "d kinematics/d{known}: {out:?} vs {want:?}");
+        }
+    }
+    // The states are not knowns in co-simulation.
+    let k = [i.vr("z")];
     let mut out = [0.0];
-    assert_eq!(unsafe { (api().get_directional_derivative)(i.c, u.as_ptr(), 1, k.as_ptr(), 1, [1.0].as_ptr(), out.as_mut_ptr()) }, St::Error);
-    assert!(i.last("logStatusError").unwrap().contains("the derivative of Ld1 with respect to z is not provided"));
     let cs = Inst::new(Forward);
     cs.init();
     assert_eq!(unsafe { (api().get_directional_derivative)(cs.c, [cs.vr("zdd")].as_ptr(), 1, k.as_ptr(), 1, [1.0].as_ptr(), out.as_mut_ptr()) }, St::Error);
