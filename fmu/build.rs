@@ -6,28 +6,13 @@
 //!   shared library, strict C99 and warning-free as shipped, whose path the ABI tests get as
 //!   `env!("RPS3_FMU_C_LIB")` (the shipped binaries are built by `cargo xtask dist` with zig).
 //!
-//! While the runtime is incomplete (a listed file missing) the library is not built and a
-//! warning names the missing files; the crate still builds. Once every file exists a compile
-//! error fails the build.
+//! A listed file that is missing fails the build. A compile error does not (the crate
+//! generates the runtime's tables and must build to repair them): it is kept in
+//! `$OUT_DIR/librps3_fmu_c.error` (`RPS3_FMU_C_LIB_ERROR`) and the tests report it.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-/// Warnings are errors: the shipped sources must compile cleanly with every importer's
-/// compiler. `-ffp-contract=off`: no fused multiply-adds, so every platform rounds alike.
-const FLAGS: &[&str] = &[
-    "-shared",
-    "-fPIC",
-    "-O2",
-    "-std=c99",
-    "-ffp-contract=off",
-    "-fvisibility=hidden",
-    "-pedantic",
-    "-Wall",
-    "-Wextra",
-    "-Werror",
-];
 
 /// The string literals of `pub const <name>: &[&str] = &[...];` in src/sources.rs.
 fn list(sources_rs: &str, name: &str) -> Vec<String> {
@@ -48,6 +33,7 @@ fn main() {
     }
     let sources_rs = std::fs::read_to_string(manifest.join("src/sources.rs")).expect("read src/sources.rs");
     let c_files = list(&sources_rs, "C_FILES");
+    let flags = list(&sources_rs, "C_FLAGS");
     let h_files = list(&sources_rs, "H_FILES");
     assert!(!c_files.is_empty() && !h_files.is_empty(), "src/sources.rs: empty C_FILES or H_FILES");
 
@@ -78,32 +64,38 @@ fn main() {
     std::fs::write(out.join("sources_embedded.rs"), embedded).expect("write sources_embedded.rs");
 
     let lib = out.join("librps3_fmu_c.so");
+    let error = out.join("librps3_fmu_c.error");
     println!("cargo:rustc-env=RPS3_FMU_C_LIB={}", lib.display());
+    println!("cargo:rustc-env=RPS3_FMU_C_LIB_ERROR={}", error.display());
     let _ = std::fs::remove_file(&lib);
-    if !missing.is_empty() {
-        println!(
-            "cargo:warning=the C FMU runtime is incomplete ({} missing in fmu/c/ and generated/c/): librps3_fmu_c.so not built",
-            missing.join(", ")
-        );
-        return;
+    let _ = std::fs::remove_file(&error);
+    assert!(missing.is_empty(), "src/sources.rs lists files that are in neither fmu/c/ nor generated/c/: {}", missing.join(", "));
+    // A compile error does not fail this build: the crate is also the generator of
+    // generated/c/rps3_fmu_tables.{h,c} (`cargo xtask codegen`), which must run to repair
+    // stale tables. The error is kept in $OUT_DIR, and the tests that load the library fail
+    // with it (fmu/tests/common/mod.rs), as does packaging (xtask builds with the same flags).
+    if let Err(why) = compile(&dirs, &c_paths, &flags, &lib) {
+        println!("cargo:warning=the C FMU runtime does not compile (the ABI tests will fail with the message)");
+        std::fs::write(&error, why).expect("write the compile error");
     }
-    compile(&dirs, &c_paths, &lib);
 }
 
-fn compile(include: &[PathBuf], sources: &[PathBuf], lib: &Path) {
+fn compile(include: &[PathBuf], sources: &[PathBuf], flags: &[String], lib: &Path) -> Result<(), String> {
     let compiler = cc::Build::new().cargo_metadata(false).cargo_warnings(false).get_compiler();
     let mut cmd: Command = compiler.to_command();
-    cmd.args(FLAGS);
+    cmd.args(["-shared", "-fPIC", "-Wl,-z,defs"]).args(flags);
     for d in include {
         cmd.arg("-I").arg(d);
     }
     cmd.args(sources).arg("-o").arg(lib).arg("-lm");
-    let output = cmd.output().unwrap_or_else(|e| panic!("cannot run the C compiler {cmd:?}: {e}"));
-    if !output.status.success() {
-        panic!(
+    let output = cmd.output().map_err(|e| format!("cannot run the C compiler {cmd:?}: {e}"))?;
+    if output.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
             "the C FMU runtime does not compile:\n{cmd:?}\n{}{}",
             String::from_utf8_lossy(&output.stdout),
             String::from_utf8_lossy(&output.stderr)
-        );
+        ))
     }
 }

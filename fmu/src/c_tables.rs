@@ -22,6 +22,10 @@ use crate::{FmuKind, LOG_CATEGORIES};
 pub const HEADER: &str = "rps3_fmu_tables.h";
 pub const SOURCE: &str = "rps3_fmu_tables.c";
 
+/// The most RK4 sub-steps one `fmi2DoStep` of the forward FMU may take (10 s of work at
+/// about 1 µs each): a step that needs more is an error naming the settings.
+pub const MAX_SUB_STEPS: f64 = 1e7;
+
 /// The output slots: `DesignOutput::to_array`, then the motion `State::to_array`.
 pub const N_OUTPUT_SLOTS: usize = N_DESIGN_OUT + 9;
 
@@ -269,7 +273,7 @@ extern const size_t rps3_forward_n_vars;
     let _ = writeln!(
         h,
         "/* The RK4 sub-step budget of one fmi2DoStep (10 s of work at about 1 us each). */\n#define RPS3_MAX_SUB_STEPS {}\n\n#endif",
-        c_double(crate::model::MAX_SUB_STEPS)
+        c_double(MAX_SUB_STEPS)
     );
     h
 }
@@ -385,7 +389,7 @@ mod tests {
             for kind in FmuKind::ALL {
                 let t = table(kind, &p);
                 let start = crate::variables::default_start_state(&p);
-                let hold = crate::model::holding_forces(&p, &start);
+                let hold = crate::variables::holding_forces(&p, &start);
                 for v in &t {
                     let want = v.start;
                     let got = match start_kind(v.role, v.start) {

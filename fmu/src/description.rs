@@ -798,13 +798,14 @@ mod tests {
             })
             .collect();
         let s = crate::variables::default_start_state(&p);
-        let qdd = crate::model::accel(
+        let qdd = rps3_generated::forward_dynamics(
             &p,
             &[s[0], s[1], s[2]],
             &[s[3], s[4], s[5]],
             &[f[0], f[1], f[2]],
         )
-        .unwrap();
+        .unwrap()
+        .qdd;
         assert!(qdd.iter().all(|a| a.abs() < 1e-9), "{qdd:?}");
         // The start state is the home pose at rest, and the forces are the inverse dynamics
         // of exactly that state.

@@ -1,5 +1,5 @@
 //! The C types of the FMI 2.0 standard (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`),
-//! written out in Rust so that the crate needs no C headers.
+//! written out in Rust: what the tests' importer and the fuzz target pass to the C runtime.
 //!
 //! Enumerations that the importer passes *in* (`fmi2Type`, `fmi2StatusKind`) are taken as
 //! plain `c_int`: an out-of-range value from C must be an error, not undefined behaviour.
@@ -19,7 +19,7 @@ pub type Fmi2Byte = c_char;
 pub const FMI2_TRUE: Fmi2Boolean = 1;
 pub const FMI2_FALSE: Fmi2Boolean = 0;
 
-/// `fmi2Type`: only co-simulation is implemented.
+/// `fmi2Type`.
 pub const FMI2_MODEL_EXCHANGE: c_int = 0;
 pub const FMI2_CO_SIMULATION: c_int = 1;
 
@@ -64,4 +64,16 @@ pub struct Fmi2CallbackFunctions {
     pub step_finished:
         Option<unsafe extern "C" fn(env: Fmi2ComponentEnvironment, status: Fmi2Status)>,
     pub component_environment: Fmi2ComponentEnvironment,
+}
+
+/// `fmi2EventInfo` (Model Exchange, `fmi2NewDiscreteStates`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Fmi2EventInfo {
+    pub new_discrete_states_needed: Fmi2Boolean,
+    pub terminate_simulation: Fmi2Boolean,
+    pub nominals_of_continuous_states_changed: Fmi2Boolean,
+    pub values_of_continuous_states_changed: Fmi2Boolean,
+    pub next_event_time_defined: Fmi2Boolean,
+    pub next_event_time: Fmi2Real,
 }

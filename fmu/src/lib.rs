@@ -3,18 +3,21 @@
 //! out) and `RPS3ForwardDynamics` (forces in, motion out: RK4 inside `fmi2DoStep`, or the
 //! continuous states z .. gammad for the importer's integrator).
 //!
-//! One shared library (this crate's cdylib) serves both models and both interfaces;
-//! `fmi2Instantiate` tells the models apart by the GUID, which is a hash of the model
-//! description (recorded in the archive's `resources/model.txt`, next to the parameters in
-//! `resources/params.toml`), and the interface by `fmuType`. The rlib side offers the
-//! packager: [`write_fmu`] builds an archive around the shared library.
+//! The binary inside both archives is the C FMU runtime (`fmu/c/`: the fmi2* glue, the
+//! models, parameter validation, motion files) with the generated C (`generated/c/`: the
+//! kernels and the tables of this crate, [`c_tables`]), compiled for linux64, win64 and
+//! darwin64 by `cargo xtask dist` and shipped as source in `sources/`. One library serves
+//! both models and both interfaces; `fmi2Instantiate` tells the models apart by the GUID, a
+//! hash of the model description recorded in the archive's `resources/model.txt` next to the
+//! parameters (`resources/params.txt`, read by the runtime; `params.toml`, for people).
 //!
-//! Code map: `fmi2` (the C types), `variables` (the one table of variables), `description`
-//! (XML, GUID, HTML from that table), `model` (the kernels' calls, RK4, motion files),
-//! `derivatives` (the exact Jacobian columns of `fmi2GetDirectionalDerivative`), `instance`
-//! (values and operations), `state_machine` (which call is legal when, for which interface),
-//! `logging`, `snapshot` (FMU states), `exports` (the 44 `extern "C"` functions), `resources`,
-//! `package`.
+//! This crate holds what the runtime is generated from and what packages it: `variables`
+//! (the one table of variables, with declared value references), `state_machine` (which call
+//! is legal when, for which interface), `description` (XML, GUID, HTML, icon from those
+//! tables), [`c_tables`] (the tables as C), `sources` (the shipped C files), `resources`,
+//! `package` ([`write_fmu`], [`universal_macho`]), and `fmi2` (the C types, for the tests'
+//! importer and the fuzz target). `build.rs` compiles the runtime with the host C compiler
+//! for the tests (`RPS3_FMU_C_LIB`).
 //!
 //! # Example
 //! ```
@@ -23,17 +26,11 @@
 //! assert!(xml.contains(r#"name="leg[2].platform[1]""#));
 //! ```
 
-mod derivatives;
+pub mod c_tables;
 mod description;
-pub mod exports;
 pub mod fmi2;
-mod instance;
-mod logging;
-mod model;
 mod package;
 mod resources;
-mod snapshot;
-pub mod c_tables;
 pub mod sources;
 pub mod state_machine;
 pub mod variables;
@@ -42,7 +39,7 @@ pub use description::{documentation, guid, model_description, model_png, LOG_CAT
 pub use package::{read_binary, universal_macho, write_fmu, Platform};
 pub use resources::{params_txt, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE, PARAMS_TXT_FILE};
 
-/// The two models the shared library implements.
+/// The two models the runtime implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FmuKind {
     Inverse,

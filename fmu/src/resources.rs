@@ -1,17 +1,16 @@
 //! The FMU's `resources/` folder: the parameter file the archive was built with.
 //!
-//! One shared library serves every parameter set: `write_fmu` stores the parameters as
-//! `resources/params.toml` and the model's identity as `resources/model.txt`
-//! (`<modelIdentifier> <guid>`), and `fmi2Instantiate` reads both back from the resource
-//! location the importer passes (a `file:` URI).
+//! One runtime serves every parameter set: `write_fmu` stores the parameters as
+//! `resources/params.txt` (read by the C runtime, `fmu/c/rps3_fmu_params.c`) and
+//! `resources/params.toml` (the same robot, for people), and the model's identity as
+//! `resources/model.txt` (`<modelIdentifier> <guid>`); `fmi2Instantiate` reads them back from
+//! the resource location the importer passes (a `file:` URI).
 //!
 //! The GUID is recorded rather than recomputed at instantiation because the description
 //! holds computed start values (the holding forces), which another machine's libm could
 //! round differently by an ulp; the archive's own record cannot disagree with itself.
 
-use std::path::PathBuf;
-
-use rps3_model::{Format, Params};
+use rps3_model::Params;
 
 use crate::FmuKind;
 
@@ -25,18 +24,6 @@ pub const MODEL_FILE: &str = "model.txt";
 /// The example motion file in the inverse FMU's `resources/` (file name, text): the inverse
 /// FMU follows it with `motion_file = "lift.toml"`.
 pub const EXAMPLE_MOTION: (&str, &str) = ("lift.toml", include_str!("../motions/lift.toml"));
-
-/// What an instance learns from its resource location.
-pub struct Resources {
-    pub params: Params,
-    /// Where the parameters came from, for messages.
-    pub source: String,
-    /// The model and GUID the archive was written for, when it says so.
-    pub model: Option<(FmuKind, String)>,
-    /// The resources folder, when the importer gave one (relative motion files are read
-    /// from it).
-    pub dir: Option<PathBuf>,
-}
 
 /// The text of `resources/params.txt`: a comment header, then one line `<key> <value>` for
 /// every flat parameter ([`PARAM_NAMES`](rps3_model::PARAM_NAMES)), every limit
@@ -71,126 +58,12 @@ pub fn model_record(kind: FmuKind, guid: &str) -> String {
     format!("{} {guid}\n", kind.model_identifier())
 }
 
-fn parse_model_record(text: &str, shown: &str) -> Result<(FmuKind, String), String> {
-    let mut words = text.split_whitespace();
-    let (Some(id), Some(guid), None) = (words.next(), words.next(), words.next()) else {
-        return Err(format!(
-            "{shown}: expected one line \"<modelIdentifier> <guid>\""
-        ));
-    };
-    let kind = FmuKind::ALL
-        .into_iter()
-        .find(|k| k.model_identifier() == id)
-        .ok_or_else(|| format!("{shown}: unknown modelIdentifier {id:?} (expected RPS3InverseDynamics or RPS3ForwardDynamics)"))?;
-    Ok((kind, guid.to_string()))
-}
-
-/// The path of a `file:` URI (`file:///p`, `file://localhost/p`, `file:/p`), percent-decoded.
-pub fn path_of_uri(uri: &str) -> Result<PathBuf, String> {
-    let rest = uri
-        .strip_prefix("file://localhost/")
-        .map(|r| format!("/{r}"))
-        .or_else(|| uri.strip_prefix("file:///").map(|r| format!("/{r}")))
-        .or_else(|| uri.strip_prefix("file:/").map(|r| format!("/{r}")))
-        .ok_or_else(|| format!("fmuResourceLocation {uri:?}: expected a file: URI"))?;
-    let bytes = rest.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = rest
-                .get(i + 1..i + 3)
-                .and_then(|h| u8::from_str_radix(h, 16).ok());
-            let Some(b) = hex else {
-                return Err(format!(
-                    "fmuResourceLocation {uri:?}: malformed percent escape at byte {i}"
-                ));
-            };
-            out.push(b);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    let text = String::from_utf8(out)
-        .map_err(|_| format!("fmuResourceLocation {uri:?}: not UTF-8 after decoding"))?;
-    Ok(PathBuf::from(text))
-}
-
-/// The parameters for an instance and where they came from: `resources/params.toml` when
-/// the importer gives a resource location that has it, otherwise the embedded paper robot.
-pub fn load(location: Option<&str>) -> Result<Resources, String> {
-    let paper = |why: String| Resources {
-        params: Params::paper(),
-        source: format!("the embedded paper robot ({why})"),
-        model: None,
-        dir: None,
-    };
-    let Some(uri) = location.filter(|l| !l.is_empty()) else {
-        return Ok(paper("no fmuResourceLocation".into()));
-    };
-    let dir = path_of_uri(uri)?;
-    let file = dir.join(PARAMS_FILE);
-    if !file.is_file() {
-        return Ok(Resources { dir: Some(dir), ..paper(format!("{} not found", file.display())) });
-    }
-    let shown = file.display().to_string();
-    let text = std::fs::read_to_string(&file).map_err(|e| format!("{shown}: cannot read: {e}"))?;
-    let params = Params::parse(&text, Format::Toml, &shown).map_err(|e| e.to_string())?;
-    let record = dir.join(MODEL_FILE);
-    let model = if record.is_file() {
-        let shown = record.display().to_string();
-        let text =
-            std::fs::read_to_string(&record).map_err(|e| format!("{shown}: cannot read: {e}"))?;
-        Some(parse_model_record(&text, &shown)?)
-    } else {
-        None
-    };
-    Ok(Resources {
-        params,
-        source: shown,
-        model,
-        dir: Some(dir),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rps3_model::Format;
 
-    #[test]
-    fn file_uris_of_the_usual_spellings() {
-        let cases = [
-            ("file:///tmp/a%20b/resources", "/tmp/a b/resources"),
-            ("file://localhost/tmp/x", "/tmp/x"),
-            ("file:/tmp/x%25y", "/tmp/x%y"),
-        ];
-        for (uri, path) in cases {
-            assert_eq!(path_of_uri(uri).unwrap(), PathBuf::from(path), "{uri}");
-        }
-        assert!(path_of_uri("http://example/x")
-            .unwrap_err()
-            .contains("expected a file: URI"));
-        assert!(path_of_uri("file:///x%zz")
-            .unwrap_err()
-            .contains("malformed percent escape"));
-    }
 
-    #[test]
-    fn model_records_round_trip_and_bad_ones_are_named() {
-        let text = model_record(FmuKind::Forward, "{abc}");
-        assert_eq!(
-            parse_model_record(&text, "m").unwrap(),
-            (FmuKind::Forward, "{abc}".to_string())
-        );
-        assert!(parse_model_record("RPS3Other {x}", "m")
-            .unwrap_err()
-            .contains("unknown modelIdentifier \"RPS3Other\""));
-        assert!(parse_model_record("", "m.txt")
-            .unwrap_err()
-            .starts_with("m.txt: expected one line"));
-    }
 
     /// `params_txt` read back (every key once, values parsed as the C reader does with
     /// strtod: Rust's `f64::from_str` reads the same shortest forms) gives the same bits.

@@ -18,6 +18,24 @@ pub const C_FILES: &[&str] = &[
     "rps3_kernels.c",
 ];
 
+/// The compiler flags of every build of the runtime (the tests' host build in `build.rs`
+/// and the shipped zig builds of `cargo xtask dist`, which add `-shared -fPIC` and strip):
+/// strict C99 with warnings as errors, no fused multiply-adds (every platform rounds alike),
+/// hidden visibility (only the `fmi2*` functions are exported).
+pub const C_FLAGS: &[&str] = &[
+    "-std=c99",
+    "-O2",
+    "-ffp-contract=off",
+    "-fvisibility=hidden",
+    "-pedantic",
+    "-Wall",
+    "-Wextra",
+    "-Werror",
+    "-Wshadow",
+    "-Wstrict-prototypes",
+    "-Wmissing-prototypes",
+];
+
 /// The headers beside them in `sources/`.
 pub const H_FILES: &[&str] = &["rps3_fmi2.h", "rps3_fmu.h", "rps3_fmu_tables.h", "rps3_kernels.h"];
 

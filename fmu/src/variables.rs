@@ -467,6 +467,15 @@ pub fn default_start_state(params: &Params) -> [f64; 6] {
     [h[0], h[1], h[2], 0.0, 0.0, 0.0]
 }
 
+/// The forces that hold `start = (q, qd)` with zero acceleration, `h(q, qd)` (the forward
+/// FMU's force inputs start there); NaN if the start state cannot be evaluated (the
+/// description then carries no usable start value and the FMU refuses the start state with a
+/// logged reason at initialization).
+pub fn holding_forces(params: &Params, start: &[f64; 6]) -> [f64; 3] {
+    let s = rps3_model::State { q: [start[0], start[1], start[2]], qd: [start[3], start[4], start[5]], qdd: [0.0; 3] };
+    rps3_generated::inverse_dynamics(params, &s).map(|o| o.force).unwrap_or([f64::NAN; 3])
+}
+
 /// Forward FMU default RK4 step (s).
 pub const DEFAULT_INTEGRATOR_STEP: f64 = 1e-3;
 
@@ -564,7 +573,7 @@ pub fn table(kind: FmuKind, params: &Params) -> Vec<Variable> {
                 ));
             }
             v.push(real("integrator_step", Causality::Parameter, "s", "largest RK4 step inside fmi2DoStep (the last one is shortened to land on the communication point)".into(), Some(DEFAULT_INTEGRATOR_STEP), Role::IntegratorStep));
-            let hold = crate::model::holding_forces(params, &start);
+            let hold = holding_forces(params, &start);
             for o in fmu_outputs() {
                 if let Some(i) = force_of(o) {
                     v.push(registry_var(o, Causality::Input, Some(hold[i]), Role::Force(i)));

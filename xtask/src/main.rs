@@ -240,23 +240,11 @@ fn zigbuild() -> Result<Option<PathBuf>> {
     Err("no zig found (pip install ziglang into .venv)".into())
 }
 
-/// Flags of every shipped FMU binary, as fmu/build.rs compiles the test library: strict
-/// C99, warning-free, no fused multiply-adds (every platform rounds alike), only the `fmi2*`
-/// functions visible (`RPS3_FMI2_EXPORT`: default visibility, `__declspec(dllexport)` on
-/// Windows), stripped (`-s`).
-const FMU_C_FLAGS: &[&str] = &[
-    "-shared",
-    "-fPIC",
-    "-O2",
-    "-std=c99",
-    "-ffp-contract=off",
-    "-fvisibility=hidden",
-    "-pedantic",
-    "-Wall",
-    "-Wextra",
-    "-Werror",
-    "-s",
-];
+/// The shipped FMU binaries: `rps3_fmu::sources::C_FLAGS` (the flags of every build of the
+/// runtime, as fmu/build.rs compiles the test library; only the `fmi2*` functions visible,
+/// `RPS3_FMI2_EXPORT`: default visibility, `__declspec(dllexport)` on Windows) and these:
+/// a shared library, stripped (`-s`).
+const FMU_LINK_FLAGS: &[&str] = &["-shared", "-fPIC", "-s"];
 
 /// The oldest macOS the darwin64 binary loads on (LC_BUILD_VERSION minos of both slices;
 /// README.md states it).
@@ -296,7 +284,7 @@ fn fmu_binaries(work: &Path) -> Result<Vec<(rps3_fmu::Platform, PathBuf)>> {
         let dir = work.join(&target);
         std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
         let mut cmd = zig();
-        cmd.args(["cc", "-target", &target]).args(FMU_C_FLAGS).arg("-I").arg(&src);
+        cmd.args(["cc", "-target", &target]).args(FMU_LINK_FLAGS).args(rps3_fmu::sources::C_FLAGS).arg("-I").arg(&src);
         cmd.args(rps3_fmu::sources::C_FILES.iter().map(|f| src.join(f)));
         cmd.arg("-o").arg(dir.join(name)).args(libs).current_dir(&dir);
         eprintln!("xtask: running {cmd:?}");

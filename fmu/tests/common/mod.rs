@@ -31,11 +31,10 @@ pub fn library_path() -> PathBuf {
             return lib;
         }
         let lib = PathBuf::from(env!("RPS3_FMU_C_LIB"));
-        assert!(
-            lib.is_file(),
-            "{} was not built: the C FMU runtime is incomplete (see the warning of rps3-fmu's build script)",
-            lib.display()
-        );
+        if let Ok(why) = std::fs::read_to_string(env!("RPS3_FMU_C_LIB_ERROR")) {
+            panic!("{why}");
+        }
+        assert!(lib.is_file(), "{} was not built (see rps3-fmu's build script)", lib.display());
         lib
     })
     .clone()
@@ -183,7 +182,7 @@ api! {
     get_boolean_status: "fmi2GetBooleanStatus" => fn(C, c_int, *mut c_int) -> St;
     get_string_status: "fmi2GetStringStatus" => fn(C, c_int, *mut *const c_char) -> St;
     enter_event_mode: "fmi2EnterEventMode" => fn(C) -> St;
-    new_discrete_states: "fmi2NewDiscreteStates" => fn(C, *mut rps3_fmu::exports::Fmi2EventInfo) -> St;
+    new_discrete_states: "fmi2NewDiscreteStates" => fn(C, *mut rps3_fmu::fmi2::Fmi2EventInfo) -> St;
     enter_continuous_time_mode: "fmi2EnterContinuousTimeMode" => fn(C) -> St;
     completed_integrator_step: "fmi2CompletedIntegratorStep" => fn(C, c_int, *mut c_int, *mut c_int) -> St;
     set_time: "fmi2SetTime" => fn(C, f64) -> St;

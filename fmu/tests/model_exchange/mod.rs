@@ -10,7 +10,7 @@
 use std::ffi::c_int;
 
 use crate::common::*;
-use rps3_fmu::exports::Fmi2EventInfo;
+use rps3_fmu::fmi2::Fmi2EventInfo;
 use rps3_fmu::FmuKind::{Forward, Inverse};
 use rps3_model::{paper_state, Params, STATE_NAMES};
 
