@@ -62,7 +62,7 @@ class Fmu:
         self.fmu.enterInitializationMode()
         self.set(start)
         for n, v in (discrete or {}).items():
-            if types[n] == "Integer":
+            if types[n] in ("Integer", "Enumeration"):
                 self.fmu.setInteger([self.vr[n]], [int(v)])
             else:
                 self.fmu.setBoolean([self.vr[n]], [bool(v)])
