@@ -40,9 +40,6 @@ fn c_fmu_checks_library() -> Result<(), String> {
     println!("cargo:rerun-if-changed={}", root.join("tests/c/fmu_test_shim.c").display());
     let mut b = cc::Build::new();
     b.include(root.join("fmu/c")).include(root.join("generated/c")).opt_level(2).cargo_metadata(false).warnings(false);
-    // librps3 (rps3-ffi, linked into every test of this crate) exports a C ABI function of
-    // the same name; the FMU's shared library hides its own, this static library renames it.
-    b.define("rps3_params_validate", "rps3_fmu_c_params_validate");
     for f in C_FMU_FLAGS {
         b.flag(f);
     }

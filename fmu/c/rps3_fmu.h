@@ -82,7 +82,7 @@ rps3_result rps3_resources_load(const fmi2CallbackFunctions *cb, const char *loc
 void rps3_resources_free(const fmi2CallbackFunctions *cb, rps3_resources *res);
 /* Validation with rps3-model's rules (model/src/validate.rs, limits.rs): every problem at
  * once, "invalid parameters: <key> = <value>: expected <what>; ..." as the Rust runtime. */
-rps3_result rps3_params_validate(const rps3_param_set *in, rps3_params *out, char *msg,
+rps3_result rps3_fmu_params_validate(const rps3_param_set *in, rps3_params *out, char *msg,
                                  size_t size);
 /* The workspace check of MODEL.md section 14 (rps3_model::Workspace::check): RPS3_OK, or
  * RPS3_DISCARD with the limit, the value and the bound in msg (as WorkspaceError's Display). */

@@ -492,7 +492,7 @@ static rps3_result current_params(const rps3_instance *inst, rps3_params *out, c
     } else {
         memset(set.hydraulics, 0, sizeof set.hydraulics);
     }
-    return rps3_params_validate(&set, out, msg, size);
+    return rps3_fmu_params_validate(&set, out, msg, size);
 }
 
 /* Instance::check_own_parameters. */
@@ -589,7 +589,7 @@ static int loaded(const rps3_instance *inst, const rps3_params *p, rps3_params *
     }
     {
         char why[RPS3_MSG_MAX];
-        if (rps3_params_validate(&set, out, why, sizeof why) != RPS3_OK) {
+        if (rps3_fmu_params_validate(&set, out, why, sizeof why) != RPS3_OK) {
             sbuf b;
             sb_init(&b, err, size);
             sb_puts(&b, "the external-wrench inputs make the parameters invalid: ");
@@ -848,7 +848,7 @@ rps3_result rps3_model_instantiate(rps3_instance *inst, char *msg, size_t size)
     size_t i;
     double home[N_STATE] = {0}, hold[3] = {NAN, NAN, NAN}, inv[RPS3_N_INVERSE_OUT];
     char err[RPS3_MSG_MAX];
-    if (rps3_params_validate(&inst->resource_params, &p, msg, size) != RPS3_OK) {
+    if (rps3_fmu_params_validate(&inst->resource_params, &p, msg, size) != RPS3_OK) {
         return RPS3_ERROR;
     }
     memset(inst->var_of_vr, 0, sizeof inst->var_of_vr);

@@ -915,7 +915,7 @@ static int limits(checker *c, const rps3_param_set *in, int physical_ok, double 
     return 1;
 }
 
-rps3_result rps3_params_validate(const rps3_param_set *in, rps3_params *out, char *msg,
+rps3_result rps3_fmu_params_validate(const rps3_param_set *in, rps3_params *out, char *msg,
                                  size_t size)
 {
     checker c;
@@ -1348,7 +1348,7 @@ rps3_result rps3_resources_load(const fmi2CallbackFunctions *cb, const char *loc
     if (rps3_params_txt_parse(text, len, file, &set, msg, size) != RPS3_OK) {
         goto fail;
     }
-    if (rps3_params_validate(&set, &checked, msg, size) != RPS3_OK) {
+    if (rps3_fmu_params_validate(&set, &checked, msg, size) != RPS3_OK) {
         /* "<file>: invalid parameters: ..." */
         char *copy = rps3_strdup(cb, msg);
         if (copy != NULL) {

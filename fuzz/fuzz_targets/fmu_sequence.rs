@@ -1,5 +1,6 @@
 //! Random sequences of FMI 2.0 co-simulation calls with random arguments, against the
-//! exported fmi2* functions of rps3-fmu (the same code as the FMUs' shared library), on two
+//! fmi2* functions of the C FMU runtime (fmu/c/, linked statically by fuzz/build.rs: the
+//! code of the FMUs' binaries), on two
 //! instances at once (one of each model by default), with valid callback structs.
 //!
 //! The target keeps its own model of the FMI 2.0 co-simulation state machine (the table of
@@ -34,8 +35,8 @@ use std::sync::OnceLock;
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
-use rps3_fmu::exports::*;
 use rps3_fmu::fmi2::*;
+use rps3_fuzz::fmi2_c::*;
 use rps3_fmu::variables::{table, Causality, Role, VarType, Variable};
 use rps3_fmu::FmuKind;
 use rps3_fuzz::{same_bits, Num};
@@ -395,27 +396,43 @@ fn motion_strings() -> &'static [CString; 5] {
     })
 }
 
-/// The scratch resource folders (h2, invalid, missing, hydraulic), made once per process; the
-/// example motion file lift.toml in each that is valid.
-fn resource_dirs() -> &'static [String; 4] {
-    static D: OnceLock<[String; 4]> = OnceLock::new();
+/// The scratch resource folders of each model (h2, invalid, missing, hydraulic), made once
+/// per process, as `write_fmu` makes them: `params.txt` (what the runtime reads),
+/// `params.toml` and the record `model.txt` of the model and its GUID (none in the invalid
+/// and missing folders, so that the runtime falls back to what it knows: the paper robot's
+/// GUIDs). The example motion file lift.toml in each that is valid.
+fn resource_dirs() -> &'static [[String; 4]; 2] {
+    static D: OnceLock<[[String; 4]; 2]> = OnceLock::new();
     D.get_or_init(|| {
         let base = std::env::temp_dir().join(format!("rps3-fuzz-fmu-{}", std::process::id()));
-        let dirs = ["h2", "invalid", "missing", "hydraulic"].map(|d| base.join(d));
-        for d in &dirs {
-            std::fs::create_dir_all(d).expect("create a scratch resource folder");
-        }
-        std::fs::write(dirs[0].join(rps3_fmu::PARAMS_FILE), include_str!("../../params/h2.toml")).unwrap();
-        std::fs::write(dirs[1].join(rps3_fmu::PARAMS_FILE), "[platform]\nmass = -1\n").unwrap();
         let (motion, text) = rps3_fmu::EXAMPLE_MOTION;
-        for d in [&dirs[0], &dirs[2], &dirs[3]] {
-            std::fs::write(d.join(motion), text).unwrap();
-        }
+        std::fs::create_dir_all(&base).expect("create the scratch folder");
         std::fs::write(base.join("valid.toml"), text).unwrap();
         std::fs::write(base.join("outside.toml"), OUTSIDE_MOTION).unwrap();
-        let text = format!("{}{HYDRAULICS_TABLE}", rps3_model::PAPER_TOML);
-        std::fs::write(dirs[3].join(rps3_fmu::PARAMS_FILE), text).unwrap();
-        dirs.map(|d| format!("file://{}", d.display()))
+        [FmuKind::Inverse, FmuKind::Forward].map(|kind| {
+            let dirs = ["h2", "invalid", "missing", "hydraulic"].map(|d| base.join(format!("{d}-{kind:?}")));
+            for d in &dirs {
+                std::fs::create_dir_all(d).expect("create a scratch resource folder");
+            }
+            for (d, robot) in [(&dirs[0], H2_ROBOT), (&dirs[3], HYDRAULIC)] {
+                let p = robots()[robot];
+                std::fs::write(d.join(rps3_fmu::PARAMS_TXT_FILE), rps3_fmu::params_txt(p)).unwrap();
+                std::fs::write(d.join(rps3_fmu::PARAMS_FILE), p.get().to_toml_string()).unwrap();
+                let record = format!("{} {}\n", kind.model_identifier(), rps3_fmu::guid(kind, p));
+                std::fs::write(d.join(rps3_fmu::MODEL_FILE), record).unwrap();
+            }
+            // A negative platform mass.
+            let invalid: String = rps3_fmu::params_txt(paper())
+                .lines()
+                .map(|l| if l.starts_with("platform.mass ") { "platform.mass -1".to_string() } else { l.to_string() })
+                .map(|l| l + "\n")
+                .collect();
+            std::fs::write(dirs[1].join(rps3_fmu::PARAMS_TXT_FILE), invalid).unwrap();
+            for d in [&dirs[0], &dirs[2], &dirs[3]] {
+                std::fs::write(d.join(motion), text).unwrap();
+            }
+            dirs.map(|d| format!("file://{}", d.display()))
+        })
     })
 }
 
@@ -437,7 +454,7 @@ fn callbacks(sink: &Sink, null_logger: bool) -> Fmi2CallbackFunctions {
 fn instantiate(spec: &Instantiate, which: usize) -> Option<Inst> {
     let spec = &spec.effective();
     let kind = if spec.forward { FmuKind::Forward } else { FmuKind::Inverse };
-    let [h2_uri, invalid_uri, missing_uri, hydraulic_uri] = resource_dirs();
+    let [h2_uri, invalid_uri, missing_uri, hydraulic_uri] = &resource_dirs()[kind_index(kind)];
     let (location, robot): (Option<&str>, Option<usize>) = match spec.resources {
         Resources::Null => (None, Some(PAPER)),
         Resources::Empty => (Some(""), Some(PAPER)),

@@ -64,3 +64,5 @@ pub fn paper_state(k: u8) -> [f64; 9] {
 pub fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
+
+pub mod fmi2_c;

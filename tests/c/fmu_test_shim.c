@@ -101,7 +101,7 @@ int rps3_test_validate(const double model[RPS3_N_PARAMS], const double limits[RP
     memcpy(set.hydraulics, hydraulics, sizeof set.hydraulics);
     set.has_hydraulics = has_hydraulics;
     set.has_supply = has_supply;
-    r = (int)rps3_params_validate(&set, &p, msg, size);
+    r = (int)rps3_fmu_params_validate(&set, &p, msg, size);
     *det_ja_home = r == RPS3_OK ? p.det_ja_home : 0.0;
     return r;
 }
