@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # CI sanitizer stage: the C harness of tests/c under AddressSanitizer +
 # UndefinedBehaviorSanitizer, then under valgrind memcheck, and the FMU's C ABI tests
-# (fmu/tests/abi.rs, which load the FMU shared library like an importer) under valgrind.
+# (fmu/tests/abi.rs, which load the C FMU runtime like an importer) against the runtime
+# built with AddressSanitizer + UndefinedBehaviorSanitizer, and under valgrind.
 #
 # - ASan/UBSan instrument the C side (harness, golden-file reader, the generated C kernel)
 #   and intercept every malloc/free, the Rust library's included, so heap overflows on
 #   either side of the ABI and leaks are reported; the Rust code itself is not instrumented
 #   (the fuzz targets of .ci/fuzz.sh are: they run the Rust crates under ASan).
 # - valgrind memcheck sees every instruction, of the uninstrumented release librps3.so and
-#   librps3_fmu.so too: invalid reads and writes, uninitialised values, definite leaks.
+#   C FMU runtime too: invalid reads and writes, uninitialised values, definite leaks.
 # Any report fails the stage. Budget: a few minutes on 2 cores after the release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,7 +31,7 @@ work="$target_dir/sanitize"
 rm -rf "$work"
 mkdir -p "$work/scratch"
 
-cargo build --release -p rps3-ffi -p rps3-fmu
+cargo build --release -p rps3-ffi
 # librps3.so's SONAME is librps3.so.0 (ffi/build.rs): the name the harness loads at run time.
 ln -sf librps3.so "$release/librps3.so.0"
 native_libs="-lgcc_s -lutil -lrt -lpthread -lm -ldl -lc"  # rps3::NATIVE_STATIC_LIBS (Linux)
@@ -69,12 +70,20 @@ cc "${strict[@]}" -O2 -g -Iffi/include -Itests/c tests/c/harness.c tests/c/golde
 step harness-valgrind "${valgrind[@]}" "$work/harness-shared" "$root" "$work/scratch"
 
 # 3. The FMU's C ABI tests (call sequences, NULLs, FMU states, two instances in two
-#    threads, logging) under valgrind, driving the release librps3_fmu.so.
+#    threads, logging, motion files, derivatives) against the C FMU runtime: built with
+#    ASan + UBSan (the runtimes preloaded into the uninstrumented test executable), then the
+#    library the tests use by default (fmu/build.rs, the shipped flags) under valgrind.
 abi_exe=$(cargo test --release -p rps3-fmu --test abi --no-run 2>&1 \
   | sed -n 's/^ *Executable tests\/abi\.rs (\(.*\))$/\1/p' | tail -1)
 [ -n "$abi_exe" ] || { echo "sanitize: cannot find the rps3-fmu abi test executable"; exit 1; }
 case $abi_exe in /*) ;; *) abi_exe="$root/$abi_exe" ;; esac
-step fmu-abi-valgrind env RPS3_FMU_LIB="$release/librps3_fmu.so" "${valgrind[@]}" "$abi_exe" --test-threads=2
+fmu_sources=(fmu/c/rps3_fmi2.c fmu/c/rps3_fmu_model.c fmu/c/rps3_fmu_params.c fmu/c/rps3_fmu_motion.c
+  generated/c/rps3_fmu_tables.c generated/c/rps3_kernels.c)
+cc "${strict[@]}" "${san[@]}" -ffp-contract=off -shared -fPIC -Ifmu/c -Igenerated/c "${fmu_sources[@]}" -lm \
+  -o "$work/librps3_fmu_asan.so"
+preload="$(cc -print-file-name=libasan.so):$(cc -print-file-name=libubsan.so)"
+step fmu-abi-asan env LD_PRELOAD="$preload" RPS3_FMU_LIB="$work/librps3_fmu_asan.so" "$abi_exe" --test-threads=2
+step fmu-abi-valgrind "${valgrind[@]}" "$abi_exe" --test-threads=2
 
 echo "sanitize: stage took $((SECONDS - stage_start)) s"
 exit $status

@@ -125,6 +125,11 @@ typedef struct {
     rps3_motion *motion;                    /* read when initialization ended, or NULL */
 } rps3_data;
 
+/* The roles of rps3_fmu_tables.h and a bound on their indices (the output slots are the
+ * largest). */
+#define RPS3_N_ROLES (RPS3_ROLE_OUTPUT + 1)
+#define RPS3_ROLE_INDEX_LIMIT RPS3_N_OUTPUT_SLOTS
+
 #define RPS3_INSTANCE_MAGIC 0x52505333494e5354ULL /* "RPS3INST" */
 
 typedef struct {
@@ -136,6 +141,15 @@ typedef struct {
     size_t n_vars;
     /* by value reference: the index into vars + 1 of a variable this robot has, else 0 */
     unsigned short var_of_vr[RPS3_VR_LIMIT];
+    /* by role and index: the index into vars + 1 of the first present variable, else 0 */
+    unsigned short var_of_role[RPS3_N_ROLES][RPS3_ROLE_INDEX_LIMIT];
+    /* The last parameter set that validated, and its validation: validation is a pure
+     * function of the set, so a set equal to it byte for byte needs none again (the
+     * parameters are fixed after initialization; an FMU state or fmi2Reset may bring back
+     * other values, which the comparison sees). */
+    int validated_ok;
+    rps3_param_set validated_set;
+    rps3_params validated;
     unsigned char shown[RPS3_N_OUTPUT_SLOTS]; /* slots some present variable shows */
     rps3_param_set resource_params;         /* the archive's parameter set (has_* decide presence) */
     rps3_data data;

@@ -143,17 +143,16 @@ const rps3_var *rps3_var_of(const rps3_instance *inst, fmi2ValueReference vr)
     return &inst->vars[inst->var_of_vr[vr] - 1];
 }
 
-/* The present variable of a role and index (the first one in table order), or NULL. */
+/* The present variable of a role and index (the first one in table order), or NULL: from
+ * the instance's index, filled at instantiation. */
 static const rps3_var *var_of_role(const rps3_instance *inst, int role, int index)
 {
-    size_t i;
-    for (i = 0; i < inst->n_vars; i++) {
-        const rps3_var *v = &inst->vars[i];
-        if (v->role == role && v->index == index && present(inst, v)) {
-            return v;
-        }
+    unsigned short k;
+    if (role < 0 || role >= RPS3_N_ROLES || index < 0 || index >= RPS3_ROLE_INDEX_LIMIT) {
+        return NULL;
     }
-    return NULL;
+    k = inst->var_of_role[role][index];
+    return k != 0 ? &inst->vars[k - 1] : NULL;
 }
 
 /* The value of a role (Instance::value); 0 when this kind has no such variable. */
@@ -457,7 +456,7 @@ static int check_state(const rps3_params *p, const double x[N_X],
 /* ---- parameters -------------------------------------------------------------------------- */
 
 /* Instance::params: the values as currently set, validated. */
-static rps3_result current_params(const rps3_instance *inst, rps3_params *out, char *msg,
+static rps3_result current_params(rps3_instance *inst, rps3_params *out, char *msg,
                                   size_t size)
 {
     rps3_param_set set;
@@ -492,7 +491,17 @@ static rps3_result current_params(const rps3_instance *inst, rps3_params *out, c
     } else {
         memset(set.hydraulics, 0, sizeof set.hydraulics);
     }
-    return rps3_fmu_params_validate(&set, out, msg, size);
+    if (inst->validated_ok && memcmp(&set, &inst->validated_set, sizeof set) == 0) {
+        *out = inst->validated;
+        return RPS3_OK;
+    }
+    if (rps3_fmu_params_validate(&set, out, msg, size) != RPS3_OK) {
+        return RPS3_ERROR;
+    }
+    inst->validated_set = set;
+    inst->validated = *out;
+    inst->validated_ok = 1;
+    return RPS3_OK;
 }
 
 /* Instance::check_own_parameters. */
@@ -525,7 +534,7 @@ static rps3_result check_own_parameters(const rps3_instance *inst, char *msg, si
 }
 
 /* Both: the validated parameters and the instance's own checks (Instance::outputs). */
-static rps3_result checked_params(const rps3_instance *inst, rps3_params *p, char *msg,
+static rps3_result checked_params(rps3_instance *inst, rps3_params *p, char *msg,
                                   size_t size)
 {
     if (current_params(inst, p, msg, size) != RPS3_OK) {
@@ -852,6 +861,7 @@ rps3_result rps3_model_instantiate(rps3_instance *inst, char *msg, size_t size)
         return RPS3_ERROR;
     }
     memset(inst->var_of_vr, 0, sizeof inst->var_of_vr);
+    memset(inst->var_of_role, 0, sizeof inst->var_of_role);
     memset(inst->shown, 0, sizeof inst->shown);
     memset(&inst->data, 0, sizeof inst->data);
     for (i = 0; i < RPS3_VR_LIMIT; i++) {
@@ -873,6 +883,10 @@ rps3_result rps3_model_instantiate(rps3_instance *inst, char *msg, size_t size)
             continue;
         }
         inst->var_of_vr[v->vr] = (unsigned short)(i + 1);
+        if (v->role < RPS3_N_ROLES && v->index < RPS3_ROLE_INDEX_LIMIT &&
+            inst->var_of_role[v->role][v->index] == 0) {
+            inst->var_of_role[v->role][v->index] = (unsigned short)(i + 1);
+        }
         if (v->role == RPS3_ROLE_OUTPUT && v->index < RPS3_N_OUTPUT_SLOTS) {
             inst->shown[v->index] = 1;
         }
@@ -1619,7 +1633,7 @@ rps3_result rps3_directional_derivative(rps3_instance *inst, const fmi2ValueRefe
     double ds[N_STATE] = {0}, dx[N_X] = {0}, df[3] = {0}, dw[6] = {0};
     double d[RPS3_N_OUTPUT_SLOTS] = {0};
     double t = inst->data.time, out[RPS3_N_OUTPUT_SLOTS];
-    double s[N_STATE], design[RPS3_N_DESIGN_OUT], x[N_X], f[3];
+    double s[N_STATE], x[N_X], f[3];
     double tangent[RPS3_KERNEL_FORWARD_TANGENT_OUT_LEN > RPS3_KERNEL_DESIGN_TANGENT_OUT_LEN
                        ? RPS3_KERNEL_FORWARD_TANGENT_OUT_LEN
                        : RPS3_KERNEL_DESIGN_TANGENT_OUT_LEN];
@@ -1696,14 +1710,9 @@ rps3_result rps3_directional_derivative(rps3_instance *inst, const fmi2ValueRefe
                 ds[k] = 0.0;
             }
         }
+        /* The point was evaluated and checked by outputs_at: its forces and leg rates are
+         * the slots the hydraulic chain rule needs. */
         inverse_state(inst, t, s);
-        if (eval_design(&ld, s, design, why, sizeof why)) {
-            sb_init(&b, msg, size);
-            sb_printf(&b, "%s: at t = ", F);
-            sb_display(&b, t);
-            sb_printf(&b, " s the derivatives cannot be evaluated: %s", why);
-            return RPS3_DISCARD;
-        }
         rps3_kernel_design_tangent(ld.set.model, s, ds, dw, tangent);
         /* The design outputs (forces, kinematics, reactions) in DesignOutput order. */
         memcpy(d, tangent, (RPS3_N_INVERSE_OUT + RPS3_N_REACTIONS) * sizeof d[0]);
@@ -1711,7 +1720,7 @@ rps3_result rps3_directional_derivative(rps3_instance *inst, const fmi2ValueRefe
             double a_cap, a_ann;
             hydraulic_areas(ld.set.hydraulics, &a_cap, &a_ann);
             for (k = 0; k < 3; k++) {
-                double fk = design[RPS3_OUT_FORCE + k], ldk = design[RPS3_OUT_LEG_RATE + k];
+                double fk = out[RPS3_OUT_FORCE + k], ldk = out[RPS3_OUT_LEG_RATE + k];
                 double dfk = d[RPS3_OUT_FORCE + k], dldk = d[RPS3_OUT_LEG_RATE + k];
                 double dp = (fk >= 0.0 ? 1.0 / a_cap : -1.0 / a_ann) * dfk;
                 d[RPS3_SLOT_HYDRAULICS + RPS3_HYD_PRESSURE + k] = dp;

@@ -763,6 +763,9 @@ static void platform_inertia(checker *c, const double *flat)
         return;
     }
     symmetric_eigenvalues((const double(*)[3])in, e);
+    if (e[0] > 0.0 && !(e[0] + e[1] < e[2] * (1.0 - 1e-12))) {
+        return; /* the message below is made only for a failure */
+    }
     /* "{i:?} (principal moments {e:?})" */
     shown[0] = '\0';
     append(shown, sizeof shown, "[");
@@ -781,7 +784,7 @@ static void platform_inertia(checker *c, const double *flat)
     append(shown, sizeof shown, "])");
     if (e[0] <= 0.0) {
         fail(c, "platform.inertia", shown, "a positive definite matrix");
-    } else if (e[0] + e[1] < e[2] * (1.0 - 1e-12)) {
+    } else {
         fail(c, "platform.inertia", shown,
              "principal moments that satisfy the triangle inequality (I1 + I2 >= I3)");
     }
@@ -882,9 +885,14 @@ static int limits(checker *c, const rps3_param_set *in, int physical_ok, double 
         return 0;
     }
     rps3_pose_kinematics(in->model, home, leg_len, &det_ja);
-    sprintf(shown, "[%s, %s, %s]", rps3_fmt_f64(b, home[0], RPS3_FMT_DISPLAY),
-            rps3_fmt_f64(b2, home[1], RPS3_FMT_DISPLAY), rps3_fmt_f64(b3, home[2], RPS3_FMT_DISPLAY));
+    /* The home pose as the messages show it, made only when one is written (the numbers'
+     * formatting is most of the cost of a validation). */
+#define RPS3_HOME_SHOWN()                                                                    \
+    sprintf(shown, "[%s, %s, %s]", rps3_fmt_f64(b, home[0], RPS3_FMT_DISPLAY),               \
+            rps3_fmt_f64(b2, home[1], RPS3_FMT_DISPLAY),                                      \
+            rps3_fmt_f64(b3, home[2], RPS3_FMT_DISPLAY))
     if (!(fabs(det_ja) >= DET_JA_MIN)) {
+        RPS3_HOME_SHOWN();
         fail(c, "limits.home", shown,
              "a pose away from singular poses (det JA(home) = %s m^2, below 1e-6)",
              rps3_fmt_f64(b, det_ja, RPS3_FMT_EXP));
@@ -901,6 +909,7 @@ static int limits(checker *c, const rps3_param_set *in, int physical_ok, double 
     }
     for (k = 0; k < 3; k++) {
         if (!(leg_len[k] >= lo && leg_len[k] <= hi)) {
+            RPS3_HOME_SHOWN();
             sprintf(value, "%s (leg %d length %s m)", shown, k + 1,
                     rps3_fmt_f64(b4, leg_len[k], RPS3_FMT_DISPLAY));
             fail(c, "limits.home", value,
@@ -908,6 +917,7 @@ static int limits(checker *c, const rps3_param_set *in, int physical_ok, double 
                  rps3_fmt_f64(b2, lo, RPS3_FMT_DISPLAY), rps3_fmt_f64(b3, hi, RPS3_FMT_DISPLAY));
         }
     }
+#undef RPS3_HOME_SHOWN
     if (c->n != n_before) {
         return 0;
     }

@@ -39,6 +39,13 @@ pub use description::{documentation, guid, model_description, model_png, LOG_CAT
 pub use package::{read_binary, universal_macho, write_fmu, Platform};
 pub use resources::{params_txt, EXAMPLE_MOTION, MODEL_FILE, PARAMS_FILE, PARAMS_TXT_FILE};
 
+/// The C FMU runtime as `build.rs` compiled it for this machine (host C compiler, the flags
+/// of every build): the library the tests and benchmarks load like an importer. It is absent
+/// when the runtime did not compile; [`C_LIBRARY_ERROR`] then holds the compiler's message.
+pub const C_LIBRARY: &str = env!("RPS3_FMU_C_LIB");
+/// Where `build.rs` keeps the compile error of the runtime, if any.
+pub const C_LIBRARY_ERROR: &str = env!("RPS3_FMU_C_LIB_ERROR");
+
 /// The two models the runtime implements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum FmuKind {

@@ -30,8 +30,8 @@ pub fn library_path() -> PathBuf {
             );
             return lib;
         }
-        let lib = PathBuf::from(env!("RPS3_FMU_C_LIB"));
-        if let Ok(why) = std::fs::read_to_string(env!("RPS3_FMU_C_LIB_ERROR")) {
+        let lib = PathBuf::from(rps3_fmu::C_LIBRARY);
+        if let Ok(why) = std::fs::read_to_string(rps3_fmu::C_LIBRARY_ERROR) {
             panic!("{why}");
         }
         assert!(lib.is_file(), "{} was not built (see rps3-fmu's build script)", lib.display());
