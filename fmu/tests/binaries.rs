@@ -185,3 +185,49 @@ fn the_shipped_darwin64_library_is_universal_x86_64_and_arm64() {
 
 /// The minimum macOS version of the darwin64 binary (xtask's MACOS_MIN, stated in README.md).
 const MACOS_MIN: (u32, u32) = (11, 0);
+
+/// The runtime has no global state: compiled as the shipped builds compile it, no object
+/// file has a byte of mutable data (`.data`, `.bss`, thread-local or common symbols). Its
+/// constant tables are read-only (`.rodata`, or `.data.rel.ro` where they hold pointers,
+/// read-only after relocation).
+#[test]
+fn the_runtime_has_no_mutable_globals() {
+    use object::{Object, ObjectSection, ObjectSymbol, SectionKind};
+    let out = std::env::temp_dir().join(format!("rps3-fmu-globals-{}", std::process::id()));
+    std::fs::create_dir_all(&out).unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dirs = [root.join("c"), root.join("../generated/c")];
+    for name in rps3_fmu::sources::C_FILES {
+        let src = dirs.iter().map(|d| d.join(name)).find(|p| p.is_file()).unwrap_or_else(|| panic!("{name} not found"));
+        let obj = out.join(format!("{name}.o"));
+        let status = std::process::Command::new("cc")
+            .args(rps3_fmu::sources::C_FLAGS)
+            .args(["-fPIC", "-c"])
+            .arg("-I")
+            .arg(&dirs[0])
+            .arg("-I")
+            .arg(&dirs[1])
+            .arg(&src)
+            .arg("-o")
+            .arg(&obj)
+            .status()
+            .expect("run cc");
+        assert!(status.success(), "cc -c {name} failed");
+        let bytes = std::fs::read(&obj).unwrap();
+        let file = object::File::parse(&*bytes).unwrap();
+        for section in file.sections() {
+            let mutable = matches!(
+                section.kind(),
+                SectionKind::Data | SectionKind::UninitializedData | SectionKind::Tls | SectionKind::UninitializedTls
+            );
+            let name_s = section.name().unwrap_or("?");
+            // Constant data with relocations: written once by the loader, then read-only.
+            let relro = name_s.starts_with(".data.rel.ro");
+            assert!(!mutable || relro || section.size() == 0, "{name}: section {name_s} holds {} bytes of mutable data", section.size());
+        }
+        for sym in file.symbols() {
+            assert!(!sym.is_common(), "{name}: common symbol {}", sym.name().unwrap_or("?"));
+        }
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
