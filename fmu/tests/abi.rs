@@ -593,6 +593,70 @@ fn fmu_state_save_restore_and_serialize_round_trips() {
     }
 }
 
+/// A serialized FMU state carries a format version and a CRC-32 of its bytes: every single
+/// flipped bit (each bit of each byte of a state with a motion file) and every truncation is
+/// refused with fmi2Error naming the problem, and the intact buffer still restores.
+#[test]
+fn corrupted_serialized_states_are_refused() {
+    let a = api();
+    let dir = std::env::temp_dir().join(format!("rps3-fmu-corrupt-{}", std::process::id()));
+    let i = Inst::of(Inverse, &Params::paper(), &dir);
+    let (motion, text) = rps3_fmu::EXAMPLE_MOTION;
+    std::fs::write(dir.join(motion), text).unwrap();
+    let file = CString::new(motion).unwrap();
+    unsafe {
+        assert_eq!((a.setup_experiment)(i.c, 0, 0.0, 0.0, 0, 0.0), St::Ok);
+        assert_eq!((a.enter_init)(i.c), St::Ok);
+        assert_eq!((a.set_string)(i.c, [i.vr("motion_file")].as_ptr(), 1, [file.as_ptr()].as_ptr()), St::Ok);
+        assert_eq!((a.exit_init)(i.c), St::Ok, "{}", i.log.dump());
+    }
+    assert_eq!(i.step(0.0, 0.5), St::Ok);
+    let mut s: C = std::ptr::null_mut();
+    let mut size = 0usize;
+    unsafe {
+        assert_eq!((a.get_fmu_state)(i.c, &mut s), St::Ok);
+        assert_eq!((a.serialized_size)(i.c, s, &mut size), St::Ok);
+    }
+    let mut buf = vec![0 as c_char; size];
+    unsafe { assert_eq!((a.serialize)(i.c, s, buf.as_mut_ptr(), size), St::Ok) };
+    let j = Inst::of(Inverse, &Params::paper(), &dir);
+    let mut refused = 0;
+    for byte in 0..size {
+        for bit in 0..8 {
+            let mut bad = buf.clone();
+            bad[byte] ^= (1u8 << bit) as c_char;
+            let mut t: C = std::ptr::null_mut();
+            let st = unsafe { (a.deserialize)(j.c, bad.as_ptr(), size, &mut t) };
+            assert_eq!(st, St::Error, "byte {byte} bit {bit} of {size}: accepted");
+            assert!(t.is_null());
+            unsafe { assert_eq!((a.reset)(j.c), St::Ok) };
+            refused += 1;
+        }
+    }
+    assert!(j.log.contains("logStatusError", "checksum mismatch: the state is corrupted"), "{}", j.log.dump());
+    for len in [0, 1, 15, 16, size / 2, size - 4, size - 1] {
+        let mut t: C = std::ptr::null_mut();
+        let st = unsafe { (a.deserialize)(j.c, buf.as_ptr(), len, &mut t) };
+        assert_eq!(st, St::Error, "a state cut to {len} of {size} bytes was accepted");
+        unsafe { assert_eq!((a.reset)(j.c), St::Ok) };
+    }
+    // The intact state restores into the other instance and continues identically.
+    let mut t: C = std::ptr::null_mut();
+    unsafe {
+        assert_eq!((a.deserialize)(j.c, buf.as_ptr(), size, &mut t), St::Ok, "{}", j.log.dump());
+        assert_eq!((a.set_fmu_state)(j.c, t), St::Ok);
+    }
+    assert_eq!(i.step(0.5, 0.5), St::Ok);
+    assert_eq!(j.step(0.5, 0.5), St::Ok, "{}", j.log.dump());
+    assert_eq!(bits(&i.get(&INVERSE_OUTPUTS)), bits(&j.get(&INVERSE_OUTPUTS)));
+    unsafe {
+        assert_eq!((a.free_fmu_state)(i.c, &mut s), St::Ok);
+        assert_eq!((a.free_fmu_state)(j.c, &mut t), St::Ok);
+    }
+    println!("serialized FMU state of {size} bytes: {refused} single-bit corruptions, all refused");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn two_instances_in_two_threads_equal_serial_runs_bit_for_bit() {
     let serial: Vec<Vec<Vec<f64>>> = (0..2)
