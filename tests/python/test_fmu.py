@@ -439,9 +439,11 @@ def test_directional_derivatives_through_fmpy_equal_rpsgen_linearize(fmu_dist, r
         rel = float(np.max(np.abs(col - want)) / np.max(np.abs(want)))
         assert rel <= RTOL, (known, col, want)
         worst = max(worst, rel)
-    # A pair the FMU does not provide is an error.
+    # Every output has a derivative with respect to every input (the reactions with respect
+    # to the pose too); a parameter is not a known: an error.
+    assert np.isfinite(fmu.getDirectionalDerivative([vr["fS1x"], vr["Ld1"]], [vr["z"]], [1.0])).all()
     with pytest.raises(FMICallException):
-        fmu.getDirectionalDerivative([vr["fS1x"]], [vr["z"]], [1.0])
+        fmu.getDirectionalDerivative([vr["fS1x"]], [vr["platform.mass"]], [1.0])
     fmu.freeInstance()
     md, vr, fmu = _slave(fmu_dist["forward"], "dd_forward")
     assert md.coSimulation.providesDirectionalDerivative

@@ -71,7 +71,7 @@ def test_debug_logging_traces_calls_with_percent_signs_intact(fmu_dist, captured
     fmu = slave(fmu_dist["inverse"], unzipdir)
     fmu.instantiate(callbacks=cb, loggingOn=True)
     calls = [m for _, c, m in messages if c == "logCalls"]
-    assert any("100%done" in m and "params.toml" in m for m in calls), messages
+    assert any("100%done" in m and "params.txt" in m for m in calls), messages
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
