@@ -517,19 +517,23 @@ pub fn forward_kernel() -> Kernel {
     k
 }
 
-/// The forward-dynamics kernel as built, before dead-node removal.
-pub fn forward_kernel_built() -> Kernel {
-    let mut g = Graph::new();
-    let ps = param_symbols(&mut g);
-    let st = state_symbols(&mut g);
-    let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
-    let c = build_chain(&mut g, &ps, &st);
+/// `qdd = M^-1 (F - h)` of the chain `c` for the force symbols `fsyms`, with
+/// `M = dF/dqdd` and `h = F(qdd = 0)` (the forward kernel's and the forward tangent kernel's
+/// common part).
+struct ForwardDynamics {
+    m: Mat3,
+    h: Vec3,
+    det_m: NodeId,
+    acc: Vec3,
+}
+
+fn forward_dynamics(g: &mut Graph, c: &Chain, st: &StateSyms, fsyms: [SymId; 3]) -> ForwardDynamics {
     let qdd = [st.ids[6], st.ids[7], st.ids[8]];
     // M = dF/dqdd (F is affine in qdd, so M does not depend on qdd; the substitution below
     // only removes qdd symbols that multiply exact zeros).
     let mut m = [[c.out.force[0]; 3]; 3];
     for (j, &a) in qdd.iter().enumerate() {
-        let col = differentiate(&mut g, &c.out.force, &Partial(a));
+        let col = differentiate(g, &c.out.force, &Partial(a));
         for i in 0..3 {
             m[i][j] = col[i];
         }
@@ -538,7 +542,7 @@ pub fn forward_kernel_built() -> Kernel {
     let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
     let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
     roots.extend(c.out.force);
-    let sub = substitute(&mut g, &roots, &at_rest);
+    let sub = substitute(g, &roots, &at_rest);
     let m: Mat3 = [
         [sub[0], sub[1], sub[2]],
         [sub[3], sub[4], sub[5]],
@@ -546,9 +550,20 @@ pub fn forward_kernel_built() -> Kernel {
     ];
     let h = [sub[9], sub[10], sub[11]];
     let f_in = fsyms.map(|s| g.sym_node(s));
-    let rhs = mx::sub(&mut g, f_in, h);
-    let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
-    let acc = mx::mat_vec(&mut g, &minv, rhs);
+    let rhs = mx::sub(g, f_in, h);
+    let (minv, det_m) = mx::inverse_adjugate(g, &m);
+    let acc = mx::mat_vec(g, &minv, rhs);
+    ForwardDynamics { m, h, det_m, acc }
+}
+
+/// The forward-dynamics kernel as built, before dead-node removal.
+pub fn forward_kernel_built() -> Kernel {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
+    let c = build_chain(&mut g, &ps, &st);
+    let ForwardDynamics { m, h, det_m, acc } = forward_dynamics(&mut g, &c, &st, fsyms);
     let out = ForwardKernelOutput {
         out: ForwardOutput { qdd: acc, mass_matrix: m, bias: h },
         leg_len: c.out.leg_len,
@@ -789,25 +804,7 @@ pub fn forward_tangent_kernel() -> Kernel {
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
     let c = build_chain(&mut g, &ps, &st);
-    let qdd = [st.ids[6], st.ids[7], st.ids[8]];
-    let mut m = [[c.out.force[0]; 3]; 3];
-    for (j, &a) in qdd.iter().enumerate() {
-        let col = differentiate(&mut g, &c.out.force, &Partial(a));
-        for i in 0..3 {
-            m[i][j] = col[i];
-        }
-    }
-    let zero = g.c(0.0);
-    let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
-    let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
-    roots.extend(c.out.force);
-    let sub = substitute(&mut g, &roots, &at_rest);
-    let m: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
-    let h = [sub[9], sub[10], sub[11]];
-    let f_in = fsyms.map(|s| g.sym_node(s));
-    let rhs = mx::sub(&mut g, f_in, h);
-    let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
-    let acc = mx::mat_vec(&mut g, &minv, rhs);
+    let ForwardDynamics { det_m, acc, .. } = forward_dynamics(&mut g, &c, &st, fsyms);
     let dq = direction(&mut g, &STATE_NAMES[..3]);
     let dqd = direction(&mut g, &STATE_NAMES[3..6]);
     let dforce = direction(&mut g, &["F1", "F2", "F3"]);
