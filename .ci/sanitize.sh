@@ -77,7 +77,8 @@ abi_exe=$(cargo test --release -p rps3-fmu --test abi --no-run 2>&1 \
   | sed -n 's/^ *Executable tests\/abi\.rs (\(.*\))$/\1/p' | tail -1)
 [ -n "$abi_exe" ] || { echo "sanitize: cannot find the rps3-fmu abi test executable"; exit 1; }
 case $abi_exe in /*) ;; *) abi_exe="$root/$abi_exe" ;; esac
-fmu_sources=(fmu/c/rps3_fmi2.c fmu/c/rps3_fmu_model.c fmu/c/rps3_fmu_params.c fmu/c/rps3_fmu_motion.c
+fmu_sources=(fmu/c/rps3_fmi2.c fmu/c/rps3_fmu_model.c fmu/c/rps3_fmu_inverse.c fmu/c/rps3_fmu_forward.c
+  fmu/c/rps3_fmu_params.c fmu/c/rps3_fmu_motion.c
   generated/c/rps3_fmu_tables.c generated/c/rps3_kernels.c)
 cc "${strict[@]}" "${san[@]}" -ffp-contract=off -shared -fPIC -Ifmu/c -Igenerated/c "${fmu_sources[@]}" -lm \
   -o "$work/librps3_fmu_asan.so"

@@ -5,10 +5,11 @@
  * Every entry point follows one pattern (after the Reference-FMUs' fmi2Functions.c): the
  * instance pointer and its magic number, then the state-machine check of the generated table
  * rps3_calls ("illegal call sequence" is logged and returned as fmi2Error), then the pointer
- * checks, then the work in rps3_fmu_model.c. Any fmi2Error moves the instance to the Error
- * state (Fatal stays Fatal), as the standard says; only inspection, fmi2SetFMUstate,
- * fmi2Reset and fmi2FreeInstance remain. A state the model refuses is not an error: the
- * call returns fmi2Discard and logs the reason under logStatusDiscard.
+ * checks, then the work in the model files (rps3_fmu_model.c and the two it dispatches to).
+ * Any fmi2Error moves the instance to the Error state (Fatal stays Fatal), as the standard
+ * says; only inspection, fmi2SetFMUstate, fmi2Reset and fmi2FreeInstance remain. A state
+ * the model refuses is not an error: the call returns fmi2Discard and logs the reason under
+ * logStatusDiscard.
  *
  * Logging: the status categories (logStatusError, logStatusDiscard, logStatusWarning) are
  * always reported, because an importer must learn why a call did not return fmi2OK;

@@ -4,9 +4,15 @@
  *   rps3_fmi2.c        the 44 fmi2* entry points: argument and pointer checks, the state
  *                      machine (generated table), logging, instances and FMU states
  *                      (get/set/serialize with a version and a checksum)
- *   rps3_fmu_model.c   the models: values by role, outputs, RK4, Model Exchange,
- *                      directional derivatives (ports of fmu/src/instance.rs, model.rs,
- *                      derivatives.rs)
+ *   rps3_fmu_model.c   what both models share: values by role, set/get, parameters and
+ *                      their validation, the checks after each kernel, output slots,
+ *                      initialization, reset, the directional-derivative arguments, and
+ *                      the dispatch by kind (ports of fmu/src/instance.rs, model.rs,
+ *                      derivatives.rs; the three model files share rps3_fmu_models.h)
+ *   rps3_fmu_inverse.c the inverse FMU: motion sources, design outputs and hydraulic
+ *                      quantities, its step, its directional derivative
+ *   rps3_fmu_forward.c the forward FMU: holding forces, RK4, its step, Model Exchange
+ *                      states and derivatives, its directional derivative
  *   rps3_fmu_params.c  the resources folder (file: URIs, resources/params.txt,
  *                      resources/model.txt), parameter validation (rps3-model's rules) and
  *                      the workspace check with its messages (MODEL.md section 14)
@@ -111,7 +117,7 @@ const char *rps3_motion_text(const rps3_motion *m);
 void rps3_motion_state(const rps3_motion *m, double t, double s[9]);
 void rps3_motion_free(const fmi2CallbackFunctions *cb, rps3_motion *m);
 
-/* ---- the instance (rps3_fmi2.c owns its life, rps3_fmu_model.c its values) --------------- */
+/* ---- the instance (rps3_fmi2.c owns its life, the model files its values) --------------- */
 
 /* Everything fmi2GetFMUstate saves and fmi2Reset restores (ModelData of instance.rs). */
 typedef struct {
@@ -162,7 +168,7 @@ typedef struct {
     char msg[RPS3_MSG_MAX];                 /* the message of the last failing call */
 } rps3_instance;
 
-/* ---- rps3_fmu_model.c ------------------------------------------------------------------ */
+/* ---- the models: rps3_fmu_model.c, rps3_fmu_inverse.c, rps3_fmu_forward.c ---------------- */
 
 /* The variable of a value reference this instance has, or NULL. */
 const rps3_var *rps3_var_of(const rps3_instance *inst, fmi2ValueReference vr);

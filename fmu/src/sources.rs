@@ -12,6 +12,8 @@
 pub const C_FILES: &[&str] = &[
     "rps3_fmi2.c",
     "rps3_fmu_model.c",
+    "rps3_fmu_inverse.c",
+    "rps3_fmu_forward.c",
     "rps3_fmu_params.c",
     "rps3_fmu_motion.c",
     "rps3_fmu_tables.c",
@@ -37,7 +39,7 @@ pub const C_FLAGS: &[&str] = &[
 ];
 
 /// The headers beside them in `sources/`.
-pub const H_FILES: &[&str] = &["rps3_fmi2.h", "rps3_fmu.h", "rps3_fmu_tables.h", "rps3_kernels.h"];
+pub const H_FILES: &[&str] = &["rps3_fmi2.h", "rps3_fmu.h", "rps3_fmu_models.h", "rps3_fmu_tables.h", "rps3_kernels.h"];
 
 // `EMBEDDED: &[(&str, Option<&str>)]`: every file of C_FILES and H_FILES with its text
 // (`include_str!`, so the crate is rebuilt when one changes), `None` for a file that did not

@@ -402,8 +402,8 @@ const char *const rps3_model_identifiers[2] = {
 };
 
 const char *const rps3_paper_guids[2] = {
-    "{396c355a-78e1-17de-1ce9-18ba2bb76b43}",
-    "{3a4ff806-ba38-e170-4995-f4b29d0cc4ae}",
+    "{81c8b684-5cff-e109-a4be-33b2184dd9bd}",
+    "{0b885155-af97-fc6b-cd96-1f469e0a093d}",
 };
 
 const char *const rps3_param_names[RPS3_N_PARAMS] = {
