@@ -14,27 +14,22 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The string literals of `pub const <name>: &[&str] = &[...];` in src/sources.rs.
-fn list(sources_rs: &str, name: &str) -> Vec<String> {
-    let head = format!("pub const {name}: &[&str] = &[");
-    let start = sources_rs.find(&head).unwrap_or_else(|| panic!("src/sources.rs: no `{head}`")) + head.len();
-    let body = &sources_rs[start..start + sources_rs[start..].find("];").expect("src/sources.rs: unterminated list")];
-    body.split('"').skip(1).step_by(2).map(str::to_string).collect()
-}
+include!("sources_lists.rs");
 
 fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap());
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap());
     let dirs = [manifest.join("c"), manifest.join("../generated/c")];
     println!("cargo:rerun-if-changed=src/sources.rs");
+    println!("cargo:rerun-if-changed=sources_lists.rs");
     // A file appearing in either folder reruns this script.
     for d in &dirs {
         println!("cargo:rerun-if-changed={}", d.display());
     }
     let sources_rs = std::fs::read_to_string(manifest.join("src/sources.rs")).expect("read src/sources.rs");
-    let c_files = list(&sources_rs, "C_FILES");
-    let flags = list(&sources_rs, "C_FLAGS");
-    let h_files = list(&sources_rs, "H_FILES");
+    let c_files = sources_list(&sources_rs, "C_FILES");
+    let flags = sources_list(&sources_rs, "C_FLAGS");
+    let h_files = sources_list(&sources_rs, "H_FILES");
     assert!(!c_files.is_empty() && !h_files.is_empty(), "src/sources.rs: empty C_FILES or H_FILES");
 
     let locate = |name: &str| -> Option<PathBuf> {

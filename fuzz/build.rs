@@ -4,13 +4,7 @@
 
 use std::path::PathBuf;
 
-/// The string literals of `pub const <name>: &[&str] = &[...];` in fmu/src/sources.rs.
-fn list(sources_rs: &str, name: &str) -> Vec<String> {
-    let head = format!("pub const {name}: &[&str] = &[");
-    let start = sources_rs.find(&head).unwrap_or_else(|| panic!("fmu/src/sources.rs: no `{head}`")) + head.len();
-    let body = &sources_rs[start..start + sources_rs[start..].find("];").expect("an unterminated list")];
-    body.split('"').skip(1).step_by(2).map(str::to_string).collect()
-}
+include!("../fmu/sources_lists.rs");
 
 fn main() {
     let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap()).join("..");
@@ -20,14 +14,14 @@ fn main() {
     let dirs = [root.join("fmu/c"), root.join("generated/c")];
     let mut build = cc::Build::new();
     build.includes(&dirs).warnings(false);
-    for flag in list(&text, "C_FLAGS") {
+    for flag in sources_list(&text, "C_FLAGS") {
         // -fvisibility=hidden would hide the fmi2* functions from nothing here (static
         // linking), and -O2 is the profile's business; the rest is the shipped build.
         if flag != "-O2" {
             build.flag(&flag);
         }
     }
-    for name in list(&text, "C_FILES").iter().chain(&list(&text, "H_FILES")) {
+    for name in sources_list(&text, "C_FILES").iter().chain(&sources_list(&text, "H_FILES")) {
         let path = dirs.iter().map(|d| d.join(name)).find(|p| p.is_file()).unwrap_or_else(|| panic!("{name} is in neither fmu/c/ nor generated/c/"));
         println!("cargo:rerun-if-changed={}", path.display());
         if name.ends_with(".c") {

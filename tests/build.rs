@@ -11,19 +11,7 @@
 
 use std::path::PathBuf;
 
-/// The flags the shipped runtime compiles with (fmu/build.rs, `cargo xtask dist`), and the
-/// warnings the runtime's C is kept free of.
-const C_FMU_FLAGS: &[&str] = &[
-    "-std=c99",
-    "-ffp-contract=off",
-    "-pedantic",
-    "-Wall",
-    "-Wextra",
-    "-Werror",
-    "-Wshadow",
-    "-Wstrict-prototypes",
-    "-Wmissing-prototypes",
-];
+include!("../fmu/sources_lists.rs");
 
 fn c_fmu_checks_library() -> Result<(), String> {
     let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap()).join("..");
@@ -38,10 +26,17 @@ fn c_fmu_checks_library() -> Result<(), String> {
         println!("cargo:rerun-if-changed={}", root.join(dir).display());
     }
     println!("cargo:rerun-if-changed={}", root.join("tests/c/fmu_test_shim.c").display());
+    // The flags of every build of the runtime (fmu/src/sources.rs C_FLAGS), but hidden
+    // visibility: this static library is linked into the test, not loaded.
+    let sources_rs = root.join("fmu/src/sources.rs");
+    println!("cargo:rerun-if-changed={}", sources_rs.display());
+    let text = std::fs::read_to_string(&sources_rs).map_err(|e| format!("{}: {e}", sources_rs.display()))?;
     let mut b = cc::Build::new();
     b.include(root.join("fmu/c")).include(root.join("generated/c")).opt_level(2).cargo_metadata(false).warnings(false);
-    for f in C_FMU_FLAGS {
-        b.flag(f);
+    for f in sources_list(&text, "C_FLAGS") {
+        if f != "-fvisibility=hidden" && f != "-O2" {
+            b.flag(&f);
+        }
     }
     for s in sources {
         let path = root.join(s);
