@@ -484,9 +484,7 @@ fn output(name: &str, nodes: Vec<NodeId>, labels: &[&str]) -> Output {
 
 /// The inverse-dynamics kernel: `(p[45], s[9]) -> out[17]`, after the passes.
 pub fn inverse_kernel() -> Kernel {
-    let mut k = inverse_kernel_built();
-    k.remove_dead_nodes();
-    k
+    pruned(inverse_kernel_built())
 }
 
 /// The inverse-dynamics kernel as built, before dead-node removal.
@@ -512,9 +510,7 @@ pub fn inverse_kernel_built() -> Kernel {
 /// `qdd = M^-1 (F - h)` with `M = dF/dqdd`, `h = F(qdd = 0)`, and M, h, the leg lengths,
 /// det JA and det M for the pose checks.
 pub fn forward_kernel() -> Kernel {
-    let mut k = forward_kernel_built();
-    k.remove_dead_nodes();
-    k
+    pruned(forward_kernel_built())
 }
 
 /// `qdd = M^-1 (F - h)` of the chain `c` for the force symbols `fsyms`, with
@@ -601,15 +597,13 @@ pub fn design_kernel() -> Kernel {
     let mut out = c.out.to_array().to_vec();
     out.extend(reactions.to_array());
     let labels: Vec<&str> = INVERSE_OUT_NAMES.iter().chain(REACTION_NAMES.iter()).copied().collect();
-    let mut k = Kernel {
+    pruned(Kernel {
         name: "design".into(),
         doc: "Inverse dynamics with the joint reactions (MODEL.md section 11) of one state.".into(),
         graph: g,
         inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
         outputs: vec![output("out", out, &labels)],
-    };
-    k.remove_dead_nodes();
-    k
+    })
 }
 
 /// `dF/dq_j`, `dF/dqd_j`, `dF/dqdd_j` of the chain's forces (3x3 each, rows F1..F3).
@@ -641,15 +635,13 @@ pub fn jacobians_kernel() -> Kernel {
     let names = jacobian_names();
     let mut labels: Vec<&str> = names.iter().map(String::as_str).collect();
     labels.extend(["L1", "L2", "L3", "detJA"]);
-    let mut k = Kernel {
+    pruned(Kernel {
         name: "jacobians".into(),
         doc: "Inverse-dynamics Jacobians dF/dq, dF/dqd, M = dF/dqdd of one state (MODEL.md section 13).".into(),
         graph: g,
         inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
         outputs: vec![output("out", out, &labels)],
-    };
-    k.remove_dead_nodes();
-    k
+    })
 }
 
 /// The linearization kernel: `(p[45], q[3], qd[3], force[3]) -> out[62]`: A (6x6) and B
@@ -702,7 +694,7 @@ pub fn linearize_kernel() -> Kernel {
     let names = linearization_names();
     let mut labels: Vec<&str> = names.iter().map(String::as_str).collect();
     labels.extend(["zdd", "betadd", "gammadd", "L1", "L2", "L3", "detJA", "detM"]);
-    let mut k = Kernel {
+    pruned(Kernel {
         name: "linearize".into(),
         doc: "Linearization A = df/dx, B = df/du of the force-driven forward dynamics (MODEL.md section 13).".into(),
         graph: g,
@@ -713,9 +705,7 @@ pub fn linearize_kernel() -> Kernel {
             input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
         ],
         outputs: vec![output("out", out, &labels)],
-    };
-    k.remove_dead_nodes();
-    k
+    })
 }
 
 /// The flat parameter indices of the platform's external force and torque (frame B): the
@@ -778,7 +768,7 @@ pub fn design_tangent_kernel() -> Kernel {
     labels.extend(["L1", "L2", "L3", "detJA"]);
     let dlabels = labels_d(&STATE_NAMES);
     let dl: Vec<&str> = dlabels.iter().map(String::as_str).collect();
-    let mut k = Kernel {
+    pruned(Kernel {
         name: "design_tangent".into(),
         doc: "Directional derivative of the design outputs along a state and external-wrench direction (MODEL.md section 13).".into(),
         graph: g,
@@ -789,9 +779,7 @@ pub fn design_tangent_kernel() -> Kernel {
             input("dw", dw, &DW_NAMES),
         ],
         outputs: vec![output("out", out, &labels)],
-    };
-    k.remove_dead_nodes();
-    k
+    })
 }
 
 /// The forward tangent kernel: `(p[45], q[3], qd[3], force[3], dq[3], dqd[3], dforce[3],
@@ -826,7 +814,7 @@ pub fn forward_tangent_kernel() -> Kernel {
     labels.extend(["zdd", "betadd", "gammadd", "L1", "L2", "L3", "detJA", "detM"]);
     let (lq, lqd, lf) = (labels_d(&STATE_NAMES[..3]), labels_d(&STATE_NAMES[3..6]), labels_d(&["F1", "F2", "F3"]));
     let (lq, lqd, lf) = (strs(&lq), strs(&lqd), strs(&lf));
-    let mut k = Kernel {
+    pruned(Kernel {
         name: "forward_tangent".into(),
         doc: "Directional derivative of the forward dynamics and leg kinematics along a state, force and external-wrench direction (MODEL.md section 13).".into(),
         graph: g,
@@ -841,7 +829,11 @@ pub fn forward_tangent_kernel() -> Kernel {
             input("dw", dw, &DW_NAMES),
         ],
         outputs: vec![output("out", out, &labels)],
-    };
+    })
+}
+
+/// `k` after dead-node removal: every kernel is emitted from what its outputs need.
+fn pruned(mut k: Kernel) -> Kernel {
     k.remove_dead_nodes();
     k
 }
