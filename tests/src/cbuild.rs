@@ -301,3 +301,23 @@ pub fn command(program: &Path) -> Command {
         .env_remove("DYLD_FALLBACK_LIBRARY_PATH");
     cmd
 }
+
+/// The folder of the C test programs, `tests/c`.
+pub fn c_dir() -> PathBuf {
+    crate::repo_root().join("tests").join("c")
+}
+
+/// Checks the summary line the C test programs print last, `<prefix>N checks, 0 failures`:
+/// no failure, and at least `min` checks (far fewer than a program makes today means a part
+/// of it stopped running). Returns N.
+pub fn assert_summary(stdout: &str, prefix: &str, min: u64) -> u64 {
+    let last = stdout.lines().last().unwrap_or_default();
+    let checks: u64 = last
+        .strip_prefix(prefix)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no summary line \"{prefix}N checks, ...\" last in the output:\n{stdout}"));
+    assert!(last.ends_with(" 0 failures"), "{last}");
+    assert!(checks >= min, "only {checks} checks ran (expected at least {min}):\n{stdout}");
+    checks
+}

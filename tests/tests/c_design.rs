@@ -2,13 +2,7 @@
 //! quantities, MODEL.md sections 11 and 12), compiled with the strict C99 flags and run once
 //! against the static and once against the shared library.
 
-use std::path::PathBuf;
-
-use rps3_tests::cbuild::{ffi_artifacts, run, work_dir, CProgram, FfiArtifacts, Link};
-
-fn c_dir() -> PathBuf {
-    rps3_tests::repo_root().join("tests").join("c")
-}
+use rps3_tests::cbuild::{assert_summary, c_dir, ffi_artifacts, run, work_dir, CProgram, FfiArtifacts, Link};
 
 /// design.c prints "design: N checks, 0 failures" last; far fewer checks than it makes
 /// today means a part of it stopped running.
@@ -30,17 +24,7 @@ fn build_and_run(name: &str, link: fn(&FfiArtifacts) -> Link<'_>) {
     std::fs::create_dir_all(&scratch).unwrap();
     let stdout = run(&exe, &[&rps3_tests::repo_root(), &scratch]).unwrap_or_else(|e| panic!("{e}"));
     println!("{stdout}");
-    let last = stdout.lines().last().unwrap_or_default();
-    let checks: u64 = last
-        .strip_prefix("design: ")
-        .and_then(|r| r.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no summary line in the output of design.c:\n{stdout}"));
-    assert!(last.ends_with(" 0 failures"), "{last}");
-    assert!(
-        checks >= MIN_CHECKS,
-        "only {checks} checks ran (expected at least {MIN_CHECKS}):\n{stdout}"
-    );
+    assert_summary(&stdout, "design: ", MIN_CHECKS);
 }
 
 #[test]

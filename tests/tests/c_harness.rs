@@ -3,13 +3,7 @@
 //! C++ and linked, and the standalone generated C kernel through kernel_harness.c. See
 //! tests/c/README.md for the same builds by hand.
 
-use std::path::PathBuf;
-
-use rps3_tests::cbuild::{ffi_artifacts, run, work_dir, CProgram, FfiArtifacts, Link};
-
-fn c_dir() -> PathBuf {
-    rps3_tests::repo_root().join("tests").join("c")
-}
+use rps3_tests::cbuild::{assert_summary, c_dir, ffi_artifacts, run, work_dir, CProgram, FfiArtifacts, Link};
 
 /// The harness prints "harness: N checks, 0 failures" last; far fewer checks than it makes
 /// today means a part of it stopped running.
@@ -31,17 +25,7 @@ fn build_and_run(name: &str, link: fn(&FfiArtifacts) -> Link<'_>) {
     std::fs::create_dir_all(&scratch).unwrap();
     let stdout = run(&exe, &[&rps3_tests::repo_root(), &scratch]).unwrap_or_else(|e| panic!("{e}"));
     println!("{stdout}");
-    let last = stdout.lines().last().unwrap_or_default();
-    let checks: u64 = last
-        .strip_prefix("harness: ")
-        .and_then(|r| r.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no summary line in the harness output:\n{stdout}"));
-    assert!(last.ends_with(" 0 failures"), "{last}");
-    assert!(
-        checks >= MIN_CHECKS,
-        "only {checks} checks ran (expected at least {MIN_CHECKS}):\n{stdout}"
-    );
+    assert_summary(&stdout, "harness: ", MIN_CHECKS);
 }
 
 #[test]
@@ -75,14 +59,7 @@ fn kernel_harness_against_the_standalone_generated_c() {
     .unwrap_or_else(|e| panic!("{e}"));
     let stdout = run(&exe, &[&rps3_tests::repo_root()]).unwrap_or_else(|e| panic!("{e}"));
     println!("{stdout}");
-    let last = stdout.lines().last().unwrap_or_default();
-    let checks: u64 = last
-        .strip_prefix("kernel harness: ")
-        .and_then(|r| r.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no summary line in the kernel harness output:\n{stdout}"));
-    assert!(last.ends_with(" 0 failures"), "{last}");
-    assert!(checks >= 50_000, "only {checks} checks ran:\n{stdout}");
+    assert_summary(&stdout, "kernel harness: ", MIN_CHECKS);
 }
 
 #[test]

@@ -5,7 +5,7 @@
 
 use std::process::Command;
 
-use rps3_tests::cbuild::{ffi_artifacts, run, work_dir};
+use rps3_tests::cbuild::{assert_summary, ffi_artifacts, run, work_dir};
 
 fn build(name: &str, source: &std::path::Path, shared: bool) -> std::path::PathBuf {
     let a = ffi_artifacts().unwrap_or_else(|e| panic!("{e}"));
@@ -29,13 +29,7 @@ fn build(name: &str, source: &std::path::Path, shared: bool) -> std::path::PathB
 fn build_and_run(name: &str, shared: bool) {
     let exe = build(name, &rps3_tests::repo_root().join("tests/c/prepared.c"), shared);
     let stdout = run(&exe, &[]).unwrap_or_else(|e| panic!("{e}"));
-    let last = stdout.lines().last().unwrap_or_default();
-    let checks: u32 = last
-        .strip_prefix("prepared: ")
-        .and_then(|r| r.split(' ').next())
-        .and_then(|n| n.parse().ok())
-        .unwrap_or_else(|| panic!("no summary line:\n{stdout}"));
-    assert!(last.contains(" 0 failures") && checks > 200, "{stdout}");
+    assert_summary(&stdout, "prepared: ", 201);
 }
 
 #[test]
