@@ -307,9 +307,9 @@ pub fn c_dir() -> PathBuf {
     crate::repo_root().join("tests").join("c")
 }
 
-/// Checks the summary line the C test programs print last, `<prefix>N checks, 0 failures`:
-/// no failure, and at least `min` checks (far fewer than a program makes today means a part
-/// of it stopped running). Returns N.
+/// Checks the summary line the C test programs print last, `<prefix>N checks, 0 failures`
+/// (possibly followed by a remark): no failure, and at least `min` checks (far fewer than a
+/// program makes today means a part of it stopped running). Returns N.
 pub fn assert_summary(stdout: &str, prefix: &str, min: u64) -> u64 {
     let last = stdout.lines().last().unwrap_or_default();
     let checks: u64 = last
@@ -317,7 +317,8 @@ pub fn assert_summary(stdout: &str, prefix: &str, min: u64) -> u64 {
         .and_then(|r| r.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no summary line \"{prefix}N checks, ...\" last in the output:\n{stdout}"));
-    assert!(last.ends_with(" 0 failures"), "{last}");
+    let rest = last.strip_prefix(prefix).unwrap_or_default();
+    assert!(rest.starts_with(&format!("{checks} checks, 0 failures")), "{last}");
     assert!(checks >= min, "only {checks} checks ran (expected at least {min}):\n{stdout}");
     checks
 }
