@@ -46,39 +46,17 @@ pub(crate) fn evaluable(
 /// (`Params::from_arrays`), `None` if not: the cheap check above and the two rules it leaves
 /// out, a positive definite platform inertia whose principal moments satisfy the triangle
 /// inequality, computed exactly as the validation computes them (the same closed form,
-/// [`symmetric_eigenvalues`], and the same comparisons). Allocates nothing, so that
+/// [`rps3_model::symmetric_eigenvalues`], and the same comparisons). Allocates nothing, so that
 /// rps3_params_validate and rps3_prepare allocate only to write the message of an invalid
 /// set. The tests below compare the verdict with the validation's on every rule's edge and
 /// on random sets.
 pub(crate) fn valid(p: &rps3_params, flat: &[f64; N_PARAMS], limits: &[f64; N_LIMITS]) -> Option<Workspace> {
     let ws = evaluable(p, flat, limits)?;
-    let e = symmetric_eigenvalues(&p.platform.inertia);
+    let e = rps3_model::symmetric_eigenvalues(&p.platform.inertia);
     if e[0] <= 0.0 || e[0] + e[1] < e[2] * (1.0 - 1e-12) {
         return None;
     }
     Some(ws)
-}
-
-/// Eigenvalues of a symmetric 3x3 matrix, ascending: the closed form of O. K. Smith
-/// ("Eigenvalues of a symmetric 3x3 matrix", CACM 4(4), 1961), operation for operation the
-/// function of rps3-model's validation (crate-private there), so that the verdicts agree to
-/// the bit. Only the upper triangle is read.
-fn symmetric_eigenvalues(a: &[[f64; 3]; 3]) -> [f64; 3] {
-    let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-    let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
-    let d = [a[0][0] - q, a[1][1] - q, a[2][2] - q];
-    let p = ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2] + 2.0 * off) / 6.0).sqrt();
-    if p == 0.0 {
-        return [q; 3];
-    }
-    let b = |r: usize, c: usize| if r == c { d[r] / p } else { a[r.min(c)][r.max(c)] / p };
-    let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(1, 2))
-        - b(0, 1) * (b(0, 1) * b(2, 2) - b(1, 2) * b(0, 2))
-        + b(0, 2) * (b(0, 1) * b(1, 2) - b(1, 1) * b(0, 2));
-    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
-    let largest = q + 2.0 * p * phi.cos();
-    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
-    [smallest, 3.0 * q - largest - smallest, largest]
 }
 
 /// The rules on the physical parameters (sections 8 of MODEL.md).

@@ -51,4 +51,4 @@ pub use output::{
 pub use params::{LegGeometry, LegPart, ParamFile, Params, Platform, PAPER_FLAT, PAPER_LIMITS, PAPER_TOML};
 pub use registry::{csv_header, output, outputs_of, DependsOn, Group, OutputDef, OUTPUTS};
 pub use state::{paper_state, PaperTrajectory, State, STATE_NAMES};
-pub use validate::{ParamError, ParamErrors, GEOMETRY_TOL, SYMMETRY_TOL};
+pub use validate::{symmetric_eigenvalues, ParamError, ParamErrors, GEOMETRY_TOL, SYMMETRY_TOL};

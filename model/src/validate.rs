@@ -297,7 +297,9 @@ fn geometry(c: &mut Checker, f: &ParamFile) {
 
 /// Eigenvalues of a symmetric 3x3 matrix, ascending (the closed form of O. K. Smith,
 /// "Eigenvalues of a symmetric 3x3 matrix", CACM 4(4), 1961). Only the upper triangle is read.
-pub(crate) fn symmetric_eigenvalues(a: &[[f64; 3]; 3]) -> [f64; 3] {
+/// No allocation: the C ABI's cheap parameter check uses it too, so that its verdicts on the
+/// platform inertia agree with validation to the bit.
+pub fn symmetric_eigenvalues(a: &[[f64; 3]; 3]) -> [f64; 3] {
     let off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
     let q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
     let d = [a[0][0] - q, a[1][1] - q, a[2][2] - q];
