@@ -514,10 +514,11 @@ pub fn forward_kernel() -> Kernel {
 }
 
 /// `qdd = M^-1 (F - h)` of the chain `c` for the force symbols `fsyms`, with
-/// `M = dF/dqdd` and `h = F(qdd = 0)` (the forward kernel's and the forward tangent kernel's
-/// common part).
+/// `M = dF/dqdd` and `h = F(qdd = 0)`, and `M^-1`: shared by the forward, forward tangent and
+/// linearization kernels.
 struct ForwardDynamics {
     m: Mat3,
+    minv: Mat3,
     h: Vec3,
     det_m: NodeId,
     acc: Vec3,
@@ -549,7 +550,7 @@ fn forward_dynamics(g: &mut Graph, c: &Chain, st: &StateSyms, fsyms: [SymId; 3])
     let rhs = mx::sub(g, f_in, h);
     let (minv, det_m) = mx::inverse_adjugate(g, &m);
     let acc = mx::mat_vec(g, &minv, rhs);
-    ForwardDynamics { m, h, det_m, acc }
+    ForwardDynamics { m, minv, h, det_m, acc }
 }
 
 /// The forward-dynamics kernel as built, before dead-node removal.
@@ -559,7 +560,7 @@ pub fn forward_kernel_built() -> Kernel {
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
     let c = build_chain(&mut g, &ps, &st);
-    let ForwardDynamics { m, h, det_m, acc } = forward_dynamics(&mut g, &c, &st, fsyms);
+    let ForwardDynamics { m, h, det_m, acc, .. } = forward_dynamics(&mut g, &c, &st, fsyms);
     let out = ForwardKernelOutput {
         out: ForwardOutput { qdd: acc, mass_matrix: m, bias: h },
         leg_len: c.out.leg_len,
@@ -655,21 +656,12 @@ pub fn linearize_kernel() -> Kernel {
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
     let c = build_chain(&mut g, &ps, &st);
-    let [df_dq, df_dqd, m] = force_jacobians(&mut g, &c, &st);
+    let [df_dq, df_dqd, _] = force_jacobians(&mut g, &c, &st);
     let zero = g.c(0.0);
     let one = g.c(1.0);
     let qdd_syms = [st.ids[6], st.ids[7], st.ids[8]];
-    // h = F(qdd = 0), and M (which does not depend on qdd), at rest in qdd.
-    let at_rest: Vec<(SymId, NodeId)> = qdd_syms.iter().map(|&a| (a, zero)).collect();
-    let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
-    roots.extend(c.out.force);
-    let sub = substitute(&mut g, &roots, &at_rest);
-    let m: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
-    let h = [sub[9], sub[10], sub[11]];
-    let f_in = fsyms.map(|s| g.sym_node(s));
-    let rhs = mx::sub(&mut g, f_in, h);
-    let (minv, det_m) = mx::inverse_adjugate(&mut g, &m);
-    let acc = mx::mat_vec(&mut g, &minv, rhs);
+    // M (the same nodes as force_jacobians' dF/dqdd: the graph interns them), h, qdd.
+    let ForwardDynamics { minv, det_m, acc, .. } = forward_dynamics(&mut g, &c, &st, fsyms);
     // The Jacobians at the forward qdd.
     let at_acc: Vec<(SymId, NodeId)> = qdd_syms.iter().copied().zip(acc).collect();
     let roots: Vec<NodeId> = df_dq.iter().chain(&df_dqd).flatten().copied().collect();
