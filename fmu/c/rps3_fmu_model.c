@@ -484,16 +484,10 @@ int rps3_loaded(const rps3_instance *inst, const rps3_params *p, rps3_params *ou
             return 1;
         }
     }
-    {
-        char why[RPS3_MSG_MAX];
-        if (rps3_fmu_params_validate(&set, out, why, sizeof why) != RPS3_OK) {
-            rps3_sbuf b;
-            rps3_sb_init(&b, err, size);
-            rps3_sb_puts(&b, "the external-wrench inputs make the parameters invalid: ");
-            rps3_sb_puts(&b, why);
-            return 1;
-        }
-    }
+    /* The loads enter validation only through "every value finite" (checked above), and
+     * nothing derived at validation (det JA at home) depends on them: `p` with these sums
+     * is valid as it is, without validating it again on every evaluation. */
+    out->set = set;
     return 0;
 }
 
