@@ -40,6 +40,18 @@ pub fn library_path() -> PathBuf {
     .clone()
 }
 
+/// The inverse FMU `i` initialized in input mode (trajectory = 0: the motion from the
+/// inputs), in StepComplete at t = 0.
+pub fn input_mode(i: &Inst) {
+    let a = api();
+    unsafe {
+        assert_eq!((a.setup_experiment)(i.c, 0, 0.0, 0.0, 0, 0.0), St::Ok);
+        assert_eq!((a.enter_init)(i.c), St::Ok);
+        assert_eq!((a.set_integer)(i.c, [i.vr("trajectory")].as_ptr(), 1, [0 as c_int].as_ptr()), St::Ok);
+        assert_eq!((a.exit_init)(i.c), St::Ok, "{}", i.log.dump());
+    }
+}
+
 /// The resources folder `write_fmu` puts in an archive of `kind` for `params`:
 /// `params.toml` (for people), `params.txt` (what the C runtime reads) and `model.txt` (the
 /// model and its GUID).

@@ -7,7 +7,6 @@
 //! A module of the `abi` test crate, so that `.ci/sanitize.sh` runs it under valgrind too.
 //! Run with `--nocapture` to see the measured numbers.
 
-use std::ffi::c_int;
 use std::path::PathBuf;
 
 use crate::common::*;
@@ -88,16 +87,6 @@ impl Worst {
             assert!(r <= TOL, "{what} [{k}]: FMU {g} vs reference {w} (rel {r:.3e}; got {got:?}, want {want:?})");
             self.0 = self.0.max(r);
         }
-    }
-}
-
-fn input_mode(i: &Inst) {
-    let a = api();
-    unsafe {
-        assert_eq!((a.setup_experiment)(i.c, 0, 0.0, 0.0, 0, 0.0), St::Ok);
-        assert_eq!((a.enter_init)(i.c), St::Ok);
-        assert_eq!((a.set_integer)(i.c, [i.vr("trajectory")].as_ptr(), 1, [0 as c_int].as_ptr()), St::Ok);
-        assert_eq!((a.exit_init)(i.c), St::Ok, "{}", i.log.dump());
     }
 }
 

@@ -87,16 +87,6 @@ fn compare(got: &[Vec<f64>], want: &[Vec<f64>], names: &[&str], what: &str) -> f
     worst
 }
 
-fn input_mode(i: &Inst) {
-    let a = api();
-    unsafe {
-        assert_eq!((a.setup_experiment)(i.c, 0, 0.0, 0.0, 0, 0.0), St::Ok);
-        assert_eq!((a.enter_init)(i.c), St::Ok);
-        assert_eq!((a.set_integer)(i.c, [i.vr("trajectory")].as_ptr(), 1, [0 as c_int].as_ptr()), St::Ok);
-        assert_eq!((a.exit_init)(i.c), St::Ok, "{}", i.log.dump());
-    }
-}
-
 /// Every registry output the robot has (motion, reactions, hydraulics with and without the
 /// margins) and traj_*, in trajectory mode along the paper trajectory and in input mode at
 /// random states, for the paper robot and the h2 robot (tilted gravity, external wrench),
