@@ -39,6 +39,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.parse
 import zipfile
@@ -87,13 +88,15 @@ def wine_tool(name: str) -> str:
 
 @pytest.fixture(scope="session")
 def wine(tmp_path_factory):
-    """The environment of wine64 runs: a fresh prefix of this session, no display, no debug
-    output, no Mono/Gecko installers, no menu builder. Yields a function running a command
-    under wine64 in that prefix."""
+    """The environment of wine64 runs: a fresh prefix of this session with one persistent
+    wineserver, no display, wine's error messages only, no Mono/Gecko installers, no menu
+    builder. Yields a function running a command under wine64 in that prefix."""
     wine64, wineserver = wine_tool("wine64"), wine_tool("wineserver")
     prefix = tmp_path_factory.mktemp("wineprefix")
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "WINEARCH")}
-    env.update(WINEPREFIX=str(prefix), WINEDEBUG="-all", WINEDLLOVERRIDES="mscoree,mshtml=;winemenubuilder.exe=d",
+    # WINEDEBUG: wine's own error messages stay on (they are the diagnosis when a run fails);
+    # its fixme and trace channels are off.
+    env.update(WINEPREFIX=str(prefix), WINEDEBUG="fixme-all", WINEDLLOVERRIDES="mscoree,mshtml=;winemenubuilder.exe=d",
                WINESERVER=wineserver)
 
     def kill_server():
@@ -101,12 +104,20 @@ def wine(tmp_path_factory):
         subprocess.run([wineserver, "-w"], env=env, capture_output=True, timeout=60, check=False)
 
     def run(args, cwd, timeout=RUN_TIMEOUT):
-        try:
-            return subprocess.run([wine64, *args], env=env, cwd=cwd, capture_output=True, text=True,
-                                  timeout=timeout, stdin=subprocess.DEVNULL)
-        except subprocess.TimeoutExpired:
-            kill_server()
-            raise
+        # Output to files, not pipes: wine's own background processes (services.exe,
+        # explorer.exe, which live as long as the persistent server) inherit the first run's
+        # handles, and a pipe they hold open would keep `subprocess.run` waiting to the timeout.
+        with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+            try:
+                done = subprocess.run([wine64, *args], env=env, cwd=cwd, stdout=out, stderr=err, timeout=timeout,
+                                      stdin=subprocess.DEVNULL)
+            except subprocess.TimeoutExpired:
+                kill_server()
+                raise
+            out.seek(0)
+            err.seek(0)
+            return subprocess.CompletedProcess(done.args, done.returncode, out.read().decode(errors="replace"),
+                                               err.read().decode(errors="replace"))
 
     try:
         start = time.monotonic()
@@ -114,6 +125,16 @@ def wine(tmp_path_factory):
         assert boot.returncode == 0, f"wineboot --init failed ({boot.returncode}): {boot.stdout}{boot.stderr}"
         # The drive the driver's paths use (wine maps Z: to / in every new prefix).
         assert os.readlink(prefix / "dosdevices" / "z:") == "/", "the wine prefix has no Z: drive for /"
+        # One wineserver for the whole session, persistent until teardown: by default it exits
+        # 3 s after its last process, and a wine64 started while it shuts down can fail
+        # (a CI run saw the second driver exit with status 1 and no output, between two runs
+        # a few seconds apart).
+        subprocess.run([wineserver, "-k"], env=env, capture_output=True, timeout=60, check=False)
+        subprocess.run([wineserver, "-w"], env=env, capture_output=True, timeout=60, check=False)
+        # (No pipes: the server detaches, and would hold them open.)
+        server = subprocess.run([wineserver, "-p"], env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, timeout=60)
+        assert server.returncode == 0, f"wineserver -p failed ({server.returncode})"
         print(f"wine prefix {prefix} created in {time.monotonic() - start:.1f} s")
         yield run
     finally:
