@@ -130,6 +130,16 @@ impl Kernel {
         s
     }
 
+    /// How many leading inputs are the same for every state: the parameters, and the
+    /// prepared array of a per-state kernel ([`crate::hoist`]).
+    pub fn shared_inputs(&self) -> usize {
+        if self.inputs.get(1).is_some_and(|i| i.name == crate::hoist::PREPARED) {
+            2
+        } else {
+            1
+        }
+    }
+
     /// Whether the outputs depend on symbol `s` (an unread input is documented as such).
     pub fn reads(&self, s: SymId) -> bool {
         let live = live_nodes(&self.graph, &self.output_nodes());

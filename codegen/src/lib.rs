@@ -9,6 +9,7 @@
 pub mod dag;
 pub mod diff;
 pub mod emit;
+pub mod hoist;
 pub mod kernel;
 pub mod matrix;
 pub mod model;

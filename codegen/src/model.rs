@@ -830,9 +830,15 @@ fn pruned(mut k: Kernel) -> Kernel {
     k
 }
 
-/// All kernels, in emission order.
+/// The kernels that also get a parameter-hoisted form ([`crate::hoist`]): the ones evaluated
+/// state after state with one parameter set (the C ABI's prepared set, the FMUs' steps). The
+/// derivative kernels are not among them: 12 to 15 hoisted operations of thousands.
+pub const HOISTED: [&str; 3] = ["inverse", "forward", "design"];
+
+/// All kernels, in emission order: the seven kernels, then `<name>_prepare` and
+/// `<name>_prepared` of each of [`HOISTED`].
 pub fn all_kernels() -> Vec<Kernel> {
-    vec![
+    let mut ks = vec![
         inverse_kernel(),
         forward_kernel(),
         design_kernel(),
@@ -840,5 +846,15 @@ pub fn all_kernels() -> Vec<Kernel> {
         linearize_kernel(),
         design_tangent_kernel(),
         forward_tangent_kernel(),
-    ]
+    ];
+    let hoisted: Vec<Kernel> = ks
+        .iter()
+        .filter(|k| HOISTED.contains(&k.name.as_str()))
+        .flat_map(|k| {
+            let s = crate::hoist::split(k);
+            [s.prepare, s.state]
+        })
+        .collect();
+    ks.extend(hoisted);
+    ks
 }

@@ -947,7 +947,7 @@ type Message = std::borrow::Cow<'static, str>;
 fn validated(p: &rps3_params, message: &mut Message) -> Result<engine::Prepared, c_int> {
     let (params, limits) = (p.to_array(), p.limits_array());
     if let Some(workspace) = check::valid(p, &params, &limits) {
-        return Ok(engine::Prepared { params, workspace });
+        return Ok(engine::Prepared::from_parts(params, workspace));
     }
     match Params::from_arrays(&params, &limits) {
         Ok(valid) => Ok(rps3_generated::Flat::new(&valid)),

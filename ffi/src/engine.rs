@@ -40,7 +40,7 @@ pub(crate) type Prepared = Flat;
 pub(crate) fn prepare(p: &rps3_params) -> Result<Prepared, c_int> {
     let (params, limits) = (p.to_array(), p.limits_array());
     let workspace = crate::check::evaluable(p, &params, &limits).ok_or(RPS3_ERR_INVALID_PARAMS)?;
-    Ok(Flat { params, workspace })
+    Ok(Flat::from_parts(params, workspace))
 }
 
 /// Inverse dynamics of rows of 9 state values into rows of 3 forces, through the 4-lane batch

@@ -90,10 +90,8 @@ pub(crate) fn unpack(p: &rps3_prepared) -> Result<Flat, c_int> {
     }
     let params: [f64; N_PARAMS] = w[PARAMS_AT..LIMITS_AT].try_into().expect("45 words");
     let limits: [f64; N_LIMITS] = w[LIMITS_AT..DET_JA_HOME_AT].try_into().expect("12 words");
-    Ok(Flat {
-        params,
-        workspace: Workspace { limits: Limits::from_array(&limits), det_ja_home: w[DET_JA_HOME_AT] },
-    })
+    let workspace = Workspace { limits: Limits::from_array(&limits), det_ja_home: w[DET_JA_HOME_AT] };
+    Ok(Flat::from_parts(params, workspace))
 }
 
 /// The rps3_params of a prepared set.

@@ -766,6 +766,508 @@ void rps3_kernel_design_tangent(const double p[45], const double s[9], const dou
 #define RPS3_KERNEL_FORWARD_TANGENT_OUT_LEN 20
 void rps3_kernel_forward_tangent(const double p[45], const double q[3], const double qd[3], const double force[3], const double dq[3], const double dqd[3], const double dforce[3], const double dw[6], double out[20]);
 
+/* The parameter-only part of the `inverse` kernel: what its per-state form `inverse_prepared` reads, once per parameter set.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass  (not read, see below)
+ *   p[4] = platform.inertia[1,1]  (not read, see below)
+ *   p[5] = platform.inertia[1,2]  (not read, see below)
+ *   p[6] = platform.inertia[1,3]  (not read, see below)
+ *   p[7] = platform.inertia[2,1]  (not read, see below)
+ *   p[8] = platform.inertia[2,2]  (not read, see below)
+ *   p[9] = platform.inertia[2,3]  (not read, see below)
+ *   p[10] = platform.inertia[3,1]  (not read, see below)
+ *   p[11] = platform.inertia[3,2]  (not read, see below)
+ *   p[12] = platform.inertia[3,3]  (not read, see below)
+ *   p[13] = platform.external_force[1]  (not read, see below)
+ *   p[14] = platform.external_force[2]  (not read, see below)
+ *   p[15] = platform.external_force[3]  (not read, see below)
+ *   p[16] = platform.external_torque[1]  (not read, see below)
+ *   p[17] = platform.external_torque[2]  (not read, see below)
+ *   p[18] = platform.external_torque[3]  (not read, see below)
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]  (not read, see below)
+ *   p[28] = leg[1].base[2]  (not read, see below)
+ *   p[29] = leg[1].base[3]  (not read, see below)
+ *   p[30] = leg[1].platform[1]  (not read, see below)
+ *   p[31] = leg[1].platform[2]  (not read, see below)
+ *   p[32] = leg[1].platform[3]  (not read, see below)
+ *   p[33] = leg[2].base[1]  (not read, see below)
+ *   p[34] = leg[2].base[2]  (not read, see below)
+ *   p[35] = leg[2].base[3]  (not read, see below)
+ *   p[36] = leg[2].platform[1]  (not read, see below)
+ *   p[37] = leg[2].platform[2]  (not read, see below)
+ *   p[38] = leg[2].platform[3]  (not read, see below)
+ *   p[39] = leg[3].base[1]  (not read, see below)
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]  (not read, see below)
+ *   p[42] = leg[3].platform[1]  (not read, see below)
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * pre[8] (out):
+ *   pre[0] = p23*p24
+ *   pre[1] = p20*(p19*p20)+p21+p25
+ *   pre[2] = p0*p23
+ *   pre[3] = p1*p23
+ *   pre[4] = p2*p23
+ *   pre[5] = p0*(p23*p24-p19*p20)
+ *   pre[6] = p1*(p23*p24-p19*p20)
+ *   pre[7] = p2*(p23*p24-p19*p20)
+ */
+#define RPS3_KERNEL_INVERSE_PREPARE_P_LEN 45
+#define RPS3_KERNEL_INVERSE_PREPARE_PRE_LEN 8
+void rps3_kernel_inverse_prepare(const double p[45], double pre[8]);
+
+/* Inverse dynamics: actuator forces and leg kinematics of one state. From the prepared array of `inverse_prepare`.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass  (not read, see below)
+ *   p[20] = cylinder.com_from_base  (not read, see below)
+ *   p[21] = cylinder.inertia_transverse  (not read, see below)
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse  (not read, see below)
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * pre[8] (in):
+ *   pre[0] = p23*p24
+ *   pre[1] = p20*(p19*p20)+p21+p25
+ *   pre[2] = p0*p23
+ *   pre[3] = p1*p23
+ *   pre[4] = p2*p23
+ *   pre[5] = p0*(p23*p24-p19*p20)
+ *   pre[6] = p1*(p23*p24-p19*p20)
+ *   pre[7] = p2*(p23*p24-p19*p20)
+ * s[9] (in):
+ *   s[0] = z
+ *   s[1] = beta
+ *   s[2] = gamma
+ *   s[3] = zd
+ *   s[4] = betad
+ *   s[5] = gammad
+ *   s[6] = zdd
+ *   s[7] = betadd
+ *   s[8] = gammadd
+ * out[17] (out):
+ *   out[0] = F1
+ *   out[1] = F2
+ *   out[2] = F3
+ *   out[3] = L1
+ *   out[4] = L2
+ *   out[5] = L3
+ *   out[6] = Ld1
+ *   out[7] = Ld2
+ *   out[8] = Ld3
+ *   out[9] = Ldd1
+ *   out[10] = Ldd2
+ *   out[11] = Ldd3
+ *   out[12] = x
+ *   out[13] = y
+ *   out[14] = xd
+ *   out[15] = yd
+ *   out[16] = detJA
+ */
+#define RPS3_KERNEL_INVERSE_PREPARED_P_LEN 45
+#define RPS3_KERNEL_INVERSE_PREPARED_PRE_LEN 8
+#define RPS3_KERNEL_INVERSE_PREPARED_S_LEN 9
+#define RPS3_KERNEL_INVERSE_PREPARED_OUT_LEN 17
+void rps3_kernel_inverse_prepared(const double p[45], const double pre[8], const double s[9], double out[17]);
+
+/* The parameter-only part of the `forward` kernel: what its per-state form `forward_prepared` reads, once per parameter set.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]  (not read, see below)
+ *   p[5] = platform.inertia[1,2]  (not read, see below)
+ *   p[6] = platform.inertia[1,3]  (not read, see below)
+ *   p[7] = platform.inertia[2,1]  (not read, see below)
+ *   p[8] = platform.inertia[2,2]  (not read, see below)
+ *   p[9] = platform.inertia[2,3]  (not read, see below)
+ *   p[10] = platform.inertia[3,1]  (not read, see below)
+ *   p[11] = platform.inertia[3,2]  (not read, see below)
+ *   p[12] = platform.inertia[3,3]  (not read, see below)
+ *   p[13] = platform.external_force[1]  (not read, see below)
+ *   p[14] = platform.external_force[2]  (not read, see below)
+ *   p[15] = platform.external_force[3]  (not read, see below)
+ *   p[16] = platform.external_torque[1]  (not read, see below)
+ *   p[17] = platform.external_torque[2]  (not read, see below)
+ *   p[18] = platform.external_torque[3]  (not read, see below)
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]  (not read, see below)
+ *   p[28] = leg[1].base[2]  (not read, see below)
+ *   p[29] = leg[1].base[3]  (not read, see below)
+ *   p[30] = leg[1].platform[1]  (not read, see below)
+ *   p[31] = leg[1].platform[2]  (not read, see below)
+ *   p[32] = leg[1].platform[3]  (not read, see below)
+ *   p[33] = leg[2].base[1]  (not read, see below)
+ *   p[34] = leg[2].base[2]  (not read, see below)
+ *   p[35] = leg[2].base[3]  (not read, see below)
+ *   p[36] = leg[2].platform[1]  (not read, see below)
+ *   p[37] = leg[2].platform[2]  (not read, see below)
+ *   p[38] = leg[2].platform[3]  (not read, see below)
+ *   p[39] = leg[3].base[1]  (not read, see below)
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]  (not read, see below)
+ *   p[42] = leg[3].platform[1]  (not read, see below)
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * pre[9] (out):
+ *   pre[0] = p23*p24
+ *   pre[1] = p20*(p19*p20)+p21+p25
+ *   pre[2] = p0*p23
+ *   pre[3] = p1*p23
+ *   pre[4] = p2*p23
+ *   pre[5] = p0*(p23*p24-p19*p20)
+ *   pre[6] = p1*(p23*p24-p19*p20)
+ *   pre[7] = p2*(p23*p24-p19*p20)
+ *   pre[8] = p2*p3
+ */
+#define RPS3_KERNEL_FORWARD_PREPARE_P_LEN 45
+#define RPS3_KERNEL_FORWARD_PREPARE_PRE_LEN 9
+void rps3_kernel_forward_prepare(const double p[45], double pre[9]);
+
+/* Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0). From the prepared array of `forward_prepare`.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]  (not read, see below)
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass  (not read, see below)
+ *   p[20] = cylinder.com_from_base  (not read, see below)
+ *   p[21] = cylinder.inertia_transverse  (not read, see below)
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse  (not read, see below)
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * pre[9] (in):
+ *   pre[0] = p23*p24
+ *   pre[1] = p20*(p19*p20)+p21+p25
+ *   pre[2] = p0*p23
+ *   pre[3] = p1*p23
+ *   pre[4] = p2*p23
+ *   pre[5] = p0*(p23*p24-p19*p20)
+ *   pre[6] = p1*(p23*p24-p19*p20)
+ *   pre[7] = p2*(p23*p24-p19*p20)
+ *   pre[8] = p2*p3
+ * q[3] (in):
+ *   q[0] = z
+ *   q[1] = beta
+ *   q[2] = gamma
+ * qd[3] (in):
+ *   qd[0] = zd
+ *   qd[1] = betad
+ *   qd[2] = gammad
+ * force[3] (in):
+ *   force[0] = F1
+ *   force[1] = F2
+ *   force[2] = F3
+ * out[20] (out):
+ *   out[0] = zdd
+ *   out[1] = betadd
+ *   out[2] = gammadd
+ *   out[3] = M11
+ *   out[4] = M12
+ *   out[5] = M13
+ *   out[6] = M21
+ *   out[7] = M22
+ *   out[8] = M23
+ *   out[9] = M31
+ *   out[10] = M32
+ *   out[11] = M33
+ *   out[12] = h1
+ *   out[13] = h2
+ *   out[14] = h3
+ *   out[15] = L1
+ *   out[16] = L2
+ *   out[17] = L3
+ *   out[18] = detJA
+ *   out[19] = detM
+ */
+#define RPS3_KERNEL_FORWARD_PREPARED_P_LEN 45
+#define RPS3_KERNEL_FORWARD_PREPARED_PRE_LEN 9
+#define RPS3_KERNEL_FORWARD_PREPARED_Q_LEN 3
+#define RPS3_KERNEL_FORWARD_PREPARED_QD_LEN 3
+#define RPS3_KERNEL_FORWARD_PREPARED_FORCE_LEN 3
+#define RPS3_KERNEL_FORWARD_PREPARED_OUT_LEN 20
+void rps3_kernel_forward_prepared(const double p[45], const double pre[9], const double q[3], const double qd[3], const double force[3], double out[20]);
+
+/* The parameter-only part of the `design` kernel: what its per-state form `design_prepared` reads, once per parameter set.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass  (not read, see below)
+ *   p[4] = platform.inertia[1,1]  (not read, see below)
+ *   p[5] = platform.inertia[1,2]  (not read, see below)
+ *   p[6] = platform.inertia[1,3]  (not read, see below)
+ *   p[7] = platform.inertia[2,1]  (not read, see below)
+ *   p[8] = platform.inertia[2,2]  (not read, see below)
+ *   p[9] = platform.inertia[2,3]  (not read, see below)
+ *   p[10] = platform.inertia[3,1]  (not read, see below)
+ *   p[11] = platform.inertia[3,2]  (not read, see below)
+ *   p[12] = platform.inertia[3,3]  (not read, see below)
+ *   p[13] = platform.external_force[1]  (not read, see below)
+ *   p[14] = platform.external_force[2]  (not read, see below)
+ *   p[15] = platform.external_force[3]  (not read, see below)
+ *   p[16] = platform.external_torque[1]  (not read, see below)
+ *   p[17] = platform.external_torque[2]  (not read, see below)
+ *   p[18] = platform.external_torque[3]  (not read, see below)
+ *   p[19] = cylinder.mass
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]  (not read, see below)
+ *   p[28] = leg[1].base[2]  (not read, see below)
+ *   p[29] = leg[1].base[3]  (not read, see below)
+ *   p[30] = leg[1].platform[1]  (not read, see below)
+ *   p[31] = leg[1].platform[2]  (not read, see below)
+ *   p[32] = leg[1].platform[3]  (not read, see below)
+ *   p[33] = leg[2].base[1]  (not read, see below)
+ *   p[34] = leg[2].base[2]  (not read, see below)
+ *   p[35] = leg[2].base[3]  (not read, see below)
+ *   p[36] = leg[2].platform[1]  (not read, see below)
+ *   p[37] = leg[2].platform[2]  (not read, see below)
+ *   p[38] = leg[2].platform[3]  (not read, see below)
+ *   p[39] = leg[3].base[1]  (not read, see below)
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]  (not read, see below)
+ *   p[42] = leg[3].platform[1]  (not read, see below)
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * pre[13] (out):
+ *   pre[0] = p23*p24
+ *   pre[1] = p19*p20
+ *   pre[2] = p21+p25
+ *   pre[3] = p20*(p19*p20)+p21+p25
+ *   pre[4] = p0*p23
+ *   pre[5] = p1*p23
+ *   pre[6] = p2*p23
+ *   pre[7] = p0*(p23*p24-p19*p20)
+ *   pre[8] = p1*(p23*p24-p19*p20)
+ *   pre[9] = p2*(p23*p24-p19*p20)
+ *   pre[10] = p0*p19
+ *   pre[11] = p1*p19
+ *   pre[12] = p2*p19
+ */
+#define RPS3_KERNEL_DESIGN_PREPARE_P_LEN 45
+#define RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN 13
+void rps3_kernel_design_prepare(const double p[45], double pre[13]);
+
+/* Inverse dynamics with the joint reactions (MODEL.md section 11) of one state. From the prepared array of `design_prepare`.
+ * p[45] (in):
+ *   p[0] = gravity[1]
+ *   p[1] = gravity[2]
+ *   p[2] = gravity[3]
+ *   p[3] = platform.mass
+ *   p[4] = platform.inertia[1,1]
+ *   p[5] = platform.inertia[1,2]
+ *   p[6] = platform.inertia[1,3]
+ *   p[7] = platform.inertia[2,1]
+ *   p[8] = platform.inertia[2,2]
+ *   p[9] = platform.inertia[2,3]
+ *   p[10] = platform.inertia[3,1]
+ *   p[11] = platform.inertia[3,2]
+ *   p[12] = platform.inertia[3,3]
+ *   p[13] = platform.external_force[1]
+ *   p[14] = platform.external_force[2]
+ *   p[15] = platform.external_force[3]
+ *   p[16] = platform.external_torque[1]
+ *   p[17] = platform.external_torque[2]
+ *   p[18] = platform.external_torque[3]
+ *   p[19] = cylinder.mass  (not read, see below)
+ *   p[20] = cylinder.com_from_base
+ *   p[21] = cylinder.inertia_transverse  (not read, see below)
+ *   p[22] = cylinder.inertia_axial  (not read, see below)
+ *   p[23] = piston.mass
+ *   p[24] = piston.com_from_tip
+ *   p[25] = piston.inertia_transverse  (not read, see below)
+ *   p[26] = piston.inertia_axial  (not read, see below)
+ *   p[27] = leg[1].base[1]
+ *   p[28] = leg[1].base[2]
+ *   p[29] = leg[1].base[3]
+ *   p[30] = leg[1].platform[1]
+ *   p[31] = leg[1].platform[2]
+ *   p[32] = leg[1].platform[3]
+ *   p[33] = leg[2].base[1]
+ *   p[34] = leg[2].base[2]
+ *   p[35] = leg[2].base[3]
+ *   p[36] = leg[2].platform[1]
+ *   p[37] = leg[2].platform[2]
+ *   p[38] = leg[2].platform[3]
+ *   p[39] = leg[3].base[1]
+ *   p[40] = leg[3].base[2]  (not read, see below)
+ *   p[41] = leg[3].base[3]
+ *   p[42] = leg[3].platform[1]
+ *   p[43] = leg[3].platform[2]  (not read, see below)
+ *   p[44] = leg[3].platform[3]  (not read, see below)
+ * pre[13] (in):
+ *   pre[0] = p23*p24
+ *   pre[1] = p19*p20
+ *   pre[2] = p21+p25
+ *   pre[3] = p20*(p19*p20)+p21+p25
+ *   pre[4] = p0*p23
+ *   pre[5] = p1*p23
+ *   pre[6] = p2*p23
+ *   pre[7] = p0*(p23*p24-p19*p20)
+ *   pre[8] = p1*(p23*p24-p19*p20)
+ *   pre[9] = p2*(p23*p24-p19*p20)
+ *   pre[10] = p0*p19
+ *   pre[11] = p1*p19
+ *   pre[12] = p2*p19
+ * s[9] (in):
+ *   s[0] = z
+ *   s[1] = beta
+ *   s[2] = gamma
+ *   s[3] = zd
+ *   s[4] = betad
+ *   s[5] = gammad
+ *   s[6] = zdd
+ *   s[7] = betadd
+ *   s[8] = gammadd
+ * out[44] (out):
+ *   out[0] = F1
+ *   out[1] = F2
+ *   out[2] = F3
+ *   out[3] = L1
+ *   out[4] = L2
+ *   out[5] = L3
+ *   out[6] = Ld1
+ *   out[7] = Ld2
+ *   out[8] = Ld3
+ *   out[9] = Ldd1
+ *   out[10] = Ldd2
+ *   out[11] = Ldd3
+ *   out[12] = x
+ *   out[13] = y
+ *   out[14] = xd
+ *   out[15] = yd
+ *   out[16] = detJA
+ *   out[17] = fS1x
+ *   out[18] = fS1y
+ *   out[19] = fS1z
+ *   out[20] = fS2x
+ *   out[21] = fS2y
+ *   out[22] = fS2z
+ *   out[23] = fS3x
+ *   out[24] = fS3y
+ *   out[25] = fS3z
+ *   out[26] = fR1x
+ *   out[27] = fR1y
+ *   out[28] = fR1z
+ *   out[29] = fR2x
+ *   out[30] = fR2y
+ *   out[31] = fR2z
+ *   out[32] = fR3x
+ *   out[33] = fR3y
+ *   out[34] = fR3z
+ *   out[35] = nR1x
+ *   out[36] = nR1y
+ *   out[37] = nR1z
+ *   out[38] = nR2x
+ *   out[39] = nR2y
+ *   out[40] = nR2z
+ *   out[41] = nR3x
+ *   out[42] = nR3y
+ *   out[43] = nR3z
+ */
+#define RPS3_KERNEL_DESIGN_PREPARED_P_LEN 45
+#define RPS3_KERNEL_DESIGN_PREPARED_PRE_LEN 13
+#define RPS3_KERNEL_DESIGN_PREPARED_S_LEN 9
+#define RPS3_KERNEL_DESIGN_PREPARED_OUT_LEN 44
+void rps3_kernel_design_prepared(const double p[45], const double pre[13], const double s[9], double out[44]);
+
 /* The workspace check of MODEL.md section 14, to run on every evaluated state.
  * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
  *   limits[0] = limits.leg_length[1]

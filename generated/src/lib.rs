@@ -25,9 +25,9 @@ use rps3_model::{
 pub mod batch;
 
 #[cfg(not(feature = "libm"))]
-rps3_codegen_macro::kernels!(math = std, kernels = [inverse, forward, design, jacobians, linearize, design_tangent, forward_tangent]);
+rps3_codegen_macro::kernels!(math = std);
 #[cfg(feature = "libm")]
-rps3_codegen_macro::kernels!(math = libm, kernels = [inverse, forward, design, jacobians, linearize, design_tangent, forward_tangent]);
+rps3_codegen_macro::kernels!(math = libm);
 
 /// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
 pub use rps3_model::INVERSE_OUT_NAMES;
@@ -43,17 +43,39 @@ pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
     p.to_array()
 }
 
-/// A parameter set in the form the kernels and their checks take: the flat layout
-/// (`Params::to_array`) and the workspace limits with `det JA(home)` (MODEL.md section 14).
+/// A parameter set in the form the kernels and their checks take, for evaluating many
+/// states with it: the flat layout (`Params::to_array`), the workspace limits with
+/// `det JA(home)` (MODEL.md section 14), and what the parameter-hoisted kernels read
+/// (`<name>_prepare_kernel`, computed once here; the `*_flat` functions then run the
+/// per-state kernels `<name>_prepared_kernel`, bit for bit the full kernels' results).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Flat {
     pub params: [f64; N_PARAMS],
     pub workspace: Workspace,
+    /// Read-only: derived from `params` by [`Flat::from_parts`].
+    pub pre: Prepared,
+}
+
+/// The prepared arrays of the parameter-hoisted kernels (see [`Flat`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prepared {
+    pub inverse: [f64; INVERSE_PRE_LEN],
+    pub forward: [f64; FORWARD_PRE_LEN],
+    pub design: [f64; DESIGN_PRE_LEN],
 }
 
 impl Flat {
     pub fn new(p: &Params) -> Flat {
-        Flat { params: flat_params(p), workspace: *p.workspace() }
+        Flat::from_parts(flat_params(p), *p.workspace())
+    }
+
+    /// The flat form of a validated parameter set given as its flat layout and workspace.
+    pub fn from_parts(params: [f64; N_PARAMS], workspace: Workspace) -> Flat {
+        let mut pre = Prepared { inverse: [0.0; INVERSE_PRE_LEN], forward: [0.0; FORWARD_PRE_LEN], design: [0.0; DESIGN_PRE_LEN] };
+        inverse_prepare_kernel(&params, &mut pre.inverse);
+        forward_prepare_kernel(&params, &mut pre.forward);
+        design_prepare_kernel(&params, &mut pre.design);
+        Flat { params, workspace, pre }
     }
 }
 
@@ -65,7 +87,11 @@ fn all_finite(values: &[f64]) -> bool {
 
 /// Inverse dynamics of one state: the actuator forces and the leg kinematics.
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
-    inverse_flat(&Flat::new(p), &s.to_array())
+    // One state: the full kernel (preparing would cost what it saves).
+    let (sa, mut out) = (s.to_array(), [0.0; N_INVERSE_OUT]);
+    inverse_kernel(&flat_params(p), &sa, &mut out);
+    check_inverse(p.workspace(), &sa, &out)?;
+    Ok(InverseOutput::from_array(&out))
 }
 
 /// [`inverse_dynamics`] on the flat layouts (`Params::to_array`, `State::to_array`), for
@@ -73,7 +99,7 @@ pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalErro
 /// of a validated parameter set; the state is checked as by `inverse_dynamics`.
 pub fn inverse_flat(p: &Flat, sa: &[f64; 9]) -> Result<InverseOutput, EvalError> {
     let mut out = [0.0; N_INVERSE_OUT];
-    inverse_kernel(&p.params, sa, &mut out);
+    inverse_prepared_kernel(&p.params, &p.pre.inverse, sa, &mut out);
     check_inverse(&p.workspace, sa, &out)?;
     Ok(InverseOutput::from_array(&out))
 }
@@ -99,16 +125,28 @@ pub const N_DESIGN_KERNEL_OUT: usize = N_INVERSE_OUT + N_REACTIONS;
 /// `p` has a `[hydraulics]` table, the hydraulic quantities (NaN otherwise; the margins are
 /// NaN without a supply pressure).
 pub fn design_outputs(p: &Params, s: &State) -> Result<DesignOutput, EvalError> {
-    design_flat(&Flat::new(p), p.hydraulics(), &s.to_array())
+    let (sa, mut out) = (s.to_array(), [0.0; N_DESIGN_KERNEL_OUT]);
+    design_kernel(&flat_params(p), &sa, &mut out);
+    check_design(p.workspace(), p.hydraulics(), &sa, &out)
 }
 
-/// [`design_outputs`] on the flat layouts.
+/// [`design_outputs`] on the flat layouts (the parameter-hoisted kernel).
 pub fn design_flat(p: &Flat, hydraulics: Option<&Hydraulics>, sa: &[f64; 9]) -> Result<DesignOutput, EvalError> {
     let mut out = [0.0; N_DESIGN_KERNEL_OUT];
-    design_kernel(&p.params, sa, &mut out);
+    design_prepared_kernel(&p.params, &p.pre.design, sa, &mut out);
+    check_design(&p.workspace, hydraulics, sa, &out)
+}
+
+/// The checks of [`design_outputs`] on the design kernel's output, and the hydraulics.
+fn check_design(
+    ws: &Workspace,
+    hydraulics: Option<&Hydraulics>,
+    sa: &[f64; 9],
+    out: &[f64; N_DESIGN_KERNEL_OUT],
+) -> Result<DesignOutput, EvalError> {
     let (motion, reactions) = out.split_at(N_INVERSE_OUT);
     let motion: &[f64; N_INVERSE_OUT] = motion.try_into().expect("the inverse outputs come first");
-    check_inverse(&p.workspace, sa, motion)?;
+    check_inverse(ws, sa, motion)?;
     if !all_finite(reactions) {
         check_output(reactions, &REACTION_NAMES)?;
     }
@@ -178,10 +216,10 @@ struct Forward {
     det_m: f64,
 }
 
-fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Forward {
+fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> [f64; N_FORWARD_OUT] {
     let mut o = [0.0; N_FORWARD_OUT];
     forward_kernel(&flat_params(p), q, qd, force, &mut o);
-    unpack_forward(&o)
+    o
 }
 
 fn unpack_forward(o: &[f64; N_FORWARD_OUT]) -> Forward {
@@ -204,7 +242,7 @@ pub fn mass_and_bias(
     q: &[f64; 3],
     qd: &[f64; 3],
 ) -> Result<([[f64; 3]; 3], [f64; 3]), EvalError> {
-    let f = forward_raw(p, q, qd, &[0.0; 3]);
+    let f = unpack_forward(&forward_raw(p, q, qd, &[0.0; 3]));
     check_mass_and_bias(p.workspace(), q, qd, &f)?;
     Ok((f.m, f.h))
 }
@@ -216,14 +254,16 @@ pub fn forward_dynamics(
     qd: &[f64; 3],
     force: &[f64; 3],
 ) -> Result<ForwardOutput, EvalError> {
-    forward_flat(&Flat::new(p), q, qd, force)
+    let o = forward_raw(p, q, qd, force);
+    check_forward(p.workspace(), q, qd, force, &o)
 }
 
 /// [`forward_dynamics`] on the flat parameter layout (`Params::to_array`), for the batch
-/// functions. `p` must be the flat form of a validated parameter set.
+/// functions (the parameter-hoisted kernel). `p` must be the flat form of a validated
+/// parameter set.
 pub fn forward_flat(p: &Flat, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<ForwardOutput, EvalError> {
     let mut o = [0.0; N_FORWARD_OUT];
-    forward_kernel(&p.params, q, qd, force, &mut o);
+    forward_prepared_kernel(&p.params, &p.pre.forward, q, qd, force, &mut o);
     check_forward(&p.workspace, q, qd, force, &o)
 }
 

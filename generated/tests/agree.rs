@@ -376,3 +376,41 @@ fn jacobians_and_linearization_agree_with_reference() {
         close(&g.to_array()[36..], &w.to_array()[36..], &format!("case {case}: B"));
     }
 }
+
+/// The parameter-hoisted kernels (`<name>_prepare_kernel`, then `<name>_prepared_kernel`, as
+/// `Flat` runs them) give the full kernels' outputs bit for bit, and the `*_flat` functions
+/// the safe API's results.
+#[test]
+fn prepared_kernels_equal_the_full_kernels_bit_for_bit() {
+    use rps3_generated::*;
+    use rps3_model::DesignOutput;
+    let mut r = Rng::new(43);
+    let params: Vec<Params> = std::iter::once(Params::paper()).chain((0..19).map(|_| random_params(&mut r))).collect();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for n in 0..4_000 {
+        let p = &params[n % params.len()];
+        let (flat, pa) = (Flat::new(p), p.to_array());
+        let s = random_state(&mut r, p);
+        let sa = s.to_array();
+        let (mut want, mut got) = ([0.0; 17], [0.0; 17]);
+        inverse_kernel(&pa, &sa, &mut want);
+        inverse_prepared_kernel(&pa, &flat.pre.inverse, &sa, &mut got);
+        assert_eq!(bits(&got), bits(&want), "inverse, case {n}");
+        let (mut want, mut got) = ([0.0; N_DESIGN_KERNEL_OUT], [0.0; N_DESIGN_KERNEL_OUT]);
+        design_kernel(&pa, &sa, &mut want);
+        design_prepared_kernel(&pa, &flat.pre.design, &sa, &mut got);
+        assert_eq!(bits(&got), bits(&want), "design, case {n}");
+        let force = rps3_reference::inverse_dynamics(p, &s).unwrap().force;
+        let (mut want, mut got) = ([0.0; 20], [0.0; 20]);
+        forward_kernel(&pa, &s.q, &s.qd, &force, &mut want);
+        forward_prepared_kernel(&pa, &flat.pre.forward, &s.q, &s.qd, &force, &mut got);
+        assert_eq!(bits(&got), bits(&want), "forward, case {n}");
+        assert_eq!(inverse_flat(&flat, &sa), inverse_dynamics(p, &s), "inverse_flat, case {n}");
+        // (Debug form: the hydraulic outputs of a set without [hydraulics] are NaN.)
+        let design = |r: Result<DesignOutput, EvalError>| format!("{r:?}");
+        assert_eq!(design(design_flat(&flat, p.hydraulics(), &sa)), design(design_outputs(p, &s)), "design_flat, case {n}");
+        assert_eq!(forward_flat(&flat, &s.q, &s.qd, &force), forward_dynamics(p, &s.q, &s.qd, &force), "forward_flat, case {n}");
+    }
+    // Preparing reads the parameters: another parameter set gives other prepared values.
+    assert_ne!(Flat::new(&params[0]).pre, Flat::new(&params[1]).pre);
+}

@@ -378,3 +378,34 @@ fn c_design_agrees_with_reference_and_rust() {
         }
     }
 }
+
+/// The parameter-hoisted C kernels (`rps3_kernel_<name>_prepare`, then `_prepared`) give the
+/// full kernels' outputs bit for bit: the same statements, split in two functions.
+#[test]
+fn c_prepared_kernels_equal_the_full_kernels_bit_for_bit() {
+    let mut r = Rng::new(41);
+    let params: Vec<Params> = std::iter::once(Params::paper()).chain((0..9).map(|_| random_params(&mut r))).collect();
+    for (full, hoisted) in [('I', 'i'), ('F', 'f'), ('D', 'd')] {
+        let lines: Vec<(usize, [f64; 9])> = (0..1_000)
+            .map(|n| {
+                let s = random_state(&mut r, &params[n % params.len()]);
+                let mut a = s.to_array();
+                if full == 'F' {
+                    // q, qd, then the forces of a state it can hold.
+                    a[6..].copy_from_slice(&rps3_reference::inverse_dynamics(&params[n % params.len()], &s).unwrap().force);
+                }
+                (n % params.len(), a)
+            })
+            .collect();
+        let input = |kind: char| -> String {
+            lines.iter().map(|(k, a)| fmt_line(kind, &[&params[*k].to_array(), a])).collect()
+        };
+        let (want, got) = (run_driver(&input(full)), run_driver(&input(hoisted)));
+        assert_eq!(want.len(), lines.len());
+        assert_eq!(got.len(), lines.len());
+        for (n, (w, g)) in want.iter().zip(&got).enumerate() {
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(g), bits(w), "{hoisted} line {n}: the hoisted kernel differs from {full}");
+        }
+    }
+}

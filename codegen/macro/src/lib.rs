@@ -63,7 +63,21 @@ enum Arg {
 /// most 16 (wider arrays only add register pressure on any current machine).
 const LANES: std::ops::RangeInclusive<usize> = 2..=16;
 
-const KERNEL_NAMES: [&str; 7] = ["inverse", "forward", "design", "jacobians", "linearize", "design_tangent", "forward_tangent"];
+const KERNEL_NAMES: [&str; 13] = [
+    "inverse",
+    "forward",
+    "design",
+    "jacobians",
+    "linearize",
+    "design_tangent",
+    "forward_tangent",
+    "inverse_prepare",
+    "inverse_prepared",
+    "forward_prepare",
+    "forward_prepared",
+    "design_prepare",
+    "design_prepared",
+];
 
 impl Parse for Arg {
     fn parse(input: ParseStream) -> syn::Result<Arg> {

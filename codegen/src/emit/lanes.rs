@@ -10,7 +10,7 @@
 //! operation for all lanes; the loop around the kernel hoists them). Each lane performs
 //! exactly the scalar kernel's operations in its order, so the results are bit-identical.
 //!
-//! Input 0 of a kernel (`p`, the parameters) is shared by the lanes; the other inputs and
+//! The shared inputs of a kernel (`p`, the parameters, and `pre` of a per-state kernel) are the same for all lanes; the other inputs and
 //! all outputs are `[[f64; L]; N]`: element `k` of lane `l` is `name[k][l]`.
 
 use std::fmt::{self, Write};
@@ -24,14 +24,14 @@ pub fn lane_fn_name(k: &Kernel, lanes: usize) -> String {
     format!("{}_x{lanes}", fn_name(k))
 }
 
-/// Which nodes vary between lanes: the symbols of inputs other than the first, and every
+/// Which nodes vary between lanes: the symbols of inputs after the shared ones, and every
 /// node with a varying operand (one sweep: children precede parents).
 pub fn varying_nodes(k: &Kernel) -> Vec<bool> {
     let g = &k.graph;
     let mut varying = vec![false; g.len()];
     for (i, node) in g.nodes().iter().enumerate() {
         varying[i] = match node {
-            Node::Sym(s) => k.locate_symbol(*s).is_some_and(|(a, _)| a > 0),
+            Node::Sym(s) => k.locate_symbol(*s).is_some_and(|(a, _)| a >= k.shared_inputs()),
             Node::Const(_) => false,
             n => n.children().any(|c| varying[c.index()]),
         };
@@ -53,7 +53,7 @@ pub fn write_lane_items(
             .enumerate()
             .map(|(a, i)| {
                 let n = i.symbols.len();
-                if a == 0 {
+                if a < k.shared_inputs() {
                     format!("{}: &[f64; {n}]", i.name)
                 } else {
                     format!("{}: &[[f64; {lanes}]; {n}]", i.name)

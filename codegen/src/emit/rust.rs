@@ -4,6 +4,7 @@
 use std::fmt::{self, Write};
 
 use super::{command, write_body, Syntax};
+use crate::hoist::PREPARED;
 use crate::kernel::Kernel;
 
 pub const FILE_NAME: &str = "kernels.rs";
@@ -99,6 +100,14 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         write_body(k, &syn, out, &|a, i, v| format!("{a}[{i}] = {v};"))?;
         writeln!(out, "}}")?;
         writeln!(out)?;
+        // The length of a prepared array, for the caller's storage (the C header's
+        // RPS3_KERNEL_<NAME>_PREPARE_PRE_LEN).
+        for o in k.outputs.iter().filter(|o| o.name == PREPARED) {
+            let base = k.name.trim_end_matches("_prepare").to_uppercase();
+            writeln!(out, "/// Values in the prepared array of [`{}`] (written by [`{}`]).", fn_name(k).replace("_prepare_", "_prepared_"), fn_name(k))?;
+            writeln!(out, "pub const {base}_PRE_LEN: usize = {};", o.nodes.len())?;
+            writeln!(out)?;
+        }
     }
     Ok(())
 }

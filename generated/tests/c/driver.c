@@ -4,7 +4,9 @@
  *   F p[45] q[3] qd[3] force[3]       -> 20 values of rps3_kernel_forward
  *   D p[45] s[9]                      -> 44 values of rps3_kernel_design
  *   W p[45] limits[12] s[9]           -> the verdict of rps3_kernel_workspace on the inverse
- *                                        kernel's outputs, det JA(home) from the same kernel */
+ *                                        kernel's outputs, det JA(home) from the same kernel
+ *   i, f, d: as I, F, D through the parameter-hoisted kernels (rps3_kernel_<name>_prepare,
+ *            then rps3_kernel_<name>_prepared) */
 #include <stdio.h>
 #include <stdlib.h>
 #include "rps3_kernels.h"
@@ -30,6 +32,8 @@ static void print_n(const double *v, int n) {
 int main(void) {
     char kind[2];
     double p[45], a[9], out[44], limits[12], home[9] = {0}, at_home[17];
+    double pre_i[RPS3_KERNEL_INVERSE_PREPARE_PRE_LEN], pre_f[RPS3_KERNEL_FORWARD_PREPARE_PRE_LEN],
+        pre_d[RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN];
     while (scanf("%1s", kind) == 1) {
         if (!read_n(p, 45)) {
             return 2;
@@ -52,6 +56,23 @@ int main(void) {
             }
             rps3_kernel_design(p, a, out);
             print_n(out, 44);
+        } else if (kind[0] == 'i' || kind[0] == 'f' || kind[0] == 'd') {
+            if (!read_n(a, 9)) {
+                return 2;
+            }
+            if (kind[0] == 'i') {
+                rps3_kernel_inverse_prepare(p, pre_i);
+                rps3_kernel_inverse_prepared(p, pre_i, a, out);
+                print_n(out, 17);
+            } else if (kind[0] == 'f') {
+                rps3_kernel_forward_prepare(p, pre_f);
+                rps3_kernel_forward_prepared(p, pre_f, a, a + 3, a + 6, out);
+                print_n(out, 20);
+            } else {
+                rps3_kernel_design_prepare(p, pre_d);
+                rps3_kernel_design_prepared(p, pre_d, a, out);
+                print_n(out, 44);
+            }
         } else if (kind[0] == 'W') {
             if (!read_n(limits, 12) || !read_n(a, 9)) {
                 return 2;
