@@ -93,12 +93,18 @@ impl Kernel {
     /// Scheduling: the straight-line statement list. Statements are placed depth-first
     /// from the outputs, in output order, each operand just before its first use: the C
     /// compiler keeps source order on x86 (no pre-allocation scheduling), so this order
-    /// is what keeps few values alive at once and avoids register spills. Constants and
-    /// symbols are not statements (they become named constants and input loads).
+    /// is what keeps few values alive at once and avoids register spills. Of two operands,
+    /// the one that needs more registers (its Sethi-Ullman number, the DAG read as a tree)
+    /// is evaluated first, so that fewer values wait in registers while it is computed.
+    /// Measured with callgrind on the inverse kernel's C (gcc -O3 -march=x86-64): 1,437
+    /// instructions per evaluation in plain operand order, 1,399 in this order.
+    /// Constants and symbols are not statements (they become named constants and input
+    /// loads).
     pub fn schedule(&self) -> Schedule {
         let g = &self.graph;
         let mut placed = vec![false; g.len()];
         let mut s = Schedule::default();
+        let need = register_need(g);
         for root in self.output_nodes() {
             // Iterative post-order: (node, operands already pushed).
             let mut stack = vec![(root, false)];
@@ -109,7 +115,12 @@ impl Kernel {
                 let node = g.node(id);
                 if !expanded {
                     stack.push((id, true));
-                    let children: Vec<NodeId> = node.children().collect();
+                    let mut children: Vec<NodeId> = node.children().collect();
+                    if let [a, b] = children[..] {
+                        if need[b.index()] > need[a.index()] {
+                            children.swap(0, 1);
+                        }
+                    }
                     for c in children.into_iter().rev() {
                         if !placed[c.index()] {
                             stack.push((c, false));
@@ -170,6 +181,22 @@ impl Kernel {
             .map(|o| self.graph.eval(&o.nodes, &values))
             .collect()
     }
+}
+
+/// The Sethi-Ullman number of every node, the DAG read as a tree: how many registers its
+/// evaluation needs (inputs and constants none: they are memory operands).
+fn register_need(g: &Graph) -> Vec<u32> {
+    let mut need = vec![0u32; g.len()];
+    for (i, node) in g.nodes.iter().enumerate() {
+        let mut c = node.children().map(|c| need[c.index()]);
+        need[i] = match (c.next(), c.next()) {
+            (None, _) => 0,
+            (Some(a), None) => a.max(1),
+            (Some(a), Some(b)) if a == b => a + 1,
+            (Some(a), Some(b)) => a.max(b),
+        };
+    }
+    need
 }
 
 /// Marks the nodes reachable from `roots`.
