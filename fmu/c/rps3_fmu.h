@@ -64,11 +64,20 @@ typedef struct {
     int has_supply;
 } rps3_param_set;
 
-/* A validated parameter set with what every evaluation needs (det JA at the home pose). */
+/* A validated parameter set with what every evaluation needs: det JA at the home pose, and
+ * the prepared arrays of the parameter-hoisted kernels (rps3_kernel_<name>_prepare of
+ * set.model; rps3_prepare_kernels fills them). */
 typedef struct {
     rps3_param_set set;
     double det_ja_home;
+    double pre_inverse[RPS3_KERNEL_INVERSE_PREPARE_PRE_LEN];
+    double pre_forward[RPS3_KERNEL_FORWARD_PREPARE_PRE_LEN];
+    double pre_design[RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN];
 } rps3_params;
+
+/* Fills the prepared arrays of `p` from p->set.model (after validation, and after a change of
+ * the model parameters such as rps3_loaded's). */
+void rps3_prepare_kernels(rps3_params *p);
 
 /* What fmi2Instantiate learns from the resources folder. */
 typedef struct {

@@ -22,7 +22,7 @@ static int eval_accel(const rps3_params *p, const double q[3], const double qd[3
                       const double force[3], double qdd[3], char *err, size_t size)
 {
     double o[RPS3_KERNEL_FORWARD_OUT_LEN];
-    rps3_kernel_forward(p->set.model, q, qd, force, o);
+    rps3_kernel_forward_prepared(p->set.model, p->pre_forward, q, qd, force, o);
     if (rps3_check_finite(force, FORCE_NAMES, 3, err, size) ||
         rps3_check_finite(q, rps3_state_names, 3, err, size) ||
         rps3_check_finite(qd, rps3_state_names + 3, 3, err, size)) {

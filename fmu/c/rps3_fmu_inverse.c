@@ -53,7 +53,7 @@ static int eval_design(const rps3_params *p, const double s[RPS3_N_STATE],
                        double out[RPS3_N_DESIGN_OUT], char *err, size_t size)
 {
     int i;
-    rps3_kernel_design(p->set.model, s, out);
+    rps3_kernel_design_prepared(p->set.model, p->pre_design, s, out);
     if (rps3_check_inverse(p, s, out, err, size)) {
         return 1;
     }

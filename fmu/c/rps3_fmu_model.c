@@ -345,7 +345,7 @@ int rps3_check_inverse(const rps3_params *p, const double s[RPS3_N_STATE],
 int rps3_eval_inverse(const rps3_params *p, const double s[RPS3_N_STATE],
                       double out[RPS3_N_INVERSE_OUT], char *err, size_t size)
 {
-    rps3_kernel_inverse(p->set.model, s, out);
+    rps3_kernel_inverse_prepared(p->set.model, p->pre_inverse, s, out);
     return rps3_check_inverse(p, s, out, err, size);
 }
 
@@ -486,8 +486,10 @@ int rps3_loaded(const rps3_instance *inst, const rps3_params *p, rps3_params *ou
     }
     /* The loads enter validation only through "every value finite" (checked above), and
      * nothing derived at validation (det JA at home) depends on them: `p` with these sums
-     * is valid as it is, without validating it again on every evaluation. */
+     * is valid as it is, without validating it again on every evaluation. The prepared
+     * arrays are derived from the model parameters: prepared again. */
     out->set = set;
+    rps3_prepare_kernels(out);
     return 0;
 }
 

@@ -961,8 +961,16 @@ rps3_result rps3_fmu_params_validate(const rps3_param_set *in, rps3_params *out,
             out->set.has_supply = 0;
         }
         out->det_ja_home = det_ja_home;
+        rps3_prepare_kernels(out);
     }
     return RPS3_OK;
+}
+
+void rps3_prepare_kernels(rps3_params *p)
+{
+    rps3_kernel_inverse_prepare(p->set.model, p->pre_inverse);
+    rps3_kernel_forward_prepare(p->set.model, p->pre_forward);
+    rps3_kernel_design_prepare(p->set.model, p->pre_design);
 }
 
 /* ---- the resources folder ------------------------------------------------------------- */
