@@ -11,6 +11,13 @@
 //! an ordinary double (the tag and checksum are integers below 2^53), so copying the struct
 //! by assignment or memcpy keeps it valid, in another thread or process of the same build
 //! of the library too.
+//!
+//! The prepared arrays of the parameter-hoisted kernels (`rps3_generated::Flat::pre`, 30
+//! values) are not stored: the struct has 3 words to spare, and a larger struct would break
+//! every caller compiled against ABI 0 (they allocate 64 words). `unpack` derives them again
+//! from the parameters (40 arithmetic operations), which is about what the hoisting saves in
+//! one evaluation (12 to 15 operations per kernel); the batch functions prepare once per
+//! batch.
 
 use std::ffi::c_int;
 
