@@ -4,7 +4,8 @@
 //! - `scalar_kernel`: a loop over the raw generated Rust kernel, one state at a time;
 //! - `scalar_api`: a loop over rps3_generated::inverse_dynamics (checks each output);
 //! - `c_abi_batch`: rps3_inverse_dynamics_batch, the C ABI's batch function;
-//! - `rust_batch_1thread`: rps3_generated::batch on one thread (the lane kernel);
+//! - `rust_batch_1thread`: rps3_generated::batch on one thread (the lane kernel, the version
+//!   selected for this CPU: `batch::simd_level()`, printed first);
 //! - `rust_batch`: the same with rayon above its threshold (Parallel::Auto).
 //!
 //! The batch is checked against the reference (1e-10 relative) before it is timed.
@@ -16,7 +17,7 @@ use std::process::exit;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rps3_bench::abi_rows::{abi_params, inverse_batch};
 use rps3_bench::check::REL_TOL;
-use rps3_generated::batch::{inverse_dynamics_batch_with, Parallel};
+use rps3_generated::batch::{inverse_dynamics_batch_with, simd_level, Parallel};
 use rps3_model::{paper_state, InverseOutput, Params, State};
 
 /// Batch sizes: one that fits in L1/L2, one above any threading threshold.
@@ -50,6 +51,7 @@ fn check(p: &Params, states: &[State], forces: &[[f64; 3]]) {
 }
 
 fn batch(c: &mut Criterion) {
+    eprintln!("batch lane loop: {} version", simd_level());
     let p = Params::paper();
     let pa = p.to_array();
     let abi = abi_params(&p);

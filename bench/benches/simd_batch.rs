@@ -2,7 +2,9 @@
 //! kernel's single-thread rate), side by side on one batch of paper-trajectory states:
 //!
 //! - `scalar_kernel`: a loop over the raw scalar kernel, one state at a time (the base rate);
-//! - `batch_1thread`: the lane kernel (4 states per call, SIMD), checks included, one thread;
+//! - `batch_1thread`: the lane kernel (4 states per call, SIMD), checks included, one thread,
+//!   through the version selected for this CPU (`batch::simd_level()`, printed first);
+//! - `batch_1thread_<level>`: the same through each version this CPU supports;
 //! - `batch_rayon`: the same on the rayon pool (`Parallel::Auto`);
 //! - `flat_rayon`: the flat-slice variant behind the C ABI, on the pool;
 //! - the group `forward_batch_simd`: the same rows for forward dynamics.
@@ -19,8 +21,8 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rps3_generated::batch::{
-    forward_dynamics_batch, forward_dynamics_batch_with, inverse_dynamics_batch_with,
-    inverse_forces_flat, Parallel, PARALLEL_MIN_ROWS,
+    forward_dynamics_batch, forward_dynamics_batch_at, forward_dynamics_batch_with, inverse_dynamics_batch_at,
+    inverse_dynamics_batch_with, inverse_forces_flat, simd_level, Parallel, SimdLevel, PARALLEL_MIN_ROWS,
 };
 use rps3_model::{paper_state, ForwardOutput, InverseOutput, Params, State};
 
@@ -46,6 +48,7 @@ fn check(p: &Params, states: &[State], out: &[InverseOutput]) {
 }
 
 fn throughput(c: &mut Criterion) {
+    eprintln!("batch lane loop: {} version (best this CPU supports: {})", simd_level(), SimdLevel::best_supported());
     for n in SIZES {
         throughput_n(c, n);
     }
@@ -82,6 +85,17 @@ fn throughput_n(c: &mut Criterion, N: usize) {
     g.bench_function(BenchmarkId::new("batch_1thread", N), |b| {
         b.iter(|| inverse_dynamics_batch_with(black_box(&p), &states, &mut out, Parallel::Never))
     });
+    for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        out.fill(InverseOutput::default());
+        inverse_dynamics_batch_at(&p, &states, &mut out, Parallel::Never, level).unwrap_or_else(|e| {
+            eprintln!("error: batch ({level}) failed: {e}");
+            exit(2)
+        });
+        check(&p, &states, &out);
+        g.bench_function(BenchmarkId::new(format!("batch_1thread_{level}"), N), |b| {
+            b.iter(|| inverse_dynamics_batch_at(black_box(&p), &states, &mut out, Parallel::Never, level))
+        });
+    }
     g.bench_function(BenchmarkId::new("batch_rayon", N), |b| {
         b.iter(|| inverse_dynamics_batch_with(black_box(&p), &states, &mut out, Parallel::Auto))
     });
@@ -121,6 +135,11 @@ fn throughput_n(c: &mut Criterion, N: usize) {
     ] {
         g.bench_function(BenchmarkId::new(name, N), |b| {
             b.iter(|| forward_dynamics_batch_with(black_box(&p), &states, &fs, &mut fout, par))
+        });
+    }
+    for level in SimdLevel::ALL.into_iter().filter(|l| l.is_supported()) {
+        g.bench_function(BenchmarkId::new(format!("batch_1thread_{level}"), N), |b| {
+            b.iter(|| forward_dynamics_batch_at(black_box(&p), &states, &fs, &mut fout, Parallel::Never, level))
         });
     }
     g.finish();

@@ -7,6 +7,12 @@
 //! vectorises), and batches of at least [`PARALLEL_MIN_ROWS`] states are split over the
 //! rayon thread pool in blocks of [`BLOCK_ROWS`].
 //!
+//! The loop over the lane groups (the lane kernel and its check, inlined into it) is compiled
+//! in several versions, one per [`SimdLevel`], by the `multiversion` crate: for the baseline
+//! target, for AVX2 with FMA and for AVX-512; [`SimdLevel::selected`] picks one at run time
+//! from the CPU's features ([`simd_level`] names it) and every batch function, the C ABI's
+//! and `rpsgen solve`'s included, goes through it.
+//!
 //! The results are those of [`crate::inverse_dynamics`] bit for bit, and so are the errors:
 //! each group of [`LANES`] states is checked branch-free as a whole; a group with any failing
 //! state (rare) is evaluated again state by state through the scalar safe path, which names
@@ -35,18 +41,39 @@
 use std::fmt;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use multiversion::multiversion;
 use rayon::prelude::*;
 use rps3_model::{EvalError, InverseOutput, Params, State, Workspace, DET_JA_MIN, N_INVERSE_OUT};
 
 use crate::{check_inverse, inverse_flat, Flat};
 
 mod forward;
-pub use forward::{forward_dynamics_batch, forward_dynamics_batch_with};
+pub use forward::{forward_dynamics_batch, forward_dynamics_batch_at, forward_dynamics_batch_with};
 
 #[cfg(not(feature = "libm"))]
 rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);
 #[cfg(feature = "libm")]
 rps3_codegen_macro::kernels!(math = libm, kernels = [inverse], lanes = 4);
+
+/// `N` values of [`LANES`] states: element `k` of lane `l` at `[k][l]`.
+type Lanes<const N: usize> = [[f64; LANES]; N];
+
+/// Lane `l` of the values `v` (`v[k][l]` for every `k`). Written out rather than through
+/// `array::map`, which LLVM leaves as a call on the 17 outputs: its result then went through
+/// memory with a store-forwarding stall at every lane (38% of a batch's time in eval_block).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // a transposition: both indices are needed
+fn lane<const N: usize>(v: &Lanes<N>, l: usize) -> [f64; N] {
+    let mut r = [0.0; N];
+    for k in 0..N {
+        r[k] = v[k][l];
+    }
+    r
+}
+
+/// Lane groups per call of a dispatched group loop ([`inverse_groups`]): the buffers of
+/// one call (states, outputs) take 13 kB, well inside the L1 data cache.
+const CHUNK_GROUPS: usize = 16;
 
 /// States per call of the lane kernel: 4 f64 fill an AVX2 register (two SSE2 registers on
 /// the baseline x86-64 target). Measured on the baseline target (CPU time per state, one
@@ -73,6 +100,82 @@ pub const BLOCK_ROWS: usize = 1024;
 pub const STATE_LEN: usize = 9;
 /// Values per force row in the flat layout (F1, F2, F3).
 pub const FORCE_LEN: usize = 3;
+
+/// The compiled versions of the batch lane loops (the inverse and forward kernels with their
+/// checks), best first. One is selected at run time, at the first batch, from the CPU's
+/// features ([`SimdLevel::selected`]); every version gives the scalar kernel's results bit for
+/// bit (Rust never contracts `a * b + c` into a fused multiply-add, so enabling `fma` changes
+/// no result; sin, cos and sqrt are the same correctly rounded or library functions).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum SimdLevel {
+    /// The default target (SSE2 on x86-64): what runs on any CPU.
+    Baseline,
+    /// x86-64 with AVX2 and FMA (256-bit vectors, 4 states in one register).
+    Avx2,
+    /// x86-64 with AVX-512 F, VL, DQ and BW.
+    Avx512,
+}
+
+impl SimdLevel {
+    /// Every level, lowest first.
+    pub const ALL: [SimdLevel; 3] = [SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512];
+
+    /// The level the batch functions use on this CPU: [`SimdLevel::Avx2`] when it has AVX2
+    /// and FMA, else the baseline (detected once, then cached). AVX-512 is not selected: on
+    /// the development machine (Xeon Sapphire Rapids, 2 cores under KVM, load average about 4)
+    /// its version measured slower than AVX2's, CPU time per state on one thread with
+    /// `generated/examples/batch_rate.rs` (medians of 7 runs, 4,096 states in cache): scalar
+    /// kernel 93 ns, baseline 64, AVX2 54, AVX-512 68, and 68 with 8 lanes per call as well
+    /// (that one with the lane kernel forced inline; LLVM does not inline the 8-lane kernel
+    /// by itself, so it would run the baseline code). Its version is compiled and tested so
+    /// that other CPUs can be measured through the `_at` functions.
+    pub fn selected() -> SimdLevel {
+        SimdLevel::best_supported().min(SimdLevel::Avx2)
+    }
+
+    /// The best level this CPU supports (detected once, then cached).
+    pub fn best_supported() -> SimdLevel {
+        detect_level()
+    }
+
+    /// Whether this CPU runs this level's version (a level above
+    /// [`SimdLevel::best_supported`] passed to the `_at` functions runs the baseline version
+    /// instead).
+    pub fn is_supported(self) -> bool {
+        self <= SimdLevel::best_supported()
+    }
+
+    /// A short name: `baseline`, `avx2` or `avx512`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Baseline => "baseline",
+            SimdLevel::Avx2 => "avx2",
+            SimdLevel::Avx512 => "avx512",
+        }
+    }
+}
+
+impl fmt::Display for SimdLevel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The name of the version the batch functions run on this CPU (`SimdLevel::selected().name()`).
+pub fn simd_level() -> &'static str {
+    SimdLevel::selected().name()
+}
+
+/// The best level of this CPU, by the same detection as the versions' own dispatch (the
+/// targets are those of `inverse_groups_avx512` and `inverse_groups_avx2`).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx512dq+avx512bw", "x86_64+avx2+fma"))]
+fn detect_level() -> SimdLevel {
+    multiversion::target::match_target! {
+        "x86_64+avx512f+avx512vl+avx512dq+avx512bw" => SimdLevel::Avx512,
+        "x86_64+avx2+fma" => SimdLevel::Avx2,
+        _ => SimdLevel::Baseline,
+    }
+}
 
 /// Whether a batch may use the rayon thread pool.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -176,6 +279,19 @@ pub fn inverse_dynamics_batch_with(
     out: &mut [InverseOutput],
     parallel: Parallel,
 ) -> Result<(), BatchError> {
+    inverse_dynamics_batch_at(p, states, out, parallel, SimdLevel::selected())
+}
+
+/// [`inverse_dynamics_batch_with`] through the version `level` of the lane loop instead of
+/// the selected one (for tests and benchmarks; the results are the same bit for bit). A
+/// level this CPU lacks ([`SimdLevel::is_supported`]) runs the baseline version.
+pub fn inverse_dynamics_batch_at(
+    p: &Params,
+    states: &[State],
+    out: &mut [InverseOutput],
+    parallel: Parallel,
+    level: SimdLevel,
+) -> Result<(), BatchError> {
     if states.len() != out.len() {
         return Err(BatchError::LengthMismatch {
             states: states.len(),
@@ -184,7 +300,7 @@ pub fn inverse_dynamics_batch_with(
     }
     let flat = Flat::new(p);
     let n = states.len();
-    let block = |base: usize, s: &[State], o: &mut [InverseOutput]| eval_block(&flat, base, s, o);
+    let block = |base: usize, s: &[State], o: &mut [InverseOutput]| eval_block(level, &flat, base, s, o);
     if parallel == Parallel::Auto && n >= PARALLEL_MIN_ROWS {
         run_parallel(
             states
@@ -233,7 +349,8 @@ pub fn inverse_forces_flat(
             outputs: forces.len() / FORCE_LEN,
         });
     }
-    let block = |base: usize, s: &[f64], f: &mut [f64]| eval_block(p, base, s, f);
+    let level = SimdLevel::selected();
+    let block = |base: usize, s: &[f64], f: &mut [f64]| eval_block(level, p, base, s, f);
     if parallel == Parallel::Auto && n >= PARALLEL_MIN_ROWS {
         run_parallel(
             states
@@ -333,7 +450,7 @@ impl Sink for [InverseOutput] {
     }
     #[inline(always)]
     fn lane(&mut self, i: usize, o: &[[f64; LANES]; N_INVERSE_OUT], l: usize) {
-        self[i] = InverseOutput::from_array(&o.map(|v| v[l]));
+        self[i] = InverseOutput::from_array(&lane(o, l));
     }
 }
 
@@ -345,15 +462,16 @@ impl Sink for [f64] {
     #[inline(always)]
     fn lane(&mut self, i: usize, o: &[[f64; LANES]; N_INVERSE_OUT], l: usize) {
         let force = InverseOutput::from_array(o).force;
-        self[FORCE_LEN * i..FORCE_LEN * (i + 1)].copy_from_slice(&force.map(|v| v[l]));
+        self[FORCE_LEN * i..FORCE_LEN * (i + 1)].copy_from_slice(&lane(&force, l));
     }
 }
 
 /// Evaluates all rows of `src` (reported as `base + i`) into `dst`, stopping at the first
-/// failed row (not written). Groups of [`LANES`] rows go through the lane kernel and one
-/// branch-free check; a group that fails it, and the last partial group, go row by row
-/// through the scalar checks.
+/// failed row (not written). Groups of [`LANES`] rows go, [`CHUNK_GROUPS`] at a time, through
+/// the dispatched lane loop [`inverse_groups`] and its branch-free check; a group that fails
+/// it, and the last partial group, go row by row through the scalar checks.
 fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
+    level: SimdLevel,
     p: &Flat,
     base: usize,
     src: &S,
@@ -361,20 +479,26 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
 ) -> Result<(), BatchError> {
     let n = src.rows();
     let groups = n / LANES;
-    let mut s = [[0.0; LANES]; STATE_LEN];
-    let mut o = [[0.0; LANES]; N_INVERSE_OUT];
-    for g in 0..groups {
-        let i0 = g * LANES;
-        src.lanes(i0, &mut s);
-        inverse_kernel_x4(&p.params, &s, &mut o);
-        if all_pass(&p.workspace, &s, &o) {
-            for l in 0..LANES {
-                dst.lane(i0 + l, &o, l);
+    let mut s = [[[0.0; LANES]; STATE_LEN]; CHUNK_GROUPS];
+    let mut o = [[[0.0; LANES]; N_INVERSE_OUT]; CHUNK_GROUPS];
+    let mut ok = [false; CHUNK_GROUPS];
+    for g0 in (0..groups).step_by(CHUNK_GROUPS) {
+        let m = CHUNK_GROUPS.min(groups - g0);
+        for (j, sj) in s[..m].iter_mut().enumerate() {
+            src.lanes((g0 + j) * LANES, sj);
+        }
+        inverse_groups(level, p, &s[..m], &mut o[..m], &mut ok[..m]);
+        for j in 0..m {
+            let i0 = (g0 + j) * LANES;
+            if ok[j] {
+                for l in 0..LANES {
+                    dst.lane(i0 + l, &o[j], l);
+                }
+                continue;
             }
-        } else {
             for l in 0..LANES {
-                let sa = s.map(|v| v[l]);
-                let out = o.map(|v| v[l]);
+                let sa = lane(&s[j], l);
+                let out = lane(&o[j], l);
                 check_inverse(&p.workspace, &sa, &out).map_err(|error| BatchError::Row {
                     index: base + i0 + l,
                     error,
@@ -393,10 +517,64 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
     Ok(())
 }
 
+/// The inverse lane kernel and its check over the groups `s` into `o` and `ok` (one verdict
+/// per group, [`all_pass`]), as the body of one compiled version: the kernel is expanded
+/// inside it, so that it has one caller, is inlined and is compiled with the version's target
+/// features.
+macro_rules! inverse_group_loop {
+    ($p:expr, $s:expr, $o:expr, $ok:expr) => {{
+        #[cfg(not(feature = "libm"))]
+        rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);
+        #[cfg(feature = "libm")]
+        rps3_codegen_macro::kernels!(math = libm, kernels = [inverse], lanes = 4);
+        let p: &Flat = $p;
+        for ((s, o), ok) in $s.iter().zip($o.iter_mut()).zip($ok.iter_mut()) {
+            inverse_kernel_x4(&p.params, s, o);
+            *ok = all_pass(&p.workspace, s, o);
+        }
+    }};
+}
+
+/// The inverse group loop for `level` (a level the CPU lacks runs the baseline version).
+fn inverse_groups(
+    level: SimdLevel,
+    p: &Flat,
+    s: &[Lanes<STATE_LEN>],
+    o: &mut [Lanes<N_INVERSE_OUT>],
+    ok: &mut [bool],
+) {
+    match level {
+        SimdLevel::Avx512 => inverse_groups_avx512(p, s, o, ok),
+        SimdLevel::Avx2 => inverse_groups_avx2(p, s, o, ok),
+        SimdLevel::Baseline => inverse_groups_baseline(p, s, o, ok),
+    }
+}
+
+fn inverse_groups_baseline(p: &Flat, s: &[Lanes<STATE_LEN>], o: &mut [Lanes<N_INVERSE_OUT>], ok: &mut [bool]) {
+    inverse_group_loop!(p, s, o, ok)
+}
+
+#[multiversion(targets("x86_64+avx2+fma"))]
+fn inverse_groups_avx2(p: &Flat, s: &[Lanes<STATE_LEN>], o: &mut [Lanes<N_INVERSE_OUT>], ok: &mut [bool]) {
+    multiversion::target::match_target! {
+        "x86_64+avx2+fma" => inverse_group_loop!(p, s, o, ok),
+        _ => inverse_groups_baseline(p, s, o, ok),
+    }
+}
+
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx512dq+avx512bw"))]
+fn inverse_groups_avx512(p: &Flat, s: &[Lanes<STATE_LEN>], o: &mut [Lanes<N_INVERSE_OUT>], ok: &mut [bool]) {
+    multiversion::target::match_target! {
+        "x86_64+avx512f+avx512vl+avx512dq+avx512bw" => inverse_group_loop!(p, s, o, ok),
+        _ => inverse_groups_baseline(p, s, o, ok),
+    }
+}
+
 /// Whether every lane passes the checks of the scalar API: finite state and output, the
 /// workspace (MODEL.md section 14), positive leg lengths, `|det JA| >= DET_JA_MIN`. Without
 /// early exits, so that it vectorises; a NaN fails every comparison.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane `l` of several arrays
 fn all_pass(ws: &Workspace, s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; N_INVERSE_OUT]) -> bool {
     let mut ok = true;
     for v in s.iter().chain(o.iter()) {
@@ -406,7 +584,7 @@ fn all_pass(ws: &Workspace, s: &[[f64; LANES]; STATE_LEN], o: &[[f64; LANES]; N_
     }
     let out = InverseOutput::from_array(o);
     for l in 0..LANES {
-        let leg_len = out.leg_len.map(|v| v[l]);
+        let leg_len = lane(&out.leg_len, l);
         ok &= (leg_len[0] > 0.0) & (leg_len[1] > 0.0) & (leg_len[2] > 0.0);
         ok &= out.det_ja[l].abs() >= DET_JA_MIN;
         ok &= ws.holds(&[s[0][l], s[1][l], s[2][l]], &leg_len, out.det_ja[l]);
