@@ -1072,10 +1072,7 @@ pub unsafe extern "C" fn rps3_mass_and_bias(
 
 /// Whether `ptr` is aligned for `T`.
 fn aligned<T>(ptr: *const T) -> bool {
-    // `is_multiple_of` needs Rust 1.87; the workspace supports 1.80.
-    #[allow(clippy::manual_is_multiple_of)]
-    let ok = (ptr as usize) % std::mem::align_of::<T>() == 0;
-    ok
+    (ptr as usize).is_multiple_of(std::mem::align_of::<T>())
 }
 
 /// The arrays of a batch of inverse dynamics with a status per row, as slices: non-NULL,

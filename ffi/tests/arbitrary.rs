@@ -70,7 +70,6 @@ fn text(buf: &[c_char]) -> String {
 }
 
 #[test]
-// `u64::is_multiple_of` needs Rust 1.87; the workspace's rust-version is 1.80.
 #[allow(clippy::manual_is_multiple_of)]
 fn arbitrary_inputs_give_documented_statuses_and_finite_results() {
     let mut paper = rps3_params::default();

@@ -325,17 +325,14 @@ pub fn inverse_forces_flat(
     forces: &mut [f64],
     parallel: Parallel,
 ) -> Result<(), BatchError> {
-    // `is_multiple_of` needs Rust 1.87; the workspace supports 1.80.
-    #[allow(clippy::manual_is_multiple_of)]
-    if states.len() % STATE_LEN != 0 {
+    if !states.len().is_multiple_of(STATE_LEN) {
         return Err(BatchError::PartialRow {
             name: "states",
             len: states.len(),
             row_len: STATE_LEN,
         });
     }
-    #[allow(clippy::manual_is_multiple_of)]
-    if forces.len() % FORCE_LEN != 0 {
+    if !forces.len().is_multiple_of(FORCE_LEN) {
         return Err(BatchError::PartialRow {
             name: "forces",
             len: forces.len(),
