@@ -521,12 +521,12 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
 macro_rules! inverse_group_loop {
     ($p:expr, $s:expr, $o:expr, $ok:expr) => {{
         #[cfg(not(feature = "libm"))]
-        rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);
+        rps3_codegen_macro::kernels!(math = std, kernels = [inverse_prepared], lanes = 4);
         #[cfg(feature = "libm")]
-        rps3_codegen_macro::kernels!(math = libm, kernels = [inverse], lanes = 4);
+        rps3_codegen_macro::kernels!(math = libm, kernels = [inverse_prepared], lanes = 4);
         let p: &Flat = $p;
         for ((s, o), ok) in $s.iter().zip($o.iter_mut()).zip($ok.iter_mut()) {
-            inverse_kernel_x4(&p.params, s, o);
+            inverse_prepared_kernel_x4(&p.params, &p.pre.inverse, s, o);
             *ok = all_pass(&p.workspace, s, o);
         }
     }};

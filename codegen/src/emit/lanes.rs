@@ -82,7 +82,10 @@ pub fn write_lane_items(
             out,
             "#[allow(clippy::all, clippy::pedantic, unused_parens)]"
         )?;
-        writeln!(out, "#[inline]")?;
+        // Always inlined: the batch compiles its group loop once per CPU level (runtime
+        // dispatch), and only a kernel inlined into each version runs that version's
+        // instructions (LLVM declined to inline the 8-lane form on its own).
+        writeln!(out, "#[inline(always)]")?;
         writeln!(
             out,
             "pub fn {}({}) {{",
