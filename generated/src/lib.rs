@@ -29,6 +29,44 @@ rps3_codegen_macro::kernels!(math = std);
 #[cfg(feature = "libm")]
 rps3_codegen_macro::kernels!(math = libm);
 
+/// The scalar kernels behind the checked functions, compiled twice by `multiversion` (for
+/// the baseline target and for AVX2+FMA) and chosen at the first call from the CPU's
+/// features, like the batch's lane loops (`batch::SimdLevel`). Each version expands its own
+/// copy of the kernel, so that the kernel is inlined into it and compiled with its target
+/// features. Rust never contracts a multiply and an add into an FMA, so both versions give
+/// the same bits (`tests/agree.rs` compares them with the raw kernels). AVX2 executes about a
+/// fifth fewer instructions (three-operand forms, no register copies; callgrind: 1,440
+/// against 1,186 per inverse evaluation).
+macro_rules! dispatched {
+    ($(#[$doc:meta])* fn $name:ident = $kernel:ident / $fname:ident ($($arg:ident: $ty:ty),*)) => {
+        $(#[$doc])*
+        #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+        fn $name($($arg: $ty),*) {
+            #[cfg(not(feature = "libm"))]
+            rps3_codegen_macro::kernels!(math = std, kernels = [$kernel]);
+            #[cfg(feature = "libm")]
+            rps3_codegen_macro::kernels!(math = libm, kernels = [$kernel]);
+            $fname($($arg),*)
+        }
+    };
+}
+
+dispatched!(fn inverse_full = inverse / inverse_kernel(p: &[f64; N_PARAMS], s: &[f64; 9], out: &mut [f64; N_INVERSE_OUT]));
+dispatched!(fn inverse_hoisted = inverse_prepared / inverse_prepared_kernel(
+    p: &[f64; N_PARAMS], pre: &[f64; INVERSE_PRE_LEN], s: &[f64; 9], out: &mut [f64; N_INVERSE_OUT]
+));
+dispatched!(fn design_full = design / design_kernel(p: &[f64; N_PARAMS], s: &[f64; 9], out: &mut [f64; N_DESIGN_KERNEL_OUT]));
+dispatched!(fn design_hoisted = design_prepared / design_prepared_kernel(
+    p: &[f64; N_PARAMS], pre: &[f64; DESIGN_PRE_LEN], s: &[f64; 9], out: &mut [f64; N_DESIGN_KERNEL_OUT]
+));
+dispatched!(fn forward_full = forward / forward_kernel(
+    p: &[f64; N_PARAMS], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; N_FORWARD_OUT]
+));
+dispatched!(fn forward_hoisted = forward_prepared / forward_prepared_kernel(
+    p: &[f64; N_PARAMS], pre: &[f64; FORWARD_PRE_LEN], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3],
+    out: &mut [f64; N_FORWARD_OUT]
+));
+
 /// Names of the inverse kernel's outputs (its layout is `InverseOutput::to_array`'s).
 pub use rps3_model::INVERSE_OUT_NAMES;
 
@@ -89,7 +127,7 @@ fn all_finite(values: &[f64]) -> bool {
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
     // One state: the full kernel (preparing would cost what it saves).
     let (sa, mut out) = (s.to_array(), [0.0; N_INVERSE_OUT]);
-    inverse_kernel(&flat_params(p), &sa, &mut out);
+    inverse_full(&flat_params(p), &sa, &mut out);
     check_inverse(p.workspace(), &sa, &out)?;
     Ok(InverseOutput::from_array(&out))
 }
@@ -99,7 +137,7 @@ pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalErro
 /// of a validated parameter set; the state is checked as by `inverse_dynamics`.
 pub fn inverse_flat(p: &Flat, sa: &[f64; 9]) -> Result<InverseOutput, EvalError> {
     let mut out = [0.0; N_INVERSE_OUT];
-    inverse_prepared_kernel(&p.params, &p.pre.inverse, sa, &mut out);
+    inverse_hoisted(&p.params, &p.pre.inverse, sa, &mut out);
     check_inverse(&p.workspace, sa, &out)?;
     Ok(InverseOutput::from_array(&out))
 }
@@ -126,14 +164,14 @@ pub const N_DESIGN_KERNEL_OUT: usize = N_INVERSE_OUT + N_REACTIONS;
 /// NaN without a supply pressure).
 pub fn design_outputs(p: &Params, s: &State) -> Result<DesignOutput, EvalError> {
     let (sa, mut out) = (s.to_array(), [0.0; N_DESIGN_KERNEL_OUT]);
-    design_kernel(&flat_params(p), &sa, &mut out);
+    design_full(&flat_params(p), &sa, &mut out);
     check_design(p.workspace(), p.hydraulics(), &sa, &out)
 }
 
 /// [`design_outputs`] on the flat layouts (the parameter-hoisted kernel).
 pub fn design_flat(p: &Flat, hydraulics: Option<&Hydraulics>, sa: &[f64; 9]) -> Result<DesignOutput, EvalError> {
     let mut out = [0.0; N_DESIGN_KERNEL_OUT];
-    design_prepared_kernel(&p.params, &p.pre.design, sa, &mut out);
+    design_hoisted(&p.params, &p.pre.design, sa, &mut out);
     check_design(&p.workspace, hydraulics, sa, &out)
 }
 
@@ -218,7 +256,7 @@ struct Forward {
 
 fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> [f64; N_FORWARD_OUT] {
     let mut o = [0.0; N_FORWARD_OUT];
-    forward_kernel(&flat_params(p), q, qd, force, &mut o);
+    forward_full(&flat_params(p), q, qd, force, &mut o);
     o
 }
 
@@ -263,7 +301,7 @@ pub fn forward_dynamics(
 /// parameter set.
 pub fn forward_flat(p: &Flat, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> Result<ForwardOutput, EvalError> {
     let mut o = [0.0; N_FORWARD_OUT];
-    forward_prepared_kernel(&p.params, &p.pre.forward, q, qd, force, &mut o);
+    forward_hoisted(&p.params, &p.pre.forward, q, qd, force, &mut o);
     check_forward(&p.workspace, q, qd, force, &o)
 }
 
