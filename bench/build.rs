@@ -1,6 +1,6 @@
 //! Compiles the C rows of the benchmarks with the same compiler and flags (-O3 through the
-//! `cc` crate): the generated C kernel (generated/c/rps3_kernels.c) and the CasADi peer
-//! (target/peer/casadi_peer.c, made by bench/peer/generate.sh). A row whose source does
+//! `cc` crate): the generated C kernel (generated/c/rps3_kernels.c) and the two CasADi peers
+//! (target/peer/casadi_peer.c and casadi_structured.c, made by bench/peer/generate.sh). A row whose source does
 //! not exist is not compiled; its reason is passed to the crate instead, so the benchmark
 //! prints why the row is missing rather than failing to build.
 
@@ -61,15 +61,25 @@ fn main() {
     let peer_dir = env::var_os("RPS3_PEER_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("target/peer"));
-    let peer = peer_dir.join("casadi_peer.c");
-    row(
-        "rps3_casadi_peer",
-        "RPS3_CASADI_PEER_MISSING",
-        "casadi_peer",
-        peer.clone(),
-        format!(
-            "{} does not exist (run `bash bench/peer/generate.sh`, which needs python3 and PyPI)",
-            peer.display()
+    // The two CasADi formulations (bench/peer/generate.sh writes both): the chain as the
+    // paper writes it, and the structured one.
+    for (cfg, env_missing, name) in [
+        (
+            "rps3_casadi_peer",
+            "RPS3_CASADI_PEER_MISSING",
+            "casadi_peer",
         ),
-    );
+        (
+            "rps3_casadi_structured",
+            "RPS3_CASADI_STRUCTURED_MISSING",
+            "casadi_structured",
+        ),
+    ] {
+        let source = peer_dir.join(format!("{name}.c"));
+        let why = format!(
+            "{} does not exist (run `bash bench/peer/generate.sh`, which needs python3 and PyPI)",
+            source.display()
+        );
+        row(cfg, env_missing, name, source, why);
+    }
 }

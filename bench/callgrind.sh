@@ -4,8 +4,9 @@
 #
 #   bash bench/callgrind.sh [N]          (N evaluations per run, default 20000)
 #
-# Rows: the generated C kernel (generated/c), the CasADi peer (target/peer, from
-# bench/peer/generate.sh; skipped with the reason when absent), the generated Rust kernel,
+# Rows: the generated C kernel (generated/c), the two CasADi peers (target/peer, from
+# bench/peer/generate.sh: the chain as written and the structured one; each skipped with the
+# reason when absent), the generated Rust kernel,
 # rps3_generated's safe API and the reference solver (bench/examples/callgrind_rust.rs).
 # The C kernels are compiled in their own translation unit with the flags the `cc` crate
 # uses for the criterion rows (-O3 ...), so they are not inlined into the driver loop.
@@ -70,13 +71,17 @@ row() {
 build generated_c_kernel GENERATED generated/c rps3_kernels.c
 row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_inverse inverse
 row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_forward forward
-if [ -f "$peer/casadi_peer.c" ]; then
-    build casadi_c CASADI "$peer" casadi_peer.c
-    row casadi_c "$out/casadi_c" casadi_inverse inverse
-    row casadi_c "$out/casadi_c" casadi_forward forward
-else
-    echo "casadi_c: missing: $peer/casadi_peer.c does not exist (run bash bench/peer/generate.sh)"
-fi
+# The two CasADi formulations: row, driver define, source, function prefix.
+for peer_row in "casadi_c CASADI casadi_peer casadi" "casadi_structured_c CASADI_STRUCTURED casadi_structured casadi_structured"; do
+    read -r name define src prefix <<< "$peer_row"
+    if [ -f "$peer/$src.c" ]; then
+        build "$name" "$define" "$peer" "$src.c"
+        row "$name" "$out/$name" "${prefix}_inverse" inverse
+        row "$name" "$out/$name" "${prefix}_forward" forward
+    else
+        echo "$name: missing: $peer/$src.c does not exist (run bash bench/peer/generate.sh)"
+    fi
+done
 rust="$target/release/examples/callgrind_rust"
 for k in inverse forward; do
     row generated_rust_kernel "$rust kernel" "*eval_kernel_$k*" "$k"

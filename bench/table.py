@@ -18,8 +18,13 @@ ROWS = [
     ("generated_rust", "generated Rust, safe API (rps3-generated)"),
     ("generated_rust_kernel", "generated Rust, raw kernel"),
     ("generated_c_kernel", "generated C kernel (cc -O3)"),
-    ("casadi_c", "CasADi 3.8 SX + CSE, C (cc -O3)"),
+    ("casadi_c", "CasADi 3.8 SX + CSE, as written (J̄ = J2A inv(JA)), C (cc -O3)"),
+    ("casadi_structured_c", "CasADi 3.8 SX + CSE, structured (-JA^-T J2A^T Σ J_b^T W_b), C (cc -O3)"),
 ]
+# The CasADi formulations; every ratio "vs CasADi" is taken against the best of them under
+# the measure of its column (fastest, fewest instructions).
+PEERS = ["casadi_c", "casadi_structured_c"]
+PEER_LABEL = {"casadi_c": "as written", "casadi_structured_c": "structured"}
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GROUPS = [("inverse", "inverse_dynamics"), ("forward", "forward_dynamics")]
 
@@ -68,15 +73,36 @@ def machine():
 
 
 def interleaved(target):
+    """{(group, row): (median ns, speed-up vs reference, {peer: speed-up vs that peer})}
+    from the TSV of benches/interleaved.rs (a header line names the columns)."""
     rows = {}
     path = os.path.join(target, "interleaved.tsv")
     if os.path.exists(path):
         with open(path) as f:
+            header = f.readline().rstrip("\n").split("\t")
+            peers = [h[3:] for h in header[4:]]
             for line in f:
-                group, row, ns, vs_ref, vs_peer = line.rstrip("\n").split("\t")
+                group, row, ns, vs_ref, *vs_peers = line.rstrip("\n").split("\t")
                 num = lambda x: None if x == "-" else float(x)
-                rows[(group, row)] = (float(ns), num(vs_ref), num(vs_peer))
+                rows[(group, row)] = (float(ns), num(vs_ref), {p: num(v) for p, v in zip(peers, vs_peers)})
     return rows
+
+
+def best_peer(value):
+    """The CasADi row with the smallest value(row) (ns or instructions), or None."""
+    found = [(value(p), p) for p in PEERS if value(p) is not None]
+    return min(found)[1] if found else None
+
+
+def inter_best(inter, group):
+    return best_peer(lambda p: inter.get((group, p), (None,))[0])
+
+
+def inter_vs_best(inter, group, row):
+    """(speed-up of row vs the fastest CasADi row in the interleaved run, that row)."""
+    best = inter_best(inter, group)
+    entry = inter.get((group, row))
+    return (None if entry is None or best is None else entry[2].get(best)), best
 
 
 def x(v):
@@ -128,12 +154,15 @@ def emit_ops(target, kernel):
     return None
 
 
-def peer_ops(kernel):
+PEER_FUNCTION = {"casadi_c": "casadi", "casadi_structured_c": "casadi_structured"}
+
+
+def peer_ops(peer, kernel):
     path = os.path.join(os.environ.get("RPS3_PEER_DIR", os.path.join(ROOT, "target", "peer")), "stats.txt")
     if os.path.exists(path):
         with open(path) as f:
             for line in f:
-                if line.startswith(f"casadi_{kernel}:"):
+                if line.startswith(f"{PEER_FUNCTION[peer]}_{kernel}:"):
                     return int(line.split()[1])
     return None
 
@@ -146,7 +175,8 @@ def tsv_rows(path):
 
 
 def targets(target):
-    """One line per target of issue 7 section 3 and issue 3 section 6: measured, target, met."""
+    """One line per target of issue 16 (and the standing ones of issues 3 and 7): measured,
+    goal, met. Every comparison with CasADi is against its best formulation under that measure."""
     counts = instructions(target)
     inter = interleaved(target)
     lines = []
@@ -161,33 +191,54 @@ def targets(target):
     def at_most(v, goal):
         return None if v is None else v <= goal
 
-    for row, label in (("generated_c_kernel", "C"), ("generated_rust_kernel", "Rust")):
-        _, vs_ref, vs_peer = inter.get(("inverse_dynamics", row), (None, None, None))
-        add(f"inverse, generated {label} kernel: speed-up vs CasADi (interleaved)", x(vs_peer), ">= 3x",
-            at_least(vs_peer, 3.0))
-        add(f"inverse, generated {label} kernel: speed-up vs reference (interleaved)", x(vs_ref), ">= 20x",
-            at_least(vs_ref, 20.0))
-    for row, label in (("generated_c_kernel", "C"), ("generated_rust_kernel", "Rust")):
-        _, vs_ref, vs_peer = inter.get(("forward_dynamics", row), (None, None, None))
-        add(f"forward, generated {label} kernel: speed-up vs CasADi / vs reference (interleaved)",
-            f"{x(vs_peer)} / {x(vs_ref)}", "(no target)", None)
-    ir = counts.get(("generated_c_kernel", "inverse"))
-    add("inverse, C kernel instructions/eval (callgrind, libm included)",
-        "—" if ir is None else f"{ir[0]:,}", "<= 1,540", at_most(None if ir is None else ir[0], 1540))
+    kernels = (("generated_c_kernel", "C"), ("generated_rust_kernel", "Rust"))
+    best_ir = best_peer(lambda p: counts.get((p, "inverse"), (None,))[0])
+    for row, label in kernels:
+        ir = counts.get((row, "inverse"), (None,))[0]
+        add(f"inverse, generated {label} kernel: instructions/eval (callgrind, libm included)",
+            "—" if ir is None else f"{ir:,}", "<= 1,200", at_most(ir, 1200))
+    for row, label in kernels:
+        ir = counts.get((row, "inverse"), (None,))[0]
+        peer_ir = None if best_ir is None else counts[(best_ir, "inverse")][0]
+        r = None if ir is None or peer_ir is None else peer_ir / ir
+        add(f"inverse, generated {label} kernel: times fewer instructions than the best CasADi "
+            f"({PEER_LABEL.get(best_ir, '—')}, {'—' if peer_ir is None else f'{peer_ir:,}'})",
+            x(r), ">= 3x", at_least(r, 3.0))
+    for kernel, group in GROUPS:
+        for row, label in kernels:
+            v, best = inter_vs_best(inter, group, row)
+            add(f"{kernel}, generated {label} kernel: speed-up vs the best CasADi "
+                f"({PEER_LABEL.get(best, '—')}), interleaved", x(v), ">= 3x", at_least(v, 3.0))
+    for kernel, group in GROUPS:
+        vs = [inter.get((group, row), (None, None, None))[1] for row, _ in kernels]
+        add(f"{kernel}: speed-up of the C / Rust kernel vs the reference, interleaved",
+            " / ".join(x(v) for v in vs), "retired (the reference is the check, not the peer)", None)
+    for peer in PEERS:
+        pir = counts.get((peer, "inverse"), (None,))[0]
+        pns = inter.get(("inverse_dynamics", peer), (None,))[0]
+        pops = peer_ops(peer, "inverse")
+        anchor = "~3,649 instructions (issue 16)" if peer == "casadi_structured_c" else "~2,474 / ~4,600 / ~370"
+        add(f"CasADi {PEER_LABEL[peer]}, inverse: operations / instructions/eval / interleaved ns",
+            f"{'—' if pops is None else f'{pops:,}'} / {'—' if pir is None else f'{pir:,}'} / {fmt_ns(pns)}",
+            f"anchor {anchor}", None)
     ops = emit_ops(target, "inverse")
     add("inverse kernel operations after CSE", "—" if ops is None else f"{ops:,}", "<= 1,200", at_most(ops, 1200))
-    pir = counts.get(("casadi_c", "inverse"))
-    pns = inter.get(("inverse_dynamics", "casadi_c"), (None,))[0]
-    pops = peer_ops("inverse")
-    add("CasADi peer, inverse: operations / instructions/eval / interleaved ns",
-        f"{'—' if pops is None else f'{pops:,}'} / {'—' if pir is None else f'{pir[0]:,}'} / {fmt_ns(pns)}",
-        "anchor ~2,474 / ~4,600 / ~370", None)
     b_kernel = median_ns(target, "inverse_batch", "scalar_kernel/65536")
-    for row, label in (("rust_batch", "Rust batch API"), ("c_abi_batch", "C ABI batch")):
+    for row, label, goal in (("rust_batch", "Rust batch API, 2 cores", 4.0),
+                             ("rust_batch_1thread", "Rust batch API, one thread", 2.0),
+                             ("c_abi_batch", "C ABI batch", 4.0)):
         b_row = median_ns(target, "inverse_batch", f"{row}/65536")
         b = None if b_kernel is None or b_row is None else b_kernel / b_row
-        add(f"{label}, 65,536 states: rate vs the scalar kernel's single-thread rate", x(b), ">= 4x", at_least(b, 4.0))
+        add(f"{label}, 65,536 states: rate vs the scalar kernel loop's", x(b), f">= {goal:.0f}x", at_least(b, goal))
     solve = {r[0]: r for r in tsv_rows(os.path.join(target, "solve", "throughput.tsv"))}
+    for n in ("1000000", "100000"):
+        ours, peer = solve.get(f"file-{n}"), solve.get(f"peer-file-{n}")
+        if ours and peer:
+            r = int(ours[3]) / int(peer[3]) if int(peer[3]) else None
+            add(f"`rpsgen solve` vs the pandas + CasADi pipeline, {int(n):,}-row file: rows/s (ratio)",
+                f"{int(ours[3]):,} vs {int(peer[3]):,} ({x(r)})", "ratio reported (no goal)", None)
+            add(f"`rpsgen solve` vs the pandas + CasADi pipeline, {int(n):,}-row file: max RSS kB",
+                f"{int(ours[4]):,} vs {int(peer[4]):,}", "reported (no goal)", None)
     if "file-1000000" in solve:
         rate = int(solve["file-1000000"][3])
         add("`rpsgen solve`, 1,000,000-row file: rows/s end to end", f"{rate:,}", ">= 1,000,000", rate >= 1_000_000)
@@ -205,7 +256,7 @@ def targets(target):
         t, load = float(times["clean_release_build"][1]), times["clean_release_build"][2]
         add("release build of generated/ from clean", f"{t:.1f} s (load average {load})", "< 20 s", t < 20.0)
     print()
-    print("Targets:")
+    print("Targets (issue 16; every CasADi comparison against its best formulation under that measure):")
     print()
     print("| target | measured | goal | |")
     print("|---|---:|---:|---|")
@@ -224,26 +275,35 @@ def tables(target):
     print(f"Measured {when} (last result written) on {machine()}; "
           f"load average (1 min) when the tables were written {os.getloadavg()[0]:.1f}.")
     print()
-    print("Time per evaluation (speed-up = how many times faster than the reference / the CasADi peer):")
+    print("Time per evaluation (speed-up = how many times faster than the reference / the best CasADi "
+          "formulation, the fastest of the two under the same measure):")
     print()
-    print("| group | row | criterion median ns | vs reference | vs CasADi "
-          "| interleaved median ns | vs reference | vs CasADi |")
+    print("| group | row | criterion median ns | vs reference | vs best CasADi "
+          "| interleaved median ns | vs reference | vs best CasADi |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
+    best_notes = []
     for kernel, group in GROUPS:
         ref = median_ns(target, group, "reference")
-        peer = median_ns(target, group, "casadi_c")
+        c_best = best_peer(lambda p: median_ns(target, group, p))
+        peer = None if c_best is None else median_ns(target, group, c_best)
+        i_best = inter_best(inter, group)
+        best_notes.append(f"{kernel}: criterion {PEER_LABEL.get(c_best, '—')}, interleaved {PEER_LABEL.get(i_best, '—')}")
         for row, label in ROWS:
             ns = median_ns(target, group, row)
-            i_ns, i_ref, i_peer = inter.get((group, row), (None, None, None))
+            i_ns, i_ref, i_peers = inter.get((group, row), (None, None, {}))
+            i_peer = None if i_best is None else i_peers.get(i_best)
             print(f"| {kernel} | {label} | {fmt_ns(ns)} | {ratio(ref, ns)} | {ratio(peer, ns)} "
                   f"| {fmt_ns(i_ns)} | {x(i_ref)} | {x(i_peer)} |")
     print()
+    print("Best CasADi formulation: " + "; ".join(best_notes) + ".")
+    print()
     print("Instructions per evaluation (callgrind; in parentheses the kernel's own code, the rest is libm's sin/cos/sincos):")
     print()
-    print("| group | row | instructions/eval | / CasADi's | / reference's |")
+    print("| group | row | instructions/eval | / best CasADi's | / reference's |")
     print("|---|---|---:|---:|---:|")
     for kernel, group in GROUPS:
-        peer_ir = counts.get(("casadi_c", kernel), (None, None))[0]
+        best = best_peer(lambda p: counts.get((p, kernel), (None,))[0])
+        peer_ir = None if best is None else counts[(best, kernel)][0]
         ref_ir = counts.get(("reference", kernel), (None, None))[0]
         for row, label in ROWS:
             ir = counts.get((row, kernel))
@@ -303,7 +363,9 @@ def tables(target):
     solve = os.path.join(target, "solve", "throughput.tsv")
     if os.path.exists(solve):
         print()
-        print("`rpsgen solve` end to end (/usr/bin/time -v; output CSV written to a file):")
+        print("`rpsgen solve` end to end, and on the same files in the same run the peer pipeline "
+              "(`peer-`: bench/peer/solve_peer.py, pandas read_csv + the structured CasADi inverse "
+              "mapped over the rows + to_csv) (/usr/bin/time -v; output CSV written to a file):")
         print()
         print("| input | rows | wall s | rows/s | max RSS kB |")
         print("|---|---:|---:|---:|---:|")

@@ -5,7 +5,10 @@
 //! - `generated_rust`: rps3_generated's safe API (flattens the parameters, checks the outputs);
 //! - `generated_rust_kernel`: the raw generated Rust kernel on flat parameters;
 //! - `generated_c_kernel`: generated/c/rps3_kernels.c, cc -O3;
-//! - `casadi_c`: the CasADi 3.8 SX peer with CSE (bench/peer), cc -O3, same flags.
+//! - `casadi_c`: the CasADi 3.8 SX peer with CSE, the chain as the paper writes it
+//!   (bench/peer/casadi_chain.py), cc -O3, same flags;
+//! - `casadi_structured_c`: the same chain structured the way a careful CasADi user would,
+//!   F = -JA^-T J2A^T sum_b J_b^T W_b (bench/peer/casadi_structured.py), same flags.
 //!
 //! Before anything is timed, every row is checked against the reference (1e-10 relative,
 //! bench/src/check.rs); a row that disagrees aborts the run. A C row that was not built is
@@ -16,7 +19,7 @@ use std::hint::black_box;
 use std::process::exit;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rps3_bench::c_rows::{CASADI_MISSING, GENERATED_C_MISSING};
+use rps3_bench::c_rows::{CASADI_ROWS, GENERATED_C_MISSING};
 use rps3_bench::check::{self, check_forward, check_inverse, CheckError};
 use rps3_bench::inputs::{states, FORCE, N_STATES};
 use rps3_model::Params;
@@ -85,39 +88,39 @@ fn check_rows() {
             }),
         );
     }
-    #[cfg(rps3_casadi_peer)]
-    {
-        let mut peer = peer();
+    #[cfg(any(rps3_casadi_peer, rps3_casadi_structured))]
+    for (row, new_peer) in rps3_bench::c_rows::casadi::compiled() {
+        let mut peer = peer(new_peer);
         report(
-            "casadi_c inverse",
-            check_inverse("casadi_c", &cases, |p, s| {
+            &format!("{row} inverse"),
+            check_inverse(row, &cases, |p, s| {
                 let mut out = [0.0; 17];
                 peer.inverse(p, s, &mut out);
                 out
             }),
         );
         report(
-            "casadi_c forward",
-            check_forward("casadi_c", &cases, |p, q, qd, f| {
+            &format!("{row} forward"),
+            check_forward(row, &cases, |p, q, qd, f| {
                 let mut out = [0.0; 20];
                 peer.forward(p, q, qd, f, &mut out);
                 out
             }),
         );
     }
-    for (row, why) in [
-        ("generated_c_kernel", GENERATED_C_MISSING),
-        ("casadi_c", CASADI_MISSING),
-    ] {
+    for (row, why) in [("generated_c_kernel", GENERATED_C_MISSING)]
+        .into_iter()
+        .chain(CASADI_ROWS)
+    {
         if let Some(why) = why {
             eprintln!("missing row {row}: {why}");
         }
     }
 }
 
-#[cfg(rps3_casadi_peer)]
-fn peer() -> rps3_bench::c_rows::casadi::Peer {
-    rps3_bench::c_rows::casadi::Peer::new().unwrap_or_else(|e| {
+#[cfg(any(rps3_casadi_peer, rps3_casadi_structured))]
+fn peer(new_peer: rps3_bench::c_rows::casadi::NewPeer) -> rps3_bench::c_rows::casadi::Peer {
+    new_peer().unwrap_or_else(|e| {
         eprintln!("error: {e}");
         exit(2)
     })
@@ -171,14 +174,16 @@ fn inverse(c: &mut Criterion) {
             black_box(&out);
         })
     });
-    #[cfg(rps3_casadi_peer)]
-    g.bench_function("casadi_c", |b| {
-        let (mut i, mut out, mut peer) = (0, [0.0; 17], peer());
-        b.iter(|| {
-            peer.inverse(black_box(&pa), black_box(&flat[next(&mut i)]), &mut out);
-            black_box(&out);
-        })
-    });
+    #[cfg(any(rps3_casadi_peer, rps3_casadi_structured))]
+    for (row, new_peer) in rps3_bench::c_rows::casadi::compiled() {
+        g.bench_function(row, |b| {
+            let (mut i, mut out, mut peer) = (0, [0.0; 17], peer(new_peer));
+            b.iter(|| {
+                peer.inverse(black_box(&pa), black_box(&flat[next(&mut i)]), &mut out);
+                black_box(&out);
+            })
+        });
+    }
     g.finish();
 }
 
@@ -240,15 +245,17 @@ fn forward(c: &mut Criterion) {
             black_box(&out);
         })
     });
-    #[cfg(rps3_casadi_peer)]
-    g.bench_function("casadi_c", |b| {
-        let (mut i, mut out, mut peer) = (0, [0.0; 20], peer());
-        b.iter(|| {
-            let s = &states[next(&mut i)];
-            peer.forward(black_box(&pa), &s.q, &s.qd, black_box(&FORCE), &mut out);
-            black_box(&out);
-        })
-    });
+    #[cfg(any(rps3_casadi_peer, rps3_casadi_structured))]
+    for (row, new_peer) in rps3_bench::c_rows::casadi::compiled() {
+        g.bench_function(row, |b| {
+            let (mut i, mut out, mut peer) = (0, [0.0; 20], peer(new_peer));
+            b.iter(|| {
+                let s = &states[next(&mut i)];
+                peer.forward(black_box(&pa), &s.q, &s.qd, black_box(&FORCE), &mut out);
+                black_box(&out);
+            })
+        });
+    }
     g.finish();
 }
 

@@ -1,11 +1,14 @@
 //! Speed ratios that survive a noisy machine: every row is timed in short batches, the rows
 //! taking turns (in a rotating order) for many rounds, so a burst of load from elsewhere
 //! hits all rows alike. Reports, per row, the median ns/eval over the rounds and the median
-//! over the rounds of its speed-up against the reference and against the CasADi peer (each
-//! ratio taken within one round). Complements engines.rs (criterion times each row in one
-//! block of seconds, so its ratios drift with the load); same rows, states and checks.
+//! over the rounds of its speed-up against the reference and against each CasADi formulation
+//! (each ratio taken within one round), and names the best (fastest) CasADi row of each
+//! group, the one the ratios of docs/benchmarks.md are taken against. Complements engines.rs
+//! (criterion times each row in one block of seconds, so its ratios drift with the load);
+//! same rows, states and checks.
 //!
-//! `cargo bench -p rps3-bench --bench interleaved`; writes $TARGET/interleaved.tsv.
+//! `cargo bench -p rps3-bench --bench interleaved`; writes $TARGET/interleaved.tsv (a header
+//! line, then group, row, median ns, speed-up vs the reference, vs each CasADi row).
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -158,18 +161,17 @@ fn main() {
             }),
         );
     }
-    #[cfg(rps3_casadi_peer)]
-    {
-        use rps3_bench::c_rows::casadi::Peer;
-        let new_peer = || Peer::new().unwrap_or_else(|e| fail(&e.to_string()));
+    #[cfg(any(rps3_casadi_peer, rps3_casadi_structured))]
+    for (name, new_peer) in rps3_bench::c_rows::casadi::compiled() {
+        let new_peer = || new_peer().unwrap_or_else(|e| fail(&e.to_string()));
         let mut peer = new_peer();
-        check_inverse("casadi_c", &cases, |p, s| {
+        check_inverse(name, &cases, |p, s| {
             let mut out = [0.0; 17];
             peer.inverse(p, s, &mut out);
             out
         })
         .unwrap_or_else(|e| fail(&e.to_string()));
-        check_forward("casadi_c", &cases, |p, q, qd, f| {
+        check_forward(name, &cases, |p, q, qd, f| {
             let mut out = [0.0; 20];
             peer.forward(p, q, qd, f, &mut out);
             out
@@ -178,7 +180,7 @@ fn main() {
         let mut pi = new_peer();
         add(
             "inverse_dynamics",
-            "casadi_c",
+            name,
             row(move |i| {
                 let mut out = [0.0; 17];
                 pi.inverse(black_box(pa), &flat[i], &mut out);
@@ -188,7 +190,7 @@ fn main() {
         let mut pf = new_peer();
         add(
             "forward_dynamics",
-            "casadi_c",
+            name,
             row(move |i| {
                 let mut out = [0.0; 20];
                 pf.forward(black_box(pa), &st[i].q, &st[i].qd, &FORCE, &mut out);
@@ -196,13 +198,13 @@ fn main() {
             }),
         );
     }
-    for (row, why) in [
-        (
-            "generated_c_kernel",
-            rps3_bench::c_rows::GENERATED_C_MISSING,
-        ),
-        ("casadi_c", rps3_bench::c_rows::CASADI_MISSING),
-    ] {
+    for (row, why) in [(
+        "generated_c_kernel",
+        rps3_bench::c_rows::GENERATED_C_MISSING,
+    )]
+    .into_iter()
+    .chain(rps3_bench::c_rows::CASADI_ROWS)
+    {
         if let Some(why) = why {
             eprintln!("missing row {row}: {why}");
         }
@@ -226,7 +228,24 @@ fn main() {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target"));
-    let mut tsv = String::new();
+    let peers: Vec<&str> = rps3_bench::c_rows::CASADI_ROWS
+        .iter()
+        .map(|(name, _)| *name)
+        .collect();
+    let median_of = |group: &str, name: &str| {
+        rows.iter()
+            .find(|x| x.group == group && x.name == name)
+            .map(|x| median(&mut x.ns.clone()))
+    };
+    // The best CasADi row of a group: the lowest median ns/eval among the compiled ones.
+    let best_peer = |group: &str| -> Option<&str> {
+        peers
+            .iter()
+            .filter_map(|&name| median_of(group, name).map(|ns| (name, ns)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(name, _)| name)
+    };
+    let mut tsv = format!("group\trow\tns\tvs_reference\tvs_{}\n", peers.join("\tvs_"));
     println!(
         "{ROUNDS} interleaved rounds of ~{} us batches per row",
         BATCH.as_micros()
@@ -239,25 +258,25 @@ fn main() {
             let mut v: Vec<f64> = o.ns.iter().zip(&r.ns).map(|(a, b)| a / b).collect();
             Some(median(&mut v))
         };
-        let vs_ref = ratio_to("reference");
-        let vs_peer = ratio_to("casadi_c");
-        let med = median(&mut r.ns.clone());
         let fmt = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.2}"));
+        let vs_ref = ratio_to("reference");
+        let best = best_peer(r.group);
+        let vs_best = best.and_then(&ratio_to);
+        let med = median(&mut r.ns.clone());
         println!(
-            "{}/{:<22} median {:>8.1} ns/eval  speed-up vs reference {:>6}x  vs CasADi {:>5}x",
+            "{}/{:<22} median {:>8.1} ns/eval  speed-up vs reference {:>6}x  vs best CasADi ({}) {:>5}x",
             r.group,
             r.name,
             med,
             fmt(vs_ref),
-            fmt(vs_peer)
+            best.unwrap_or("none"),
+            fmt(vs_best)
         );
-        tsv.push_str(&format!(
-            "{}\t{}\t{med}\t{}\t{}\n",
-            r.group,
-            r.name,
-            fmt(vs_ref),
-            fmt(vs_peer)
-        ));
+        tsv.push_str(&format!("{}\t{}\t{med}\t{}", r.group, r.name, fmt(vs_ref)));
+        for peer in &peers {
+            tsv.push_str(&format!("\t{}", fmt(ratio_to(peer))));
+        }
+        tsv.push('\n');
     }
     let path = target.join("interleaved.tsv");
     if let Err(e) = rps3_atomic::write(&path, &tsv) {

@@ -3,7 +3,7 @@
  * its own translation unit with the same -O3 as the criterion rows, so it is not inlined and
  * callgrind can count it with --toggle-collect=<kernel function>.
  *
- *   driver inverse|forward N      (built with -DGENERATED or -DCASADI)
+ *   driver inverse|forward N      (built with -DGENERATED, -DCASADI or -DCASADI_STRUCTURED)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,24 +16,31 @@ static void inverse(const double *p, const double *s, double *out) { rps3_kernel
 static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
     rps3_kernel_forward(p, q, qd, f, out);
 }
-#elif defined(CASADI)
+#elif defined(CASADI) || defined(CASADI_STRUCTURED)
+/* The two CasADi formulations have the same interface under two prefixes. */
+#if defined(CASADI)
 #include "casadi_peer.h"
+#define PEER(suffix) casadi_##suffix
+#else
+#include "casadi_structured.h"
+#define PEER(suffix) casadi_structured_##suffix
+#endif
 static void inverse(const double *p, const double *s, double *out) {
-    const double *arg[casadi_inverse_SZ_ARG] = {p, s};
-    double *res[casadi_inverse_SZ_RES] = {out};
-    casadi_int iw[casadi_inverse_SZ_IW + 1];
-    double w[casadi_inverse_SZ_W + 1];
-    casadi_inverse(arg, res, iw, w, 0);
+    const double *arg[PEER(inverse_SZ_ARG)] = {p, s};
+    double *res[PEER(inverse_SZ_RES)] = {out};
+    casadi_int iw[PEER(inverse_SZ_IW) + 1];
+    double w[PEER(inverse_SZ_W) + 1];
+    PEER(inverse)(arg, res, iw, w, 0);
 }
 static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
-    const double *arg[casadi_forward_SZ_ARG] = {p, q, qd, f};
-    double *res[casadi_forward_SZ_RES] = {out};
-    casadi_int iw[casadi_forward_SZ_IW + 1];
-    double w[casadi_forward_SZ_W + 1];
-    casadi_forward(arg, res, iw, w, 0);
+    const double *arg[PEER(forward_SZ_ARG)] = {p, q, qd, f};
+    double *res[PEER(forward_SZ_RES)] = {out};
+    casadi_int iw[PEER(forward_SZ_IW) + 1];
+    double w[PEER(forward_SZ_W) + 1];
+    PEER(forward)(arg, res, iw, w, 0);
 }
 #else
-#error "define GENERATED or CASADI"
+#error "define GENERATED, CASADI or CASADI_STRUCTURED"
 #endif
 
 int main(int argc, char **argv) {

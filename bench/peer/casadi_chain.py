@@ -14,6 +14,10 @@ benchmark can compare them element by element. The chain is written the way a Ca
 would write it from the paper: literal J2A, J1A, JA, J-bar, J_ci, J_pi matrices, and every
 acceleration as the exact time derivative of its velocity expression along (q, qd, qdd) with
 casadi.jtimes (forward-mode AD on the expression graph; no finite differences).
+
+The kinematics and wrenches (kinematics, platform_wrench, leg_bodies) and the two functions'
+construction (inverse_function, forward_function, write_c) are shared with the structured
+formulation, casadi_structured.py, which differs only in how section 6 combines the bodies.
 """
 
 import os
@@ -25,7 +29,6 @@ import casadi as ca
 
 N_PARAMS = 45
 GENERATED_C = "casadi_peer.c"
-GENERATED_H = "casadi_peer.h"
 
 
 def ddt(expr, x, xdot):
@@ -66,8 +69,9 @@ def unpack(p):
     }
 
 
-def chain(p, q, qd, qdd):
-    """Driving forces and leg kinematics of MODEL.md sections 2-6 as SX expressions."""
+def kinematics(p, q, qd, qdd):
+    """MODEL.md sections 2-4: pose, J2A, J1A, JA, the legs' velocities, and d(), the exact
+    time derivative along (q, qd, qdd). Shared by both formulations of the peer."""
     k = unpack(p)
     z, beta, gamma = q[0], q[1], q[2]
     x_all = ca.vertcat(q, qd)
@@ -114,91 +118,128 @@ def chain(p, q, qd, qdd):
         legs.append(dict(r=r, l=l, s=s, ld=ld, w=w, V_c=V_c, V_p=V_p))
     J1A = ca.vertcat(*J1A_rows)
     JA = ca.mtimes(J1A, J2A)
-    det_ja = ca.det(JA)
-    Jbar = ca.mtimes(J2A, ca.inv_minor(JA))
+    return dict(k=k, d=d, R=R, x=x, y=y, J2A=J2A, V_B=V_B, w_B=w_B, legs=legs, JA=JA,
+                det_ja=ca.det(JA))
 
-    # Section 5: Newton-Euler wrenches (accelerations are exact time derivatives).
+
+def platform_wrench(kin):
+    """W_B of MODEL.md section 5 (accelerations are exact time derivatives)."""
+    k, d, R, V_B, w_B = kin["k"], kin["d"], kin["R"], kin["V_B"], kin["w_B"]
     g = k["g"]
     I_A = ca.mtimes([R, k["I_B"], R.T])
     a_B, e_B = d(V_B), d(w_B)
-    W_B = ca.vertcat(
+    return ca.vertcat(
         -k["m_b"] * a_B + k["m_b"] * g + ca.mtimes(R, k["F_W"]),
         -ca.mtimes(I_A, e_B) - ca.cross(w_B, ca.mtimes(I_A, w_B)) + ca.mtimes(R, k["N_W"]),
     )
-    # Section 6: improved virtual work.
-    F = -ca.mtimes(Jbar.T, W_B)
-    E = ca.DM.eye(3)
-    for leg in legs:
-        s, l, X, S = leg["s"], leg["l"], skew(leg["r"]), skew(leg["s"])
-        S2 = ca.mtimes(S, S)
-        h_c, h_p = k["h_c"], k["h_p"]
-        J_c = blocks(-h_c * S2, h_c * ca.mtimes(S2, X), S, -ca.mtimes(S, X)) / l
-        J_p = blocks(
-            E + (h_p / l) * S2,
-            -(X + (h_p / l) * ca.mtimes(S2, X)),
-            S / l,
-            -ca.mtimes(S, X) / l,
-        )
-        w, e = leg["w"], d(leg["w"])
-        ss = ca.mtimes(s, s.T)
-        I_c = k["It_c"] * (E - ss) + k["Ia_c"] * ss
-        I_p = k["It_p"] * (E - ss) + k["Ia_p"] * ss
-        W_c = ca.vertcat(
-            -k["m_c"] * d(leg["V_c"]) + k["m_c"] * g,
-            -ca.mtimes(I_c, e) - ca.cross(w, ca.mtimes(I_c, w)),
-        )
-        W_p = ca.vertcat(
-            -k["m_p"] * d(leg["V_p"]) + k["m_p"] * g,
-            -ca.mtimes(I_p, e) - ca.cross(w, ca.mtimes(I_p, w)),
-        )
-        F = F - ca.mtimes(ca.mtimes(J_c, Jbar).T, W_c) - ca.mtimes(ca.mtimes(J_p, Jbar).T, W_p)
 
+
+def leg_bodies(kin, leg):
+    """The cylinder's and the piston's (J, W) of one leg: J_ci, J_pi of MODEL.md section 3
+    (twist of the platform to the body's [V; w]) and W_ci, W_pi of section 5."""
+    k, d = kin["k"], kin["d"]
+    g = k["g"]
+    E = ca.DM.eye(3)
+    s, l, X, S = leg["s"], leg["l"], skew(leg["r"]), skew(leg["s"])
+    S2 = ca.mtimes(S, S)
+    h_c, h_p = k["h_c"], k["h_p"]
+    J_c = blocks(-h_c * S2, h_c * ca.mtimes(S2, X), S, -ca.mtimes(S, X)) / l
+    J_p = blocks(
+        E + (h_p / l) * S2,
+        -(X + (h_p / l) * ca.mtimes(S2, X)),
+        S / l,
+        -ca.mtimes(S, X) / l,
+    )
+    w, e = leg["w"], d(leg["w"])
+    ss = ca.mtimes(s, s.T)
+    I_c = k["It_c"] * (E - ss) + k["Ia_c"] * ss
+    I_p = k["It_p"] * (E - ss) + k["Ia_p"] * ss
+    W_c = ca.vertcat(
+        -k["m_c"] * d(leg["V_c"]) + k["m_c"] * g,
+        -ca.mtimes(I_c, e) - ca.cross(w, ca.mtimes(I_c, w)),
+    )
+    W_p = ca.vertcat(
+        -k["m_p"] * d(leg["V_p"]) + k["m_p"] * g,
+        -ca.mtimes(I_p, e) - ca.cross(w, ca.mtimes(I_p, w)),
+    )
+    return (J_c, W_c), (J_p, W_p)
+
+
+def outputs(kin, F):
+    """The inverse kernel's outputs besides F, from the kinematics."""
+    legs, d = kin["legs"], kin["d"]
     return dict(
         F=F,
         leg_len=ca.vertcat(*[leg["l"] for leg in legs]),
         leg_rate=ca.vertcat(*[leg["ld"] for leg in legs]),
         leg_acc=ca.vertcat(*[d(leg["ld"]) for leg in legs]),
-        x=x, y=y, xd=V_B[0], yd=V_B[1], det_ja=det_ja,
+        x=kin["x"], y=kin["y"], xd=kin["V_B"][0], yd=kin["V_B"][1], det_ja=kin["det_ja"],
     )
 
 
-def build():
+def chain(p, q, qd, qdd):
+    """Driving forces and leg kinematics of MODEL.md sections 2-6 as SX expressions, as
+    written in the paper: J-bar = J2A inv(JA) formed explicitly, every body's wrench mapped
+    by its own 6x3 J-bar_b = J_b J-bar."""
+    kin = kinematics(p, q, qd, qdd)
+    Jbar = ca.mtimes(kin["J2A"], ca.inv_minor(kin["JA"]))
+    # Section 6: improved virtual work.
+    F = -ca.mtimes(Jbar.T, platform_wrench(kin))
+    for leg in kin["legs"]:
+        for J_b, W_b in leg_bodies(kin, leg):
+            F = F - ca.mtimes(ca.mtimes(J_b, Jbar).T, W_b)
+    return outputs(kin, F)
+
+
+def inverse_function(name, chain_fn):
+    """The inverse kernel's function: (p[45], s[9]) -> out[17]."""
     p = ca.SX.sym("p", N_PARAMS)
     st = ca.SX.sym("s", 9)
-    q, qd, qdd = st[0:3], st[3:6], st[6:9]
-    c = chain(p, q, qd, qdd)
-    inv_out = ca.vertcat(
+    c = chain_fn(p, st[0:3], st[3:6], st[6:9])
+    out = ca.vertcat(
         c["F"], c["leg_len"], c["leg_rate"], c["leg_acc"], c["x"], c["y"], c["xd"], c["yd"], c["det_ja"]
     )
-    inverse = ca.Function("casadi_inverse", [p, st], [inv_out], ["p", "s"], ["out"], {"cse": True})
+    return ca.Function(name, [p, st], [out], ["p", "s"], ["out"], {"cse": True})
 
-    # Section 7: F is affine in qdd: M = dF/dqdd, h = F(qdd = 0), qdd = M^-1 (F_in - h).
+
+def forward_function(name, chain_fn, solve):
+    """The forward kernel's function: (p[45], q[3], qd[3], force[3]) -> out[20]. Section 7:
+    F is affine in qdd: M = dF/dqdd, h = F(qdd = 0), qdd = solve(M, F_in - h)."""
+    p = ca.SX.sym("p", N_PARAMS)
     qf = ca.SX.sym("q", 3)
     qdf = ca.SX.sym("qd", 3)
     force = ca.SX.sym("force", 3)
     a = ca.SX.sym("qdd", 3)
-    cf = chain(p, qf, qdf, a)
+    cf = chain_fn(p, qf, qdf, a)
     M = ca.jacobian(cf["F"], a)
     h = ca.substitute(cf["F"], a, ca.DM.zeros(3))
     M = ca.substitute(M, a, ca.DM.zeros(3))
     det_m = ca.det(M)
-    acc = ca.mtimes(ca.inv_minor(M), force - h)
-    fwd_out = ca.vertcat(acc, ca.reshape(M.T, 9, 1), h, cf["leg_len"], cf["det_ja"], det_m)
-    forward = ca.Function(
-        "casadi_forward", [p, qf, qdf, force], [fwd_out], ["p", "q", "qd", "force"], ["out"], {"cse": True}
-    )
+    acc = solve(M, force - h)
+    out = ca.vertcat(acc, ca.reshape(M.T, 9, 1), h, cf["leg_len"], cf["det_ja"], det_m)
+    return ca.Function(name, [p, qf, qdf, force], [out], ["p", "q", "qd", "force"], ["out"], {"cse": True})
+
+
+def build():
+    inverse = inverse_function("casadi_inverse", chain)
+    forward = forward_function("casadi_forward", chain, lambda M, b: ca.mtimes(ca.inv_minor(M), b))
     return inverse, forward
 
 
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: casadi_chain.py OUT_DIR")
-    out_dir = sys.argv[1]
+    write_c(build(), GENERATED_C, sys.argv[1])
+
+
+def write_c(functions, c_name, out_dir):
+    """Code-generates functions into OUT_DIR/c_name and its header (CodeGenerator with
+    `with_header`), then prints each function's operation count."""
     os.makedirs(out_dir, exist_ok=True)
-    inverse, forward = build()
-    cg = ca.CodeGenerator(GENERATED_C, {"with_header": True})
-    cg.add(inverse)
-    cg.add(forward)
+    h_name = os.path.splitext(c_name)[0] + ".h"
+    cg = ca.CodeGenerator(c_name, {"with_header": True})
+    for f in functions:
+        cg.add(f)
     # CodeGenerator writes into the current directory: generate into a fresh folder beside
     # the destination, then rename each file into place, so a failed run never leaves a
     # half-written peer for the benchmark's build script to compile.
@@ -208,12 +249,12 @@ def main():
         os.chdir(tmp)
         cg.generate()
         os.chdir(cwd)
-        for name in (GENERATED_H, GENERATED_C):
+        for name in (h_name, c_name):
             os.replace(os.path.join(tmp, name), os.path.join(out_dir, name))
     finally:
         os.chdir(cwd)
         shutil.rmtree(tmp, ignore_errors=True)
-    for f in (inverse, forward):
+    for f in functions:
         print(f"{f.name()}: {operation_count(f)} operations after CSE "
               f"({f.n_instructions()} SX instructions with loads and stores), casadi {ca.__version__}")
 

@@ -1,14 +1,23 @@
-//! Safe wrappers of the C rows: the generated C kernel and the CasADi peer, both compiled
+//! Safe wrappers of the C rows: the generated C kernel and the two CasADi peers, all compiled
 //! by build.rs with the same flags. Each row exists only when its source was there at build
-//! time; otherwise [`GENERATED_C_MISSING`] / [`CASADI_MISSING`] say why.
+//! time; otherwise [`GENERATED_C_MISSING`] / [`CASADI_ROWS`] say why.
 //!
 //! This is the only `unsafe` in the crate: calling C. The wrappers take fixed-size arrays,
 //! so the lengths the C functions read and write are checked by the types.
 
 /// Why the generated C row is missing (`None` when it was compiled).
 pub const GENERATED_C_MISSING: Option<&str> = nonempty(env!("RPS3_C_KERNEL_MISSING"));
-/// Why the CasADi row is missing (`None` when it was compiled).
+/// Why the CasADi row (the chain as written, bench/peer/casadi_chain.py) is missing.
 pub const CASADI_MISSING: Option<&str> = nonempty(env!("RPS3_CASADI_PEER_MISSING"));
+/// Why the structured CasADi row (bench/peer/casadi_structured.py) is missing.
+pub const CASADI_STRUCTURED_MISSING: Option<&str> =
+    nonempty(env!("RPS3_CASADI_STRUCTURED_MISSING"));
+
+/// The CasADi rows by their benchmark name, each with why it is missing (`None`: compiled).
+pub const CASADI_ROWS: [(&str, Option<&str>); 2] = [
+    ("casadi_c", CASADI_MISSING),
+    ("casadi_structured_c", CASADI_STRUCTURED_MISSING),
+];
 
 const fn nonempty(s: &'static str) -> Option<&'static str> {
     if s.is_empty() {
@@ -62,10 +71,11 @@ pub mod generated_c {
     }
 }
 
-/// The CasADi peer, `target/peer/casadi_peer.c` (bench/peer/casadi_chain.py), called the way
-/// CasADi's generated code is meant to be called: argument and result pointer arrays and
-/// work vectors sized by its `_work` function.
-#[cfg(rps3_casadi_peer)]
+/// The CasADi peers, `target/peer/casadi_peer.c` (bench/peer/casadi_chain.py, the chain as
+/// written) and `target/peer/casadi_structured.c` (bench/peer/casadi_structured.py), called
+/// the way CasADi's generated code is meant to be called: argument and result pointer arrays
+/// and work vectors sized by its `_work` function.
+#[cfg(any(rps3_casadi_peer, rps3_casadi_structured))]
 pub mod casadi {
     type CasadiInt = std::os::raw::c_longlong;
     type Eval = unsafe extern "C" fn(
@@ -80,41 +90,38 @@ pub mod casadi {
     type Count = unsafe extern "C" fn() -> CasadiInt;
     type Sparsity = unsafe extern "C" fn(CasadiInt) -> *const CasadiInt;
 
-    extern "C" {
-        fn casadi_inverse(
-            arg: *const *const f64,
-            res: *const *mut f64,
-            iw: *mut CasadiInt,
-            w: *mut f64,
-            mem: i32,
-        ) -> i32;
-        fn casadi_inverse_work(
-            a: *mut CasadiInt,
-            r: *mut CasadiInt,
-            iw: *mut CasadiInt,
-            w: *mut CasadiInt,
-        ) -> i32;
-        fn casadi_inverse_n_in() -> CasadiInt;
-        fn casadi_inverse_n_out() -> CasadiInt;
-        fn casadi_inverse_sparsity_in(i: CasadiInt) -> *const CasadiInt;
-        fn casadi_inverse_sparsity_out(i: CasadiInt) -> *const CasadiInt;
-        fn casadi_forward(
-            arg: *const *const f64,
-            res: *const *mut f64,
-            iw: *mut CasadiInt,
-            w: *mut f64,
-            mem: i32,
-        ) -> i32;
-        fn casadi_forward_work(
-            a: *mut CasadiInt,
-            r: *mut CasadiInt,
-            iw: *mut CasadiInt,
-            w: *mut CasadiInt,
-        ) -> i32;
-        fn casadi_forward_n_in() -> CasadiInt;
-        fn casadi_forward_n_out() -> CasadiInt;
-        fn casadi_forward_sparsity_in(i: CasadiInt) -> *const CasadiInt;
-        fn casadi_forward_sparsity_out(i: CasadiInt) -> *const CasadiInt;
+    /// The entry points CasADi generates for the function `$name`, declared and collected.
+    macro_rules! interface {
+        ($name:literal, $eval:ident, $work:ident, $n_in:ident, $n_out:ident, $sp_in:ident, $sp_out:ident) => {{
+            extern "C" {
+                fn $eval(
+                    arg: *const *const f64,
+                    res: *const *mut f64,
+                    iw: *mut CasadiInt,
+                    w: *mut f64,
+                    mem: i32,
+                ) -> i32;
+                fn $work(
+                    a: *mut CasadiInt,
+                    r: *mut CasadiInt,
+                    iw: *mut CasadiInt,
+                    w: *mut CasadiInt,
+                ) -> i32;
+                fn $n_in() -> CasadiInt;
+                fn $n_out() -> CasadiInt;
+                fn $sp_in(i: CasadiInt) -> *const CasadiInt;
+                fn $sp_out(i: CasadiInt) -> *const CasadiInt;
+            }
+            Interface {
+                name: $name,
+                eval: $eval,
+                work: $work,
+                n_in: $n_in,
+                n_out: $n_out,
+                sp_in: $sp_in,
+                sp_out: $sp_out,
+            }
+        }};
     }
 
     /// A generated CasADi function that did not have the expected interface.
@@ -235,53 +242,93 @@ pub mod casadi {
         Ok(())
     }
 
-    /// The two peer functions, ready to call.
+    /// The inverse and forward function of one formulation, ready to call.
     pub struct Peer {
         inverse: Function,
         forward: Function,
     }
 
+    /// A constructor of one formulation's [`Peer`].
+    pub type NewPeer = fn() -> Result<Peer, InterfaceError>;
+
+    /// The compiled CasADi rows: benchmark row name and constructor, as in
+    /// [`super::CASADI_ROWS`] (the chain as written first).
+    pub fn compiled() -> Vec<(&'static str, NewPeer)> {
+        Vec::from([
+            #[cfg(rps3_casadi_peer)]
+            ("casadi_c", Peer::new as NewPeer),
+            #[cfg(rps3_casadi_structured)]
+            ("casadi_structured_c", Peer::structured as NewPeer),
+        ])
+    }
+
     impl Peer {
-        /// Queries the generated code's interface and allocates its work vectors.
-        pub fn new() -> Result<Peer, InterfaceError> {
+        fn from(inverse: Interface, forward: Interface) -> Result<Peer, InterfaceError> {
             Ok(Peer {
-                inverse: Function::new(
-                    Interface {
-                        name: "casadi_inverse",
-                        eval: casadi_inverse,
-                        work: casadi_inverse_work,
-                        n_in: casadi_inverse_n_in,
-                        n_out: casadi_inverse_n_out,
-                        sp_in: casadi_inverse_sparsity_in,
-                        sp_out: casadi_inverse_sparsity_out,
-                    },
-                    &[45, 9],
-                    &[17],
-                )?,
-                forward: Function::new(
-                    Interface {
-                        name: "casadi_forward",
-                        eval: casadi_forward,
-                        work: casadi_forward_work,
-                        n_in: casadi_forward_n_in,
-                        n_out: casadi_forward_n_out,
-                        sp_in: casadi_forward_sparsity_in,
-                        sp_out: casadi_forward_sparsity_out,
-                    },
-                    &[45, 3, 3, 3],
-                    &[20],
-                )?,
+                inverse: Function::new(inverse, &[45, 9], &[17])?,
+                forward: Function::new(forward, &[45, 3, 3, 3], &[20])?,
             })
         }
 
-        /// `casadi_inverse(p[45], s[9]) -> out[17]`, the layout of the generated inverse kernel.
+        /// The chain as written (`casadi_inverse`, `casadi_forward`): queries the generated
+        /// code's interface and allocates its work vectors.
+        #[cfg(rps3_casadi_peer)]
+        pub fn new() -> Result<Peer, InterfaceError> {
+            Peer::from(
+                interface!(
+                    "casadi_inverse",
+                    casadi_inverse,
+                    casadi_inverse_work,
+                    casadi_inverse_n_in,
+                    casadi_inverse_n_out,
+                    casadi_inverse_sparsity_in,
+                    casadi_inverse_sparsity_out
+                ),
+                interface!(
+                    "casadi_forward",
+                    casadi_forward,
+                    casadi_forward_work,
+                    casadi_forward_n_in,
+                    casadi_forward_n_out,
+                    casadi_forward_sparsity_in,
+                    casadi_forward_sparsity_out
+                ),
+            )
+        }
+
+        /// The structured formulation (`casadi_structured_inverse`, `_forward`).
+        #[cfg(rps3_casadi_structured)]
+        pub fn structured() -> Result<Peer, InterfaceError> {
+            Peer::from(
+                interface!(
+                    "casadi_structured_inverse",
+                    casadi_structured_inverse,
+                    casadi_structured_inverse_work,
+                    casadi_structured_inverse_n_in,
+                    casadi_structured_inverse_n_out,
+                    casadi_structured_inverse_sparsity_in,
+                    casadi_structured_inverse_sparsity_out
+                ),
+                interface!(
+                    "casadi_structured_forward",
+                    casadi_structured_forward,
+                    casadi_structured_forward_work,
+                    casadi_structured_forward_n_in,
+                    casadi_structured_forward_n_out,
+                    casadi_structured_forward_sparsity_in,
+                    casadi_structured_forward_sparsity_out
+                ),
+            )
+        }
+
+        /// `inverse(p[45], s[9]) -> out[17]`, the layout of the generated inverse kernel.
         #[inline]
         pub fn inverse(&mut self, p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
             self.inverse
                 .call(&[p.as_ptr(), s.as_ptr()], &[out.as_mut_ptr()]);
         }
 
-        /// `casadi_forward(p[45], q[3], qd[3], force[3]) -> out[20]`, the layout of the generated forward kernel.
+        /// `forward(p[45], q[3], qd[3], force[3]) -> out[20]`, the layout of the generated forward kernel.
         #[inline]
         pub fn forward(
             &mut self,
