@@ -26,6 +26,8 @@ peer="${RPS3_PEER_DIR:-$root/target/peer}"
 cc="${CC:-cc}"
 # The flags the cc crate passes in build.rs at opt_level(3) on x86-64 Linux.
 cflags=(-O3 -ffunction-sections -fdata-sections -fPIC -g -fno-omit-frame-pointer -m64 -march=x86-64 -std=c99 -w)
+# The *_v3 rows: the same with AVX2 (x86-64-v3); -std=c99 keeps gcc from contracting into FMA.
+cflags_v3=("${cflags[@]/-march=x86-64/-march=x86-64-v3}")
 
 command -v valgrind >/dev/null || { echo "error: valgrind not found (apt-get install valgrind)" >&2; exit 1; }
 mkdir -p "$out"
@@ -34,11 +36,12 @@ cd "$root"
 cargo build --quiet --release -p rps3-bench --example c_inputs --example callgrind_rust
 "$target/release/examples/c_inputs" > "$out/inputs.h.tmp" && mv "$out/inputs.h.tmp" "$out/inputs.h"
 
-# build NAME DEFINE KERNEL_SOURCE_DIR KERNEL_SOURCE
+# build NAME DEFINE KERNEL_SOURCE_DIR KERNEL_SOURCE (a NAME ending in _v3: with cflags_v3)
 build() {
-    local name=$1 define=$2 dir=$3 src=$4
-    "$cc" "${cflags[@]}" -I "$dir" -c "$dir/$src" -o "$out/$name-kernel.o"
-    "$cc" "${cflags[@]}" -D"$define" -I "$dir" -I "$out" -c bench/callgrind/driver.c -o "$out/$name-driver.o"
+    local name=$1 define=$2 dir=$3 src=$4 flags=("${cflags[@]}")
+    [[ $name == *_v3 ]] && flags=("${cflags_v3[@]}")
+    "$cc" "${flags[@]}" -I "$dir" -c "$dir/$src" -o "$out/$name-kernel.o"
+    "$cc" "${flags[@]}" -D"$define" -I "$dir" -I "$out" -c bench/callgrind/driver.c -o "$out/$name-driver.o"
     "$cc" "$out/$name-driver.o" "$out/$name-kernel.o" -lm -o "$out/$name"
 }
 
@@ -71,8 +74,15 @@ row() {
 build generated_c_kernel GENERATED generated/c rps3_kernels.c
 row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_inverse inverse
 row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_forward forward
+# The parameter-hoisted kernels, at the baseline target and at x86-64-v3.
+for name in generated_c_prepared generated_c_prepared_v3; do
+    build "$name" GENERATED_PREPARED generated/c rps3_kernels.c
+    row "$name" "$out/$name" rps3_kernel_inverse_prepared inverse
+    row "$name" "$out/$name" rps3_kernel_forward_prepared forward
+done
 # The two CasADi formulations: row, driver define, source, function prefix.
-for peer_row in "casadi_c CASADI casadi_peer casadi" "casadi_structured_c CASADI_STRUCTURED casadi_structured casadi_structured"; do
+for peer_row in "casadi_c CASADI casadi_peer casadi" "casadi_structured_c CASADI_STRUCTURED casadi_structured casadi_structured" \
+    "casadi_structured_c_v3 CASADI_STRUCTURED casadi_structured casadi_structured"; do
     read -r name define src prefix <<< "$peer_row"
     if [ -f "$peer/$src.c" ]; then
         build "$name" "$define" "$peer" "$src.c"
@@ -86,6 +96,9 @@ rust="$target/release/examples/callgrind_rust"
 for k in inverse forward; do
     row generated_rust_kernel "$rust kernel" "*eval_kernel_$k*" "$k"
     row generated_rust "$rust api" "*eval_api_$k*" "$k"
+    # The checked *_flat functions' kernel: the CPU-dispatched copy (AVX2+FMA where the CPU
+    # has it), counted inside the dispatched function.
+    row generated_rust_dispatched "$rust flat" "*${k}_hoisted*" "$k"
     row reference "$rust reference" "*eval_reference_$k*" "$k"
 done
 mv "$out/instructions.tsv.tmp" "$out/instructions.tsv"

@@ -21,6 +21,15 @@ ROWS = [
     ("casadi_c", "CasADi 3.8 SX + CSE, as written (J̄ = J2A inv(JA)), C (cc -O3)"),
     ("casadi_structured_c", "CasADi 3.8 SX + CSE, structured (-JA^-T J2A^T Σ J_b^T W_b), C (cc -O3)"),
 ]
+# Rows of the instruction table only (bench/callgrind.sh): the parameter-hoisted C kernel at
+# the baseline target and with AVX2, the CPU-dispatched Rust kernel behind the checked
+# functions, and the structured CasADi peer with AVX2 (the fair peer of the AVX2 rows).
+IR_ROWS = [
+    ("generated_c_prepared", "generated C kernel, parameter-hoisted (cc -O3)"),
+    ("generated_c_prepared_v3", "generated C kernel, parameter-hoisted (cc -O3 -march=x86-64-v3)"),
+    ("generated_rust_dispatched", "generated Rust, parameter-hoisted kernel, CPU-dispatched (AVX2+FMA here)"),
+    ("casadi_structured_c_v3", "CasADi structured, C (cc -O3 -march=x86-64-v3)"),
+]
 # The CasADi formulations; every ratio "vs CasADi" is taken against the best of them under
 # the measure of its column (fastest, fewest instructions).
 PEERS = ["casadi_c", "casadi_structured_c"]
@@ -197,6 +206,19 @@ def targets(target):
         ir = counts.get((row, "inverse"), (None,))[0]
         add(f"inverse, generated {label} kernel: instructions/eval (callgrind, libm included)",
             "—" if ir is None else f"{ir:,}", "<= 1,200", at_most(ir, 1200))
+    for row, label, goal_note in (("generated_c_prepared", "C parameter-hoisted", ""),
+                                  ("generated_c_prepared_v3", "C parameter-hoisted, -march=x86-64-v3", ""),
+                                  ("generated_rust_dispatched", "Rust parameter-hoisted, CPU-dispatched", "")):
+        ir = counts.get((row, "inverse"), (None,))[0]
+        add(f"inverse, generated {label} kernel: instructions/eval (callgrind, libm included)",
+            "—" if ir is None else f"{ir:,}", "<= 1,200", at_most(ir, 1200))
+    v3_peer = counts.get(("casadi_structured_c_v3", "inverse"), (None,))[0]
+    for row, label in (("generated_c_prepared_v3", "C parameter-hoisted, -march=x86-64-v3"),
+                       ("generated_rust_dispatched", "Rust parameter-hoisted, CPU-dispatched")):
+        ir = counts.get((row, "inverse"), (None,))[0]
+        r = None if ir is None or v3_peer is None else v3_peer / ir
+        add(f"inverse, generated {label} kernel: times fewer instructions than CasADi structured at "
+            f"-march=x86-64-v3 ({'—' if v3_peer is None else f'{v3_peer:,}'})", x(r), ">= 3x", at_least(r, 3.0))
     for row, label in kernels:
         ir = counts.get((row, "inverse"), (None,))[0]
         peer_ir = None if best_ir is None else counts[(best_ir, "inverse")][0]
@@ -305,7 +327,7 @@ def tables(target):
         best = best_peer(lambda p: counts.get((p, kernel), (None,))[0])
         peer_ir = None if best is None else counts[(best, kernel)][0]
         ref_ir = counts.get(("reference", kernel), (None, None))[0]
-        for row, label in ROWS:
+        for row, label in ROWS + IR_ROWS:
             ir = counts.get((row, kernel))
             if ir is None:
                 ir_s = "—"

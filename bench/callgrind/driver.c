@@ -3,20 +3,39 @@
  * its own translation unit with the same -O3 as the criterion rows, so it is not inlined and
  * callgrind can count it with --toggle-collect=<kernel function>.
  *
- *   driver inverse|forward N      (built with -DGENERATED, -DCASADI or -DCASADI_STRUCTURED)
+ *   driver inverse|forward N      (built with -DGENERATED, -DGENERATED_PREPARED, -DCASADI or
+ *                                 -DCASADI_STRUCTURED)
+ *
+ * GENERATED_PREPARED: the parameter-hoisted kernels, rps3_kernel_<name>_prepare once before the
+ * loop, rps3_kernel_<name>_prepared per evaluation (the row counts the latter).
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "inputs.h"
 
-#if defined(GENERATED)
+#if defined(GENERATED_PREPARED)
 #include "rps3_kernels.h"
+static double pre_inverse[RPS3_KERNEL_INVERSE_PREPARE_PRE_LEN], pre_forward[RPS3_KERNEL_FORWARD_PREPARE_PRE_LEN];
+static void prepare(const double *p) {
+    rps3_kernel_inverse_prepare(p, pre_inverse);
+    rps3_kernel_forward_prepare(p, pre_forward);
+}
+static void inverse(const double *p, const double *s, double *out) {
+    rps3_kernel_inverse_prepared(p, pre_inverse, s, out);
+}
+static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
+    rps3_kernel_forward_prepared(p, pre_forward, q, qd, f, out);
+}
+#elif defined(GENERATED)
+#include "rps3_kernels.h"
+static void prepare(const double *p) { (void)p; }
 static void inverse(const double *p, const double *s, double *out) { rps3_kernel_inverse(p, s, out); }
 static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
     rps3_kernel_forward(p, q, qd, f, out);
 }
 #elif defined(CASADI) || defined(CASADI_STRUCTURED)
+static void prepare(const double *p) { (void)p; }
 /* The two CasADi formulations have the same interface under two prefixes. */
 #if defined(CASADI)
 #include "casadi_peer.h"
@@ -40,7 +59,7 @@ static void forward(const double *p, const double *q, const double *qd, const do
     PEER(forward)(arg, res, iw, w, 0);
 }
 #else
-#error "define GENERATED, CASADI or CASADI_STRUCTURED"
+#error "define GENERATED, GENERATED_PREPARED, CASADI or CASADI_STRUCTURED"
 #endif
 
 int main(int argc, char **argv) {
@@ -52,6 +71,7 @@ int main(int argc, char **argv) {
     }
     int inv = strcmp(argv[1], "inverse") == 0;
     double out[20], sum = 0.0;
+    prepare(PARAMS);
     for (long k = 0; k < n; k++) {
         const double *s = STATES[k % N_STATES];
         if (inv) {

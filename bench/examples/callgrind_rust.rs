@@ -2,8 +2,9 @@
 //! through a non-inlined wrapper, `eval_<row>_<kernel>`, which callgrind counts with
 //! `--toggle-collect=*eval_<row>_<kernel>*`.
 //!
-//! `callgrind_rust kernel|api|reference inverse|forward N`
-//! (kernel: the raw generated kernel; api: rps3_generated's checked API; reference: rps3_reference)
+//! `callgrind_rust kernel|api|flat|reference inverse|forward N`
+//! (kernel: the raw generated kernel; api: rps3_generated's checked API; flat: its `*_flat` functions on a
+//! prepared `Flat`, whose kernel is the CPU-dispatched copy; reference: rps3_reference)
 
 use std::hint::black_box;
 use std::process::exit;
@@ -38,6 +39,16 @@ fn eval_api_forward(p: &Params, s: &State) -> f64 {
 }
 
 #[inline(never)]
+fn eval_flat_inverse(p: &rps3_generated::Flat, s: &State) -> f64 {
+    black_box(rps3_generated::inverse_flat(p, &s.to_array())).map_or(f64::NAN, |o| o.force[0])
+}
+
+#[inline(never)]
+fn eval_flat_forward(p: &rps3_generated::Flat, s: &State) -> f64 {
+    black_box(rps3_generated::forward_flat(p, &s.q, &s.qd, &FORCE)).map_or(f64::NAN, |o| o.qdd[0])
+}
+
+#[inline(never)]
 fn eval_reference_inverse(p: &Params, s: &State) -> f64 {
     black_box(rps3_reference::inverse_dynamics(p, s)).map_or(f64::NAN, |o| o.force[0])
 }
@@ -51,7 +62,7 @@ fn eval_reference_forward(p: &Params, s: &State) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = || -> ! {
-        eprintln!("usage: callgrind_rust kernel|api|reference inverse|forward N");
+        eprintln!("usage: callgrind_rust kernel|api|flat|reference inverse|forward N");
         exit(2)
     };
     if args.len() != 4 {
@@ -60,12 +71,15 @@ fn main() {
     let n: usize = args[3].parse().unwrap_or_else(|_| usage());
     let params = Params::paper();
     let flat = params.to_array();
+    let prepared = rps3_generated::Flat::new(&params);
     let st = states();
     let eval: Box<dyn Fn(&State) -> f64> = match (args[1].as_str(), args[2].as_str()) {
         ("kernel", "inverse") => Box::new(|s| eval_kernel_inverse(black_box(&flat), s)),
         ("kernel", "forward") => Box::new(|s| eval_kernel_forward(black_box(&flat), s)),
         ("api", "inverse") => Box::new(|s| eval_api_inverse(black_box(&params), s)),
         ("api", "forward") => Box::new(|s| eval_api_forward(black_box(&params), s)),
+        ("flat", "inverse") => Box::new(|s| eval_flat_inverse(black_box(&prepared), s)),
+        ("flat", "forward") => Box::new(|s| eval_flat_forward(black_box(&prepared), s)),
         ("reference", "inverse") => Box::new(|s| eval_reference_inverse(black_box(&params), s)),
         ("reference", "forward") => Box::new(|s| eval_reference_forward(black_box(&params), s)),
         _ => usage(),
