@@ -77,7 +77,7 @@ fn throughput_n(c: &mut Criterion, N: usize) {
         let mut o = [0.0; 17];
         b.iter(|| {
             for s in &rows {
-                rps3_generated::inverse_kernel(black_box(&pa.params), s, &mut o);
+                rps3_generated::inverse_kernel(black_box(pa.params()), s, &mut o);
                 black_box(&o);
             }
         })
@@ -124,7 +124,7 @@ fn throughput_n(c: &mut Criterion, N: usize) {
         let mut o = [0.0; 20];
         b.iter(|| {
             for (s, f) in states.iter().zip(&fs) {
-                rps3_generated::forward_kernel(black_box(&pa.params), &s.q, &s.qd, f, &mut o);
+                rps3_generated::forward_kernel(black_box(pa.params()), &s.q, &s.qd, f, &mut o);
                 black_box(&o);
             }
         })

@@ -109,11 +109,11 @@ pub(crate) fn mass_and_bias(
     qd: &[f64; 3],
 ) -> Result<([[f64; 3]; 3], [f64; 3]), EvalError> {
     let mut o = [0.0; N_FORWARD_OUT];
-    forward_kernel(&p.params, q, qd, &[0.0; 3], &mut o);
+    forward_kernel(p.params(), q, qd, &[0.0; 3], &mut o);
     let k = ForwardKernelOutput::from_array(&o);
     check_finite(q, &STATE_NAMES[..3])?;
     check_finite(qd, &STATE_NAMES[3..6])?;
-    check_pose(&p.workspace, q, k.det_ja, &k.leg_len)?;
+    check_pose(p.workspace(), q, k.det_ja, &k.leg_len)?;
     check_output(k.out.mass_matrix.as_flattened(), &["M"; 9])?;
     check_output(&k.out.bias, &["h"; 3])?;
     Ok((k.out.mass_matrix, k.out.bias))

@@ -79,9 +79,9 @@ pub(crate) fn pack(p: &Flat) -> rps3_prepared {
     let mut w = [0.0; RPS3_PREPARED_WORDS];
     w[0] = TAG;
     w[1] = FORMAT;
-    w[PARAMS_AT..LIMITS_AT].copy_from_slice(&p.params);
-    w[LIMITS_AT..DET_JA_HOME_AT].copy_from_slice(&p.workspace.limits.to_array());
-    w[DET_JA_HOME_AT] = p.workspace.det_ja_home;
+    w[PARAMS_AT..LIMITS_AT].copy_from_slice(p.params());
+    w[LIMITS_AT..DET_JA_HOME_AT].copy_from_slice(&p.workspace().limits.to_array());
+    w[DET_JA_HOME_AT] = p.workspace().det_ja_home;
     w[CHECKSUM_WORD] = checksum(&w);
     rps3_prepared { opaque: w }
 }
@@ -103,7 +103,7 @@ pub(crate) fn unpack(p: &rps3_prepared) -> Result<Flat, c_int> {
 
 /// The rps3_params of a prepared set.
 pub(crate) fn params_of(p: &Flat) -> rps3_params {
-    rps3_params::from_arrays(&p.params, &p.workspace.limits.to_array())
+    rps3_params::from_arrays(p.params(), &p.workspace().limits.to_array())
 }
 
 #[cfg(test)]

@@ -86,12 +86,14 @@ pub fn flat_params(p: &Params) -> [f64; N_PARAMS] {
 /// `det JA(home)` (MODEL.md section 14), and what the parameter-hoisted kernels read
 /// (`<name>_prepare_kernel`, computed once here; the `*_flat` functions then run the
 /// per-state kernels `<name>_prepared_kernel`, bit for bit the full kernels' results).
+///
+/// The fields are read through methods: the prepared arrays are derived from the parameters,
+/// and a parameter changed in place would leave them stale.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Flat {
-    pub params: [f64; N_PARAMS],
-    pub workspace: Workspace,
-    /// Read-only: derived from `params` by [`Flat::from_parts`].
-    pub pre: Prepared,
+    pub(crate) params: [f64; N_PARAMS],
+    pub(crate) workspace: Workspace,
+    pub(crate) pre: Prepared,
 }
 
 /// The prepared arrays of the parameter-hoisted kernels (see [`Flat`]).
@@ -114,6 +116,21 @@ impl Flat {
         forward_prepare_kernel(&params, &mut pre.forward);
         design_prepare_kernel(&params, &mut pre.design);
         Flat { params, workspace, pre }
+    }
+
+    /// The flat parameter layout (`Params::to_array`).
+    pub fn params(&self) -> &[f64; N_PARAMS] {
+        &self.params
+    }
+
+    /// The workspace limits with `det JA(home)`.
+    pub fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+
+    /// The prepared arrays of the parameter-hoisted kernels.
+    pub fn pre(&self) -> &Prepared {
+        &self.pre
     }
 }
 

@@ -394,7 +394,7 @@ fn prepared_kernels_equal_the_full_kernels_bit_for_bit() {
         let sa = s.to_array();
         let (mut want, mut got) = ([0.0; 17], [0.0; 17]);
         inverse_kernel(&pa, &sa, &mut want);
-        inverse_prepared_kernel(&pa, &flat.pre.inverse, &sa, &mut got);
+        inverse_prepared_kernel(&pa, &flat.pre().inverse, &sa, &mut got);
         assert_eq!(bits(&got), bits(&want), "inverse, case {n}");
         // The checked functions run the CPU-dispatched copies (AVX2 where the CPU has it):
         // the raw kernel's bits too.
@@ -402,14 +402,14 @@ fn prepared_kernels_equal_the_full_kernels_bit_for_bit() {
         assert_eq!(bits(&o.to_array()), bits(&want), "inverse_flat, case {n}");
         let (mut want, mut got) = ([0.0; N_DESIGN_KERNEL_OUT], [0.0; N_DESIGN_KERNEL_OUT]);
         design_kernel(&pa, &sa, &mut want);
-        design_prepared_kernel(&pa, &flat.pre.design, &sa, &mut got);
+        design_prepared_kernel(&pa, &flat.pre().design, &sa, &mut got);
         assert_eq!(bits(&got), bits(&want), "design, case {n}");
         let o = design_flat(&flat, None, &sa).expect("a state of random_state holds");
         assert_eq!(bits(&o.reactions.to_array()), bits(&want[17..]), "design_flat, case {n}");
         let force = rps3_reference::inverse_dynamics(p, &s).unwrap().force;
         let (mut want, mut got) = ([0.0; 20], [0.0; 20]);
         forward_kernel(&pa, &s.q, &s.qd, &force, &mut want);
-        forward_prepared_kernel(&pa, &flat.pre.forward, &s.q, &s.qd, &force, &mut got);
+        forward_prepared_kernel(&pa, &flat.pre().forward, &s.q, &s.qd, &force, &mut got);
         assert_eq!(bits(&got), bits(&want), "forward, case {n}");
         let o = forward_flat(&flat, &s.q, &s.qd, &force).expect("the state's own forces");
         assert_eq!(bits(&o.qdd), bits(&want[..3]), "forward_flat, case {n}");
@@ -420,5 +420,5 @@ fn prepared_kernels_equal_the_full_kernels_bit_for_bit() {
         assert_eq!(forward_flat(&flat, &s.q, &s.qd, &force), forward_dynamics(p, &s.q, &s.qd, &force), "forward_flat, case {n}");
     }
     // Preparing reads the parameters: another parameter set gives other prepared values.
-    assert_ne!(Flat::new(&params[0]).pre, Flat::new(&params[1]).pre);
+    assert_ne!(Flat::new(&params[0]).pre(), Flat::new(&params[1]).pre());
 }
