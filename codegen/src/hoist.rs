@@ -131,7 +131,7 @@ mod tests {
     #[test]
     fn split_kernels_compute_the_kernel_bit_for_bit() {
         let p = rps3_model::Params::paper().to_array();
-        for k in [model::inverse_kernel(), model::forward_kernel()] {
+        for k in [model::inverse_kernel(), model::forward_kernel(), model::design_kernel()] {
             let s = split(&k);
             let pre = &s.prepare.eval(&[&p])[0];
             assert_eq!(pre.len(), s.state.inputs[1].symbols.len());
