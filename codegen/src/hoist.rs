@@ -16,7 +16,8 @@ use crate::dag::{Graph, Node, NodeId};
 use crate::emit::lanes::varying_nodes;
 use crate::kernel::{live_nodes, Input, Kernel, Output};
 
-/// The name of the prepared array (input 0 of the per-state kernel, output of `prepare`).
+/// The name of the prepared array (input 1 of the per-state kernel, after `p`; the output of
+/// `prepare`).
 pub const PREPARED: &str = "pre";
 
 /// A kernel split by [`split`].
@@ -24,7 +25,7 @@ pub const PREPARED: &str = "pre";
 pub struct Split {
     /// `(p) -> pre`: the hoisted values, named `<kernel>_prepare`.
     pub prepare: Kernel,
-    /// `(pre, inputs 1..) -> outputs`: the kernel's outputs, named `<kernel>_prepared`.
+    /// `(p, pre, inputs 1..) -> outputs`: the kernel's outputs, named `<kernel>_prepared`.
     pub state: Kernel,
 }
 
