@@ -1220,23 +1220,28 @@ unsafe fn forward_rows_args<'a>(
     }))
 }
 
-/// Forward dynamics of row i: rows of 6 state values and 3 forces.
-fn forward_row(p: &engine::Prepared, states: &[f64], forces: &[f64], i: usize) -> Result<[f64; 3], c_int> {
-    let s: &[f64; 6] = states[6 * i..6 * i + 6].try_into().expect("6");
-    let f: &[f64; 3] = forces[3 * i..3 * i + 3].try_into().expect("3");
-    let (q, qd) = ([s[0], s[1], s[2]], [s[3], s[4], s[5]]);
-    engine::forward(p, &q, &qd, f).map(|o| o.qdd).map_err(status_of)
-}
-
-/// Every row of a forward batch with its status; the first failure's status, or Ok.
+/// Every row of a forward batch, through the vectorised batch kernel; a failing row gets its
+/// status and NaN accelerations, and the kernel resumes after it. The first failure's
+/// status, or Ok.
 fn forward_rows(p: &engine::Prepared, states: &[f64], forces: &[f64], qdd: &mut [f64], status: &mut [c_int]) -> Result<(), c_int> {
-    let mut first = RPS3_OK;
-    for (i, st) in status.iter_mut().enumerate() {
-        let row = forward_row(p, states, forces, i);
-        *st = row.err().unwrap_or(RPS3_OK);
-        qdd[3 * i..3 * i + 3].copy_from_slice(&row.unwrap_or([f64::NAN; 3]));
-        if first == RPS3_OK {
-            first = *st;
+    let n = status.len();
+    let (mut start, mut first) = (0, RPS3_OK);
+    while start < n {
+        match engine::forward_batch(p, &states[6 * start..], &forces[3 * start..], &mut qdd[3 * start..]) {
+            Ok(()) => {
+                status[start..].fill(RPS3_OK);
+                break;
+            }
+            Err((index, code)) => {
+                let i = start + index;
+                status[start..i].fill(RPS3_OK);
+                status[i] = code;
+                qdd[3 * i..3 * i + 3].fill(f64::NAN);
+                if first == RPS3_OK {
+                    first = code;
+                }
+                start = i + 1;
+            }
         }
     }
     if first == RPS3_OK {
@@ -1277,14 +1282,16 @@ pub unsafe extern "C" fn rps3_forward_dynamics_batch(
         let Some((s, f, out, _)) = (unsafe { forward_rows_args(n, states, forces, qdd, None) })? else {
             return Ok(());
         };
-        let params = checked(&p)?;
-        for i in 0..n {
-            failed = i;
-            let row = forward_row(&params, s, f, i)?;
-            out[3 * i..3 * i + 3].copy_from_slice(&row);
+        match engine::forward_batch(&checked(&p)?, s, f, out) {
+            Ok(()) => {
+                failed = n;
+                Ok(())
+            }
+            Err((i, code)) => {
+                failed = i;
+                Err(code)
+            }
         }
-        failed = n;
-        Ok(())
     });
     if !first_failed.is_null() {
         // SAFETY: non-null, writable by the caller's contract.

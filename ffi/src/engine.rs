@@ -17,7 +17,7 @@
 
 use std::ffi::c_int;
 
-use rps3_generated::batch::{inverse_forces_flat, BatchError, Parallel};
+use rps3_generated::batch::{forward_qdd_flat, inverse_forces_flat, BatchError, Parallel};
 use rps3_generated::{design_flat, forward_flat, forward_kernel, inverse_flat, Flat};
 use rps3_model::{
     check_finite, check_output, check_pose, EvalError, ForwardKernelOutput, ForwardOutput, HydraulicOutput,
@@ -56,6 +56,22 @@ pub(crate) fn inverse_batch(
         BatchError::Row { index, error } => (index, eval_status(&error)),
         // The caller builds both slices from the same row count, so no other error arises;
         // should one, nothing was evaluated.
+        _ => (0, RPS3_ERR_BAD_ARGUMENT),
+    })
+}
+
+/// Forward dynamics of rows of 6 state values (q, qd) and 3 forces into rows of 3
+/// accelerations, through the 4-lane batch kernel on the calling thread (bit for bit the
+/// single call's results); `Err((index, status))` as for [`inverse_batch`].
+pub(crate) fn forward_batch(
+    p: &Prepared,
+    states: &[f64],
+    forces: &[f64],
+    qdd: &mut [f64],
+) -> Result<(), (usize, c_int)> {
+    forward_qdd_flat(p, states, forces, qdd, Parallel::Never).map_err(|e| match e {
+        BatchError::Row { index, error } => (index, eval_status(&error)),
+        // As for inverse_batch: the caller sizes the slices from one row count.
         _ => (0, RPS3_ERR_BAD_ARGUMENT),
     })
 }

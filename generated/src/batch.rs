@@ -48,7 +48,7 @@ use rps3_model::{EvalError, InverseOutput, Params, State, Workspace, DET_JA_MIN,
 use crate::{check_inverse, inverse_flat, Flat};
 
 mod forward;
-pub use forward::{forward_dynamics_batch, forward_dynamics_batch_at, forward_dynamics_batch_with};
+pub use forward::{forward_dynamics_batch, forward_dynamics_batch_at, forward_dynamics_batch_with, forward_qdd_flat, FORWARD_STATE_LEN};
 
 #[cfg(not(feature = "libm"))]
 rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);

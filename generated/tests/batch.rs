@@ -8,8 +8,8 @@ mod common;
 use common::*;
 use rps3_generated::batch::{
     forward_dynamics_batch, forward_dynamics_batch_with, inverse_dynamics_batch,
-    inverse_dynamics_batch_with, inverse_forces_flat, BatchError, Parallel, BLOCK_ROWS, FORCE_LEN,
-    LANES, PARALLEL_MIN_ROWS, STATE_LEN,
+    forward_qdd_flat, inverse_dynamics_batch_with, inverse_forces_flat, BatchError, Parallel, BLOCK_ROWS, FORCE_LEN,
+    FORWARD_STATE_LEN, LANES, PARALLEL_MIN_ROWS, STATE_LEN,
 };
 use rps3_generated::{forward_dynamics, inverse_dynamics, Flat};
 use rps3_model::{EvalError, ForwardOutput, InverseOutput, Params, State};
@@ -334,6 +334,38 @@ fn forward_batch_equals_scalar_bit_for_bit() {
             }
         }
     }
+}
+
+/// The flat-row form (the C ABI's forward batch): every row's qdd of the scalar API, bit for
+/// bit; the first failed row named with the rows before it written; partial rows refused.
+#[test]
+fn forward_qdd_flat_equals_scalar_bit_for_bit() {
+    let mut r = Rng::new(0xF1);
+    let p = random_params(&mut r);
+    let flat = Flat::new(&p);
+    for n in [0, 1, 5, 1000, PARALLEL_MIN_ROWS + 3] {
+        let (s, f) = forward_inputs(&mut r, &p, n);
+        let rows: Vec<f64> = s.iter().flat_map(|x| [x.q, x.qd].concat()).collect();
+        let forces: Vec<f64> = f.iter().flatten().copied().collect();
+        for par in BOTH {
+            let mut qdd = vec![0.0; 3 * n];
+            forward_qdd_flat(&flat, &rows, &forces, &mut qdd, par).unwrap();
+            for i in 0..n {
+                let want = forward_dynamics(&p, &s[i].q, &s[i].qd, &f[i]).unwrap().qdd.map(f64::to_bits);
+                assert_eq!([qdd[3 * i], qdd[3 * i + 1], qdd[3 * i + 2]].map(f64::to_bits), want, "size {n}, row {i}");
+            }
+        }
+    }
+    let (s, f) = forward_inputs(&mut r, &p, 10);
+    let mut rows: Vec<f64> = s.iter().flat_map(|x| [x.q, x.qd].concat()).collect();
+    let forces: Vec<f64> = f.iter().flatten().copied().collect();
+    rows[FORWARD_STATE_LEN * 6 + 4] = f64::NAN;
+    let mut qdd = vec![7.0; 30];
+    let err = forward_qdd_flat(&flat, &rows, &forces, &mut qdd, Parallel::Never).unwrap_err();
+    assert_eq!(err.index(), Some(6));
+    assert!(qdd[..18].iter().all(|v| *v != 7.0) && qdd[18..].iter().all(|v| *v == 7.0));
+    let short = forward_qdd_flat(&flat, &rows[..59], &forces, &mut qdd, Parallel::Never).unwrap_err();
+    assert_eq!(short, BatchError::PartialRow { name: "states", len: 59, row_len: FORWARD_STATE_LEN });
 }
 
 #[test]

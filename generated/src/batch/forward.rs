@@ -56,7 +56,7 @@ pub fn forward_dynamics_batch_at(
     }
     let flat = Flat::new(p);
     let block = |base: usize, (s, f): (&[State], &[[f64; 3]]), o: &mut [ForwardOutput]| {
-        eval_block(level, &flat, base, s, f, o)
+        eval_block(level, &flat, base, &(s, f), o)
     };
     if parallel == Parallel::Auto && states.len() >= PARALLEL_MIN_ROWS {
         run_parallel(
@@ -71,19 +71,110 @@ pub fn forward_dynamics_batch_at(
     }
 }
 
+/// Values per state row of [`forward_qdd_flat`]: z, beta, gamma, zd, betad, gammad.
+pub const FORWARD_STATE_LEN: usize = 6;
+
+/// The accelerations of every state, on flat rows: `states` holds rows of
+/// [`FORWARD_STATE_LEN`] values (q, qd), `forces` and `qdd` rows of 3. `p` is the flat form
+/// of a validated parameter set. Results and errors are those of [`crate::forward_flat`] for
+/// each row, bit for bit; on an error, as for [`super::inverse_forces_flat`]. For the C ABI's
+/// `rps3_forward_dynamics_batch`.
+pub fn forward_qdd_flat(
+    p: &Flat,
+    states: &[f64],
+    forces: &[f64],
+    qdd: &mut [f64],
+    parallel: Parallel,
+) -> Result<(), BatchError> {
+    for (name, len, row_len) in
+        [("states", states.len(), FORWARD_STATE_LEN), ("forces", forces.len(), 3), ("qdd", qdd.len(), 3)]
+    {
+        if !len.is_multiple_of(row_len) {
+            return Err(BatchError::PartialRow { name, len, row_len });
+        }
+    }
+    let n = states.len() / FORWARD_STATE_LEN;
+    if forces.len() / 3 != n {
+        return Err(BatchError::ForceRows { states: n, forces: forces.len() / 3 });
+    }
+    if qdd.len() / 3 != n {
+        return Err(BatchError::LengthMismatch { states: n, outputs: qdd.len() / 3 });
+    }
+    let level = SimdLevel::selected();
+    let block = |base: usize, (s, f): (&[f64], &[f64]), o: &mut [f64]| eval_block(level, p, base, &(s, f), o);
+    if parallel == Parallel::Auto && n >= PARALLEL_MIN_ROWS {
+        run_parallel(
+            states
+                .par_chunks(FORWARD_STATE_LEN * BLOCK_ROWS)
+                .zip(forces.par_chunks(3 * BLOCK_ROWS))
+                .zip(qdd.par_chunks_mut(3 * BLOCK_ROWS)),
+            block,
+        )
+    } else {
+        block(0, (states, forces), qdd)
+    }
+}
+
+/// Where a forward block's rows come from: `State`s with force rows, or flat rows.
+trait Source {
+    fn rows(&self) -> usize;
+    /// Row `i`: q, qd and the forces.
+    fn row(&self, i: usize) -> ([f64; 3], [f64; 3], [f64; 3]);
+}
+
+impl Source for (&[State], &[[f64; 3]]) {
+    fn rows(&self) -> usize {
+        self.0.len()
+    }
+    #[inline(always)]
+    fn row(&self, i: usize) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        (self.0[i].q, self.0[i].qd, self.1[i])
+    }
+}
+
+impl Source for (&[f64], &[f64]) {
+    fn rows(&self) -> usize {
+        self.0.len() / FORWARD_STATE_LEN
+    }
+    #[inline(always)]
+    fn row(&self, i: usize) -> ([f64; 3], [f64; 3], [f64; 3]) {
+        let s = &self.0[FORWARD_STATE_LEN * i..FORWARD_STATE_LEN * (i + 1)];
+        let f = &self.1[3 * i..3 * i + 3];
+        ([s[0], s[1], s[2]], [s[3], s[4], s[5]], [f[0], f[1], f[2]])
+    }
+}
+
+/// Where a forward block's results go: `ForwardOutput`s, or flat rows of qdd.
+trait Sink {
+    fn put(&mut self, i: usize, o: ForwardOutput);
+}
+
+impl Sink for [ForwardOutput] {
+    #[inline(always)]
+    fn put(&mut self, i: usize, o: ForwardOutput) {
+        self[i] = o;
+    }
+}
+
+impl Sink for [f64] {
+    #[inline(always)]
+    fn put(&mut self, i: usize, o: ForwardOutput) {
+        self[3 * i..3 * i + 3].copy_from_slice(&o.qdd);
+    }
+}
+
 /// As the parent module's inverse `eval_block`: lane groups, [`CHUNK_GROUPS`] at a time,
 /// through the dispatched group loop with one branch-free check per group, the scalar path
 /// for a failing group and the last partial group.
 #[allow(clippy::needless_range_loop)] // transpositions: both indices are needed
-fn eval_block(
+fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
     level: SimdLevel,
     p: &Flat,
     base: usize,
-    states: &[State],
-    forces: &[[f64; 3]],
-    out: &mut [ForwardOutput],
+    src: &S,
+    out: &mut D,
 ) -> Result<(), BatchError> {
-    let n = states.len();
+    let n = src.rows();
     let groups = n / LANES;
     let mut x = [Inputs::default(); CHUNK_GROUPS];
     let mut o = [[[0.0; LANES]; N_FORWARD_OUT]; CHUNK_GROUPS];
@@ -93,10 +184,10 @@ fn eval_block(
         for (j, xj) in x[..m].iter_mut().enumerate() {
             let i0 = (g0 + j) * LANES;
             for l in 0..LANES {
-                let (s, fl) = (&states[i0 + l], &forces[i0 + l]);
+                let (q, qd, fl) = src.row(i0 + l);
                 for k in 0..3 {
-                    xj.q[k][l] = s.q[k];
-                    xj.qd[k][l] = s.qd[k];
+                    xj.q[k][l] = q[k];
+                    xj.qd[k][l] = qd[k];
                     xj.f[k][l] = fl[k];
                 }
             }
@@ -106,28 +197,23 @@ fn eval_block(
             let i0 = (g0 + j) * LANES;
             if ok[j] {
                 for l in 0..LANES {
-                    out[i0 + l] = ForwardKernelOutput::from_array(&lane(&o[j], l)).out;
+                    out.put(i0 + l, ForwardKernelOutput::from_array(&lane(&o[j], l)).out);
                 }
                 continue;
             }
             for l in 0..LANES {
                 let i = i0 + l;
-                let s = &states[i];
-                out[i] = check_forward(&p.workspace, &s.q, &s.qd, &forces[i], &lane(&o[j], l)).map_err(
-                    |error| BatchError::Row {
-                        index: base + i,
-                        error,
-                    },
-                )?;
+                let (q, qd, f) = src.row(i);
+                let r = check_forward(&p.workspace, &q, &qd, &f, &lane(&o[j], l))
+                    .map_err(|error| BatchError::Row { index: base + i, error })?;
+                out.put(i, r);
             }
         }
     }
     for i in groups * LANES..n {
-        let s = &states[i];
-        out[i] = forward_flat(p, &s.q, &s.qd, &forces[i]).map_err(|error| BatchError::Row {
-            index: base + i,
-            error,
-        })?;
+        let (q, qd, f) = src.row(i);
+        let r = forward_flat(p, &q, &qd, &f).map_err(|error| BatchError::Row { index: base + i, error })?;
+        out.put(i, r);
     }
     Ok(())
 }
