@@ -3,8 +3,8 @@
 //!
 //! Why a separate path: one state at a time leaves both the SIMD width and the second core
 //! unused. Here the states go through the lane form of the generated kernel
-//! ([`inverse_kernel_x4`], [`LANES`] states per call, structure of arrays, which LLVM
-//! vectorises), and batches of at least [`PARALLEL_MIN_ROWS`] states are split over the
+//! (`inverse_prepared_kernel_x4` of `rps3_codegen_macro::kernels!(.., lanes = 4)`, [`LANES`]
+//! states per call, structure of arrays, which LLVM vectorises), and batches of at least [`PARALLEL_MIN_ROWS`] states are split over the
 //! rayon thread pool in blocks of [`BLOCK_ROWS`].
 //!
 //! The loop over the lane groups (the lane kernel and its check, inlined into it) is compiled
@@ -49,11 +49,6 @@ use crate::{check_inverse, inverse_flat, Flat};
 
 mod forward;
 pub use forward::{forward_dynamics_batch, forward_dynamics_batch_at, forward_dynamics_batch_with, forward_qdd_flat, FORWARD_STATE_LEN};
-
-#[cfg(not(feature = "libm"))]
-rps3_codegen_macro::kernels!(math = std, kernels = [inverse], lanes = 4);
-#[cfg(feature = "libm")]
-rps3_codegen_macro::kernels!(math = libm, kernels = [inverse], lanes = 4);
 
 /// `N` values of [`LANES`] states: element `k` of lane `l` at `[k][l]`.
 type Lanes<const N: usize> = [[f64; LANES]; N];

@@ -29,38 +29,39 @@ rps3_codegen_macro::kernels!(math = std);
 #[cfg(feature = "libm")]
 rps3_codegen_macro::kernels!(math = libm);
 
-/// The scalar kernels behind the checked functions, compiled twice by `multiversion` (for
-/// the baseline target and for AVX2+FMA) and chosen at the first call from the CPU's
-/// features, like the batch's lane loops (`batch::SimdLevel`). Each version expands its own
-/// copy of the kernel, so that the kernel is inlined into it and compiled with its target
-/// features. Rust never contracts a multiply and an add into an FMA, so both versions give
-/// the same bits (`tests/agree.rs` compares them with the raw kernels). AVX2 executes about a
-/// fifth fewer instructions (three-operand forms, no register copies; callgrind: 1,440
-/// against 1,186 per inverse evaluation).
+/// The per-state kernels behind the checked functions, in two versions chosen at the first
+/// call from the CPU's features by `multiversion`, like the batch's lane loops
+/// (`batch::SimdLevel`): the module's own kernel on the baseline target, and with AVX2+FMA a
+/// copy of it expanded inside that version, so that it is inlined there and compiled with its
+/// target features. Rust never contracts a multiply and an add into an FMA, so both versions
+/// give the same bits (`tests/agree.rs` compares them with the raw kernels). AVX2 executes
+/// about a fifth fewer instructions (three-operand forms, no register copies; callgrind: 1,440
+/// against 1,176 per inverse evaluation). The checked functions of one state prepare first
+/// (12 to 15 operations) and run the same per-state kernel, so that each kernel is compiled
+/// once per version.
 macro_rules! dispatched {
-    ($(#[$doc:meta])* fn $name:ident = $kernel:ident / $fname:ident ($($arg:ident: $ty:ty),*)) => {
-        $(#[$doc])*
+    (fn $name:ident = $kernel:ident / $fname:ident ($($arg:ident: $ty:ty),*)) => {
         #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
         fn $name($($arg: $ty),*) {
-            #[cfg(not(feature = "libm"))]
-            rps3_codegen_macro::kernels!(math = std, kernels = [$kernel]);
-            #[cfg(feature = "libm")]
-            rps3_codegen_macro::kernels!(math = libm, kernels = [$kernel]);
-            $fname($($arg),*)
+            multiversion::target::match_target! {
+                "x86_64+avx2+fma" => {
+                    #[cfg(not(feature = "libm"))]
+                    rps3_codegen_macro::kernels!(math = std, kernels = [$kernel]);
+                    #[cfg(feature = "libm")]
+                    rps3_codegen_macro::kernels!(math = libm, kernels = [$kernel]);
+                    $fname($($arg),*)
+                },
+                _ => crate::$fname($($arg),*),
+            }
         }
     };
 }
 
-dispatched!(fn inverse_full = inverse / inverse_kernel(p: &[f64; N_PARAMS], s: &[f64; 9], out: &mut [f64; N_INVERSE_OUT]));
 dispatched!(fn inverse_hoisted = inverse_prepared / inverse_prepared_kernel(
     p: &[f64; N_PARAMS], pre: &[f64; INVERSE_PRE_LEN], s: &[f64; 9], out: &mut [f64; N_INVERSE_OUT]
 ));
-dispatched!(fn design_full = design / design_kernel(p: &[f64; N_PARAMS], s: &[f64; 9], out: &mut [f64; N_DESIGN_KERNEL_OUT]));
 dispatched!(fn design_hoisted = design_prepared / design_prepared_kernel(
     p: &[f64; N_PARAMS], pre: &[f64; DESIGN_PRE_LEN], s: &[f64; 9], out: &mut [f64; N_DESIGN_KERNEL_OUT]
-));
-dispatched!(fn forward_full = forward / forward_kernel(
-    p: &[f64; N_PARAMS], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; N_FORWARD_OUT]
 ));
 dispatched!(fn forward_hoisted = forward_prepared / forward_prepared_kernel(
     p: &[f64; N_PARAMS], pre: &[f64; FORWARD_PRE_LEN], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3],
@@ -142,9 +143,10 @@ fn all_finite(values: &[f64]) -> bool {
 
 /// Inverse dynamics of one state: the actuator forces and the leg kinematics.
 pub fn inverse_dynamics(p: &Params, s: &State) -> Result<InverseOutput, EvalError> {
-    // One state: the full kernel (preparing would cost what it saves).
-    let (sa, mut out) = (s.to_array(), [0.0; N_INVERSE_OUT]);
-    inverse_full(&flat_params(p), &sa, &mut out);
+    let (pa, sa, mut out) = (flat_params(p), s.to_array(), [0.0; N_INVERSE_OUT]);
+    let mut pre = [0.0; INVERSE_PRE_LEN];
+    inverse_prepare_kernel(&pa, &mut pre);
+    inverse_hoisted(&pa, &pre, &sa, &mut out);
     check_inverse(p.workspace(), &sa, &out)?;
     Ok(InverseOutput::from_array(&out))
 }
@@ -181,7 +183,9 @@ pub const N_DESIGN_KERNEL_OUT: usize = N_INVERSE_OUT + N_REACTIONS;
 /// NaN without a supply pressure).
 pub fn design_outputs(p: &Params, s: &State) -> Result<DesignOutput, EvalError> {
     let (sa, mut out) = (s.to_array(), [0.0; N_DESIGN_KERNEL_OUT]);
-    design_full(&flat_params(p), &sa, &mut out);
+    let (pa, mut pre) = (flat_params(p), [0.0; DESIGN_PRE_LEN]);
+    design_prepare_kernel(&pa, &mut pre);
+    design_hoisted(&pa, &pre, &sa, &mut out);
     check_design(p.workspace(), p.hydraulics(), &sa, &out)
 }
 
@@ -273,7 +277,9 @@ struct Forward {
 
 fn forward_raw(p: &Params, q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3]) -> [f64; N_FORWARD_OUT] {
     let mut o = [0.0; N_FORWARD_OUT];
-    forward_full(&flat_params(p), q, qd, force, &mut o);
+    let (pa, mut pre) = (flat_params(p), [0.0; FORWARD_PRE_LEN]);
+    forward_prepare_kernel(&pa, &mut pre);
+    forward_hoisted(&pa, &pre, q, qd, force, &mut o);
     o
 }
 
