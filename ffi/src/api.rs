@@ -1112,14 +1112,20 @@ unsafe fn inverse_rows_args<'a>(
     }))
 }
 
-/// Every row of an inverse batch, through the vectorised batch kernel; a failing row gets
-/// its status and NaN forces, and the kernel resumes after it. The first failure's status,
-/// or Ok.
-fn inverse_rows(p: &engine::Prepared, states: &[f64], forces: &mut [f64], status: &mut [c_int]) -> Result<(), c_int> {
+/// Every row of a batch with its status: `batch(start, out_from_start)` evaluates the rows
+/// from `start` on, stopping at the first failure (`Err((index from start, status))`, the
+/// rows before it written); a failing row gets its status and NaN in its `width` outputs, and
+/// the batch resumes after it. The first failure's status, or Ok.
+fn rows_with_status(
+    out: &mut [f64],
+    width: usize,
+    status: &mut [c_int],
+    mut batch: impl FnMut(usize, &mut [f64]) -> Result<(), (usize, c_int)>,
+) -> Result<(), c_int> {
     let n = status.len();
     let (mut start, mut first) = (0, RPS3_OK);
     while start < n {
-        match engine::inverse_batch(p, &states[9 * start..], &mut forces[3 * start..]) {
+        match batch(start, &mut out[width * start..]) {
             Ok(()) => {
                 status[start..].fill(RPS3_OK);
                 break;
@@ -1128,7 +1134,7 @@ fn inverse_rows(p: &engine::Prepared, states: &[f64], forces: &mut [f64], status
                 let i = start + index;
                 status[start..i].fill(RPS3_OK);
                 status[i] = code;
-                forces[3 * i..3 * i + 3].fill(f64::NAN);
+                out[width * i..width * (i + 1)].fill(f64::NAN);
                 if first == RPS3_OK {
                     first = code;
                 }
@@ -1141,6 +1147,12 @@ fn inverse_rows(p: &engine::Prepared, states: &[f64], forces: &mut [f64], status
     } else {
         Err(first)
     }
+}
+
+/// Every row of an inverse batch, through the vectorised batch kernel (see
+/// [`rows_with_status`]).
+fn inverse_rows(p: &engine::Prepared, states: &[f64], forces: &mut [f64], status: &mut [c_int]) -> Result<(), c_int> {
+    rows_with_status(forces, 3, status, |start, out| engine::inverse_batch(p, &states[9 * start..], out))
 }
 
 /// Inverse dynamics of `n` states with a status per row: unlike rps3_inverse_dynamics_batch
@@ -1220,35 +1232,12 @@ unsafe fn forward_rows_args<'a>(
     }))
 }
 
-/// Every row of a forward batch, through the vectorised batch kernel; a failing row gets its
-/// status and NaN accelerations, and the kernel resumes after it. The first failure's
-/// status, or Ok.
+/// Every row of a forward batch, through the vectorised batch kernel (see
+/// [`rows_with_status`]).
 fn forward_rows(p: &engine::Prepared, states: &[f64], forces: &[f64], qdd: &mut [f64], status: &mut [c_int]) -> Result<(), c_int> {
-    let n = status.len();
-    let (mut start, mut first) = (0, RPS3_OK);
-    while start < n {
-        match engine::forward_batch(p, &states[6 * start..], &forces[3 * start..], &mut qdd[3 * start..]) {
-            Ok(()) => {
-                status[start..].fill(RPS3_OK);
-                break;
-            }
-            Err((index, code)) => {
-                let i = start + index;
-                status[start..i].fill(RPS3_OK);
-                status[i] = code;
-                qdd[3 * i..3 * i + 3].fill(f64::NAN);
-                if first == RPS3_OK {
-                    first = code;
-                }
-                start = i + 1;
-            }
-        }
-    }
-    if first == RPS3_OK {
-        Ok(())
-    } else {
-        Err(first)
-    }
+    rows_with_status(qdd, 3, status, |start, out| {
+        engine::forward_batch(p, &states[6 * start..], &forces[3 * start..], out)
+    })
 }
 
 /// Forward dynamics of `n` rows: `states` is n rows of RPS3_FORWARD_STATE_LEN doubles (z,

@@ -52,12 +52,17 @@ pub(crate) fn inverse_batch(
     states: &[f64],
     forces: &mut [f64],
 ) -> Result<(), (usize, c_int)> {
-    inverse_forces_flat(p, states, forces, Parallel::Never).map_err(|e| match e {
+    inverse_forces_flat(p, states, forces, Parallel::Never).map_err(row_error)
+}
+
+/// A batch error as (index of the failed row, status).
+fn row_error(e: BatchError) -> (usize, c_int) {
+    match e {
         BatchError::Row { index, error } => (index, eval_status(&error)),
-        // The caller builds both slices from the same row count, so no other error arises;
+        // The callers build all slices from the same row count, so no other error arises;
         // should one, nothing was evaluated.
         _ => (0, RPS3_ERR_BAD_ARGUMENT),
-    })
+    }
 }
 
 /// Forward dynamics of rows of 6 state values (q, qd) and 3 forces into rows of 3
@@ -69,11 +74,7 @@ pub(crate) fn forward_batch(
     forces: &[f64],
     qdd: &mut [f64],
 ) -> Result<(), (usize, c_int)> {
-    forward_qdd_flat(p, states, forces, qdd, Parallel::Never).map_err(|e| match e {
-        BatchError::Row { index, error } => (index, eval_status(&error)),
-        // As for inverse_batch: the caller sizes the slices from one row count.
-        _ => (0, RPS3_ERR_BAD_ARGUMENT),
-    })
+    forward_qdd_flat(p, states, forces, qdd, Parallel::Never).map_err(row_error)
 }
 
 /// Inverse dynamics of one state (`State::to_array` layout), with rps3_generated's errors.
