@@ -47,22 +47,33 @@ fn rust_is_flat_and_no_std_with_libm() {
     }
     let fns = words.iter().filter(|w| *w == "fn").count();
     assert_eq!(fns, kernels.len());
-    // One `let` per scheduled statement and per constant.
+    // One `let` per scheduled statement and per constant, except the sines and cosines:
+    // one `sincos` call for each two angles (all of them are inputs, beta and gamma).
     let lets = words.iter().filter(|w| *w == "let").count();
     let expected: usize = kernels
         .iter()
         .map(|k| {
             let s = k.schedule();
-            s.statements.len() + s.constants.len()
+            let mut angles = Vec::new();
+            let mut trig = 0;
+            for &id in &s.statements {
+                if let Node::Sin(a) | Node::Cos(a) = k.graph.node(id) {
+                    assert!(matches!(k.graph.node(a), Node::Sym(_)), "{}: an angle that is not an input", k.name);
+                    trig += 1;
+                    if !angles.contains(&a) {
+                        angles.push(a);
+                    }
+                }
+            }
+            s.statements.len() - trig + angles.len().div_ceil(2) + s.constants.len()
         })
         .sum();
     assert_eq!(lets, expected);
-    // The only calls are the three math functions, through the chosen path.
-    for w in ["sin", "cos", "sqrt"] {
-        assert!(
-            code.contains(&format!("::libm::{w}(")),
-            "{w} goes through ::libm"
-        );
+    // The only calls are sqrt through the chosen path and rps3_trig's sincos.
+    assert!(code.contains("::libm::sqrt("), "sqrt goes through ::libm");
+    assert!(code.contains("::rps3_trig::sincos"), "sin and cos go through ::rps3_trig");
+    for w in ["sin", "cos"] {
+        assert!(!words.iter().any(|x| x == w), "a lone {w} call");
     }
 }
 
@@ -77,17 +88,25 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
         assert!(text.lines().next().unwrap().contains("do not edit"));
         let includes: Vec<&str> = text.lines().filter(|l| l.starts_with("#include")).collect();
         assert!(
-            includes
-                .iter()
-                .all(|l| *l == "#include <math.h>" || *l == "#include \"rps3_kernels.h\""),
+            includes.iter().all(|l| [
+                "#include <math.h>",
+                "#include <stdint.h>",
+                "#include <string.h>",
+                "#include \"rps3_kernels.h\""
+            ]
+            .contains(l)),
             "{includes:?}"
         );
-        // The kernels are branch-free; the workspace check after them (the last function,
-        // not a kernel) compares and returns early by design.
+        // The kernels and their sincos are branch-free; the workspace check after them (the
+        // last function, not a kernel) compares and returns early by design. The one
+        // `static` is the sincos (file-local: not part of the ABI).
         let kernels_only = text.split("int rps3_kernel_workspace(").next().unwrap();
-        let words = idents(&strip_comments(kernels_only));
+        let kernels_only = kernels_only
+            .replacen("static inline void rps3_kernel_sincos(", "void rps3_kernel_sincos(", 1)
+            .replacen("static inline void rps3_kernel_sincos2(", "void rps3_kernel_sincos2(", 1);
+        let words = idents(&strip_comments(&kernels_only));
         for banned in [
-            "malloc", "free", "static", "for", "if", "while", "goto", "printf",
+            "malloc", "free", "static", "for", "if", "while", "goto", "printf", "sin", "cos",
         ] {
             assert!(
                 !words.iter().any(|w| w == banned),

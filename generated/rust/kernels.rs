@@ -13,14 +13,11 @@
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
-    let t50: f64 = ::std::primitive::f64::sin(s[1]);
-    let t51: f64 = ::std::primitive::f64::cos(s[2]);
+    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
     let t54: f64 = t50 * t51;
     let t72: f64 = p[38] * t54;
-    let t52: f64 = ::std::primitive::f64::sin(s[2]);
     let t53: f64 = t50 * t52;
     let t71: f64 = p[37] * t53;
-    let t49: f64 = ::std::primitive::f64::cos(s[1]);
     let t70: f64 = p[36] * t49;
     let t73: f64 = t70 + t71;
     let t74: f64 = t72 + t73;
@@ -686,14 +683,11 @@ pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
 #[inline]
 pub fn forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
     let k0: f64 = 1.0;
-    let t48: f64 = ::std::primitive::f64::sin(q[1]);
-    let t49: f64 = ::std::primitive::f64::cos(q[2]);
+    let ([t48, t50], [t47, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
     let t52: f64 = t48 * t49;
     let t70: f64 = p[38] * t52;
-    let t50: f64 = ::std::primitive::f64::sin(q[2]);
     let t51: f64 = t48 * t50;
     let t69: f64 = p[37] * t51;
-    let t47: f64 = ::std::primitive::f64::cos(q[1]);
     let t68: f64 = p[36] * t47;
     let t71: f64 = t68 + t69;
     let t72: f64 = t70 + t71;
@@ -1882,14 +1876,11 @@ pub fn forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn design_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 44]) {
-    let t50: f64 = ::std::primitive::f64::sin(s[1]);
-    let t51: f64 = ::std::primitive::f64::cos(s[2]);
+    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
     let t54: f64 = t50 * t51;
     let t72: f64 = p[38] * t54;
-    let t52: f64 = ::std::primitive::f64::sin(s[2]);
     let t53: f64 = t50 * t52;
     let t71: f64 = p[37] * t53;
-    let t49: f64 = ::std::primitive::f64::cos(s[1]);
     let t70: f64 = p[36] * t49;
     let t73: f64 = t70 + t71;
     let t74: f64 = t72 + t73;
@@ -2814,14 +2805,11 @@ pub fn jacobians_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 31]) {
     let k0: f64 = 1.0;
     let k1: f64 = 2.0;
     let k2: f64 = 0.5;
-    let t51: f64 = ::std::primitive::f64::sin(s[1]);
-    let t52: f64 = ::std::primitive::f64::cos(s[2]);
+    let ([t51, t53], [t50, t52]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
     let t55: f64 = t51 * t52;
     let t73: f64 = p[38] * t55;
-    let t53: f64 = ::std::primitive::f64::sin(s[2]);
     let t54: f64 = t51 * t53;
     let t72: f64 = p[37] * t54;
-    let t50: f64 = ::std::primitive::f64::cos(s[1]);
     let t71: f64 = p[36] * t50;
     let t74: f64 = t71 + t72;
     let t75: f64 = t73 + t74;
@@ -6916,14 +6904,11 @@ pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64
     let k1: f64 = 1.0;
     let k2: f64 = 2.0;
     let k3: f64 = 0.5;
-    let t49: f64 = ::std::primitive::f64::sin(q[1]);
-    let t50: f64 = ::std::primitive::f64::cos(q[2]);
+    let ([t49, t51], [t48, t50]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
     let t53: f64 = t49 * t50;
     let t71: f64 = p[38] * t53;
-    let t51: f64 = ::std::primitive::f64::sin(q[2]);
     let t52: f64 = t49 * t51;
     let t70: f64 = p[37] * t52;
-    let t48: f64 = ::std::primitive::f64::cos(q[1]);
     let t69: f64 = p[36] * t48;
     let t72: f64 = t69 + t70;
     let t73: f64 = t71 + t72;
@@ -11471,14 +11456,11 @@ pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64
 pub fn design_tangent_kernel(p: &[f64; 45], s: &[f64; 9], ds: &[f64; 9], dw: &[f64; 6], out: &mut [f64; 48]) {
     let k0: f64 = 2.0;
     let k1: f64 = 0.5;
-    let t50: f64 = ::std::primitive::f64::sin(s[1]);
-    let t51: f64 = ::std::primitive::f64::cos(s[2]);
+    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
     let t54: f64 = t50 * t51;
     let t72: f64 = p[38] * t54;
-    let t52: f64 = ::std::primitive::f64::sin(s[2]);
     let t53: f64 = t50 * t52;
     let t71: f64 = p[37] * t53;
-    let t49: f64 = ::std::primitive::f64::cos(s[1]);
     let t70: f64 = p[36] * t49;
     let t73: f64 = t70 + t71;
     let t74: f64 = t72 + t73;
@@ -13848,14 +13830,11 @@ pub fn forward_tangent_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force:
     let k0: f64 = 1.0;
     let k1: f64 = 2.0;
     let k2: f64 = 0.5;
-    let t48: f64 = ::std::primitive::f64::sin(q[1]);
-    let t49: f64 = ::std::primitive::f64::cos(q[2]);
+    let ([t48, t50], [t47, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
     let t52: f64 = t48 * t49;
     let t70: f64 = p[38] * t52;
-    let t50: f64 = ::std::primitive::f64::sin(q[2]);
     let t51: f64 = t48 * t50;
     let t69: f64 = p[37] * t51;
-    let t47: f64 = ::std::primitive::f64::cos(q[1]);
     let t68: f64 = p[36] * t47;
     let t71: f64 = t68 + t69;
     let t72: f64 = t70 + t71;
@@ -17194,14 +17173,11 @@ pub const INVERSE_PRE_LEN: usize = 8;
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn inverse_prepared_kernel(p: &[f64; 45], pre: &[f64; 8], s: &[f64; 9], out: &mut [f64; 17]) {
-    let t54: f64 = ::std::primitive::f64::sin(s[1]);
-    let t55: f64 = ::std::primitive::f64::cos(s[2]);
+    let ([t54, t56], [t53, t55]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
     let t58: f64 = t54 * t55;
     let t76: f64 = p[38] * t58;
-    let t56: f64 = ::std::primitive::f64::sin(s[2]);
     let t57: f64 = t54 * t56;
     let t75: f64 = p[37] * t57;
-    let t53: f64 = ::std::primitive::f64::cos(s[1]);
     let t74: f64 = p[36] * t53;
     let t77: f64 = t74 + t75;
     let t78: f64 = t76 + t77;
@@ -17894,14 +17870,11 @@ pub const FORWARD_PRE_LEN: usize = 9;
 #[inline]
 pub fn forward_prepared_kernel(p: &[f64; 45], pre: &[f64; 9], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
     let k0: f64 = 1.0;
-    let t52: f64 = ::std::primitive::f64::sin(q[1]);
-    let t53: f64 = ::std::primitive::f64::cos(q[2]);
+    let ([t52, t54], [t51, t53]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
     let t56: f64 = t52 * t53;
     let t74: f64 = p[38] * t56;
-    let t54: f64 = ::std::primitive::f64::sin(q[2]);
     let t55: f64 = t52 * t54;
     let t73: f64 = p[37] * t55;
-    let t51: f64 = ::std::primitive::f64::cos(q[1]);
     let t72: f64 = p[36] * t51;
     let t75: f64 = t72 + t73;
     let t76: f64 = t74 + t75;
@@ -19122,14 +19095,11 @@ pub const DESIGN_PRE_LEN: usize = 13;
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn design_prepared_kernel(p: &[f64; 45], pre: &[f64; 13], s: &[f64; 9], out: &mut [f64; 44]) {
-    let t60: f64 = ::std::primitive::f64::sin(s[1]);
-    let t61: f64 = ::std::primitive::f64::cos(s[2]);
+    let ([t60, t62], [t59, t61]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
     let t64: f64 = t60 * t61;
     let t82: f64 = p[38] * t64;
-    let t62: f64 = ::std::primitive::f64::sin(s[2]);
     let t63: f64 = t60 * t62;
     let t81: f64 = p[37] * t63;
-    let t59: f64 = ::std::primitive::f64::cos(s[1]);
     let t80: f64 = p[36] * t59;
     let t83: f64 = t80 + t81;
     let t84: f64 = t82 + t83;

@@ -11,9 +11,11 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 
 use common::*;
-use rps3_model::{ForwardKernelOutput, InverseOutput, Params, State, N_FORWARD_OUT};
+use rps3_model::{paper_state, ForwardKernelOutput, InverseOutput, Params, State, N_FORWARD_OUT};
 
-const STRICT: [&str; 5] = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"];
+/// Strict C99, and no FMA contraction (the kernels' documented build for the Rust bits; gcc
+/// contracts by default where the target has FMA).
+const STRICT: [&str; 6] = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off"];
 
 fn c_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("c")
@@ -174,10 +176,45 @@ fn c_inverse_agrees_with_reference_and_rust_on_10000_states() {
         assert_inverse_close(&c_out, &want, 1e-10, &format!("C case {n}"));
         let mut rust = [0.0; 17];
         rps3_generated::inverse_kernel(&flat[*k], &s.to_array(), &mut rust);
-        // Same statements in the same order, IEEE arithmetic: C and Rust agree closely
-        // (the C compiler may contract or reorder nothing at -O2 without -ffast-math,
-        // but libm's sin/cos may differ from Rust's in the last bit).
-        assert_inverse_close(&c_out, &rust, 1e-13, &format!("C vs Rust case {n}"));
+        // Same statements in the same order, the same sincos, IEEE arithmetic without
+        // contraction: C and Rust give the same bits.
+        assert_eq!(c_out.map(f64::to_bits), rust.map(f64::to_bits), "C vs Rust case {n}");
+    }
+}
+
+/// The sincos of the C file is the Rust one: the same bits through the inverse kernel at
+/// angles far outside any workspace (several turns, up to rps3_trig::MAX_ABS), and NaN from
+/// both beyond it and for infinite angles.
+#[test]
+fn c_and_rust_sincos_agree_bit_for_bit_far_beyond_the_workspace() {
+    let p = Params::paper().to_array();
+    let mut r = Rng::new(13);
+    let mut states = Vec::new();
+    for scale in [1.0, 10.0, 1e3, 1e5, rps3_trig::MAX_ABS] {
+        for _ in 0..200 {
+            let mut s = paper_state(0.0).to_array();
+            s[1] = r.uniform(-scale, scale);
+            s[2] = r.uniform(-scale, scale);
+            states.push(s);
+        }
+    }
+    for far in [2e6, -1e300, f64::INFINITY] {
+        let mut s = paper_state(0.0).to_array();
+        s[1] = far;
+        states.push(s);
+    }
+    let input: String = states.iter().map(|s| fmt_line('I', &[&p, s])).collect();
+    let outs = run_driver(&input);
+    assert_eq!(outs.len(), states.len());
+    for (s, c_out) in states.iter().zip(&outs) {
+        let mut rust = [0.0; 17];
+        rps3_generated::inverse_kernel(&p, s, &mut rust);
+        if s[1].abs() > rps3_trig::MAX_ABS {
+            assert!(c_out.iter().chain(&rust).any(|v| v.is_nan()), "beta = {}: no NaN", s[1]);
+            continue;
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(c_out), bits(&rust), "beta = {}, gamma = {}", s[1], s[2]);
     }
 }
 

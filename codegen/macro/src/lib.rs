@@ -33,8 +33,9 @@ use rps3_codegen::model;
 /// Expands into the flat kernel functions `<name>_kernel`.
 ///
 /// Arguments (all optional, comma separated):
-/// - `math = std | libm`: where sin, cos and sqrt come from (`libm` for `no_std`);
-///   default `std`.
+/// - `math = std | libm`: where sqrt comes from (`libm` for `no_std`); default `std`. The
+///   sine and cosine are `rps3_trig::sincos` (`no_std` either way), so the expanding crate
+///   depends on rps3-trig.
 /// - `kernels = [inverse, forward]`: which kernels; default all.
 /// - `lanes = L` (an integer literal, 2 to 16): instead of the scalar kernels, their lane
 ///   forms `<name>_kernel_x<L>`, which evaluate `L` states at once (structure of arrays:

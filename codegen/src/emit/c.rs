@@ -3,7 +3,7 @@
 
 use std::fmt::{self, Write};
 
-use super::{command, write_body, Syntax};
+use super::{command, trig_calls, write_body, Syntax, Trig};
 use crate::kernel::Kernel;
 
 pub const HEADER_NAME: &str = "rps3_kernels.h";
@@ -184,6 +184,86 @@ fn write_workspace_def(out: &mut dyn Write) -> fmt::Result {
     writeln!(out, "}}")
 }
 
+/// One `sincos` statement: `rps3_kernel_sincos` for one angle, `rps3_kernel_sincos2` for two.
+fn sincos_call(names: &[[String; 3]]) -> String {
+    match names {
+        [[a, s, c]] => format!("double {s}, {c}; rps3_kernel_sincos({a}, &{s}, &{c});"),
+        [[a0, s0, c0], [a1, s1, c1]] => format!(
+            "double {s0}, {c0}, {s1}, {c1}; rps3_kernel_sincos2({a0}, {a1}, &{s0}, &{s1}, &{c0}, &{c1});"
+        ),
+        _ => unreachable!("one or two angles per call"),
+    }
+}
+
+/// `rps3_kernel_sincos` (one angle) and `rps3_kernel_sincos2` (two, lane by lane, for the
+/// compiler to pair into vector instructions): the operations of `rps3_trig::sincos`, in its
+/// order, with its constants (printed from the crate's), so that the C and the Rust kernels
+/// give the same bits.
+fn write_sincos(out: &mut dyn Write, used: [bool; 2]) -> fmt::Result {
+    use rps3_trig::{C, FRAC_2_PI, MAX_ABS, PIO2, ROUND, S};
+    // One statement per line, `#` standing for the lane.
+    let body = [
+        format!("const double t# = x# * {FRAC_2_PI:?} + {ROUND:?};"),
+        format!("const double k# = t# - {ROUND:?};"),
+        format!("const double r# = ((x# - k# * {:?}) - k# * {:?}) - k# * {:?};", PIO2[0], PIO2[1], PIO2[2]),
+        "const double z# = r# * r#;".to_string(),
+        "const double w# = z# * z#;".to_string(),
+        format!(
+            "const double sin_p# = ({:?} + {:?} * z#) + w# * (({:?} + {:?} * z#) + w# * ({:?} + {:?} * z#));",
+            S[0], S[1], S[2], S[3], S[4], S[5]
+        ),
+        "const double sin_r# = r# + (z# * r#) * sin_p#;".to_string(),
+        format!(
+            "const double tail# = z# * (({:?} + {:?} * z#) + w# * {:?}) + (w# * w#) * (({:?} + {:?} * z#) + w# * {:?});",
+            C[0], C[1], C[2], C[3], C[4], C[5]
+        ),
+        "const double hz# = 0.5 * z#;".to_string(),
+        "const double one_hz# = 1.0 - hz#;".to_string(),
+        "const double cos_r# = one_hz# + (((1.0 - one_hz#) - hz#) + z# * tail#);".to_string(),
+        "uint64_t q#, sb#, cb#, s#, c#, swap#, far#;".to_string(),
+        "memcpy(&q#, &t#, sizeof q#);".to_string(),
+        "memcpy(&sb#, &sin_r#, sizeof sb#);".to_string(),
+        "memcpy(&cb#, &cos_r#, sizeof cb#);".to_string(),
+        "swap# = (uint64_t)0 - (q# & 1);".to_string(),
+        format!("far# = (uint64_t)0 - (uint64_t)(fabs(x#) > {MAX_ABS:?});"),
+        "s# = (((sb# & ~swap#) | (cb# & swap#)) ^ ((q# & 2) << 62)) | far#;".to_string(),
+        "c# = (((cb# & ~swap#) | (sb# & swap#)) ^ (((q# + 1) & 2) << 62)) | far#;".to_string(),
+        "memcpy(sin#, &s#, sizeof s#);".to_string(),
+        "memcpy(cos#, &c#, sizeof c#);".to_string(),
+    ];
+    let head = [
+        "/* sin x and cos x at once, of one angle (rps3_kernel_sincos) or of two, statement by statement".to_string(),
+        " * (rps3_kernel_sincos2, vectorisable), whichever the kernels call; rps3_trig::sincos: the same".to_string(),
+        " * operations and constants. k =".to_string(),
+        " * round(x 2/pi) by the 1.5 * 2^52 constant, whose sum keeps k mod 4 in its low bits; r = x - k pi/2".to_string(),
+        " * in three parts (Cody-Waite); the minimax polynomials of fdlibm on |r| <= pi/4, by pairs of terms".to_string(),
+        " * (Estrin); the quadrant swaps and signs them through integer masks. Branch-free. Within one ulp".to_string(),
+        format!(" * of libm for |x| <= 20, two up to |x| = {MAX_ABS:?}; NaN beyond, and for NaN and infinite x."),
+        " * Compile without FMA contraction (-ffp-contract=off) for the bits of the Rust kernels. */".to_string(),
+    ];
+    writeln!(out)?;
+    for l in head {
+        writeln!(out, "{l}")?;
+    }
+    let forms = [
+        (1, "static inline void rps3_kernel_sincos(double x0, double *sin0, double *cos0) {"),
+        (
+            2,
+            "static inline void rps3_kernel_sincos2(double x0, double x1, double *sin0, double *sin1,\n                                       double *cos0, double *cos1) {",
+        ),
+    ];
+    for (lanes, signature) in forms.into_iter().zip(used).filter(|(_, u)| *u).map(|(f, _)| f) {
+        writeln!(out, "{signature}")?;
+        for line in &body {
+            for l in 0..lanes {
+                writeln!(out, "    {}", line.replace('#', &l.to_string()))?;
+            }
+        }
+        writeln!(out, "}}")?;
+    }
+    Ok(())
+}
+
 /// The source file: one function per kernel, one `const double` per statement.
 pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::Result {
     writeln!(
@@ -192,11 +272,24 @@ pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         command("c", dir)
     )?;
     writeln!(out, "#include <math.h>")?;
+    writeln!(out, "#include <stdint.h>")?;
+    writeln!(out, "#include <string.h>")?;
     writeln!(out, "#include \"{HEADER_NAME}\"")?;
+    // Only the forms some kernel calls (an unused static function is a warning, and the
+    // FMU sources compile with -Werror).
+    let used = |n: usize| {
+        kernels.iter().any(|k| {
+            trig_calls(k, &k.schedule().statements, true)
+                .iter()
+                .any(|t| matches!(t, Trig::Call(a) if a.len() == n))
+        })
+    };
+    write_sincos(out, [used(1), used(2)])?;
     let syn = Syntax {
         decl: "const double ",
         ty: "",
         math: String::new(),
+        sincos: sincos_call,
         indent: "    ",
     };
     for k in kernels {

@@ -16,6 +16,7 @@
 use std::fmt::{self, Write};
 
 use super::rust::{fn_name, Math};
+use super::{Angle, Trig};
 use crate::dag::{Node, NodeId};
 use crate::kernel::Kernel;
 
@@ -119,15 +120,30 @@ fn write_lane_body(k: &Kernel, math: Math, lanes: usize, out: &mut dyn Write) ->
     for (id, v) in &sched.constants {
         writeln!(out, "    let {}: f64 = {v:?};", at(*id, 0))?;
     }
-    for &id in &sched.statements {
+    let trig = super::rust::TRIG;
+    // (One angle per call: the lanes already fill the vector registers.)
+    for (&id, call) in sched.statements.iter().zip(super::trig_calls(k, &sched.statements, false)) {
+        match call {
+            Trig::No => {}
+            Trig::Bound => continue,
+            Trig::Call(angles) => {
+                let Angle { angle, sin, cos } = angles[0];
+                let [s, c] = [sin, cos].map(|n| n.map_or(format!("_t{}", angle.index()), |n| format!("t{}", n.index())));
+                let a = super::name(k, angle, &const_names);
+                if varying[angle.index()] {
+                    writeln!(out, "    let ({s}, {c}): ([f64; {lanes}], [f64; {lanes}]) = {trig}sincos_lanes({a});")?;
+                } else {
+                    writeln!(out, "    let ({s}, {c}): (f64, f64) = {trig}sincos({a});")?;
+                }
+                continue;
+            }
+        }
         let lane_rhs = |l: usize| match k.graph.node(id) {
             Node::Add(a, b) => format!("{} + {}", at(a, l), at(b, l)),
             Node::Sub(a, b) => format!("{} - {}", at(a, l), at(b, l)),
             Node::Mul(a, b) => format!("{} * {}", at(a, l), at(b, l)),
             Node::Neg(a) => format!("-{}", at(a, l)),
             Node::Recip(a) => format!("1.0 / {}", at(a, l)),
-            Node::Sin(a) => format!("{m}sin({})", at(a, l)),
-            Node::Cos(a) => format!("{m}cos({})", at(a, l)),
             Node::Sqrt(a) => format!("{m}sqrt({})", at(a, l)),
             Node::Powi(a, n) => {
                 let x = at(a, l);
@@ -137,6 +153,7 @@ fn write_lane_body(k: &Kernel, math: Math, lanes: usize, out: &mut dyn Write) ->
                 }
                 e
             }
+            Node::Sin(_) | Node::Cos(_) => unreachable!("printed as sincos calls above"),
             Node::Const(_) | Node::Sym(_) => unreachable!("schedule holds operations only"),
         };
         let name = format!("t{}", id.index());

@@ -25,8 +25,10 @@ pub(crate) struct Syntax {
     pub decl: &'static str,
     /// Type annotation after the name, e.g. `: f64` (empty in C).
     pub ty: &'static str,
-    /// Prefix of sin/cos/sqrt, e.g. `` (C) or `::libm::`.
+    /// Prefix of sqrt, e.g. `` (C) or `::libm::`.
     pub math: String,
+    /// The statement of one `sincos` call for one or two `[angle, sin, cos]` names.
+    pub sincos: fn(&[[String; 3]]) -> String,
     /// Statement indent.
     pub indent: &'static str,
 }
@@ -52,6 +54,65 @@ pub(crate) fn name(k: &Kernel, id: NodeId, const_names: &[Option<usize>]) -> Str
     }
 }
 
+/// The sine and cosine of one angle, as one `sincos` binds them (a missing one unused).
+pub(crate) struct Angle {
+    pub angle: NodeId,
+    pub sin: Option<NodeId>,
+    pub cos: Option<NodeId>,
+}
+
+/// How a scheduled sine or cosine is printed: both of an angle come from one `sincos` call,
+/// placed where the first of the two is scheduled.
+pub(crate) enum Trig {
+    /// Not a sine or cosine.
+    No,
+    /// The first of its call: print it, for one angle or two.
+    Call(Vec<Angle>),
+    /// A call above already bound it.
+    Bound,
+}
+
+/// The [`Trig`] of each scheduled statement, in schedule order. With `pair_inputs`, the
+/// angles read straight from the inputs (the kernels' beta and gamma) go two to a call, in
+/// their order of first use: one two-lane `sincos` costs little more than one (the two
+/// lanes share each vector instruction), and inputs are available from the start.
+pub(crate) fn trig_calls(k: &Kernel, statements: &[NodeId], pair_inputs: bool) -> Vec<Trig> {
+    let find = |angle: NodeId, sin: bool| {
+        statements.iter().copied().find(|&id| match k.graph.node(id) {
+            Node::Sin(a) => sin && a == angle,
+            Node::Cos(a) => !sin && a == angle,
+            _ => false,
+        })
+    };
+    let angle = |a: NodeId| Angle { angle: a, sin: find(a, true), cos: find(a, false) };
+    let trig_of = |id: NodeId| match k.graph.node(id) {
+        Node::Sin(a) | Node::Cos(a) => Some(a),
+        _ => None,
+    };
+    let mut inputs: Vec<NodeId> = Vec::new();
+    for a in statements.iter().filter_map(|&id| trig_of(id)) {
+        if pair_inputs && matches!(k.graph.node(a), Node::Sym(_)) && !inputs.contains(&a) {
+            inputs.push(a);
+        }
+    }
+    let mut seen = Vec::new();
+    statements
+        .iter()
+        .map(|&id| match trig_of(id) {
+            None => Trig::No,
+            Some(a) if seen.contains(&a) => Trig::Bound,
+            Some(a) => {
+                let group = match inputs.iter().position(|&x| x == a) {
+                    Some(i) => inputs.chunks(2).nth(i / 2).expect("a chunk holds each input angle").to_vec(),
+                    None => vec![a],
+                };
+                seen.extend(&group);
+                Trig::Call(group.into_iter().map(angle).collect())
+            }
+        })
+        .collect()
+}
+
 /// Prints loads, constants and statements, then the output stores with `store(array,
 /// index, value_name)`.
 pub(crate) fn write_body(
@@ -70,7 +131,23 @@ pub(crate) fn write_body(
     for (id, v) in &sched.constants {
         writeln!(out, "{ind}{decl}{}{ty} = {v:?};", nm(*id))?;
     }
-    for &id in &sched.statements {
+    for (&id, trig) in sched.statements.iter().zip(trig_calls(k, &sched.statements, true)) {
+        match trig {
+            Trig::No => {}
+            Trig::Bound => continue,
+            Trig::Call(angles) => {
+                let names: Vec<[String; 3]> = angles
+                    .iter()
+                    .map(|a| {
+                        let unused = format!("_t{}", a.angle.index());
+                        let [s, c] = [a.sin, a.cos].map(|n| n.map_or(unused.clone(), nm));
+                        [nm(a.angle), s, c]
+                    })
+                    .collect();
+                writeln!(out, "{ind}{}", (syn.sincos)(&names))?;
+                continue;
+            }
+        }
         let m = &syn.math;
         let rhs = match k.graph.node(id) {
             Node::Add(a, b) => format!("{} + {}", nm(a), nm(b)),
@@ -78,8 +155,6 @@ pub(crate) fn write_body(
             Node::Mul(a, b) => format!("{} * {}", nm(a), nm(b)),
             Node::Neg(a) => format!("-{}", nm(a)),
             Node::Recip(a) => format!("1.0 / {}", nm(a)),
-            Node::Sin(a) => format!("{m}sin({})", nm(a)),
-            Node::Cos(a) => format!("{m}cos({})", nm(a)),
             Node::Sqrt(a) => format!("{m}sqrt({})", nm(a)),
             Node::Powi(a, n) => {
                 let x = nm(a);
@@ -89,6 +164,7 @@ pub(crate) fn write_body(
                 }
                 e
             }
+            Node::Sin(_) | Node::Cos(_) => unreachable!("printed as sincos calls above"),
             Node::Const(_) | Node::Sym(_) => unreachable!("schedule holds operations only"),
         };
         writeln!(out, "{ind}{decl}{}{ty} = {rhs};", nm(id))?;

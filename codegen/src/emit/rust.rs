@@ -1,5 +1,6 @@
 //! The Rust emitter: flat kernels, one `let` per statement, no loops, branches,
-//! allocation or panics; only float arithmetic and sin, cos, sqrt, through a chosen path.
+//! allocation or panics; only float arithmetic, sqrt through a chosen path, and
+//! `rps3_trig::sincos` (branch-free, `no_std`) for the sine and cosine of each angle.
 
 use std::fmt::{self, Write};
 
@@ -9,7 +10,22 @@ use crate::kernel::Kernel;
 
 pub const FILE_NAME: &str = "kernels.rs";
 
-/// Where sin, cos and sqrt come from in the emitted Rust.
+/// The path of the sine and cosine in the emitted Rust (a dependency of every crate that
+/// expands the kernels, `no_std` and without dependencies of its own).
+pub const TRIG: &str = "::rps3_trig::";
+
+/// One `sincos` statement: `rps3_trig::sincos` for one angle, its two-lane form for two.
+fn sincos_call(names: &[[String; 3]]) -> String {
+    match names {
+        [[a, s, c]] => format!("let ({s}, {c}): (f64, f64) = {TRIG}sincos({a});"),
+        [[a0, s0, c0], [a1, s1, c1]] => {
+            format!("let ([{s0}, {s1}], [{c0}, {c1}]): ([f64; 2], [f64; 2]) = {TRIG}sincos_lanes([{a0}, {a1}]);")
+        }
+        _ => unreachable!("one or two angles per call"),
+    }
+}
+
+/// Where sqrt comes from in the emitted Rust.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Math {
     /// The inherent `f64` methods (needs std).
@@ -41,6 +57,7 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         decl: "let ",
         ty: ": f64",
         math: math.prefix().to_string(),
+        sincos: sincos_call,
         indent: "    ",
     };
     for k in kernels {
