@@ -74,8 +74,10 @@ const CHUNK_GROUPS: usize = 16;
 /// the baseline x86-64 target). Measured on the baseline target (CPU time per state, one
 /// thread, `generated/examples/batch_rate.rs` under `perf stat -e task-clock`): 2 lanes
 /// 91 ns, 4 lanes 78 ns, 8 lanes 78 to 87 ns, against 104 to 108 ns for the scalar kernel.
-/// sin and cos stay library calls lane by lane (LLVM pairs them into one `sincos` per
-/// angle): an fdlibm sin/cos written over the lanes measured slower (83 against 76 ns).
+/// The sine and cosine are `rps3_trig::sincos_lanes`, branch-free, so they run four lanes to
+/// an instruction with the rest (libm's `sincos` went lane by lane): with AVX2, 614 against
+/// 831 instructions per state for the whole block, 60.9 against 69.2 ns per state (callgrind
+/// and the best of 7 runs of `batch_rate batch 30 16384`).
 pub const LANES: usize = 4;
 
 /// Batches of at least this many states are split over the rayon thread pool; smaller ones

@@ -90,7 +90,10 @@ pub fn sincos(x: f64) -> (f64, f64) {
     (f64::from_bits((sin_x ^ sin_sign) | far), f64::from_bits((cos_x ^ cos_sign) | far))
 }
 
-/// [`sincos`] of each lane: lane `l` gives exactly `sincos(x[l])`.
+/// [`sincos`] of each lane: lane `l` gives exactly `sincos(x[l])`. (Inlined into a lane
+/// kernel, the compiler packs the lanes' operations into vector instructions; written
+/// instead operation by operation over the lanes, it measured slower: 658 against 544
+/// instructions per state in the batch's AVX2 loop.)
 #[inline(always)]
 pub fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
@@ -175,11 +178,16 @@ mod tests {
 
     #[test]
     fn lanes_give_the_scalar_bits() {
-        let x = [0.3, -2.0, 1e5, f64::NAN, -0.0, 7.5, 0.78539816, 3.0];
-        let (s, c) = sincos_lanes(x);
-        for l in 0..x.len() {
-            let (s1, c1) = sincos(x[l]);
-            assert_eq!((s[l].to_bits(), c[l].to_bits()), (s1.to_bits(), c1.to_bits()), "lane {l}");
+        let special = [0.3, -2.0, 1e5, f64::NAN, -0.0, 7.5, 0.78539816, 3.0, 1.7e6, f64::INFINITY, 0.0, -1e-300];
+        let spread = (0..4_000).map(|i| (i as f64 - 2_000.0) * 0.01337);
+        let values: std::vec::Vec<f64> = special.into_iter().chain(spread).collect();
+        for x in values.chunks_exact(4) {
+            let x: [f64; 4] = x.try_into().unwrap();
+            let (s, c) = sincos_lanes(x);
+            for l in 0..4 {
+                let (s1, c1) = sincos(x[l]);
+                assert_eq!((s[l].to_bits(), c[l].to_bits()), (s1.to_bits(), c1.to_bits()), "x = {:e}", x[l]);
+            }
         }
     }
 }
