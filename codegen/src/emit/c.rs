@@ -1,5 +1,6 @@
-//! The C99 emitter: a header and a source file, standalone (only `<math.h>`), no heap, no
-//! globals, caller-owned arrays, every symbol prefixed `rps3_kernel_`.
+//! The C99 emitter: a header and a source file, standalone (only `<math.h>`, `<stdint.h>`,
+//! `<string.h>`), no heap, no globals, caller-owned arrays, every symbol prefixed
+//! `rps3_kernel_`.
 
 use std::fmt::{self, Write};
 
@@ -36,7 +37,13 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
     )?;
     writeln!(
         out,
-        " * Standalone: needs only <math.h>; no heap, no globals; the caller owns all arrays."
+        " * Standalone: needs only <math.h>, <stdint.h> and <string.h>; no heap, no globals; the caller"
+    )?;
+    writeln!(out, " * owns all arrays. Sine and cosine are the file's own (rps3_kernel_sincos2, the bits of the")?;
+    writeln!(
+        out,
+        " * Rust kernels when compiled with -ffp-contract=off); an angle beyond {:e} rad gives NaN.",
+        rps3_trig::MAX_ABS
     )?;
     writeln!(
         out,
