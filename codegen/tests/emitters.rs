@@ -103,7 +103,7 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
         let kernels_only = text.split("int rps3_kernel_workspace(").next().unwrap();
         let kernels_only = kernels_only
             .replacen("static inline void rps3_kernel_sincos(", "void rps3_kernel_sincos(", 1)
-            .replacen("static inline void rps3_kernel_sincos2(", "void rps3_kernel_sincos2(", 1);
+            .replacen("static RPS3_KERNEL_NOINLINE void rps3_kernel_sincos2(", "void rps3_kernel_sincos2(", 1);
         let words = idents(&strip_comments(&kernels_only));
         for banned in [
             "malloc", "free", "static", "for", "if", "while", "goto", "printf", "sin", "cos",

@@ -4,6 +4,11 @@
 #include <string.h>
 #include "rps3_kernels.h"
 
+#ifdef __GNUC__
+#define RPS3_KERNEL_NOINLINE __attribute__((noinline))
+#else
+#define RPS3_KERNEL_NOINLINE
+#endif
 /* sin x and cos x at once, of one angle (rps3_kernel_sincos) or of two, statement by statement
  * (rps3_kernel_sincos2, vectorisable), whichever the kernels call; rps3_trig::sincos: the same
  * operations and constants. k =
@@ -12,8 +17,7 @@
  * (Estrin); the quadrant swaps and signs them through integer masks. Branch-free. Within one ulp
  * of libm for |x| <= 20, two up to |x| = 1600000.0; NaN beyond, and for NaN and infinite x.
  * Compile without FMA contraction (-ffp-contract=off) for the bits of the Rust kernels. */
-static inline void rps3_kernel_sincos2(double x0, double x1, double *sin0, double *sin1,
-                                       double *cos0, double *cos1) {
+static RPS3_KERNEL_NOINLINE void rps3_kernel_sincos2(double x0, double x1, double sin_x[2], double cos_x[2]) {
     const double t0 = x0 * 0.6366197723675814 + 6755399441055744.0;
     const double t1 = x1 * 0.6366197723675814 + 6755399441055744.0;
     const double k0 = t0 - 6755399441055744.0;
@@ -52,15 +56,15 @@ static inline void rps3_kernel_sincos2(double x0, double x1, double *sin0, doubl
     s1 = (((sb1 & ~swap1) | (cb1 & swap1)) ^ ((q1 & 2) << 62)) | far1;
     c0 = (((cb0 & ~swap0) | (sb0 & swap0)) ^ (((q0 + 1) & 2) << 62)) | far0;
     c1 = (((cb1 & ~swap1) | (sb1 & swap1)) ^ (((q1 + 1) & 2) << 62)) | far1;
-    memcpy(sin0, &s0, sizeof s0);
-    memcpy(sin1, &s1, sizeof s1);
-    memcpy(cos0, &c0, sizeof c0);
-    memcpy(cos1, &c1, sizeof c1);
+    memcpy(&sin_x[0], &s0, sizeof s0);
+    memcpy(&sin_x[1], &s1, sizeof s1);
+    memcpy(&cos_x[0], &c0, sizeof c0);
+    memcpy(&cos_x[1], &c1, sizeof c1);
 }
 
 /* Inverse dynamics: actuator forces and leg kinematics of one state. 639 ops (282 add/sub, 343 mul, 3 neg, 4 div, 3 sqrt, 4 sin/cos) */
 void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]) {
-    double t50, t49, t52, t51; rps3_kernel_sincos2(s[1], s[2], &t50, &t52, &t49, &t51);
+    double t50_sin[2], t50_cos[2]; rps3_kernel_sincos2(s[1], s[2], t50_sin, t50_cos); const double t50 = t50_sin[0]; const double t52 = t50_sin[1]; const double t49 = t50_cos[0]; const double t51 = t50_cos[1];
     const double t54 = t50 * t51;
     const double t72 = p[38] * t54;
     const double t53 = t50 * t52;
@@ -718,7 +722,7 @@ void rps3_kernel_inverse(const double p[45], const double s[9], double out[17]) 
 /* Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0). 1162 ops (477 add/sub, 657 mul, 16 neg, 5 div, 3 sqrt, 4 sin/cos) */
 void rps3_kernel_forward(const double p[45], const double q[3], const double qd[3], const double force[3], double out[20]) {
     const double k0 = 1.0;
-    double t48, t47, t50, t49; rps3_kernel_sincos2(q[1], q[2], &t48, &t50, &t47, &t49);
+    double t48_sin[2], t48_cos[2]; rps3_kernel_sincos2(q[1], q[2], t48_sin, t48_cos); const double t48 = t48_sin[0]; const double t50 = t48_sin[1]; const double t47 = t48_cos[0]; const double t49 = t48_cos[1];
     const double t52 = t48 * t49;
     const double t70 = p[38] * t52;
     const double t51 = t48 * t50;
@@ -1901,7 +1905,7 @@ void rps3_kernel_forward(const double p[45], const double q[3], const double qd[
 
 /* Inverse dynamics with the joint reactions (MODEL.md section 11) of one state. 871 ops (372 add/sub, 469 mul, 18 neg, 5 div, 3 sqrt, 4 sin/cos) */
 void rps3_kernel_design(const double p[45], const double s[9], double out[44]) {
-    double t50, t49, t52, t51; rps3_kernel_sincos2(s[1], s[2], &t50, &t52, &t49, &t51);
+    double t50_sin[2], t50_cos[2]; rps3_kernel_sincos2(s[1], s[2], t50_sin, t50_cos); const double t50 = t50_sin[0]; const double t52 = t50_sin[1]; const double t49 = t50_cos[0]; const double t51 = t50_cos[1];
     const double t54 = t50 * t51;
     const double t72 = p[38] * t54;
     const double t53 = t50 * t52;
@@ -2820,7 +2824,7 @@ void rps3_kernel_jacobians(const double p[45], const double s[9], double out[31]
     const double k0 = 1.0;
     const double k1 = 2.0;
     const double k2 = 0.5;
-    double t51, t50, t53, t52; rps3_kernel_sincos2(s[1], s[2], &t51, &t53, &t50, &t52);
+    double t51_sin[2], t51_cos[2]; rps3_kernel_sincos2(s[1], s[2], t51_sin, t51_cos); const double t51 = t51_sin[0]; const double t53 = t51_sin[1]; const double t50 = t51_cos[0]; const double t52 = t51_cos[1];
     const double t55 = t51 * t52;
     const double t73 = p[38] * t55;
     const double t54 = t51 * t53;
@@ -6907,7 +6911,7 @@ void rps3_kernel_linearize(const double p[45], const double q[3], const double q
     const double k1 = 1.0;
     const double k2 = 2.0;
     const double k3 = 0.5;
-    double t49, t48, t51, t50; rps3_kernel_sincos2(q[1], q[2], &t49, &t51, &t48, &t50);
+    double t49_sin[2], t49_cos[2]; rps3_kernel_sincos2(q[1], q[2], t49_sin, t49_cos); const double t49 = t49_sin[0]; const double t51 = t49_sin[1]; const double t48 = t49_cos[0]; const double t50 = t49_cos[1];
     const double t53 = t49 * t50;
     const double t71 = p[38] * t53;
     const double t52 = t49 * t51;
@@ -11447,7 +11451,7 @@ void rps3_kernel_linearize(const double p[45], const double q[3], const double q
 void rps3_kernel_design_tangent(const double p[45], const double s[9], const double ds[9], const double dw[6], double out[48]) {
     const double k0 = 2.0;
     const double k1 = 0.5;
-    double t50, t49, t52, t51; rps3_kernel_sincos2(s[1], s[2], &t50, &t52, &t49, &t51);
+    double t50_sin[2], t50_cos[2]; rps3_kernel_sincos2(s[1], s[2], t50_sin, t50_cos); const double t50 = t50_sin[0]; const double t52 = t50_sin[1]; const double t49 = t50_cos[0]; const double t51 = t50_cos[1];
     const double t54 = t50 * t51;
     const double t72 = p[38] * t54;
     const double t53 = t50 * t52;
@@ -13805,7 +13809,7 @@ void rps3_kernel_forward_tangent(const double p[45], const double q[3], const do
     const double k0 = 1.0;
     const double k1 = 2.0;
     const double k2 = 0.5;
-    double t48, t47, t50, t49; rps3_kernel_sincos2(q[1], q[2], &t48, &t50, &t47, &t49);
+    double t48_sin[2], t48_cos[2]; rps3_kernel_sincos2(q[1], q[2], t48_sin, t48_cos); const double t48 = t48_sin[0]; const double t50 = t48_sin[1]; const double t47 = t48_cos[0]; const double t49 = t48_cos[1];
     const double t52 = t48 * t49;
     const double t70 = p[38] * t52;
     const double t51 = t48 * t50;
@@ -17125,7 +17129,7 @@ void rps3_kernel_inverse_prepare(const double p[45], double pre[8]) {
 
 /* Inverse dynamics: actuator forces and leg kinematics of one state. From the prepared array of `inverse_prepare`. 627 ops (279 add/sub, 334 mul, 3 neg, 4 div, 3 sqrt, 4 sin/cos) */
 void rps3_kernel_inverse_prepared(const double p[45], const double pre[8], const double s[9], double out[17]) {
-    double t54, t53, t56, t55; rps3_kernel_sincos2(s[1], s[2], &t54, &t56, &t53, &t55);
+    double t54_sin[2], t54_cos[2]; rps3_kernel_sincos2(s[1], s[2], t54_sin, t54_cos); const double t54 = t54_sin[0]; const double t56 = t54_sin[1]; const double t53 = t54_cos[0]; const double t55 = t54_cos[1];
     const double t58 = t54 * t55;
     const double t76 = p[38] * t58;
     const double t57 = t54 * t56;
@@ -17797,7 +17801,7 @@ void rps3_kernel_forward_prepare(const double p[45], double pre[9]) {
 /* Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0). From the prepared array of `forward_prepare`. 1149 ops (474 add/sub, 647 mul, 16 neg, 5 div, 3 sqrt, 4 sin/cos) */
 void rps3_kernel_forward_prepared(const double p[45], const double pre[9], const double q[3], const double qd[3], const double force[3], double out[20]) {
     const double k0 = 1.0;
-    double t52, t51, t54, t53; rps3_kernel_sincos2(q[1], q[2], &t52, &t54, &t51, &t53);
+    double t52_sin[2], t52_cos[2]; rps3_kernel_sincos2(q[1], q[2], t52_sin, t52_cos); const double t52 = t52_sin[0]; const double t54 = t52_sin[1]; const double t51 = t52_cos[0]; const double t53 = t52_cos[1];
     const double t56 = t52 * t53;
     const double t74 = p[38] * t56;
     const double t55 = t52 * t54;
@@ -18999,7 +19003,7 @@ void rps3_kernel_design_prepare(const double p[45], double pre[13]) {
 
 /* Inverse dynamics with the joint reactions (MODEL.md section 11) of one state. From the prepared array of `design_prepare`. 856 ops (369 add/sub, 457 mul, 18 neg, 5 div, 3 sqrt, 4 sin/cos) */
 void rps3_kernel_design_prepared(const double p[45], const double pre[13], const double s[9], double out[44]) {
-    double t60, t59, t62, t61; rps3_kernel_sincos2(s[1], s[2], &t60, &t62, &t59, &t61);
+    double t60_sin[2], t60_cos[2]; rps3_kernel_sincos2(s[1], s[2], t60_sin, t60_cos); const double t60 = t60_sin[0]; const double t62 = t60_sin[1]; const double t59 = t60_cos[0]; const double t61 = t60_cos[1];
     const double t64 = t60 * t61;
     const double t82 = p[38] * t64;
     const double t63 = t60 * t62;

@@ -13,7 +13,7 @@
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
-    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
+    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[1], s[2]]);
     let t54: f64 = t50 * t51;
     let t72: f64 = p[38] * t54;
     let t53: f64 = t50 * t52;
@@ -683,7 +683,7 @@ pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
 #[inline]
 pub fn forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
     let k0: f64 = 1.0;
-    let ([t48, t50], [t47, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
+    let ([t48, t50], [t47, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[1], q[2]]);
     let t52: f64 = t48 * t49;
     let t70: f64 = p[38] * t52;
     let t51: f64 = t48 * t50;
@@ -1876,7 +1876,7 @@ pub fn forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn design_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 44]) {
-    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
+    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[1], s[2]]);
     let t54: f64 = t50 * t51;
     let t72: f64 = p[38] * t54;
     let t53: f64 = t50 * t52;
@@ -2805,7 +2805,7 @@ pub fn jacobians_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 31]) {
     let k0: f64 = 1.0;
     let k1: f64 = 2.0;
     let k2: f64 = 0.5;
-    let ([t51, t53], [t50, t52]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
+    let ([t51, t53], [t50, t52]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[1], s[2]]);
     let t55: f64 = t51 * t52;
     let t73: f64 = p[38] * t55;
     let t54: f64 = t51 * t53;
@@ -6904,7 +6904,7 @@ pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64
     let k1: f64 = 1.0;
     let k2: f64 = 2.0;
     let k3: f64 = 0.5;
-    let ([t49, t51], [t48, t50]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
+    let ([t49, t51], [t48, t50]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[1], q[2]]);
     let t53: f64 = t49 * t50;
     let t71: f64 = p[38] * t53;
     let t52: f64 = t49 * t51;
@@ -11456,7 +11456,7 @@ pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64
 pub fn design_tangent_kernel(p: &[f64; 45], s: &[f64; 9], ds: &[f64; 9], dw: &[f64; 6], out: &mut [f64; 48]) {
     let k0: f64 = 2.0;
     let k1: f64 = 0.5;
-    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
+    let ([t50, t52], [t49, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[1], s[2]]);
     let t54: f64 = t50 * t51;
     let t72: f64 = p[38] * t54;
     let t53: f64 = t50 * t52;
@@ -13830,7 +13830,7 @@ pub fn forward_tangent_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force:
     let k0: f64 = 1.0;
     let k1: f64 = 2.0;
     let k2: f64 = 0.5;
-    let ([t48, t50], [t47, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
+    let ([t48, t50], [t47, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[1], q[2]]);
     let t52: f64 = t48 * t49;
     let t70: f64 = p[38] * t52;
     let t51: f64 = t48 * t50;
@@ -17173,7 +17173,7 @@ pub const INVERSE_PRE_LEN: usize = 8;
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn inverse_prepared_kernel(p: &[f64; 45], pre: &[f64; 8], s: &[f64; 9], out: &mut [f64; 17]) {
-    let ([t54, t56], [t53, t55]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
+    let ([t54, t56], [t53, t55]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[1], s[2]]);
     let t58: f64 = t54 * t55;
     let t76: f64 = p[38] * t58;
     let t57: f64 = t54 * t56;
@@ -17870,7 +17870,7 @@ pub const FORWARD_PRE_LEN: usize = 9;
 #[inline]
 pub fn forward_prepared_kernel(p: &[f64; 45], pre: &[f64; 9], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
     let k0: f64 = 1.0;
-    let ([t52, t54], [t51, t53]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([q[1], q[2]]);
+    let ([t52, t54], [t51, t53]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[1], q[2]]);
     let t56: f64 = t52 * t53;
     let t74: f64 = p[38] * t56;
     let t55: f64 = t52 * t54;
@@ -19095,7 +19095,7 @@ pub const DESIGN_PRE_LEN: usize = 13;
 #[allow(clippy::all, clippy::pedantic, unused_parens)]
 #[inline]
 pub fn design_prepared_kernel(p: &[f64; 45], pre: &[f64; 13], s: &[f64; 9], out: &mut [f64; 44]) {
-    let ([t60, t62], [t59, t61]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos_lanes([s[1], s[2]]);
+    let ([t60, t62], [t59, t61]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[1], s[2]]);
     let t64: f64 = t60 * t61;
     let t82: f64 = p[38] * t64;
     let t63: f64 = t60 * t62;

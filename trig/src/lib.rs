@@ -104,6 +104,15 @@ pub fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     (s, c)
 }
 
+/// [`sincos`] of two angles, for the scalar kernels (their beta and gamma): lane `l` gives
+/// exactly `sincos(x[l])`. Not inlined: as a function of its own the two angles' operations
+/// are paired into two-lane vector instructions, which they are not once inlined into a
+/// kernel of hundreds of statements.
+#[inline(never)]
+pub fn sincos2(x: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    sincos_lanes(x)
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;

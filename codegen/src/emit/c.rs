@@ -195,9 +195,17 @@ fn write_workspace_def(out: &mut dyn Write) -> fmt::Result {
 fn sincos_call(names: &[[String; 3]]) -> String {
     match names {
         [[a, s, c]] => format!("double {s}, {c}; rps3_kernel_sincos({a}, &{s}, &{c});"),
-        [[a0, s0, c0], [a1, s1, c1]] => format!(
-            "double {s0}, {c0}, {s1}, {c1}; rps3_kernel_sincos2({a0}, {a1}, &{s0}, &{s1}, &{c0}, &{c1});"
-        ),
+        // Into arrays, so that the four stores are consecutive: that is where gcc's
+        // vectoriser starts (with four separate pointers it leaves both angles scalar).
+        [[a0, s0, c0], [a1, s1, c1]] => {
+            let (sa, ca) = (format!("{s0}_sin"), format!("{s0}_cos"));
+            let binds: Vec<String> = [(s0, &sa, 0), (s1, &sa, 1), (c0, &ca, 0), (c1, &ca, 1)]
+                .iter()
+                .filter(|(n, _, _)| !n.starts_with('_'))
+                .map(|(n, a, i)| format!("const double {n} = {a}[{i}];"))
+                .collect();
+            format!("double {sa}[2], {ca}[2]; rps3_kernel_sincos2({a0}, {a1}, {sa}, {ca}); {}", binds.join(" "))
+        }
         _ => unreachable!("one or two angles per call"),
     }
 }
@@ -235,8 +243,8 @@ fn write_sincos(out: &mut dyn Write, used: [bool; 2]) -> fmt::Result {
         format!("far# = (uint64_t)0 - (uint64_t)(fabs(x#) > {MAX_ABS:?});"),
         "s# = (((sb# & ~swap#) | (cb# & swap#)) ^ ((q# & 2) << 62)) | far#;".to_string(),
         "c# = (((cb# & ~swap#) | (sb# & swap#)) ^ (((q# + 1) & 2) << 62)) | far#;".to_string(),
-        "memcpy(sin#, &s#, sizeof s#);".to_string(),
-        "memcpy(cos#, &c#, sizeof c#);".to_string(),
+        "memcpy(SIN, &s#, sizeof s#);".to_string(),
+        "memcpy(COS, &c#, sizeof c#);".to_string(),
     ];
     let head = [
         "/* sin x and cos x at once, of one angle (rps3_kernel_sincos) or of two, statement by statement".to_string(),
@@ -249,6 +257,13 @@ fn write_sincos(out: &mut dyn Write, used: [bool; 2]) -> fmt::Result {
         " * Compile without FMA contraction (-ffp-contract=off) for the bits of the Rust kernels. */".to_string(),
     ];
     writeln!(out)?;
+    // Kept out of line where the compiler allows saying so: inlined into a kernel, gcc no
+    // longer pairs the two angles' operations into vector instructions.
+    writeln!(out, "#ifdef __GNUC__")?;
+    writeln!(out, "#define RPS3_KERNEL_NOINLINE __attribute__((noinline))")?;
+    writeln!(out, "#else")?;
+    writeln!(out, "#define RPS3_KERNEL_NOINLINE")?;
+    writeln!(out, "#endif")?;
     for l in head {
         writeln!(out, "{l}")?;
     }
@@ -256,14 +271,19 @@ fn write_sincos(out: &mut dyn Write, used: [bool; 2]) -> fmt::Result {
         (1, "static inline void rps3_kernel_sincos(double x0, double *sin0, double *cos0) {"),
         (
             2,
-            "static inline void rps3_kernel_sincos2(double x0, double x1, double *sin0, double *sin1,\n                                       double *cos0, double *cos1) {",
+            "static RPS3_KERNEL_NOINLINE void rps3_kernel_sincos2(double x0, double x1, double sin_x[2], double cos_x[2]) {",
         ),
     ];
     for (lanes, signature) in forms.into_iter().zip(used).filter(|(_, u)| *u).map(|(f, _)| f) {
         writeln!(out, "{signature}")?;
         for line in &body {
             for l in 0..lanes {
-                writeln!(out, "    {}", line.replace('#', &l.to_string()))?;
+                let (sin, cos) = match lanes {
+                    1 => ("sin0".to_string(), "cos0".to_string()),
+                    _ => (format!("&sin_x[{l}]"), format!("&cos_x[{l}]")),
+                };
+                let line = line.replace("SIN", &sin).replace("COS", &cos).replace('#', &l.to_string());
+                writeln!(out, "    {line}")?;
             }
         }
         writeln!(out, "}}")?;
