@@ -330,16 +330,7 @@ pub unsafe extern "C" fn rps3_inverse_dynamics_batch(
                     std::slice::from_raw_parts_mut(forces, 3 * n),
                 )
             };
-            return match engine::inverse_batch(&params, s, f) {
-                Ok(()) => {
-                    failed = n;
-                    Ok(())
-                }
-                Err((index, status)) => {
-                    failed = index;
-                    Err(status)
-                }
-            };
+            return batch_status(&mut failed, n, engine::inverse_batch(&params, s, f));
         }
         for i in 0..n {
             failed = i;
@@ -1116,6 +1107,17 @@ unsafe fn inverse_rows_args<'a>(
 /// from `start` on, stopping at the first failure (`Err((index from start, status))`, the
 /// rows before it written); a failing row gets its status and NaN in its `width` outputs, and
 /// the batch resumes after it. The first failure's status, or Ok.
+/// The status of an engine batch of `n` rows, with `failed` set as the row-by-row loops set
+/// it: the index of the first failed row, or `n` when every row passed.
+fn batch_status(failed: &mut usize, n: usize, result: Result<(), (usize, c_int)>) -> Result<(), c_int> {
+    let (index, status) = match result {
+        Ok(()) => (n, Ok(())),
+        Err((i, code)) => (i, Err(code)),
+    };
+    *failed = index;
+    status
+}
+
 fn rows_with_status(
     out: &mut [f64],
     width: usize,
@@ -1271,16 +1273,7 @@ pub unsafe extern "C" fn rps3_forward_dynamics_batch(
         let Some((s, f, out, _)) = (unsafe { forward_rows_args(n, states, forces, qdd, None) })? else {
             return Ok(());
         };
-        match engine::forward_batch(&checked(&p)?, s, f, out) {
-            Ok(()) => {
-                failed = n;
-                Ok(())
-            }
-            Err((i, code)) => {
-                failed = i;
-                Err(code)
-            }
-        }
+        batch_status(&mut failed, n, engine::forward_batch(&checked(&p)?, s, f, out))
     });
     if !first_failed.is_null() {
         // SAFETY: non-null, writable by the caller's contract.
