@@ -304,14 +304,15 @@ pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
     writeln!(out, "#include \"{HEADER_NAME}\"")?;
     // Only the forms some kernel calls (an unused static function is a warning, and the
     // FMU sources compile with -Werror).
-    let used = |n: usize| {
-        kernels.iter().any(|k| {
-            trig_calls(k, &k.schedule().statements, true)
-                .iter()
-                .any(|t| matches!(t, Trig::Call(a) if a.len() == n))
-        })
-    };
-    write_sincos(out, [used(1), used(2)])?;
+    let mut used = [false; 2];
+    for k in kernels {
+        for t in trig_calls(k, &k.schedule().statements, true) {
+            if let Trig::Call(angles) = t {
+                used[angles.len() - 1] = true;
+            }
+        }
+    }
+    write_sincos(out, used)?;
     let syn = Syntax {
         decl: "const double ",
         ty: "",

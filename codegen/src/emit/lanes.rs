@@ -16,7 +16,7 @@
 use std::fmt::{self, Write};
 
 use super::rust::{fn_name, Math};
-use super::{Angle, Trig};
+use super::Trig;
 use crate::dag::{Node, NodeId};
 use crate::kernel::Kernel;
 
@@ -127,8 +127,8 @@ fn write_lane_body(k: &Kernel, math: Math, lanes: usize, out: &mut dyn Write) ->
             Trig::No => {}
             Trig::Bound => continue,
             Trig::Call(angles) => {
-                let Angle { angle, sin, cos } = angles[0];
-                let [s, c] = [sin, cos].map(|n| n.map_or(format!("_t{}", angle.index()), |n| format!("t{}", n.index())));
+                let [s, c] = angles[0].bound(|n| super::name(k, n, &const_names));
+                let angle = angles[0].angle;
                 let a = super::name(k, angle, &const_names);
                 if varying[angle.index()] {
                     writeln!(out, "    let ({s}, {c}): ([f64; {lanes}], [f64; {lanes}]) = {trig}sincos_lanes({a});")?;

@@ -61,6 +61,14 @@ pub(crate) struct Angle {
     pub cos: Option<NodeId>,
 }
 
+impl Angle {
+    /// The names a call binds, the sine's and the cosine's (`name` of the node), `_t<angle>`
+    /// for one that no statement reads.
+    pub fn bound(&self, name: impl Fn(NodeId) -> String) -> [String; 2] {
+        [self.sin, self.cos].map(|n| n.map_or_else(|| format!("_t{}", self.angle.index()), &name))
+    }
+}
+
 /// How a scheduled sine or cosine is printed: both of an angle come from one `sincos` call,
 /// placed where the first of the two is scheduled.
 pub(crate) enum Trig {
@@ -139,8 +147,7 @@ pub(crate) fn write_body(
                 let names: Vec<[String; 3]> = angles
                     .iter()
                     .map(|a| {
-                        let unused = format!("_t{}", a.angle.index());
-                        let [s, c] = [a.sin, a.cos].map(|n| n.map_or(unused.clone(), nm));
+                        let [s, c] = a.bound(nm);
                         [nm(a.angle), s, c]
                     })
                     .collect();
