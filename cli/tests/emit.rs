@@ -15,7 +15,8 @@ fn emit_c_writes_header_and_source_atomically() {
     let out = dir.path().join("c");
     let (ok, stdout, err) = rpsgen(&["emit", "c", "--out", out.to_str().unwrap(), "--stats"]);
     assert!(ok, "{err}");
-    assert!(format!("{stdout}{err}").contains("inverse  639 ops"), "--stats prints the counts: {stdout}{err}");
+    let inverse_ops = rps3_codegen::model::inverse_kernel().op_counts().total();
+    assert!(format!("{stdout}{err}").contains(&format!("inverse  {inverse_ops} ops")), "--stats prints the counts: {stdout}{err}");
     // No temporary file is left behind.
     assert_eq!(names(&out), ["rps3_kernels.c", "rps3_kernels.h"]);
     let src = std::fs::read_to_string(out.join("rps3_kernels.c")).unwrap();

@@ -27,6 +27,24 @@ impl Seed for Partial {
     }
 }
 
+/// `d/dx` with known partials of intermediate nodes (kinematic identities such as
+/// `dl_i/dq_j = JA_ij`), used instead of the rules; each is checked against the rules by a
+/// test where it is added.
+pub struct PartialWithKnown {
+    pub of: SymId,
+    pub known: Vec<(NodeId, NodeId)>,
+}
+
+impl Seed for PartialWithKnown {
+    fn derivative(&self, g: &mut Graph, s: SymId) -> Option<NodeId> {
+        Partial(self.of).derivative(g, s)
+    }
+
+    fn known(&self, id: NodeId) -> Option<NodeId> {
+        lookup(&self.known, id)
+    }
+}
+
 /// The total time derivative along a trajectory: `d/dt x = pairs[x]` for each pair
 /// (`q -> qd`, `qd -> qdd`); symbols without a pair (parameters) are constant in time.
 /// `known` lists exact time derivatives of intermediate nodes (each one an identity of the
@@ -45,8 +63,13 @@ impl Seed for TimeDerivative {
     }
 
     fn known(&self, id: NodeId) -> Option<NodeId> {
-        self.known.iter().find(|(x, _)| *x == id).map(|&(_, d)| d)
+        lookup(&self.known, id)
     }
+}
+
+/// The derivative listed for `id` in a seed's known pairs `(node, its derivative)`.
+fn lookup(known: &[(NodeId, NodeId)], id: NodeId) -> Option<NodeId> {
+    known.iter().find(|(x, _)| *x == id).map(|&(_, d)| d)
 }
 
 /// Derivatives of `roots` along `seed`; one result per root.

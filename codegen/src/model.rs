@@ -24,7 +24,7 @@
 //! graph ([`crate::diff`]); there are no finite differences.
 
 use crate::dag::{Graph, NodeId, SymId};
-use crate::diff::{differentiate, substitute, Partial, TimeDerivative};
+use crate::diff::{differentiate, substitute, Partial, PartialWithKnown, TimeDerivative};
 use crate::kernel::{Input, Kernel, Output};
 use crate::matrix::{self as mx, Mat3, Mat6x3, Vec3};
 
@@ -111,6 +111,15 @@ pub struct DesignTerms {
 pub struct Chain {
     pub out: InverseOutput<NodeId>,
     pub design: DesignTerms,
+    /// `H = J2A^T G`, the summed wrenches mapped to the generalized coordinates (the
+    /// platform torque's share included), and JA: the forces solve `JA^T F = -H`.
+    pub generalized: Vec3,
+    pub ja: Mat3,
+    /// Position-level nodes `x(q)` with their exact first and second time derivatives
+    /// `(x, dx/dt, d2x/dt2)`: x and y, and per leg the length, the axis (s_i, u_i, du_i) and
+    /// the platform joint (p_ai, V_ai, a_ai). For such a node `d(dx/dt)/dqd_j = dx/dq_j`,
+    /// `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j` and `d(d2x/dt2)/dqdd_j = dx/dq_j`.
+    pub rates: Vec<[NodeId; 3]>,
     /// The known time derivatives used (node, its derivative), for the test that checks
     /// each against the plain differentiation rules.
     pub known: Vec<(NodeId, NodeId)>,
@@ -206,13 +215,14 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
 
     // Velocity level of every leg first: the known derivatives below refer to it.
     struct Leg {
+        pa: Vec3,
+        v: Vec3,
         r: Vec3,
         l: NodeId,
         il: NodeId,
         s: Vec3,
         wxr: Vec3,
         ld: NodeId,
-        trans: Vec3,
         u: Vec3,
     }
     let mut legs = Vec::with_capacity(3);
@@ -242,13 +252,14 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         let trans = mx::sub(g, v, lds);
         let u = mx::scale(g, il, trans);
         legs.push(Leg {
+            pa,
+            v,
             r,
             l,
             il,
             s,
             wxr,
             ld,
-            trans,
             u,
         });
     }
@@ -273,6 +284,7 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let d1 = dt3(g, legs[0].wxr, &seed);
     let d2 = dt3(g, legs[1].wxr, &seed);
     let a_b = [g.neg(d1[0]), g.neg(d2[1]), st.nodes[6]];
+    let mut rates = vec![[x, v_b[0], a_b[0]], [y, v_b[1], a_b[1]]];
     for k in 0..3 {
         seed.known.push((v_b[k], a_b[k]));
     }
@@ -285,32 +297,38 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let mut g_n = [zero; 3];
     for (i, leg) in legs.iter().enumerate() {
         let Leg {
+            pa,
+            v,
             r,
             l,
             il,
             s,
             ld,
-            trans,
             u,
             ..
         } = *leg;
         // w_i = s_i x u_i (u_i is orthogonal to s_i), so e_i = s_i x du_i/dt.
         let ldd = differentiate(g, &[ld], &seed)[0];
-        // du/dt = d/dt (trans / l) = (d trans/dt - u ld) / l, given as a known derivative so
-        // that the product rule does not expand 1/l^2.
-        let dtrans = dt3(g, trans, &seed);
-        let uld = mx::scale(g, ld, u);
-        let dt_minus = mx::sub(g, dtrans, uld);
+        // The platform joint's acceleration a_ai = d/dt V_ai (V_ai = V_B + w_B x r_i).
+        let a_a = dt3(g, v, &seed);
+        // du/dt = d/dt ((V_ai - ld s) / l) = (a_ai - ldd s - 2 ld u) / l,
+        // given as a known derivative so that the product rule does not expand 1/l^2.
+        let ld2 = g.add(ld, ld);
+        let ldds = mx::scale(g, ldd, s);
+        let ld2u = mx::scale(g, ld2, u);
+        let along = mx::add(g, ldds, ld2u);
+        let dt_minus = mx::sub(g, a_a, along);
         let du = mx::scale(g, il, dt_minus);
         for k in 0..3 {
             seed.known.push((u[k], du[k]));
         }
-        // V_pi = (l_i - h_p) u_i + ld_i s_i.
-        let lp = g.sub(l, h_p);
-        let lpu = mx::scale(g, lp, u);
-        let lds = mx::scale(g, ld, s);
-        let v_pi = mx::add(g, lpu, lds);
-        let a_p = dt3(g, v_pi, &seed);
+        // The piston's centre of mass is at a_i + (l_i - h_p) s_i = p_ai - h_p s_i, so
+        // a_pi = a_ai - h_p du_i.
+        let hdu = mx::scale(g, h_p, du);
+        let a_p = mx::sub(g, a_a, hdu);
+        for k in 0..3 {
+            rates.push([pa[k], v[k], a_a[k]]);
+        }
         // m = h_p f_p - h_c f_c + It e-part, with a_ci = h_c du_i/dt:
         // m = (h_p m_p - h_c m_c) g - h_p m_p a_pi + (h_c^2 m_c + It_c + It_p) du_i/dt,
         // and the summed leg wrench is w = f_p - (m - s_i (s_i . m)) / l_i.
@@ -332,6 +350,10 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         leg_len[i] = l;
         leg_rate[i] = ld;
         leg_acc[i] = ldd;
+        rates.push([l, ld, ldd]);
+        for k in 0..3 {
+            rates.push([s[k], u[k], du[k]]);
+        }
         leg_terms.push(LegTerms { r, s, l, du, f_p });
     }
 
@@ -374,6 +396,9 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     Chain {
         out: InverseOutput { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja },
         design: DesignTerms { legs: leg_terms, f_b, rot: r, n_body, params: p.0 },
+        generalized: h,
+        ja,
+        rates,
         known: seed.known,
     }
 }
@@ -514,11 +539,9 @@ pub fn forward_kernel() -> Kernel {
 }
 
 /// `qdd = M^-1 (F - h)` of the chain `c` for the force symbols `fsyms`, with
-/// `M = dF/dqdd` and `h = F(qdd = 0)`, and `M^-1`: shared by the forward, forward tangent and
-/// linearization kernels.
+/// `M = dF/dqdd` and `h = F(qdd = 0)`: shared by the forward and forward tangent kernels.
 struct ForwardDynamics {
     m: Mat3,
-    minv: Mat3,
     h: Vec3,
     det_m: NodeId,
     acc: Vec3,
@@ -550,7 +573,7 @@ fn forward_dynamics(g: &mut Graph, c: &Chain, st: &StateSyms, fsyms: [SymId; 3])
     let rhs = mx::sub(g, f_in, h);
     let (minv, det_m) = mx::inverse_adjugate(g, &m);
     let acc = mx::mat_vec(g, &minv, rhs);
-    ForwardDynamics { m, minv, h, det_m, acc }
+    ForwardDynamics { m, h, det_m, acc }
 }
 
 /// The forward-dynamics kernel as built, before dead-node removal.
@@ -607,18 +630,38 @@ pub fn design_kernel() -> Kernel {
     })
 }
 
-/// `dF/dq_j`, `dF/dqd_j`, `dF/dqdd_j` of the chain's forces (3x3 each, rows F1..F3).
+/// `dF/dq_j`, `dF/dqd_j`, `dF/dqdd_j` of the chain's forces (3x3 each, rows F1..F3), from the
+/// generalized wrench: differentiating `JA^T F = -H` gives
+/// `dF/dx = -JA^-T (dH/dx + (dJA/dx)^T F)` with `-JA^-T = cof(JA) (-1 / det JA)`, the
+/// chain's own factors ([`generalized_columns`], [`inertia_columns`]).
 fn force_jacobians(g: &mut Graph, c: &Chain, st: &StateSyms) -> [Mat3; 3] {
+    let Columns { cols, rate_partials } = generalized_columns(g, c, st, c.out.force);
+    let k = inertia_columns(g, c, st, &rate_partials);
+    let cof = mx::cofactor(g, &c.ja);
+    let det = mx::det_from_cofactor(g, &c.ja, &cof);
+    let inv_det = g.recip(det);
+    let ninv = g.neg(inv_det);
     let mut out = [[[c.out.force[0]; 3]; 3]; 3];
-    for (block, m) in out.iter_mut().enumerate() {
-        for j in 0..3 {
-            let col = differentiate(g, &c.out.force, &Partial(st.ids[3 * block + j]));
-            for i in 0..3 {
-                m[i][j] = col[i];
-            }
+    let columns = cols.chunks(3).map(|v| [v[0], v[1], v[2]]).chain(k);
+    for (x, v) in columns.enumerate() {
+        let cv = mx::mat_vec(g, &cof, v);
+        let d = mx::scale(g, ninv, cv);
+        for i in 0..3 {
+            out[x / 3][i][x % 3] = d[i];
         }
     }
     out
+}
+
+/// `dH/dqdd_j` for j = 0, 1, 2 (the columns of K, which depend on q only), with the rates'
+/// known derivatives `d(d2x/dt2)/dqdd_j = dx/dq_j` from `rate_partials`
+/// ([`generalized_columns`]).
+fn inertia_columns(g: &mut Graph, c: &Chain, st: &StateSyms, rate_partials: &[Vec<[NodeId; 2]>]) -> [Vec3; 3] {
+    std::array::from_fn(|j| {
+        let known = c.rates.iter().zip(&rate_partials[j]).map(|(&[_, _, xdd], &[dx, _])| (xdd, dx)).collect();
+        let d = differentiate(g, &c.generalized, &PartialWithKnown { of: st.ids[6 + j], known });
+        [d[0], d[1], d[2]]
+    })
 }
 
 /// The inverse-dynamics Jacobians kernel: `(p[45], s[9]) -> out[31]`: dF/dq, dF/dqd and
@@ -645,39 +688,125 @@ pub fn jacobians_kernel() -> Kernel {
     })
 }
 
+/// The columns of [`linearize_kernel`] at symbolic qdd, and the rates' partials along q.
+struct Columns {
+    /// `dH/dx + (dJA/dx)^T u` for x = z, beta, gamma, then `dH/dx` for x = zd, betad, gammad
+    /// (JA does not depend on qd): 18 nodes, 3 per column.
+    cols: Vec<NodeId>,
+    /// `[dx/dq_j, d(dx/dt)/dq_j]` of each of the chain's rates, for j = 0, 1, 2.
+    rate_partials: Vec<Vec<[NodeId; 2]>>,
+}
+
+/// The derivatives of the generalized wrench H along the six state coordinates, with the
+/// partials known from the kinematics instead of the plain rules where they are cheaper:
+/// along q_j, `dl_i/dq_j = JA_ij` and `dld_i/dq_j = (dJA_i/dq_j) . qd` (from dJA/dq_j,
+/// taken first); along qd_j, the rates' `d(dx/dt)/dqd_j = dx/dq_j` and
+/// `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j` from the q_j pass ([`Chain::rates`]). Each identity
+/// is checked against the plain rules in codegen/tests/passes.rs.
+fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Vec3) -> Columns {
+    let (h, ja) = (c.generalized, c.ja);
+    let qd = [st.nodes[3], st.nodes[4], st.nodes[5]];
+    let mut cols = Vec::with_capacity(18);
+    let mut rate_partials = Vec::with_capacity(3);
+    let mut djas: Vec<Vec<NodeId>> = Vec::with_capacity(3);
+    for j in 0..3 {
+        let mut known: Vec<(NodeId, NodeId)> = (0..3).map(|i| (c.out.leg_len[i], ja[i][j])).collect();
+        // dJA_ik/dq_j = d2 l_i/(dq_k dq_j) = dJA_ij/dq_k, taken in the q_k pass for k < j.
+        for (k, dja_k) in djas.iter().enumerate() {
+            known.extend((0..3).map(|i| (ja[i][k], dja_k[3 * i + j])));
+        }
+        let mut seed = PartialWithKnown { of: st.ids[j], known };
+        let dja = differentiate(g, ja.as_flattened(), &seed);
+        for (i, row) in dja.chunks(3).enumerate() {
+            let dld = mx::dot(g, [row[0], row[1], row[2]], qd);
+            seed.known.push((c.out.leg_rate[i], dld));
+        }
+        djas.push(dja);
+        let mut roots = h.to_vec();
+        roots.extend(ja.as_flattened());
+        roots.extend(c.rates.iter().flat_map(|&[x, xd, _]| [x, xd]));
+        let d = differentiate(g, &roots, &seed);
+        let dja_t: Mat3 = std::array::from_fn(|r| std::array::from_fn(|cc| d[3 + 3 * cc + r]));
+        let dju = mx::mat_vec(g, &dja_t, u);
+        cols.extend(mx::add(g, [d[0], d[1], d[2]], dju));
+        rate_partials.push(d[12..].chunks(2).map(|p| [p[0], p[1]]).collect::<Vec<_>>());
+    }
+    for (j, partials) in rate_partials.iter().enumerate() {
+        let mut known = Vec::with_capacity(2 * c.rates.len());
+        for (&[_, xd, xdd], &[dx, dxd]) in c.rates.iter().zip(partials) {
+            let two_dxd = g.add(dxd, dxd);
+            known.extend([(xd, dx), (xdd, two_dxd)]);
+        }
+        cols.extend(differentiate(g, &h, &PartialWithKnown { of: st.ids[3 + j], known }));
+    }
+    Columns { cols, rate_partials }
+}
+
 /// The linearization kernel: `(p[45], q[3], qd[3], force[3]) -> out[62]`: A (6x6) and B
 /// (6x3) of `xdot = (qd, M^-1 (u - h))` (`rps3_model::Linearization::to_array`), then qdd,
-/// the leg lengths, det JA and det M for the checks. With `F(q, qd, qdd) = M qdd + h`:
-/// `d qdd/dq = -M^-1 dF/dq` and `d qdd/dqd = -M^-1 dF/dqd`, both at the forward qdd, and
-/// `B = [0; M^-1]`. Exact: the Jacobians are symbolic and the forward qdd is substituted.
+/// the leg lengths, det JA and det M for the checks. Exact: the derivatives are symbolic and
+/// the forward qdd is substituted.
+///
+/// It works on the chain's generalized wrench `H = J2A^T G` rather than on the forces: the
+/// forces solve `JA^T F = -H`, so with `K = dH/dqdd` (H is affine in qdd) the forward
+/// dynamics is `K qdd = -(JA^T u + H(qdd = 0))`, `M = -JA^-T K`, `B = [0; M^-1]` with
+/// `M^-1 = -K^-1 JA^T`, and `det M = -det K / det JA`. Differentiating `JA^T F = -H` along a
+/// coordinate x at the forward qdd (where F = u) gives
+/// `dF/dx = -JA^-T (dH/dx + (dJA/dx)^T u)`, so the lower blocks of A,
+/// `d qdd/dx = -M^-1 dF/dx`, are `-K^-1 (dH/dx + (dJA/dx)^T u)`: neither JA nor M is
+/// inverted, and no derivative of the cofactors or of det JA is taken. The partials of the
+/// kinematics come from identities where they are cheaper than the rules
+/// ([`generalized_columns`]; K uses the rates' `d(d2x/dt2)/dqdd_j = dx/dq_j`).
 pub fn linearize_kernel() -> Kernel {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
     let c = build_chain(&mut g, &ps, &st);
-    let [df_dq, df_dqd, _] = force_jacobians(&mut g, &c, &st);
+    let (h, ja) = (c.generalized, c.ja);
     let zero = g.c(0.0);
     let one = g.c(1.0);
+    let u = fsyms.map(|s| g.sym_node(s));
+    let ja_t = mx::transpose(&ja);
     let qdd_syms = [st.ids[6], st.ids[7], st.ids[8]];
-    // M (the same nodes as force_jacobians' dF/dqdd: the graph interns them), h, qdd.
-    let ForwardDynamics { minv, det_m, acc, .. } = forward_dynamics(&mut g, &c, &st, fsyms);
-    // The Jacobians at the forward qdd.
+    let Columns { cols, rate_partials } = generalized_columns(&mut g, &c, &st, u);
+    // K = dH/dqdd and H(qdd = 0) (the substitution only removes qdd symbols that multiply
+    // exact zeros in K).
+    let k_cols = inertia_columns(&mut g, &c, &st, &rate_partials);
+    let k: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| k_cols[j][i]));
+    let at_rest: Vec<(SymId, NodeId)> = qdd_syms.iter().map(|&a| (a, zero)).collect();
+    let mut roots: Vec<NodeId> = k.iter().flatten().copied().collect();
+    roots.extend(h);
+    let sub = substitute(&mut g, &roots, &at_rest);
+    let k: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
+    let h0 = [sub[9], sub[10], sub[11]];
+    // -K^-1 = adj(K) (-1 / det K).
+    let cof = mx::cofactor(&mut g, &k);
+    let det_k = mx::det_from_cofactor(&mut g, &k, &cof);
+    let inv_det_k = g.recip(det_k);
+    let ninv = g.neg(inv_det_k);
+    let adj = mx::transpose(&cof);
+    let nkinv: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| g.mul(adj[i][j], ninv)));
+    let jtu = mx::mat_vec(&mut g, &ja_t, u);
+    let rhs = mx::add(&mut g, jtu, h0);
+    let acc = mx::mat_vec(&mut g, &nkinv, rhs);
+    let minv = mx::mat_mul(&mut g, &nkinv, &ja_t);
+    let inv_det_ja = g.recip(c.out.det_ja);
+    let det_k_ja = g.mul(det_k, inv_det_ja);
+    let det_m = g.neg(det_k_ja);
+    // The columns at the forward qdd, mapped by -K^-1.
     let at_acc: Vec<(SymId, NodeId)> = qdd_syms.iter().copied().zip(acc).collect();
-    let roots: Vec<NodeId> = df_dq.iter().chain(&df_dqd).flatten().copied().collect();
-    let j = substitute(&mut g, &roots, &at_acc);
-    let jq: Mat3 = [[j[0], j[1], j[2]], [j[3], j[4], j[5]], [j[6], j[7], j[8]]];
-    let jqd: Mat3 = [[j[9], j[10], j[11]], [j[12], j[13], j[14]], [j[15], j[16], j[17]]];
-    let aq = mx::mat_mul(&mut g, &minv, &jq);
-    let aqd = mx::mat_mul(&mut g, &minv, &jqd);
+    let cols = substitute(&mut g, &cols, &at_acc);
     let mut lin = Linearization { a: [[zero; 6]; 6], b: [[zero; 3]; 6] };
+    for (x, col) in cols.chunks(3).enumerate() {
+        let a = mx::mat_vec(&mut g, &nkinv, [col[0], col[1], col[2]]);
+        for r in 0..3 {
+            lin.a[3 + r][x] = a[r];
+        }
+    }
     for r in 0..3 {
         lin.a[r][3 + r] = one;
-        for k in 0..3 {
-            lin.a[3 + r][k] = g.neg(aq[r][k]);
-            lin.a[3 + r][3 + k] = g.neg(aqd[r][k]);
-            lin.b[3 + r][k] = minv[r][k];
-        }
+        lin.b[3 + r] = minv[r];
     }
     let mut out = lin.to_array().to_vec();
     out.extend(acc);

@@ -4,7 +4,7 @@
 use rps3_codegen::diff::differentiate;
 use rps3_codegen::model::{self, build_chain, param_symbols, state_symbols, time_seed};
 use rps3_codegen::verify::{verify_graph, verify_kernel, verify_schedule};
-use rps3_codegen::Graph;
+use rps3_codegen::{Graph, NodeId};
 
 fn random_inputs(seed: u64, n: usize) -> Vec<f64> {
     let mut x = seed;
@@ -108,17 +108,71 @@ fn known_time_derivatives_equal_the_plain_rules() {
     let nodes: Vec<_> = chain.known.iter().map(|(n, _)| *n).collect();
     let by_rules = differentiate(&mut g, &nodes, &plain);
     let known: Vec<_> = chain.known.iter().map(|(_, d)| *d).collect();
-    verify_graph(&g).unwrap();
+    assert_equal_values(&g, &[(by_rules, known)], "known derivative (rules vs known)");
+}
+
+/// Each pair of node lists evaluates to the same values (to 1e-12 relative) at 20 perturbed
+/// workspace points; the graph is verified first.
+fn assert_equal_values(g: &Graph, pairs: &[(Vec<NodeId>, Vec<NodeId>)], what: &str) {
+    verify_graph(g).unwrap();
     for seed in 0..20 {
-        let v = values(&g, seed);
-        let a = g.eval(&by_rules, &v);
-        let b = g.eval(&known, &v);
-        for (k, (x, y)) in a.iter().zip(&b).enumerate() {
-            let scale = x.abs().max(1e-3);
-            assert!(
-                (x - y).abs() <= 1e-12 * scale,
-                "known derivative {k} (seed {seed}): rules {x:e}, known {y:e}"
-            );
+        let v = values(g, seed);
+        for (p, (a, b)) in pairs.iter().enumerate() {
+            let (a, b) = (g.eval(a, &v), g.eval(b, &v));
+            for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                let scale = x.abs().max(y.abs()).max(1e-3);
+                assert!((x - y).abs() <= 1e-12 * scale, "{what} {p}, entry {k} (seed {seed}): {x:e} vs {y:e}");
+            }
         }
     }
+}
+
+/// The chain's rates `(x, dx/dt, d2x/dt2)` (`Chain::rates`, which the linearization kernel
+/// uses as known partial derivatives): by the plain rules, `dx/dt` and `d2x/dt2` are the time
+/// derivatives of `x` and `dx/dt`, `x` does not depend on qd, and
+/// `d(dx/dt)/dqd_j = dx/dq_j`, `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j`, `d(d2x/dt2)/dqdd_j = dx/dq_j`;
+/// and the leg lengths' partials along q_j it uses, and the symmetry of their second partials.
+#[test]
+fn rates_are_time_derivatives_with_the_partials_the_linearization_uses() {
+    use rps3_codegen::diff::Partial;
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let chain = build_chain(&mut g, &ps, &st);
+    // x, y, and per leg l, the three components of s and those of the platform joint p_ai.
+    assert_eq!(chain.rates.len(), 2 + 3 * 7, "rates");
+    let plain = time_seed(&st);
+    let x: Vec<_> = chain.rates.iter().map(|r| r[0]).collect();
+    let xd: Vec<_> = chain.rates.iter().map(|r| r[1]).collect();
+    let xdd: Vec<_> = chain.rates.iter().map(|r| r[2]).collect();
+    // Pairs (a, b) of node lists that must agree.
+    let mut pairs = vec![(differentiate(&mut g, &x, &plain), xd.clone()), (differentiate(&mut g, &xd, &plain), xdd.clone())];
+    for j in 0..3 {
+        let dx = differentiate(&mut g, &x, &Partial(st.ids[j]));
+        let dxd = differentiate(&mut g, &xd, &Partial(st.ids[j]));
+        let two_dxd: Vec<_> = dxd.iter().map(|&d| g.add(d, d)).collect();
+        let x_qd = differentiate(&mut g, &x, &Partial(st.ids[3 + j]));
+        let zero = vec![g.c(0.0); x.len()];
+        pairs.push((x_qd, zero));
+        pairs.push((differentiate(&mut g, &xd, &Partial(st.ids[3 + j])), dx.clone()));
+        pairs.push((differentiate(&mut g, &xdd, &Partial(st.ids[3 + j])), two_dxd));
+        pairs.push((differentiate(&mut g, &xdd, &Partial(st.ids[6 + j])), dx));
+        // The leg lengths along q_j: dl_i/dq_j = JA_ij and dld_i/dq_j = (dJA_i/dq_j) . qd.
+        let ja_col: Vec<_> = (0..3).map(|i| chain.ja[i][j]).collect();
+        pairs.push((differentiate(&mut g, &chain.out.leg_len, &Partial(st.ids[j])), ja_col));
+        let dja = differentiate(&mut g, chain.ja.as_flattened(), &Partial(st.ids[j]));
+        let qd = [st.nodes[3], st.nodes[4], st.nodes[5]];
+        let dld: Vec<_> = (0..3).map(|i| rps3_codegen::matrix::dot(&mut g, [dja[3 * i], dja[3 * i + 1], dja[3 * i + 2]], qd)).collect();
+        pairs.push((differentiate(&mut g, &chain.out.leg_rate, &Partial(st.ids[j])), dld));
+    }
+    // JA_ij = dl_i/dq_j, so dJA_ik/dq_j = dJA_ij/dq_k (the Hessian of l_i is symmetric).
+    let dja: Vec<Vec<_>> = (0..3).map(|j| differentiate(&mut g, chain.ja.as_flattened(), &Partial(st.ids[j]))).collect();
+    for j in 0..3 {
+        for k in 0..j {
+            let a: Vec<_> = (0..3).map(|i| dja[j][3 * i + k]).collect();
+            let b: Vec<_> = (0..3).map(|i| dja[k][3 * i + j]).collect();
+            pairs.push((a, b));
+        }
+    }
+    assert_equal_values(&g, &pairs, "identity");
 }
