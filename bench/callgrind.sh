@@ -74,6 +74,7 @@ row() {
 build generated_c_kernel GENERATED generated/c rps3_kernels.c
 row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_inverse inverse
 row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_forward forward
+row generated_c_kernel "$out/generated_c_kernel" rps3_kernel_linearize linearize
 # The parameter-hoisted kernels, at the baseline target and at x86-64-v3.
 for name in generated_c_prepared generated_c_prepared_v3; do
     build "$name" GENERATED_PREPARED generated/c rps3_kernels.c
@@ -101,5 +102,7 @@ for k in inverse forward; do
     row generated_rust_dispatched "$rust flat" "*${k}_hoisted*" "$k"
     row reference "$rust reference" "*eval_reference_$k*" "$k"
 done
+# The linearization kernel (A, B), whose target is 3x one forward evaluation (the rows above).
+row generated_rust_kernel "$rust kernel" "*eval_kernel_linearize*" linearize
 mv "$out/instructions.tsv.tmp" "$out/instructions.tsv"
 echo "(N = $n; $("$cc" --version | head -1); $(valgrind --version))"

@@ -184,7 +184,7 @@ def tsv_rows(path):
 
 
 def targets(target):
-    """One line per target of issue 16 (and the standing ones of issues 3 and 7): measured,
+    """One line per target of issue 16 (and the standing ones of issues 3, 7 and 12): measured,
     goal, met. Every comparison with CasADi is against its best formulation under that measure."""
     counts = instructions(target)
     inter = interleaved(target)
@@ -245,6 +245,16 @@ def targets(target):
             f"anchor {anchor}", None)
     ops = emit_ops(target, "inverse")
     add("inverse kernel operations after CSE", "—" if ops is None else f"{ops:,}", "<= 1,200", at_most(ops, 1200))
+    # Issue 12: the linearization kernel (A, B) within 3x one forward-dynamics evaluation.
+    lin_ops, fwd_ops = emit_ops(target, "linearize"), emit_ops(target, "forward")
+    if lin_ops and fwd_ops:
+        add("linearize (A, B) vs forward kernel: operations after CSE (issue 12)",
+            f"{lin_ops:,} / {fwd_ops:,} = {x(lin_ops / fwd_ops)}", "<= 3x", at_most(lin_ops / fwd_ops, 3.0))
+    for row, label in (("generated_c_kernel", "C"), ("generated_rust_kernel", "Rust")):
+        lin, fwd = counts.get((row, "linearize"), (None,))[0], counts.get((row, "forward"), (None,))[0]
+        if lin and fwd:
+            add(f"linearize (A, B) vs forward, generated {label} kernel: instructions/eval (issue 12)",
+                f"{lin:,} / {fwd:,} = {x(lin / fwd)}", "<= 3x", at_most(lin / fwd, 3.0))
     b_kernel = median_ns(target, "inverse_batch", "scalar_kernel/65536")
     for row, label, goal in (("rust_batch", "Rust batch API, 2 cores", 4.0),
                              ("rust_batch_1thread", "Rust batch API, one thread", 2.0),

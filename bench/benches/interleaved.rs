@@ -12,42 +12,18 @@
 
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::{Duration, Instant};
 
 use rps3_bench::check::{self, check_forward, check_inverse};
-use rps3_bench::inputs::{states, FORCE, N_STATES};
+use rps3_bench::inputs::{states, FORCE};
+use rps3_bench::interleave::{self, median, row, Batch, BATCH};
 use rps3_model::{Params, State};
 
 /// Rounds of the rotation (odd, so the median is one round's value).
 const ROUNDS: usize = 101;
-/// Target duration of one batch: long against the timer, short against load bursts.
-const BATCH: Duration = Duration::from_micros(400);
-
-type Batch<'a> = Box<dyn FnMut(u64) -> Duration + 'a>;
-
-/// A row: a monomorphic loop of `n` evaluations around `eval(state index)`.
-fn row<'a>(mut eval: impl FnMut(usize) + 'a) -> Batch<'a> {
-    Box::new(move |n| {
-        let start = Instant::now();
-        let mut i = 0;
-        for _ in 0..n {
-            i = (i + 1) & (N_STATES - 1);
-            eval(i);
-        }
-        start.elapsed()
-    })
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-struct Row<'a> {
+struct Row {
     group: &'static str,
     name: &'static str,
-    batch: Batch<'a>,
-    n: u64,
+    /// ns per evaluation, one value per round.
     ns: Vec<f64>,
 }
 
@@ -59,14 +35,14 @@ fn main() {
     let st: &[State] = &states();
     let flat: &[[f64; 9]] = &st.iter().map(|s| s.to_array()).collect::<Vec<_>>();
     let mut rows: Vec<Row> = Vec::new();
+    let mut batches: Vec<Batch> = Vec::new();
     let mut add = |group, name, batch| {
         rows.push(Row {
             group,
             name,
-            batch,
-            n: 1,
-            ns: Vec::with_capacity(ROUNDS),
-        })
+            ns: Vec::new(),
+        });
+        batches.push(batch);
     };
 
     add(
@@ -210,19 +186,8 @@ fn main() {
         }
     }
 
-    // Calibrate: the batch size that takes about BATCH (after a warm-up).
-    for r in &mut rows {
-        (r.batch)(1000);
-        let t = (r.batch)(1000);
-        r.n = ((BATCH.as_secs_f64() / (t.as_secs_f64() / 1000.0)) as u64).max(10);
-    }
-    let k = rows.len();
-    for round in 0..ROUNDS {
-        for j in 0..k {
-            let r = &mut rows[(round + j) % k];
-            let t = (r.batch)(r.n);
-            r.ns.push(t.as_secs_f64() * 1e9 / r.n as f64);
-        }
+    for (r, ns) in rows.iter_mut().zip(interleave::run(&mut batches, ROUNDS)) {
+        r.ns = ns;
     }
 
     let target = std::env::var_os("CARGO_TARGET_DIR")

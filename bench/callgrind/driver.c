@@ -3,8 +3,8 @@
  * its own translation unit with the same -O3 as the criterion rows, so it is not inlined and
  * callgrind can count it with --toggle-collect=<kernel function>.
  *
- *   driver inverse|forward N      (built with -DGENERATED, -DGENERATED_PREPARED, -DCASADI or
- *                                 -DCASADI_STRUCTURED)
+ *   driver inverse|forward|linearize N   (built with -DGENERATED, -DGENERATED_PREPARED,
+ *                                        -DCASADI or -DCASADI_STRUCTURED; linearize: GENERATED)
  *
  * GENERATED_PREPARED: the parameter-hoisted kernels, rps3_kernel_<name>_prepare once before the
  * loop, rps3_kernel_<name>_prepared per evaluation (the row counts the latter).
@@ -34,6 +34,10 @@ static void inverse(const double *p, const double *s, double *out) { rps3_kernel
 static void forward(const double *p, const double *q, const double *qd, const double *f, double *out) {
     rps3_kernel_forward(p, q, qd, f, out);
 }
+#define HAVE_LINEARIZE 1
+static void linearize(const double *p, const double *q, const double *qd, const double *f, double *out) {
+    rps3_kernel_linearize(p, q, qd, f, out);
+}
 #elif defined(CASADI) || defined(CASADI_STRUCTURED)
 static void prepare(const double *p) { (void)p; }
 /* The two CasADi formulations have the same interface under two prefixes. */
@@ -61,21 +65,31 @@ static void forward(const double *p, const double *q, const double *qd, const do
 #else
 #error "define GENERATED, GENERATED_PREPARED, CASADI or CASADI_STRUCTURED"
 #endif
+#ifndef HAVE_LINEARIZE
+#define HAVE_LINEARIZE 0
+static void linearize(const double *p, const double *q, const double *qd, const double *f, double *out) {
+    (void)p, (void)q, (void)qd, (void)f, (void)out;
+}
+#endif
 
 int main(int argc, char **argv) {
     char *end = NULL;
     long n = argc == 3 ? strtol(argv[2], &end, 10) : -1;
-    if (argc != 3 || *end != '\0' || n < 0 || (strcmp(argv[1], "inverse") && strcmp(argv[1], "forward"))) {
-        fprintf(stderr, "usage: %s inverse|forward N\n", argv[0]);
+    int lin = argc == 3 && strcmp(argv[1], "linearize") == 0;
+    if (argc != 3 || *end != '\0' || n < 0 || (strcmp(argv[1], "inverse") && strcmp(argv[1], "forward") && !lin)
+        || (lin && !HAVE_LINEARIZE)) {
+        fprintf(stderr, "usage: %s inverse|forward%s N\n", argv[0], HAVE_LINEARIZE ? "|linearize" : "");
         return 2;
     }
     int inv = strcmp(argv[1], "inverse") == 0;
-    double out[20], sum = 0.0;
+    double out[62], sum = 0.0;
     prepare(PARAMS);
     for (long k = 0; k < n; k++) {
         const double *s = STATES[k % N_STATES];
         if (inv) {
             inverse(PARAMS, s, out);
+        } else if (lin) {
+            linearize(PARAMS, s, s + 3, FORCE, out);
         } else {
             forward(PARAMS, s, s + 3, FORCE, out);
         }

@@ -2,7 +2,7 @@
 //! through a non-inlined wrapper, `eval_<row>_<kernel>`, which callgrind counts with
 //! `--toggle-collect=*eval_<row>_<kernel>*`.
 //!
-//! `callgrind_rust kernel|api|flat|reference inverse|forward N`
+//! `callgrind_rust kernel|api|flat|reference inverse|forward N`, `callgrind_rust kernel linearize N`
 //! (kernel: the raw generated kernel; api: rps3_generated's checked API; flat: its `*_flat` functions on a
 //! prepared `Flat`, whose kernel is the CPU-dispatched copy; reference: rps3_reference)
 
@@ -24,6 +24,13 @@ fn eval_kernel_inverse(p: &[f64; 45], s: &State) -> f64 {
 fn eval_kernel_forward(p: &[f64; 45], s: &State) -> f64 {
     let mut out = [0.0; 20];
     rps3_generated::forward_kernel(p, &s.q, &s.qd, &FORCE, &mut out);
+    black_box(&out)[0]
+}
+
+#[inline(never)]
+fn eval_kernel_linearize(p: &[f64; 45], s: &State) -> f64 {
+    let mut out = [0.0; rps3_model::N_LINEARIZATION + 8];
+    rps3_generated::linearize_kernel(p, &s.q, &s.qd, &FORCE, &mut out);
     black_box(&out)[0]
 }
 
@@ -62,7 +69,7 @@ fn eval_reference_forward(p: &Params, s: &State) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = || -> ! {
-        eprintln!("usage: callgrind_rust kernel|api|flat|reference inverse|forward N");
+        eprintln!("usage: callgrind_rust kernel|api|flat|reference inverse|forward N, or kernel linearize N");
         exit(2)
     };
     if args.len() != 4 {
@@ -76,6 +83,7 @@ fn main() {
     let eval: Box<dyn Fn(&State) -> f64> = match (args[1].as_str(), args[2].as_str()) {
         ("kernel", "inverse") => Box::new(|s| eval_kernel_inverse(black_box(&flat), s)),
         ("kernel", "forward") => Box::new(|s| eval_kernel_forward(black_box(&flat), s)),
+        ("kernel", "linearize") => Box::new(|s| eval_kernel_linearize(black_box(&flat), s)),
         ("api", "inverse") => Box::new(|s| eval_api_inverse(black_box(&params), s)),
         ("api", "forward") => Box::new(|s| eval_api_forward(black_box(&params), s)),
         ("flat", "inverse") => Box::new(|s| eval_flat_inverse(black_box(&prepared), s)),
