@@ -11,7 +11,9 @@
 //!   `Jci^T [f; n] = [u; r_i x u]` with `u = -(h_c S^2 f + S n) / l_i`, and
 //!   `Jpi^T [f; n] = [v; r_i x v]` with `v = f + (h_p/l_i) S^2 f - S n / l_i`. The sum of
 //!   the two leg terms is therefore `[w; r_i x w]` with
-//!   `w = f_p + (1/l_i) s_i x (s_i x (h_p f_p - h_c f_c) - (n_c + n_p))`.
+//!   `w = f_p + (1/l_i) s_i x (s_i x (h_p f_p - h_c f_c) - (n_c + n_p))`, which the chain
+//!   forms in an equivalent compact form that needs neither du_i/dt nor ldd_i
+//!   ([`leg_wrench`]).
 //! * The leg's angular velocity `w_i = s_i x V_bi / l_i` is orthogonal to `s_i`, so the
 //!   axisymmetric inertias act on it as `It w_i` and the gyroscopic terms
 //!   `w_i x (I w_i) = (Ia - It)(s_i . w_i)(w_i x s_i)` vanish exactly. For the same reason
@@ -112,7 +114,9 @@ pub struct Chain {
     pub out: InverseOutput<NodeId>,
     pub design: DesignTerms,
     /// `H = J2A^T G`, the summed wrenches mapped to the generalized coordinates (the
-    /// platform torque's share included), and JA: the forces solve `JA^T F = -H`.
+    /// platform torque's share included), and JA: the forces solve `JA^T F = -H`. With a
+    /// load u on the legs ([`build_chain_with`]) it is `H + JA^T u`, and `out.force` is
+    /// `F - u`.
     pub generalized: Vec3,
     pub ja: Mat3,
     /// Position-level nodes `x(q)` with their exact first and second time derivatives
@@ -120,6 +124,14 @@ pub struct Chain {
     /// the platform joint (p_ai, V_ai, a_ai). For such a node `d(dx/dt)/dqd_j = dx/dq_j`,
     /// `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j` and `d(d2x/dt2)/dqdd_j = dx/dq_j`.
     pub rates: Vec<[NodeId; 3]>,
+    /// `K = dH/dqdd` (H is affine in qdd), in closed form: see [`inertia_matrix`].
+    pub inertia: Mat3,
+    /// Per leg, the platform joint and its partials along q, `(p_ai, dp_ai/dq)`
+    /// ([`joint_jacobian`]).
+    pub joints: Vec<(Vec3, Mat3)>,
+    /// Vectors fixed in the platform, `R b` (the arms r_i and the external force R f_ext),
+    /// with their partials along q: `d(R b)/dq_j = (Jw e_j) x R b` ([`rotated_partials`]).
+    pub rotated: Vec<(Vec3, Mat3)>,
     /// The known time derivatives used (node, its derivative), for the test that checks
     /// each against the plain differentiation rules.
     pub known: Vec<(NodeId, NodeId)>,
@@ -156,6 +168,14 @@ fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
 
 /// Builds MODEL.md sections 2 to 6 on `g` for the parameter symbols `psyms` and state `st`.
 pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
+    build_chain_with(g, psyms, st, None)
+}
+
+/// [`build_chain`] with, as `load`, the actuator
+/// forces `u` held on the legs as part of their wrenches (`w_i + u_i s_i`, so the chain's
+/// generalized wrench is `H + JA^T u`): differentiated with u held, this carries the
+/// `(dJA/dx)^T u` of the linearization without differentiating JA.
+pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Option<Vec3>) -> Chain {
     let nodes: Vec<NodeId> = psyms.iter().map(|&s| g.sym_node(s)).collect();
     let p = P(ParamFile::from_array(&nodes.try_into().expect("one symbol per parameter")));
     let seed = time_seed(st);
@@ -212,6 +232,8 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let c_du = g.add(hhm_c, it);
     let m_p_g = mx::scale(g, m_p, grav);
     let c_g_g = mx::scale(g, c_g, grav);
+    let hhm_p = g.mul(h_p, hm_p);
+    let c2 = g.add(hhm_p, c_du);
 
     // Velocity level of every leg first: the known derivatives below refer to it.
     struct Leg {
@@ -329,20 +351,10 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         for k in 0..3 {
             rates.push([pa[k], v[k], a_a[k]]);
         }
-        // m = h_p f_p - h_c f_c + It e-part, with a_ci = h_c du_i/dt:
-        // m = (h_p m_p - h_c m_c) g - h_p m_p a_pi + (h_c^2 m_c + It_c + It_p) du_i/dt,
-        // and the summed leg wrench is w = f_p - (m - s_i (s_i . m)) / l_i.
-        let t1 = mx::scale(g, hm_p, a_p);
-        let t2 = mx::scale(g, c_du, du);
-        let t = mx::sub(g, c_g_g, t1);
-        let m = mx::add(g, t, t2);
-        let sm = mx::dot(g, s, m);
-        let ssm = mx::scale(g, sm, s);
-        let m_perp = mx::sub(g, m, ssm);
-        let m_perp = mx::scale(g, il, m_perp);
+        // The piston's force W_pi,force = m_p (g - a_pi) (for the joint reactions).
         let mpa = mx::scale(g, m_p, a_p);
         let f_p = mx::sub(g, m_p_g, mpa);
-        let w = mx::sub(g, f_p, m_perp);
+        let w = leg_wrench(g, [m_p, hm_p, c2], m_p_g, c_g_g, LegState { s, il, ld, u, a: a_a }, load.map(|f| f[i]));
         let rxw = mx::cross(g, r, w);
         g_f = mx::add(g, g_f, w);
         g_n = mx::add(g, g_n, rxw);
@@ -386,6 +398,12 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
     let sgnz = g.mul(sg, n_body[2]);
     let hb = g.sub(cny, sgnz);
     let h = [h_legs[0], g.add(h_legs[1], hb), g.add(h_legs[2], n_body[0])];
+    let mut rotated: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.r, rotated_partials(g, &j2a, leg.r))).collect();
+    let joints: Vec<(Vec3, Mat3)> = legs.iter().zip(&rotated).map(|(leg, (_, jr))| (leg.pa, joint_jacobian(g, &j2a, jr))).collect();
+    rotated.push((rfw, rotated_partials(g, &j2a, rfw)));
+    let legs_k: Vec<(NodeId, Mat3)> = legs.iter().zip(&joints).map(|(leg, j)| (leg.il, j.1)).collect();
+    let t = [[zero, zero, one], [zero, cg, zero], [zero, nsg, zero]];
+    let inertia = inertia_matrix(g, &j2a, &ja, &legs_k, [m_p, hm_p, c2], m_b, &ib, &t);
     let cof = mx::cofactor(g, &ja);
     let det_ja = mx::det_from_cofactor(g, &ja, &cof);
     let inv_det = g.recip(det_ja);
@@ -399,8 +417,156 @@ pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
         generalized: h,
         ja,
         rates,
+        inertia,
+        joints,
+        rotated,
         known: seed.known,
     }
+}
+
+/// What the summed wrench of one leg reads: its axis s, 1/l, ld, `u = w_i x s_i` (the axis's
+/// rate) and the platform joint's acceleration a_ai.
+struct LegState {
+    s: Vec3,
+    il: NodeId,
+    ld: NodeId,
+    u: Vec3,
+    a: Vec3,
+}
+
+/// The summed wrench of one leg (cylinder and piston) on the platform joint, the `w` of the
+/// module doc, in a form that reads the axis's acceleration du/dt and ldd not at all.
+/// With `P = I - s s^T`, `du = (a - ldd s - 2 ld u) / l`, `a_p = a - h_p du`,
+/// `m = c_g g - h_p m_p a_p + c_du du` (c_g = h_p m_p - h_c m_c,
+/// c_du = h_c^2 m_c + It_c + It_p), `w = m_p (g - a_p) - P m / l`: since `P s = 0`,
+/// `P u = u`, `a = P a + (s . a) s` and `ldd = s . a + l (u . u)` (`u . V = l (u . u)`),
+/// the `(s . a) s` terms cancel and
+/// `w = m_p (g - a) + P (c_a a - (c_g / l) g) - 2 c_u ld u - h_p m_p (u . u) s`
+/// with `c_a = (2 h_p m_p - c2 / l) / l`, `c_u = (h_p m_p - c2 / l) / l`,
+/// `c2 = h_p^2 m_p + c_du`. `coef` = (m_p, h_p m_p, c2); `m_p_g`, `c_g_g` = m_p g, c_g g.
+/// `(c_a, c_u)` of [`leg_wrench`]: `c_a = (2 h_p m_p - c2 / l) / l` (also the leg's
+/// coefficient in [`inertia_matrix`]) and `c_u = (h_p m_p - c2 / l) / l`.
+fn leg_coefficients(g: &mut Graph, hm_p: NodeId, c2: NodeId, il: NodeId) -> [NodeId; 2] {
+    let c2il = g.mul(c2, il);
+    let two_hm_p = g.add(hm_p, hm_p);
+    let ka = g.sub(two_hm_p, c2il);
+    let ku = g.sub(hm_p, c2il);
+    [g.mul(il, ka), g.mul(il, ku)]
+}
+
+fn leg_wrench(g: &mut Graph, coef: [NodeId; 3], m_p_g: Vec3, c_g_g: Vec3, leg: LegState, load: Option<NodeId>) -> Vec3 {
+    let [m_p, hm_p, c2] = coef;
+    let LegState { s, il, ld, u, a } = leg;
+    let [c_a, c_u] = leg_coefficients(g, hm_p, c2, il);
+    // x = c_a a - (c_g / l) g, and everything along s in one factor:
+    // w = m_p (g - a) + x - sigma s - 2 c_u ld u, sigma = s . x + h_p m_p (u . u) (- F).
+    let ca_a = mx::scale(g, c_a, a);
+    let cg_l = mx::scale(g, il, c_g_g);
+    let x = mx::sub(g, ca_a, cg_l);
+    let sx = mx::dot(g, s, x);
+    let uu = mx::dot(g, u, u);
+    let huu = g.mul(hm_p, uu);
+    let sigma = g.add(sx, huu);
+    let sigma = match load {
+        Some(f) => g.sub(sigma, f),
+        None => sigma,
+    };
+    let cu_ld = g.mul(c_u, ld);
+    let kappa = g.add(cu_ld, cu_ld);
+    let mpa = mx::scale(g, m_p, a);
+    let f = mx::sub(g, m_p_g, mpa);
+    let fx = mx::add(g, f, x);
+    let ss = mx::scale(g, sigma, s);
+    let ku_ = mx::scale(g, kappa, u);
+    let t = mx::add(g, ss, ku_);
+    mx::sub(g, fx, t)
+}
+
+/// `d(R b)/dq` (3x3) of a vector `v = R b` fixed in the platform: column j is
+/// `(Jw e_j) x v`, with `Jw` the angular rows of J2A (`dR/dq_j = skew(Jw e_j) R`, as
+/// `Rdot = skew(w_B) R`).
+fn rotated_partials(g: &mut Graph, j2a: &Mat6x3, v: Vec3) -> Mat3 {
+    let mut m = [[v[0]; 3]; 3];
+    for j in 0..3 {
+        let dv = mx::cross(g, [j2a[3][j], j2a[4][j], j2a[5][j]], v);
+        for k in 0..3 {
+            m[k][j] = dv[k];
+        }
+    }
+    m
+}
+
+/// `dp_ai/dq` (3x3) of the platform joint `p_ai = (x, y, z) + r_i`: `Jv + dr_i/dq`, with
+/// `Jv` the translational rows of J2A and `dr_i/dq` from [`rotated_partials`].
+fn joint_jacobian(g: &mut Graph, j2a: &Mat6x3, dr: &Mat3) -> Mat3 {
+    std::array::from_fn(|k| std::array::from_fn(|j| g.add(j2a[k][j], dr[k][j])))
+}
+
+/// `M^T M` (3x3, symmetric: each product is formed once).
+fn gram(g: &mut Graph, m: &Mat3) -> Mat3 {
+    let mut out = [[m[0][0]; 3]; 3];
+    for i in 0..3 {
+        for j in i..3 {
+            let col = |k: usize| [m[0][k], m[1][k], m[2][k]];
+            out[i][j] = mx::dot(g, col(i), col(j));
+            out[j][i] = out[i][j];
+        }
+    }
+    out
+}
+
+/// `K = dH/dqdd` in closed form. H is affine in qdd and, per leg, `J2A^T [w_i; r_i x w_i]
+/// = Jpa_i^T w_i` with `Jpa_i = dp_ai/dq` ([`joint_jacobian`]). The leg wrench w_i depends on
+/// qdd only through the platform joint's acceleration a_ai (`d a_ai/dqdd = Jpa_i`), and
+/// linearly: with `du_i/da_ai = (I - s s^T) / l_i` and `d ldd_i/da_ai = s^T`, the chain's
+/// `w = m_p (g - a_p) - (m - s (s . m)) / l` gives `dw_i/da_ai = -m_p I + c_i (I - s s^T)`,
+/// `c_i = (2 h_p m_p - c2 / l_i) / l_i`, `c2 = h_p^2 m_p + h_c^2 m_c + It_c + It_p`. Since
+/// `s_i^T Jpa_i` is row i of JA, the leg's share is
+/// `(c_i - m_p) Jpa_i^T Jpa_i - c_i JA_i^T JA_i`. The platform adds `-m_B Jv^T Jv`
+/// (`d a_B/dqdd = Jv`, the first three rows of J2A) and `-T^T I_B T`, with
+/// `T = d e_body/dqdd`, whose transpose also maps the body torque into H.
+/// `coef` = (m_p, h_p m_p, c2); `legs` = (1/l_i, Jpa_i).
+#[allow(clippy::too_many_arguments)]
+fn inertia_matrix(
+    g: &mut Graph,
+    j2a: &Mat6x3,
+    ja: &Mat3,
+    legs: &[(NodeId, Mat3)],
+    coef: [NodeId; 3],
+    m_b: NodeId,
+    ib: &Mat3,
+    t: &Mat3,
+) -> Mat3 {
+    let [m_p, hm_p, c2] = coef;
+    let jv = [j2a[0], j2a[1], j2a[2]];
+    let gv = gram(g, &jv);
+    let it = mx::mat_mul(g, ib, t);
+    let tit = mx::mat_mul(g, &mx::transpose(t), &it);
+    let mut k: Mat3 = std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            let a = g.mul(m_b, gv[i][j]);
+            let s = g.add(a, tit[i][j]);
+            g.neg(s)
+        })
+    });
+    for (i, &(il, jpa)) in legs.iter().enumerate() {
+        let [c, _] = leg_coefficients(g, hm_p, c2, il);
+        let c_m = g.sub(c, m_p);
+        let gp = gram(g, &jpa);
+        for r in 0..3 {
+            for cc in r..3 {
+                let a = g.mul(c_m, gp[r][cc]);
+                let jj = g.mul(ja[i][r], ja[i][cc]);
+                let b = g.mul(c, jj);
+                let share = g.sub(a, b);
+                k[r][cc] = g.add(k[r][cc], share);
+                if cc != r {
+                    k[cc][r] = g.add(k[cc][r], share);
+                }
+            }
+        }
+    }
+    k
 }
 
 /// The joint reactions of MODEL.md section 11 in closed form, from the chain's wrenches and
@@ -549,26 +715,18 @@ struct ForwardDynamics {
 
 fn forward_dynamics(g: &mut Graph, c: &Chain, st: &StateSyms, fsyms: [SymId; 3]) -> ForwardDynamics {
     let qdd = [st.ids[6], st.ids[7], st.ids[8]];
-    // M = dF/dqdd (F is affine in qdd, so M does not depend on qdd; the substitution below
-    // only removes qdd symbols that multiply exact zeros).
-    let mut m = [[c.out.force[0]; 3]; 3];
-    for (j, &a) in qdd.iter().enumerate() {
-        let col = differentiate(g, &c.out.force, &Partial(a));
-        for i in 0..3 {
-            m[i][j] = col[i];
-        }
-    }
+    // M = dF/dqdd = -JA^-T K, from the chain's closed-form K (F is affine in qdd), and
+    // h = F(qdd = 0).
+    let cof = mx::cofactor(g, &c.ja);
+    let det_ja = mx::det_from_cofactor(g, &c.ja, &cof);
+    let inv_det = g.recip(det_ja);
+    let ninv = g.neg(inv_det);
+    let ck = mx::mat_mul(g, &cof, &c.inertia);
+    let m: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| g.mul(ninv, ck[i][j])));
     let zero = g.c(0.0);
     let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
-    let mut roots: Vec<NodeId> = m.iter().flatten().copied().collect();
-    roots.extend(c.out.force);
-    let sub = substitute(g, &roots, &at_rest);
-    let m: Mat3 = [
-        [sub[0], sub[1], sub[2]],
-        [sub[3], sub[4], sub[5]],
-        [sub[6], sub[7], sub[8]],
-    ];
-    let h = [sub[9], sub[10], sub[11]];
+    let sub = substitute(g, &c.out.force, &at_rest);
+    let h = [sub[0], sub[1], sub[2]];
     let f_in = fsyms.map(|s| g.sym_node(s));
     let rhs = mx::sub(g, f_in, h);
     let (minv, det_m) = mx::inverse_adjugate(g, &m);
@@ -633,10 +791,10 @@ pub fn design_kernel() -> Kernel {
 /// `dF/dq_j`, `dF/dqd_j`, `dF/dqdd_j` of the chain's forces (3x3 each, rows F1..F3), from the
 /// generalized wrench: differentiating `JA^T F = -H` gives
 /// `dF/dx = -JA^-T (dH/dx + (dJA/dx)^T F)` with `-JA^-T = cof(JA) (-1 / det JA)`, the
-/// chain's own factors ([`generalized_columns`], [`inertia_columns`]).
+/// chain's own factors ([`generalized_columns`]; M uses the closed-form K, [`inertia_matrix`]).
 fn force_jacobians(g: &mut Graph, c: &Chain, st: &StateSyms) -> [Mat3; 3] {
-    let Columns { cols, rate_partials } = generalized_columns(g, c, st, c.out.force);
-    let k = inertia_columns(g, c, st, &rate_partials);
+    let cols = generalized_columns(g, c, st, Some(c.out.force));
+    let k: [Vec3; 3] = std::array::from_fn(|j| std::array::from_fn(|i| c.inertia[i][j]));
     let cof = mx::cofactor(g, &c.ja);
     let det = mx::det_from_cofactor(g, &c.ja, &cof);
     let inv_det = g.recip(det);
@@ -651,17 +809,6 @@ fn force_jacobians(g: &mut Graph, c: &Chain, st: &StateSyms) -> [Mat3; 3] {
         }
     }
     out
-}
-
-/// `dH/dqdd_j` for j = 0, 1, 2 (the columns of K, which depend on q only), with the rates'
-/// known derivatives `d(d2x/dt2)/dqdd_j = dx/dq_j` from `rate_partials`
-/// ([`generalized_columns`]).
-fn inertia_columns(g: &mut Graph, c: &Chain, st: &StateSyms, rate_partials: &[Vec<[NodeId; 2]>]) -> [Vec3; 3] {
-    std::array::from_fn(|j| {
-        let known = c.rates.iter().zip(&rate_partials[j]).map(|(&[_, _, xdd], &[dx, _])| (xdd, dx)).collect();
-        let d = differentiate(g, &c.generalized, &PartialWithKnown { of: st.ids[6 + j], known });
-        [d[0], d[1], d[2]]
-    })
 }
 
 /// The inverse-dynamics Jacobians kernel: `(p[45], s[9]) -> out[31]`: dF/dq, dF/dqd and
@@ -688,22 +835,15 @@ pub fn jacobians_kernel() -> Kernel {
     })
 }
 
-/// The columns of [`linearize_kernel`] at symbolic qdd, and the rates' partials along q.
-struct Columns {
-    /// `dH/dx + (dJA/dx)^T u` for x = z, beta, gamma, then `dH/dx` for x = zd, betad, gammad
-    /// (JA does not depend on qd): 18 nodes, 3 per column.
-    cols: Vec<NodeId>,
-    /// `[dx/dq_j, d(dx/dt)/dq_j]` of each of the chain's rates, for j = 0, 1, 2.
-    rate_partials: Vec<Vec<[NodeId; 2]>>,
-}
-
 /// The derivatives of the generalized wrench H along the six state coordinates, with the
 /// partials known from the kinematics instead of the plain rules where they are cheaper:
-/// along q_j, `dl_i/dq_j = JA_ij` and `dld_i/dq_j = (dJA_i/dq_j) . qd` (from dJA/dq_j,
-/// taken first); along qd_j, the rates' `d(dx/dt)/dqd_j = dx/dq_j` and
-/// `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j` from the q_j pass ([`Chain::rates`]). Each identity
-/// is checked against the plain rules in codegen/tests/passes.rs.
-fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Vec3) -> Columns {
+/// along q_j, `dl_i/dq_j = JA_ij`, those of the platform joints and of the vectors fixed in
+/// the platform ([`Chain::joints`], [`Chain::rotated`]) and, with `u`, `dld_i/dq_j =
+/// (dJA_i/dq_j) . qd` (from dJA/dq_j, taken first, for the columns' `(dJA/dq_j)^T u`); along
+/// qd_j, the rates' `d(dx/dt)/dqd_j = dx/dq_j` and `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j` from
+/// the q_j pass ([`Chain::rates`]). Each identity is checked against the plain rules in
+/// codegen/tests/passes.rs. The columns are `dH/dq_j (+ (dJA/dq_j)^T u)`, then `dH/dqd_j`.
+fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Option<Vec3>) -> Vec<NodeId> {
     let (h, ja) = (c.generalized, c.ja);
     let qd = [st.nodes[3], st.nodes[4], st.nodes[5]];
     let mut cols = Vec::with_capacity(18);
@@ -715,20 +855,27 @@ fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Vec3) -> Col
         for (k, dja_k) in djas.iter().enumerate() {
             known.extend((0..3).map(|i| (ja[i][k], dja_k[3 * i + j])));
         }
+        for (x, dx) in c.joints.iter().chain(&c.rotated) {
+            known.extend((0..3).map(|k| (x[k], dx[k][j])));
+        }
         let mut seed = PartialWithKnown { of: st.ids[j], known };
+        if u.is_some() {
         let dja = differentiate(g, ja.as_flattened(), &seed);
         for (i, row) in dja.chunks(3).enumerate() {
             let dld = mx::dot(g, [row[0], row[1], row[2]], qd);
             seed.known.push((c.out.leg_rate[i], dld));
         }
         djas.push(dja);
+        }
         let mut roots = h.to_vec();
         roots.extend(ja.as_flattened());
         roots.extend(c.rates.iter().flat_map(|&[x, xd, _]| [x, xd]));
         let d = differentiate(g, &roots, &seed);
+        if let Some(u) = u {
         let dja_t: Mat3 = std::array::from_fn(|r| std::array::from_fn(|cc| d[3 + 3 * cc + r]));
         let dju = mx::mat_vec(g, &dja_t, u);
         cols.extend(mx::add(g, [d[0], d[1], d[2]], dju));
+        } else { cols.extend([d[0], d[1], d[2]]); }
         rate_partials.push(d[12..].chunks(2).map(|p| [p[0], p[1]]).collect::<Vec<_>>());
     }
     for (j, partials) in rate_partials.iter().enumerate() {
@@ -739,7 +886,7 @@ fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Vec3) -> Col
         }
         cols.extend(differentiate(g, &h, &PartialWithKnown { of: st.ids[3 + j], known }));
     }
-    Columns { cols, rate_partials }
+    cols
 }
 
 /// The linearization kernel: `(p[45], q[3], qd[3], force[3]) -> out[62]`: A (6x6) and B
@@ -748,38 +895,34 @@ fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Vec3) -> Col
 /// the forward qdd is substituted.
 ///
 /// It works on the chain's generalized wrench `H = J2A^T G` rather than on the forces: the
-/// forces solve `JA^T F = -H`, so with `K = dH/dqdd` (H is affine in qdd) the forward
-/// dynamics is `K qdd = -(JA^T u + H(qdd = 0))`, `M = -JA^-T K`, `B = [0; M^-1]` with
-/// `M^-1 = -K^-1 JA^T`, and `det M = -det K / det JA`. Differentiating `JA^T F = -H` along a
-/// coordinate x at the forward qdd (where F = u) gives
+/// forces solve `JA^T F = -H`, so with `K = dH/dqdd` (H is affine in qdd; closed form,
+/// [`inertia_matrix`]) the forward dynamics is `K qdd = -(JA^T u + H(qdd = 0))`,
+/// `M = -JA^-T K`, `B = [0; M^-1]` with `M^-1 = -K^-1 JA^T`, and `det M = -det K / det JA`.
+/// Differentiating `JA^T F = -H` along a coordinate x at the forward qdd (where F = u) gives
 /// `dF/dx = -JA^-T (dH/dx + (dJA/dx)^T u)`, so the lower blocks of A,
 /// `d qdd/dx = -M^-1 dF/dx`, are `-K^-1 (dH/dx + (dJA/dx)^T u)`: neither JA nor M is
-/// inverted, and no derivative of the cofactors or of det JA is taken. The partials of the
-/// kinematics come from identities where they are cheaper than the rules
-/// ([`generalized_columns`]; K uses the rates' `d(d2x/dt2)/dqdd_j = dx/dq_j`).
+/// inverted, and no derivative of the cofactors or of det JA is taken. The chain carries u
+/// on the legs (`H' = H + JA^T u`, [`build_chain_with`]), so the columns are `dH'/dx` with u
+/// held and the forward dynamics `K qdd = -H'(qdd = 0)`. The partials of the kinematics
+/// come from identities where they are cheaper than the rules ([`generalized_columns`]).
 pub fn linearize_kernel() -> Kernel {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
-    let c = build_chain(&mut g, &ps, &st);
+    let u = fsyms.map(|s| g.sym_node(s));
+    let c = build_chain_with(&mut g, &ps, &st, Some(u));
     let (h, ja) = (c.generalized, c.ja);
     let zero = g.c(0.0);
     let one = g.c(1.0);
-    let u = fsyms.map(|s| g.sym_node(s));
     let ja_t = mx::transpose(&ja);
     let qdd_syms = [st.ids[6], st.ids[7], st.ids[8]];
-    let Columns { cols, rate_partials } = generalized_columns(&mut g, &c, &st, u);
-    // K = dH/dqdd and H(qdd = 0) (the substitution only removes qdd symbols that multiply
-    // exact zeros in K).
-    let k_cols = inertia_columns(&mut g, &c, &st, &rate_partials);
-    let k: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| k_cols[j][i]));
+    let cols = generalized_columns(&mut g, &c, &st, None);
+    // K = dH/dqdd (closed form, free of qdd) and H(qdd = 0).
+    let k = c.inertia;
     let at_rest: Vec<(SymId, NodeId)> = qdd_syms.iter().map(|&a| (a, zero)).collect();
-    let mut roots: Vec<NodeId> = k.iter().flatten().copied().collect();
-    roots.extend(h);
-    let sub = substitute(&mut g, &roots, &at_rest);
-    let k: Mat3 = [[sub[0], sub[1], sub[2]], [sub[3], sub[4], sub[5]], [sub[6], sub[7], sub[8]]];
-    let h0 = [sub[9], sub[10], sub[11]];
+    let sub = substitute(&mut g, &h, &at_rest);
+    let h0 = [sub[0], sub[1], sub[2]];
     // -K^-1 = adj(K) (-1 / det K).
     let cof = mx::cofactor(&mut g, &k);
     let det_k = mx::det_from_cofactor(&mut g, &k, &cof);
@@ -787,9 +930,7 @@ pub fn linearize_kernel() -> Kernel {
     let ninv = g.neg(inv_det_k);
     let adj = mx::transpose(&cof);
     let nkinv: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| g.mul(adj[i][j], ninv)));
-    let jtu = mx::mat_vec(&mut g, &ja_t, u);
-    let rhs = mx::add(&mut g, jtu, h0);
-    let acc = mx::mat_vec(&mut g, &nkinv, rhs);
+    let acc = mx::mat_vec(&mut g, &nkinv, h0);
     let minv = mx::mat_mul(&mut g, &nkinv, &ja_t);
     let inv_det_ja = g.recip(c.out.det_ja);
     let det_k_ja = g.mul(det_k, inv_det_ja);

@@ -176,3 +176,61 @@ fn rates_are_time_derivatives_with_the_partials_the_linearization_uses() {
     }
     assert_equal_values(&g, &pairs, "identity");
 }
+
+/// The chain's closed-form `K = dH/dqdd` (`Chain::inertia`, which the forward, Jacobian and
+/// linearization kernels use) equals the plain derivative of the generalized wrench along
+/// each qdd_j, and H is affine in qdd (K does not depend on it).
+#[test]
+fn closed_form_inertia_is_the_derivative_of_the_generalized_wrench() {
+    use rps3_codegen::diff::Partial;
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let chain = build_chain(&mut g, &ps, &st);
+    let mut pairs = Vec::new();
+    for j in 0..3 {
+        let by_rules = differentiate(&mut g, &chain.generalized, &Partial(st.ids[6 + j]));
+        let closed: Vec<_> = (0..3).map(|i| chain.inertia[i][j]).collect();
+        for k in 0..3 {
+            let second = differentiate(&mut g, &by_rules, &Partial(st.ids[6 + k]));
+            pairs.push((second, vec![g.c(0.0); 3]));
+        }
+        pairs.push((by_rules, closed));
+    }
+    assert_equal_values(&g, &pairs, "K column");
+}
+
+/// With a load u on the legs (`build_chain_with`), the generalized wrench is `H + JA^T u`.
+#[test]
+fn a_load_on_the_legs_adds_ja_t_u() {
+    use rps3_codegen::matrix as mx;
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let u = ["F1", "F2", "F3"].map(|n| g.sym(n));
+    let free = build_chain(&mut g, &ps, &st);
+    let ja_t_u = mx::mat_vec(&mut g, &mx::transpose(&free.ja), u);
+    let expected = mx::add(&mut g, free.generalized, ja_t_u);
+    let loaded = model::build_chain_with(&mut g, &ps, &st, Some(u));
+    assert_equal_values(&g, &[(loaded.generalized.to_vec(), expected.to_vec())], "loaded H");
+}
+
+/// The partials along q the chain lists for the platform joints and for the vectors fixed in
+/// the platform (`Chain::joints`, `Chain::rotated`) are those of the plain rules.
+#[test]
+fn joint_and_rotated_partials_equal_the_plain_rules() {
+    use rps3_codegen::diff::Partial;
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let chain = build_chain(&mut g, &ps, &st);
+    assert_eq!((chain.joints.len(), chain.rotated.len()), (3, 4), "three joints; three arms and the external force");
+    let mut pairs = Vec::new();
+    for (x, dx) in chain.joints.iter().chain(&chain.rotated) {
+        for j in 0..3 {
+            let by_rules = differentiate(&mut g, x, &Partial(st.ids[j]));
+            pairs.push((by_rules, (0..3).map(|k| dx[k][j]).collect()));
+        }
+    }
+    assert_equal_values(&g, &pairs, "partial");
+}

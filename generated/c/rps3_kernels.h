@@ -815,19 +815,20 @@ void rps3_kernel_forward_tangent(const double p[45], const double q[3], const do
  *   p[42] = leg[3].platform[1]  (not read, see below)
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[8] (out):
+ * pre[9] (out):
  *   pre[0] = p23*p24
- *   pre[1] = p20*(p19*p20)+p21+p25
- *   pre[2] = p0*p23
- *   pre[3] = p1*p23
- *   pre[4] = p2*p23
- *   pre[5] = p0*(p23*p24-p19*p20)
- *   pre[6] = p1*(p23*p24-p19*p20)
- *   pre[7] = p2*(p23*p24-p19*p20)
+ *   pre[1] = p0*p23
+ *   pre[2] = p1*p23
+ *   pre[3] = p2*p23
+ *   pre[4] = p0*(p23*p24-p19*p20)
+ *   pre[5] = p1*(p23*p24-p19*p20)
+ *   pre[6] = p2*(p23*p24-p19*p20)
+ *   pre[7] = p20*(p19*p20)+p21+p25+p24*(p23*p24)
+ *   pre[8] = p23*p24*2.0
  */
 #define RPS3_KERNEL_INVERSE_PREPARE_P_LEN 45
-#define RPS3_KERNEL_INVERSE_PREPARE_PRE_LEN 8
-void rps3_kernel_inverse_prepare(const double p[45], double pre[8]);
+#define RPS3_KERNEL_INVERSE_PREPARE_PRE_LEN 9
+void rps3_kernel_inverse_prepare(const double p[45], double pre[9]);
 
 /* Inverse dynamics: actuator forces and leg kinematics of one state. From the prepared array of `inverse_prepare`.
  * p[45] (in):
@@ -855,7 +856,7 @@ void rps3_kernel_inverse_prepare(const double p[45], double pre[8]);
  *   p[21] = cylinder.inertia_transverse  (not read, see below)
  *   p[22] = cylinder.inertia_axial  (not read, see below)
  *   p[23] = piston.mass
- *   p[24] = piston.com_from_tip
+ *   p[24] = piston.com_from_tip  (not read, see below)
  *   p[25] = piston.inertia_transverse  (not read, see below)
  *   p[26] = piston.inertia_axial  (not read, see below)
  *   p[27] = leg[1].base[1]
@@ -876,15 +877,16 @@ void rps3_kernel_inverse_prepare(const double p[45], double pre[8]);
  *   p[42] = leg[3].platform[1]
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[8] (in):
+ * pre[9] (in):
  *   pre[0] = p23*p24
- *   pre[1] = p20*(p19*p20)+p21+p25
- *   pre[2] = p0*p23
- *   pre[3] = p1*p23
- *   pre[4] = p2*p23
- *   pre[5] = p0*(p23*p24-p19*p20)
- *   pre[6] = p1*(p23*p24-p19*p20)
- *   pre[7] = p2*(p23*p24-p19*p20)
+ *   pre[1] = p0*p23
+ *   pre[2] = p1*p23
+ *   pre[3] = p2*p23
+ *   pre[4] = p0*(p23*p24-p19*p20)
+ *   pre[5] = p1*(p23*p24-p19*p20)
+ *   pre[6] = p2*(p23*p24-p19*p20)
+ *   pre[7] = p20*(p19*p20)+p21+p25+p24*(p23*p24)
+ *   pre[8] = p23*p24*2.0
  * s[9] (in):
  *   s[0] = z
  *   s[1] = beta
@@ -915,10 +917,10 @@ void rps3_kernel_inverse_prepare(const double p[45], double pre[8]);
  *   out[16] = detJA
  */
 #define RPS3_KERNEL_INVERSE_PREPARED_P_LEN 45
-#define RPS3_KERNEL_INVERSE_PREPARED_PRE_LEN 8
+#define RPS3_KERNEL_INVERSE_PREPARED_PRE_LEN 9
 #define RPS3_KERNEL_INVERSE_PREPARED_S_LEN 9
 #define RPS3_KERNEL_INVERSE_PREPARED_OUT_LEN 17
-void rps3_kernel_inverse_prepared(const double p[45], const double pre[8], const double s[9], double out[17]);
+void rps3_kernel_inverse_prepared(const double p[45], const double pre[9], const double s[9], double out[17]);
 
 /* The parameter-only part of the `forward` kernel: what its per-state form `forward_prepared` reads, once per parameter set.
  * p[45] (in):
@@ -967,20 +969,21 @@ void rps3_kernel_inverse_prepared(const double p[45], const double pre[8], const
  *   p[42] = leg[3].platform[1]  (not read, see below)
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[9] (out):
+ * pre[10] (out):
  *   pre[0] = p23*p24
- *   pre[1] = p20*(p19*p20)+p21+p25
- *   pre[2] = p0*p23
- *   pre[3] = p1*p23
- *   pre[4] = p2*p23
- *   pre[5] = p0*(p23*p24-p19*p20)
- *   pre[6] = p1*(p23*p24-p19*p20)
- *   pre[7] = p2*(p23*p24-p19*p20)
- *   pre[8] = p2*p3
+ *   pre[1] = p0*p23
+ *   pre[2] = p1*p23
+ *   pre[3] = p2*p23
+ *   pre[4] = p0*(p23*p24-p19*p20)
+ *   pre[5] = p1*(p23*p24-p19*p20)
+ *   pre[6] = p2*(p23*p24-p19*p20)
+ *   pre[7] = p20*(p19*p20)+p21+p25+p24*(p23*p24)
+ *   pre[8] = p23*p24*2.0
+ *   pre[9] = p2*p3
  */
 #define RPS3_KERNEL_FORWARD_PREPARE_P_LEN 45
-#define RPS3_KERNEL_FORWARD_PREPARE_PRE_LEN 9
-void rps3_kernel_forward_prepare(const double p[45], double pre[9]);
+#define RPS3_KERNEL_FORWARD_PREPARE_PRE_LEN 10
+void rps3_kernel_forward_prepare(const double p[45], double pre[10]);
 
 /* Forward dynamics: qdd = M^-1 (F - h), with M = dF/dqdd and h = F(qdd = 0). From the prepared array of `forward_prepare`.
  * p[45] (in):
@@ -1008,7 +1011,7 @@ void rps3_kernel_forward_prepare(const double p[45], double pre[9]);
  *   p[21] = cylinder.inertia_transverse  (not read, see below)
  *   p[22] = cylinder.inertia_axial  (not read, see below)
  *   p[23] = piston.mass
- *   p[24] = piston.com_from_tip
+ *   p[24] = piston.com_from_tip  (not read, see below)
  *   p[25] = piston.inertia_transverse  (not read, see below)
  *   p[26] = piston.inertia_axial  (not read, see below)
  *   p[27] = leg[1].base[1]
@@ -1029,16 +1032,17 @@ void rps3_kernel_forward_prepare(const double p[45], double pre[9]);
  *   p[42] = leg[3].platform[1]
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[9] (in):
+ * pre[10] (in):
  *   pre[0] = p23*p24
- *   pre[1] = p20*(p19*p20)+p21+p25
- *   pre[2] = p0*p23
- *   pre[3] = p1*p23
- *   pre[4] = p2*p23
- *   pre[5] = p0*(p23*p24-p19*p20)
- *   pre[6] = p1*(p23*p24-p19*p20)
- *   pre[7] = p2*(p23*p24-p19*p20)
- *   pre[8] = p2*p3
+ *   pre[1] = p0*p23
+ *   pre[2] = p1*p23
+ *   pre[3] = p2*p23
+ *   pre[4] = p0*(p23*p24-p19*p20)
+ *   pre[5] = p1*(p23*p24-p19*p20)
+ *   pre[6] = p2*(p23*p24-p19*p20)
+ *   pre[7] = p20*(p19*p20)+p21+p25+p24*(p23*p24)
+ *   pre[8] = p23*p24*2.0
+ *   pre[9] = p2*p3
  * q[3] (in):
  *   q[0] = z
  *   q[1] = beta
@@ -1074,12 +1078,12 @@ void rps3_kernel_forward_prepare(const double p[45], double pre[9]);
  *   out[19] = detM
  */
 #define RPS3_KERNEL_FORWARD_PREPARED_P_LEN 45
-#define RPS3_KERNEL_FORWARD_PREPARED_PRE_LEN 9
+#define RPS3_KERNEL_FORWARD_PREPARED_PRE_LEN 10
 #define RPS3_KERNEL_FORWARD_PREPARED_Q_LEN 3
 #define RPS3_KERNEL_FORWARD_PREPARED_QD_LEN 3
 #define RPS3_KERNEL_FORWARD_PREPARED_FORCE_LEN 3
 #define RPS3_KERNEL_FORWARD_PREPARED_OUT_LEN 20
-void rps3_kernel_forward_prepared(const double p[45], const double pre[9], const double q[3], const double qd[3], const double force[3], double out[20]);
+void rps3_kernel_forward_prepared(const double p[45], const double pre[10], const double q[3], const double qd[3], const double force[3], double out[20]);
 
 /* The parameter-only part of the `design` kernel: what its per-state form `design_prepared` reads, once per parameter set.
  * p[45] (in):
@@ -1128,24 +1132,25 @@ void rps3_kernel_forward_prepared(const double p[45], const double pre[9], const
  *   p[42] = leg[3].platform[1]  (not read, see below)
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[13] (out):
+ * pre[14] (out):
  *   pre[0] = p23*p24
  *   pre[1] = p19*p20
  *   pre[2] = p21+p25
- *   pre[3] = p20*(p19*p20)+p21+p25
- *   pre[4] = p0*p23
- *   pre[5] = p1*p23
- *   pre[6] = p2*p23
- *   pre[7] = p0*(p23*p24-p19*p20)
- *   pre[8] = p1*(p23*p24-p19*p20)
- *   pre[9] = p2*(p23*p24-p19*p20)
- *   pre[10] = p0*p19
- *   pre[11] = p1*p19
- *   pre[12] = p2*p19
+ *   pre[3] = p0*p23
+ *   pre[4] = p1*p23
+ *   pre[5] = p2*p23
+ *   pre[6] = p0*(p23*p24-p19*p20)
+ *   pre[7] = p1*(p23*p24-p19*p20)
+ *   pre[8] = p2*(p23*p24-p19*p20)
+ *   pre[9] = p20*(p19*p20)+p21+p25+p24*(p23*p24)
+ *   pre[10] = p23*p24*2.0
+ *   pre[11] = p0*p19
+ *   pre[12] = p1*p19
+ *   pre[13] = p2*p19
  */
 #define RPS3_KERNEL_DESIGN_PREPARE_P_LEN 45
-#define RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN 13
-void rps3_kernel_design_prepare(const double p[45], double pre[13]);
+#define RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN 14
+void rps3_kernel_design_prepare(const double p[45], double pre[14]);
 
 /* Inverse dynamics with the joint reactions (MODEL.md section 11) of one state. From the prepared array of `design_prepare`.
  * p[45] (in):
@@ -1194,20 +1199,21 @@ void rps3_kernel_design_prepare(const double p[45], double pre[13]);
  *   p[42] = leg[3].platform[1]
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[13] (in):
+ * pre[14] (in):
  *   pre[0] = p23*p24
  *   pre[1] = p19*p20
  *   pre[2] = p21+p25
- *   pre[3] = p20*(p19*p20)+p21+p25
- *   pre[4] = p0*p23
- *   pre[5] = p1*p23
- *   pre[6] = p2*p23
- *   pre[7] = p0*(p23*p24-p19*p20)
- *   pre[8] = p1*(p23*p24-p19*p20)
- *   pre[9] = p2*(p23*p24-p19*p20)
- *   pre[10] = p0*p19
- *   pre[11] = p1*p19
- *   pre[12] = p2*p19
+ *   pre[3] = p0*p23
+ *   pre[4] = p1*p23
+ *   pre[5] = p2*p23
+ *   pre[6] = p0*(p23*p24-p19*p20)
+ *   pre[7] = p1*(p23*p24-p19*p20)
+ *   pre[8] = p2*(p23*p24-p19*p20)
+ *   pre[9] = p20*(p19*p20)+p21+p25+p24*(p23*p24)
+ *   pre[10] = p23*p24*2.0
+ *   pre[11] = p0*p19
+ *   pre[12] = p1*p19
+ *   pre[13] = p2*p19
  * s[9] (in):
  *   s[0] = z
  *   s[1] = beta
@@ -1265,10 +1271,10 @@ void rps3_kernel_design_prepare(const double p[45], double pre[13]);
  *   out[43] = nR3z
  */
 #define RPS3_KERNEL_DESIGN_PREPARED_P_LEN 45
-#define RPS3_KERNEL_DESIGN_PREPARED_PRE_LEN 13
+#define RPS3_KERNEL_DESIGN_PREPARED_PRE_LEN 14
 #define RPS3_KERNEL_DESIGN_PREPARED_S_LEN 9
 #define RPS3_KERNEL_DESIGN_PREPARED_OUT_LEN 44
-void rps3_kernel_design_prepared(const double p[45], const double pre[13], const double s[9], double out[44]);
+void rps3_kernel_design_prepared(const double p[45], const double pre[14], const double s[9], double out[44]);
 
 /* The workspace check of MODEL.md section 14, to run on every evaluated state.
  * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
