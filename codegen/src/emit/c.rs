@@ -39,7 +39,9 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         out,
         " * Standalone: needs only <math.h>, <stdint.h> and <string.h>; no heap, no globals; the caller"
     )?;
-    writeln!(out, " * owns all arrays. Sine and cosine are the file's own (rps3_kernel_sincos2, the bits of the")?;
+    writeln!(out, " * owns all arrays. An output array must not overlap any input array: each output is written")?;
+    writeln!(out, " * as soon as it is computed, while the statements after it still read the inputs.")?;
+    writeln!(out, " * Sine and cosine are the file's own (rps3_kernel_sincos2, the bits of the")?;
     writeln!(
         out,
         " * Rust kernels when compiled with -ffp-contract=off); an angle beyond {:e} rad gives NaN.",
@@ -319,6 +321,10 @@ pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         math: String::new(),
         sincos: sincos_call,
         indent: "    ",
+        // The header requires output arrays that do not overlap the inputs. Measured
+        // (callgrind, gcc -O3): inverse 1,368 to 1,300 instructions, hoisted 1,303 to 1,270,
+        // linearize 5,358 to 5,235, forward unchanged.
+        early_stores: true,
     };
     for k in kernels {
         writeln!(out)?;

@@ -31,6 +31,10 @@ pub(crate) struct Syntax {
     pub sincos: fn(&[[String; 3]]) -> String,
     /// Statement indent.
     pub indent: &'static str,
+    /// Each output is stored right after the statement that computes it, instead of all at
+    /// the end, so that no output value stays live (and spilled) through the rest of the
+    /// kernel. Only where the output arrays may be assumed not to overlap the inputs.
+    pub early_stores: bool,
 }
 
 /// Name of a node in the emitted code.
@@ -136,6 +140,18 @@ pub(crate) fn write_body(
     }
     let nm = |id: NodeId| name(k, id, &const_names);
     let (ind, decl, ty) = (syn.indent, syn.decl, syn.ty);
+    // The output elements (array, index) of each node, and whether each is written yet.
+    let mut outputs_of: Vec<Vec<(usize, usize)>> = vec![Vec::new(); k.graph.len()];
+    for (a, o) in k.outputs.iter().enumerate() {
+        for (i, &id) in o.nodes.iter().enumerate() {
+            outputs_of[id.index()].push((a, i));
+        }
+    }
+    let mut stored: Vec<Vec<bool>> = k.outputs.iter().map(|o| vec![false; o.nodes.len()]).collect();
+    let write_store = |out: &mut dyn Write, a: usize, i: usize| -> fmt::Result {
+        let o = &k.outputs[a];
+        writeln!(out, "{ind}{} /* {} */", store(&o.name, i, &nm(o.nodes[i])), o.labels[i])
+    };
     for (id, v) in &sched.constants {
         writeln!(out, "{ind}{decl}{}{ty} = {v:?};", nm(*id))?;
     }
@@ -175,15 +191,19 @@ pub(crate) fn write_body(
             Node::Const(_) | Node::Sym(_) => unreachable!("schedule holds operations only"),
         };
         writeln!(out, "{ind}{decl}{}{ty} = {rhs};", nm(id))?;
+        if syn.early_stores {
+            for &(a, i) in &outputs_of[id.index()] {
+                write_store(out, a, i)?;
+                stored[a][i] = true;
+            }
+        }
     }
-    for o in &k.outputs {
-        for (i, &id) in o.nodes.iter().enumerate() {
-            writeln!(
-                out,
-                "{ind}{} /* {} */",
-                store(&o.name, i, &nm(id)),
-                o.labels[i]
-            )?;
+    // The rest (or, without early stores, all): constants, inputs, sines and cosines.
+    for (a, o) in k.outputs.iter().enumerate() {
+        for i in 0..o.nodes.len() {
+            if !stored[a][i] {
+                write_store(out, a, i)?;
+            }
         }
     }
     Ok(())

@@ -59,6 +59,10 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         math: math.prefix().to_string(),
         sincos: sincos_call,
         indent: "    ",
+        // LLVM places the stores itself (`&mut` outputs cannot overlap the inputs); emitted
+        // early they gave mixed counts (inverse kernel 1,399 to 1,356 instructions, the
+        // dispatched forward 1,207 to 1,237, the linearization unchanged).
+        early_stores: false,
     };
     for k in kernels {
         let mut args: Vec<String> = k
