@@ -90,55 +90,15 @@ impl Kernel {
         c
     }
 
-    /// Scheduling: the straight-line statement list. Statements are placed depth-first
-    /// from the outputs, in output order, each operand just before its first use: the C
-    /// compiler keeps source order on x86 (no pre-allocation scheduling), so this order
-    /// is what keeps few values alive at once and avoids register spills. Of two operands,
-    /// the one that needs more registers (its Sethi-Ullman number, the DAG read as a tree)
-    /// is evaluated first, so that fewer values wait in registers while it is computed.
-    /// Measured with callgrind on the inverse kernel's C (gcc -O3 -march=x86-64): 1,437
-    /// instructions per evaluation in plain operand order, 1,399 in this order.
-    /// Constants and symbols are not statements (they become named constants and input
-    /// loads).
+    /// Scheduling: the straight-line statement list, in the order of [`crate::schedule`]
+    /// with fewer simulated register spills (the C compiler keeps source order on x86, so
+    /// the order decides how many values are live at once). Constants and symbols are not
+    /// statements (they become named constants and input loads). Depth-first with
+    /// Sethi-Ullman operand order alone, measured with callgrind on the inverse kernel's C
+    /// (gcc -O3 -march=x86-64): 1,437 instructions per evaluation in plain operand order,
+    /// 1,399 in that order.
     pub fn schedule(&self) -> Schedule {
-        let g = &self.graph;
-        let mut placed = vec![false; g.len()];
-        let mut s = Schedule::default();
-        let need = register_need(g);
-        for root in self.output_nodes() {
-            // Iterative post-order: (node, operands already pushed).
-            let mut stack = vec![(root, false)];
-            while let Some((id, expanded)) = stack.pop() {
-                if placed[id.index()] {
-                    continue;
-                }
-                let node = g.node(id);
-                if !expanded {
-                    stack.push((id, true));
-                    let mut children: Vec<NodeId> = node.children().collect();
-                    if let [a, b] = children[..] {
-                        if need[b.index()] > need[a.index()] {
-                            children.swap(0, 1);
-                        }
-                    }
-                    for c in children.into_iter().rev() {
-                        if !placed[c.index()] {
-                            stack.push((c, false));
-                        }
-                    }
-                    continue;
-                }
-                placed[id.index()] = true;
-                match node {
-                    Node::Const(bits) => s.constants.push((id, f64::from_bits(bits))),
-                    Node::Sym(sym) => s.loads.push((id, sym)),
-                    _ => s.statements.push(id),
-                }
-            }
-        }
-        s.constants.sort_by_key(|(id, _)| *id);
-        s.loads.sort_by_key(|(id, _)| *id);
-        s
+        crate::schedule::choose(self)
     }
 
     /// How many leading inputs are the same for every state: the parameters, and the
@@ -183,23 +143,7 @@ impl Kernel {
     }
 }
 
-/// The Sethi-Ullman number of every node, the DAG read as a tree: how many registers its
-/// evaluation needs (inputs and constants none: they are memory operands).
-fn register_need(g: &Graph) -> Vec<u32> {
-    let mut need = vec![0u32; g.len()];
-    for (i, node) in g.nodes.iter().enumerate() {
-        let mut c = node.children().map(|c| need[c.index()]);
-        need[i] = match (c.next(), c.next()) {
-            (None, _) => 0,
-            (Some(a), None) => a.max(1),
-            (Some(a), Some(b)) if a == b => a + 1,
-            (Some(a), Some(b)) => a.max(b),
-        };
-    }
-    need
-}
 
-/// Marks the nodes reachable from `roots`.
 pub fn live_nodes(g: &Graph, roots: &[NodeId]) -> Vec<bool> {
     let mut live = vec![false; g.len()];
     for r in roots {

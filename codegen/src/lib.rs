@@ -14,6 +14,7 @@ pub mod kernel;
 pub mod matrix;
 pub mod model;
 pub mod parse;
+pub mod schedule;
 pub mod verify;
 pub mod write;
 

@@ -234,3 +234,29 @@ fn joint_and_rotated_partials_equal_the_plain_rules() {
     }
     assert_equal_values(&g, &pairs, "partial");
 }
+
+/// Every order the scheduler builds is a valid schedule of the kernel (each live operation
+/// once, after its operands), the chosen one has no more simulated spills than the
+/// depth-first one, and the spill simulation counts: with one register a chain spills, with
+/// unbounded registers nothing does.
+#[test]
+fn scheduler_orders_are_valid_and_the_chosen_one_spills_least() {
+    use rps3_codegen::schedule::{depth_first, pressure_list, simulated_spills, Tie, REGISTERS};
+    for k in model::all_kernels() {
+        let dfs = depth_first(&k);
+        verify_schedule(&k, &dfs).unwrap_or_else(|e| panic!("{} depth-first: {e}", k.name));
+        for tie in [Tie::DepthFirst, Tie::Recent] {
+            let list = pressure_list(&k, &dfs, tie);
+            verify_schedule(&k, &list).unwrap_or_else(|e| panic!("{} list ({tie:?}): {e}", k.name));
+        }
+        let chosen = k.schedule();
+        verify_schedule(&k, &chosen).unwrap_or_else(|e| panic!("{} chosen: {e}", k.name));
+        let (c, d) = (simulated_spills(&k, &chosen, REGISTERS), simulated_spills(&k, &dfs, REGISTERS));
+        assert!(c <= d, "{}: chosen order spills {c}, depth-first {d}", k.name);
+        assert_eq!(simulated_spills(&k, &dfs, usize::MAX / 2), 0, "{}: no spills without a register limit", k.name);
+        assert!(simulated_spills(&k, &dfs, 1) > 0, "{}: one register spills", k.name);
+    }
+    // The list order is kept where it pays: for the inverse kernel it does.
+    let inverse = model::inverse_kernel();
+    assert_ne!(inverse.schedule().statements, depth_first(&inverse).statements, "inverse: the list order");
+}

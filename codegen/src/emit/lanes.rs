@@ -101,7 +101,10 @@ pub fn write_lane_items(
 }
 
 fn write_lane_body(k: &Kernel, math: Math, lanes: usize, out: &mut dyn Write) -> fmt::Result {
-    let sched = k.schedule();
+    // The depth-first order, not the scalar kernels' choice: the spill simulation models
+    // scalar registers, and for the lanes the list order measured worse (callgrind on
+    // `batch_rate batch`: 615 instructions per state against 589).
+    let sched = crate::schedule::depth_first(k);
     let varying = varying_nodes(k);
     let mut const_names = vec![None; k.graph.len()];
     for (n, (id, _)) in sched.constants.iter().enumerate() {

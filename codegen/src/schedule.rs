@@ -1,0 +1,252 @@
+//! The order of a kernel's statements, chosen for few register spills.
+//!
+//! gcc does not reorder a basic block before register allocation on x86, so the emitted
+//! order decides how many values are live at once, and with 16 vector registers the larger
+//! kernels spill: in the C inverse kernel about a quarter of the instructions are spill
+//! stores and reloads. Two orders are built and the one with fewer simulated spills is kept:
+//!
+//! * [`depth_first`]: each output's operands just before their first use, in output order,
+//!   the operand that needs more registers (its Sethi-Ullman number) first;
+//! * [`pressure_list`]: bottom-up list scheduling, from the last statement back, each step
+//!   taking the ready statement that makes the fewest values live, ties going to the one
+//!   latest in the depth-first order or to the one whose value was needed most recently
+//!   ([`Tie`]): two orders.
+//!
+//! [`simulated_spills`] runs a 16-register allocator over an order (Belady: the value used
+//! furthest ahead is evicted) and counts its spill stores and reloads; the list order with
+//! fewer replaces the depth-first one only where it saves at least [`MIN_GAIN_PERCENT`],
+//! since the simulation ranks orders that are within a few percent of each other no better
+//! than chance (measured with callgrind, gcc -O3 -march=x86-64: see docs/benchmarks.md).
+
+use crate::dag::{Graph, Node, NodeId};
+use crate::kernel::{live_nodes, Kernel, Schedule};
+
+/// Vector registers of x86-64 without AVX-512 (xmm0 to xmm15).
+pub const REGISTERS: usize = 16;
+
+/// The simulated saving at which the list order replaces the depth-first one.
+pub const MIN_GAIN_PERCENT: usize = 3;
+
+/// The kernel's schedule: the order with fewer simulated spills ([`self`]).
+pub fn choose(k: &Kernel) -> Schedule {
+    let dfs = depth_first(k);
+    let base = simulated_spills(k, &dfs, REGISTERS);
+    let (list, spills) = [Tie::DepthFirst, Tie::Recent]
+        .into_iter()
+        .map(|tie| {
+            let s = pressure_list(k, &dfs, tie);
+            let n = simulated_spills(k, &s, REGISTERS);
+            (s, n)
+        })
+        .min_by_key(|(_, n)| *n)
+        .expect("two orders");
+    if spills < base && spills * 100 <= base * (100 - MIN_GAIN_PERCENT) {
+        list
+    } else {
+        dfs
+    }
+}
+
+/// Of two ready statements that change the live values equally, which the list takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tie {
+    /// The one latest in the depth-first order.
+    DepthFirst,
+    /// The one whose value a placed statement needed most recently (the list's own
+    /// depth-first walk).
+    Recent,
+}
+
+fn is_statement(g: &Graph, id: NodeId) -> bool {
+    !matches!(g.node(id), Node::Const(_) | Node::Sym(_))
+}
+
+/// The operands of `id` that are statements, each once.
+fn statement_operands(g: &Graph, id: NodeId) -> Vec<NodeId> {
+    let mut ops: Vec<NodeId> = g.node(id).children().filter(|&c| is_statement(g, c)).collect();
+    ops.dedup();
+    ops
+}
+
+/// Depth-first from the outputs, in output order, each operand just before its first use;
+/// of two operands, the one that needs more registers first.
+pub fn depth_first(k: &Kernel) -> Schedule {
+    let g = &k.graph;
+    let mut placed = vec![false; g.len()];
+    let mut s = Schedule::default();
+    let need = register_need(g);
+    for root in k.output_nodes() {
+        // Iterative post-order: (node, operands already pushed).
+        let mut stack = vec![(root, false)];
+        while let Some((id, expanded)) = stack.pop() {
+            if placed[id.index()] {
+                continue;
+            }
+            let node = g.node(id);
+            if !expanded {
+                stack.push((id, true));
+                let mut children: Vec<NodeId> = node.children().collect();
+                if let [a, b] = children[..] {
+                    if need[b.index()] > need[a.index()] {
+                        children.swap(0, 1);
+                    }
+                }
+                for c in children.into_iter().rev() {
+                    if !placed[c.index()] {
+                        stack.push((c, false));
+                    }
+                }
+                continue;
+            }
+            placed[id.index()] = true;
+            match node {
+                Node::Const(bits) => s.constants.push((id, f64::from_bits(bits))),
+                Node::Sym(sym) => s.loads.push((id, sym)),
+                _ => s.statements.push(id),
+            }
+        }
+    }
+    s.constants.sort_by_key(|(id, _)| *id);
+    s.loads.sort_by_key(|(id, _)| *id);
+    s
+}
+
+/// Registers a node needs, the DAG read as a tree (Sethi-Ullman numbers).
+fn register_need(g: &Graph) -> Vec<u32> {
+    let mut need = vec![0u32; g.len()];
+    for (i, node) in g.nodes().iter().enumerate() {
+        let mut c = node.children().map(|c| need[c.index()]);
+        need[i] = match (c.next(), c.next()) {
+            (None, _) => 0,
+            (Some(a), None) => a.max(1),
+            (Some(a), Some(b)) if a == b => a + 1,
+            (Some(a), Some(b)) => a.max(b),
+        };
+    }
+    need
+}
+
+/// Bottom-up list scheduling of the statements of `dfs` (the same statements, constants and
+/// loads): from the end back, a statement is ready once all its users are placed, and each
+/// step places the ready statement with the smallest change in live values (operands not yet
+/// live, less one if it was live itself); ties as `tie` says.
+pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
+    let g = &k.graph;
+    let n = g.len();
+    let mut position = vec![0usize; n];
+    for (p, id) in dfs.statements.iter().enumerate() {
+        position[id.index()] = p + 1;
+    }
+    let mut pending = vec![0usize; n];
+    for &id in &dfs.statements {
+        for c in statement_operands(g, id) {
+            pending[c.index()] += 1;
+        }
+    }
+    // When each value was last needed by a placed statement (outputs: by their order).
+    let mut needed = vec![0usize; n];
+    for (p, id) in k.output_nodes().iter().enumerate() {
+        if needed[id.index()] == 0 {
+            needed[id.index()] = p + 1;
+        }
+    }
+    let mut clock = k.output_nodes().len() + 1;
+    let mut live = vec![false; n];
+    let mut ready: Vec<NodeId> = dfs.statements.iter().copied().filter(|id| pending[id.index()] == 0).collect();
+    let mut reversed = Vec::with_capacity(dfs.statements.len());
+    while !ready.is_empty() {
+        let (at, _) = ready
+            .iter()
+            .enumerate()
+            .map(|(r, &id)| {
+                let new = statement_operands(g, id).iter().filter(|c| !live[c.index()]).count() as i64;
+                let delta = new - i64::from(live[id.index()]);
+                let last = match tie {
+                    Tie::DepthFirst => position[id.index()],
+                    Tie::Recent => needed[id.index()],
+                };
+                (r, (delta, std::cmp::Reverse(last)))
+            })
+            .min_by_key(|&(_, key)| key)
+            .expect("ready is not empty");
+        let id = ready.swap_remove(at);
+        live[id.index()] = false;
+        reversed.push(id);
+        clock += 1;
+        for c in statement_operands(g, id) {
+            live[c.index()] = true;
+            needed[c.index()] = clock;
+            pending[c.index()] -= 1;
+            if pending[c.index()] == 0 {
+                ready.push(c);
+            }
+        }
+    }
+    reversed.reverse();
+    Schedule { constants: dfs.constants.clone(), loads: dfs.loads.clone(), statements: reversed }
+}
+
+/// Spill stores plus reloads of a `registers`-register allocator over `s`: each statement
+/// needs its statement operands in registers (one reload each that is not) and a register
+/// for its result; a value is dropped after its last use (outputs: after the end, since they
+/// may be stored there), and when more are live the one used furthest ahead is evicted, with
+/// one store the first time. Inputs and constants are memory operands, not counted.
+pub fn simulated_spills(k: &Kernel, s: &Schedule, registers: usize) -> usize {
+    let g = &k.graph;
+    let n = g.len();
+    let mut uses: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (p, &id) in s.statements.iter().enumerate() {
+        for c in statement_operands(g, id) {
+            uses[c.index()].push(p);
+        }
+    }
+    let live_out = live_nodes(g, &k.output_nodes());
+    let outputs: Vec<bool> = {
+        let mut o = vec![false; n];
+        for id in k.output_nodes() {
+            o[id.index()] = live_out[id.index()];
+        }
+        o
+    };
+    let mut next = vec![0usize; n];
+    // The position of the next use after `p` (usize::MAX - 1 for an output, MAX for none).
+    let mut next_use = |v: usize, p: usize| -> usize {
+        let u = &uses[v];
+        while next[v] < u.len() && u[next[v]] < p {
+            next[v] += 1;
+        }
+        match u.get(next[v]) {
+            Some(&q) => q,
+            None if outputs[v] => usize::MAX - 1,
+            None => usize::MAX,
+        }
+    };
+    let mut in_register: Vec<usize> = Vec::with_capacity(registers.min(n) + 4);
+    let mut stored = vec![false; n];
+    let mut count = 0;
+    for (p, &id) in s.statements.iter().enumerate() {
+        for c in statement_operands(g, id) {
+            if !in_register.contains(&c.index()) {
+                count += 1;
+                in_register.push(c.index());
+            }
+        }
+        in_register.retain(|&v| next_use(v, p + 1) != usize::MAX);
+        in_register.push(id.index());
+        while in_register.len() > registers {
+            let (at, _) = in_register
+                .iter()
+                .enumerate()
+                .filter(|&(_, &v)| v != id.index())
+                .map(|(j, &v)| (j, next_use(v, p + 1)))
+                .max_by_key(|&(_, q)| q)
+                .expect("more values than registers");
+            let v = in_register.swap_remove(at);
+            if !stored[v] {
+                stored[v] = true;
+                count += 1;
+            }
+        }
+    }
+    count
+}
