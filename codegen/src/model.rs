@@ -434,16 +434,6 @@ struct LegState {
     a: Vec3,
 }
 
-/// The summed wrench of one leg (cylinder and piston) on the platform joint, the `w` of the
-/// module doc, in a form that reads the axis's acceleration du/dt and ldd not at all.
-/// With `P = I - s s^T`, `du = (a - ldd s - 2 ld u) / l`, `a_p = a - h_p du`,
-/// `m = c_g g - h_p m_p a_p + c_du du` (c_g = h_p m_p - h_c m_c,
-/// c_du = h_c^2 m_c + It_c + It_p), `w = m_p (g - a_p) - P m / l`: since `P s = 0`,
-/// `P u = u`, `a = P a + (s . a) s` and `ldd = s . a + l (u . u)` (`u . V = l (u . u)`),
-/// the `(s . a) s` terms cancel and
-/// `w = m_p (g - a) + P (c_a a - (c_g / l) g) - 2 c_u ld u - h_p m_p (u . u) s`
-/// with `c_a = (2 h_p m_p - c2 / l) / l`, `c_u = (h_p m_p - c2 / l) / l`,
-/// `c2 = h_p^2 m_p + c_du`. `coef` = (m_p, h_p m_p, c2); `m_p_g`, `c_g_g` = m_p g, c_g g.
 /// `(c_a, c_u)` of [`leg_wrench`]: `c_a = (2 h_p m_p - c2 / l) / l` (also the leg's
 /// coefficient in [`inertia_matrix`]) and `c_u = (h_p m_p - c2 / l) / l`.
 fn leg_coefficients(g: &mut Graph, hm_p: NodeId, c2: NodeId, il: NodeId) -> [NodeId; 2] {
@@ -454,6 +444,18 @@ fn leg_coefficients(g: &mut Graph, hm_p: NodeId, c2: NodeId, il: NodeId) -> [Nod
     [g.mul(il, ka), g.mul(il, ku)]
 }
 
+/// The summed wrench of one leg (cylinder and piston) on the platform joint, the `w` of the
+/// module doc, in a form that reads the axis's acceleration du/dt and ldd not at all.
+/// With `P = I - s s^T`, `du = (a - ldd s - 2 ld u) / l`, `a_p = a - h_p du`,
+/// `m = c_g g - h_p m_p a_p + c_du du` (c_g = h_p m_p - h_c m_c,
+/// c_du = h_c^2 m_c + It_c + It_p), `w = m_p (g - a_p) - P m / l`: since `P s = 0`,
+/// `P u = u`, `a = P a + (s . a) s` and `ldd = s . a + l (u . u)` (`u . V = l (u . u)`),
+/// the `(s . a) s` terms cancel and
+/// `w = m_p (g - a) + P (c_a a - (c_g / l) g) - 2 c_u ld u - h_p m_p (u . u) s`
+/// with `c_a = (2 h_p m_p - c2 / l) / l`, `c_u = (h_p m_p - c2 / l) / l`,
+/// `c2 = h_p^2 m_p + c_du`. `coef` = (m_p, h_p m_p, c2); `m_p_g`, `c_g_g` = m_p g, c_g g.
+/// With `load` F (the leg's actuator force held, [`build_chain_with`]), the result is
+/// `w + F s`: F enters as `- F` in the factor along s.
 fn leg_wrench(g: &mut Graph, coef: [NodeId; 3], m_p_g: Vec3, c_g_g: Vec3, leg: LegState, load: Option<NodeId>) -> Vec3 {
     let [m_p, hm_p, c2] = coef;
     let LegState { s, il, ld, u, a } = leg;
@@ -477,8 +479,8 @@ fn leg_wrench(g: &mut Graph, coef: [NodeId; 3], m_p_g: Vec3, c_g_g: Vec3, leg: L
     let f = mx::sub(g, m_p_g, mpa);
     let fx = mx::add(g, f, x);
     let ss = mx::scale(g, sigma, s);
-    let ku_ = mx::scale(g, kappa, u);
-    let t = mx::add(g, ss, ku_);
+    let kappa_u = mx::scale(g, kappa, u);
+    let t = mx::add(g, ss, kappa_u);
     mx::sub(g, fx, t)
 }
 
