@@ -19,7 +19,7 @@
 //! than chance (measured with callgrind, gcc -O3 -march=x86-64: see docs/benchmarks.md).
 
 use crate::dag::{Graph, Node, NodeId};
-use crate::kernel::{live_nodes, Kernel, Schedule};
+use crate::kernel::{Kernel, Schedule};
 
 /// Vector registers of x86-64 without AVX-512 (xmm0 to xmm15).
 pub const REGISTERS: usize = 16;
@@ -65,6 +65,15 @@ fn is_statement(g: &Graph, id: NodeId) -> bool {
 fn statement_operands(g: &Graph, id: NodeId) -> Vec<NodeId> {
     let mut ops: Vec<NodeId> = g.node(id).children().filter(|&c| is_statement(g, c)).collect();
     ops.dedup();
+    ops
+}
+
+/// [`statement_operands`] of every statement of `s`, by node index (built once per order).
+fn operand_lists(g: &Graph, s: &Schedule) -> Vec<Vec<NodeId>> {
+    let mut ops = vec![Vec::new(); g.len()];
+    for &id in &s.statements {
+        ops[id.index()] = statement_operands(g, id);
+    }
     ops
 }
 
@@ -137,9 +146,10 @@ pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
     for (p, id) in dfs.statements.iter().enumerate() {
         position[id.index()] = p + 1;
     }
+    let operands = operand_lists(g, dfs);
     let mut pending = vec![0usize; n];
     for &id in &dfs.statements {
-        for c in statement_operands(g, id) {
+        for c in &operands[id.index()] {
             pending[c.index()] += 1;
         }
     }
@@ -159,7 +169,7 @@ pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
             .iter()
             .enumerate()
             .map(|(r, &id)| {
-                let new = statement_operands(g, id).iter().filter(|c| !live[c.index()]).count() as i64;
+                let new = operands[id.index()].iter().filter(|c| !live[c.index()]).count() as i64;
                 let delta = new - i64::from(live[id.index()]);
                 let last = match tie {
                     Tie::DepthFirst => position[id.index()],
@@ -173,7 +183,7 @@ pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
         live[id.index()] = false;
         reversed.push(id);
         clock += 1;
-        for c in statement_operands(g, id) {
+        for &c in &operands[id.index()] {
             live[c.index()] = true;
             needed[c.index()] = clock;
             pending[c.index()] -= 1;
@@ -194,20 +204,17 @@ pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
 pub fn simulated_spills(k: &Kernel, s: &Schedule, registers: usize) -> usize {
     let g = &k.graph;
     let n = g.len();
+    let operands = operand_lists(g, s);
     let mut uses: Vec<Vec<usize>> = vec![Vec::new(); n];
     for (p, &id) in s.statements.iter().enumerate() {
-        for c in statement_operands(g, id) {
+        for c in &operands[id.index()] {
             uses[c.index()].push(p);
         }
     }
-    let live_out = live_nodes(g, &k.output_nodes());
-    let outputs: Vec<bool> = {
-        let mut o = vec![false; n];
-        for id in k.output_nodes() {
-            o[id.index()] = live_out[id.index()];
-        }
-        o
-    };
+    let mut outputs = vec![false; n];
+    for id in k.output_nodes() {
+        outputs[id.index()] = true;
+    }
     let mut next = vec![0usize; n];
     // The position of the next use after `p` (usize::MAX - 1 for an output, MAX for none).
     let mut next_use = |v: usize, p: usize| -> usize {
@@ -225,7 +232,7 @@ pub fn simulated_spills(k: &Kernel, s: &Schedule, registers: usize) -> usize {
     let mut stored = vec![false; n];
     let mut count = 0;
     for (p, &id) in s.statements.iter().enumerate() {
-        for c in statement_operands(g, id) {
+        for c in &operands[id.index()] {
             if !in_register.contains(&c.index()) {
                 count += 1;
                 in_register.push(c.index());
