@@ -132,6 +132,9 @@ pub struct Chain {
     /// Vectors fixed in the platform, `R b` (the arms r_i and the external force R f_ext),
     /// with their partials along q: `d(R b)/dq_j = (Jw e_j) x R b` ([`rotated_partials`]).
     pub rotated: Vec<(Vec3, Mat3)>,
+    /// `-JA^-T = cof(JA) (-1 / det JA)` as its two factors ([`Chain::neg_ja_inv_t`]).
+    pub ja_cofactor: Mat3,
+    pub neg_inv_det_ja: NodeId,
     /// The known time derivatives used (node, its derivative), for the test that checks
     /// each against the plain differentiation rules.
     pub known: Vec<(NodeId, NodeId)>,
@@ -408,8 +411,7 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
     let det_ja = mx::det_from_cofactor(g, &ja, &cof);
     let inv_det = g.recip(det_ja);
     let ninv = g.neg(inv_det);
-    let ch = mx::mat_vec(g, &cof, h);
-    let force = mx::scale(g, ninv, ch);
+    let force = neg_inv_t(g, &cof, ninv, h);
 
     Chain {
         out: InverseOutput { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja },
@@ -420,7 +422,23 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
         inertia,
         joints,
         rotated,
+        ja_cofactor: cof,
+        neg_inv_det_ja: ninv,
         known: seed.known,
+    }
+}
+
+/// `cof v (-1 / det)` with `ninv = -1 / det`: `-JA^-T v` for JA's cofactor and determinant.
+fn neg_inv_t(g: &mut Graph, cof: &Mat3, ninv: NodeId, v: Vec3) -> Vec3 {
+    let cv = mx::mat_vec(g, cof, v);
+    mx::scale(g, ninv, cv)
+}
+
+impl Chain {
+    /// `-JA^-T v`, the forces of a generalized wrench v (`JA^T F = -v`), from the chain's
+    /// own factors.
+    pub fn neg_ja_inv_t(&self, g: &mut Graph, v: Vec3) -> Vec3 {
+        neg_inv_t(g, &self.ja_cofactor, self.neg_inv_det_ja, v)
     }
 }
 
@@ -719,12 +737,13 @@ fn forward_dynamics(g: &mut Graph, c: &Chain, st: &StateSyms, fsyms: [SymId; 3])
     let qdd = [st.ids[6], st.ids[7], st.ids[8]];
     // M = dF/dqdd = -JA^-T K, from the chain's closed-form K (F is affine in qdd), and
     // h = F(qdd = 0).
-    let cof = mx::cofactor(g, &c.ja);
-    let det_ja = mx::det_from_cofactor(g, &c.ja, &cof);
-    let inv_det = g.recip(det_ja);
-    let ninv = g.neg(inv_det);
-    let ck = mx::mat_mul(g, &cof, &c.inertia);
-    let m: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| g.mul(ninv, ck[i][j])));
+    let mut m = c.inertia;
+    for j in 0..3 {
+        let col = c.neg_ja_inv_t(g, [c.inertia[0][j], c.inertia[1][j], c.inertia[2][j]]);
+        for i in 0..3 {
+            m[i][j] = col[i];
+        }
+    }
     let zero = g.c(0.0);
     let at_rest: Vec<(SymId, NodeId)> = qdd.iter().map(|&a| (a, zero)).collect();
     let sub = substitute(g, &c.out.force, &at_rest);
@@ -797,15 +816,10 @@ pub fn design_kernel() -> Kernel {
 fn force_jacobians(g: &mut Graph, c: &Chain, st: &StateSyms) -> [Mat3; 3] {
     let cols = generalized_columns(g, c, st, Some(c.out.force));
     let k: [Vec3; 3] = std::array::from_fn(|j| std::array::from_fn(|i| c.inertia[i][j]));
-    let cof = mx::cofactor(g, &c.ja);
-    let det = mx::det_from_cofactor(g, &c.ja, &cof);
-    let inv_det = g.recip(det);
-    let ninv = g.neg(inv_det);
     let mut out = [[[c.out.force[0]; 3]; 3]; 3];
     let columns = cols.chunks(3).map(|v| [v[0], v[1], v[2]]).chain(k);
     for (x, v) in columns.enumerate() {
-        let cv = mx::mat_vec(g, &cof, v);
-        let d = mx::scale(g, ninv, cv);
+        let d = c.neg_ja_inv_t(g, v);
         for i in 0..3 {
             out[x / 3][i][x % 3] = d[i];
         }
@@ -861,24 +875,26 @@ fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Option<Vec3>
             known.extend((0..3).map(|k| (x[k], dx[k][j])));
         }
         let mut seed = PartialWithKnown { of: st.ids[j], known };
-        if u.is_some() {
-        let dja = differentiate(g, ja.as_flattened(), &seed);
-        for (i, row) in dja.chunks(3).enumerate() {
+        // With u, dJA/dq_j first: the columns' (dJA/dq_j)^T u and the leg rates' partials.
+        let dja = u.map(|_| differentiate(g, ja.as_flattened(), &seed));
+        for (i, row) in dja.iter().flat_map(|d| d.chunks(3)).enumerate() {
             let dld = mx::dot(g, [row[0], row[1], row[2]], qd);
             seed.known.push((c.out.leg_rate[i], dld));
         }
-        djas.push(dja);
-        }
         let mut roots = h.to_vec();
-        roots.extend(ja.as_flattened());
         roots.extend(c.rates.iter().flat_map(|&[x, xd, _]| [x, xd]));
         let d = differentiate(g, &roots, &seed);
-        if let Some(u) = u {
-        let dja_t: Mat3 = std::array::from_fn(|r| std::array::from_fn(|cc| d[3 + 3 * cc + r]));
-        let dju = mx::mat_vec(g, &dja_t, u);
-        cols.extend(mx::add(g, [d[0], d[1], d[2]], dju));
-        } else { cols.extend([d[0], d[1], d[2]]); }
-        rate_partials.push(d[12..].chunks(2).map(|p| [p[0], p[1]]).collect::<Vec<_>>());
+        rate_partials.push(d[3..].chunks(2).map(|p| [p[0], p[1]]).collect::<Vec<_>>());
+        let dh = [d[0], d[1], d[2]];
+        match (u, dja) {
+            (Some(u), Some(dja)) => {
+                let dja_t: Mat3 = std::array::from_fn(|r| std::array::from_fn(|cc| dja[3 * cc + r]));
+                let dju = mx::mat_vec(g, &dja_t, u);
+                cols.extend(mx::add(g, dh, dju));
+                djas.push(dja);
+            }
+            _ => cols.extend(dh),
+        }
     }
     for (j, partials) in rate_partials.iter().enumerate() {
         let mut known = Vec::with_capacity(2 * c.rates.len());
