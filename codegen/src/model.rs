@@ -114,10 +114,13 @@ pub struct Chain {
     pub out: InverseOutput<NodeId>,
     pub design: DesignTerms,
     /// `H = J2A^T G`, the summed wrenches mapped to the generalized coordinates (the
-    /// platform torque's share included), and JA: the forces solve `JA^T F = -H`. With a
-    /// load u on the legs ([`build_chain_with`]) it is `H + JA^T u`, and `out.force` is
-    /// `F - u`.
+    /// platform torque's share included), and JA, with `along_s` the factors sigma_i of the
+    /// legs' shares along s_i left out of G ([`Axial::InForce`]; zero otherwise): the forces
+    /// solve `JA^T (F - sigma) = -H` (a share `-sigma_i s_i` maps to `-sigma_i JA_i^T`), so
+    /// `F = -JA^-T H + sigma`. With a load u on the legs ([`Axial::Loaded`]), H is the whole
+    /// generalized wrench plus `JA^T u`, and `out.force` is `F - u`.
     pub generalized: Vec3,
+    pub along_s: Vec3,
     pub ja: Mat3,
     /// Position-level nodes `x(q)` with their exact first and second time derivatives
     /// `(x, dx/dt, d2x/dt2)`: x and y, and per leg the length, the axis (s_i, u_i, du_i) and
@@ -169,16 +172,33 @@ fn dt3(g: &mut Graph, v: Vec3, seed: &TimeDerivative) -> Vec3 {
     [d[0], d[1], d[2]]
 }
 
-/// Builds MODEL.md sections 2 to 6 on `g` for the parameter symbols `psyms` and state `st`.
-pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
-    build_chain_with(g, psyms, st, None)
+/// Where the chain puts each leg wrench's share along the leg's axis, `-sigma_i s_i`
+/// ([`leg_wrench`]); J2A^T maps it to `-sigma_i JA_i^T`, so `-JA^-T` maps it to `+sigma_i`.
+#[derive(Clone, Copy)]
+pub enum Axial {
+    /// In the wrenches: `F = -JA^-T H`. The one-state kernels: the share is consumed where
+    /// it is formed. (In the forces, sigma stays live to the end: with 12 fewer operations
+    /// the C inverse kernel executed 1 to 2 % more instructions, in every statement order.)
+    InWrench,
+    /// Out of the wrenches, added to the forces: `F = -JA^-T H + sigma`
+    /// ([`Chain::along_s`]). The force derivatives then take `dsigma/dx` directly instead of
+    /// the derivative of `sigma s` through J2A^T: 150 fewer operations in the Jacobians
+    /// kernel (2,686 -> 2,536), 30 in each tangent kernel.
+    InForce,
+    /// In the wrenches with the actuator forces u held on the legs (`w_i + u_i s_i`), so the
+    /// chain's generalized wrench is `H + JA^T u`: differentiated with u held, this carries
+    /// the `(dJA/dx)^T u` of the linearization without differentiating JA.
+    Loaded(Vec3),
 }
 
-/// [`build_chain`] with, as `load`, the actuator
-/// forces `u` held on the legs as part of their wrenches (`w_i + u_i s_i`, so the chain's
-/// generalized wrench is `H + JA^T u`): differentiated with u held, this carries the
-/// `(dJA/dx)^T u` of the linearization without differentiating JA.
-pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Option<Vec3>) -> Chain {
+/// Builds MODEL.md sections 2 to 6 on `g` for the parameter symbols `psyms` and state `st`,
+/// the legs' axial shares in the wrenches ([`Axial::InWrench`]).
+pub fn build_chain(g: &mut Graph, psyms: &[SymId], st: &StateSyms) -> Chain {
+    build_chain_with(g, psyms, st, Axial::InWrench)
+}
+
+/// [`build_chain`] with the legs' axial shares where `axial` says.
+pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: Axial) -> Chain {
     let nodes: Vec<NodeId> = psyms.iter().map(|&s| g.sym_node(s)).collect();
     let p = P(ParamFile::from_array(&nodes.try_into().expect("one symbol per parameter")));
     let seed = time_seed(st);
@@ -196,7 +216,8 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
         [zero, cg, nsg],
         [nsb, g.mul(cb, sg), g.mul(cb, cg)],
     ];
-    let rb: Vec<Vec3> = (0..3).map(|i| mx::mat_vec(g, &r, p.platform(i))).collect();
+    let trig = [cb, sb, cg, sg];
+    let rb: Vec<Vec3> = (0..3).map(|i| rotate(g, trig, p.platform(i))).collect();
     let x = g.sub(p.base(0)[0], rb[0][0]);
     let y = g.sub(p.base(1)[1], rb[1][1]);
     let pos = [x, y, z];
@@ -317,6 +338,7 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
     let mut leg_len = [zero; 3];
     let mut leg_rate = [zero; 3];
     let mut leg_acc = [zero; 3];
+    let mut along_s = [zero; 3];
     // G, the 6-vector of the summed wrenches mapped to the platform twist.
     let mut g_f = [zero; 3];
     let mut g_n = [zero; 3];
@@ -357,7 +379,25 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
         // The piston's force W_pi,force = m_p (g - a_pi) (for the joint reactions).
         let mpa = mx::scale(g, m_p, a_p);
         let f_p = mx::sub(g, m_p_g, mpa);
-        let w = leg_wrench(g, [m_p, hm_p, c2], m_p_g, c_g_g, LegState { s, il, ld, u, a: a_a }, load.map(|f| f[i]));
+        let (fx, kappa, sigma) = leg_wrench(g, [m_p, hm_p, c2], m_p_g, c_g_g, LegState { s, il, ld, u, a: a_a });
+        let in_wrench = |g: &mut Graph, sigma: NodeId| {
+            let ss = mx::scale(g, sigma, s);
+            let kappa_u = mx::scale(g, kappa, u);
+            let t = mx::add(g, ss, kappa_u);
+            mx::sub(g, fx, t)
+        };
+        let w = match axial {
+            Axial::InWrench => in_wrench(g, sigma),
+            Axial::Loaded(f) => {
+                let held = g.sub(sigma, f[i]);
+                in_wrench(g, held)
+            }
+            Axial::InForce => {
+                along_s[i] = sigma;
+                let kappa_u = mx::scale(g, kappa, u);
+                mx::sub(g, fx, kappa_u)
+            }
+        };
         let rxw = mx::cross(g, r, w);
         g_f = mx::add(g, g_f, w);
         g_n = mx::add(g, g_n, rxw);
@@ -376,7 +416,7 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
     let m_b = p.platform_mass();
     let ga = mx::sub(g, grav, a_b);
     let f_b0 = mx::scale(g, m_b, ga);
-    let rfw = mx::mat_vec(g, &r, p.external_force());
+    let rfw = rotate(g, trig, p.external_force());
     let f_b = mx::add(g, f_b0, rfw);
     let cgbd = g.mul(cg, betad);
     let sgbd = g.mul(sg, betad);
@@ -411,12 +451,15 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
     let det_ja = mx::det_from_cofactor(g, &ja, &cof);
     let inv_det = g.recip(det_ja);
     let ninv = g.neg(inv_det);
-    let force = neg_inv_t(g, &cof, ninv, h);
+    // F = -JA^-T (J2A^T G) + sigma, with sigma the axial shares left out of G (if any).
+    let f_g = neg_inv_t(g, &cof, ninv, h);
+    let force = mx::add(g, f_g, along_s);
 
     Chain {
         out: InverseOutput { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja },
         design: DesignTerms { legs: leg_terms, f_b, rot: r, n_body, params: p.0 },
         generalized: h,
+        along_s,
         ja,
         rates,
         inertia,
@@ -428,6 +471,20 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, load: Op
     }
 }
 
+/// `R v = Ry(beta) (Rx(gamma) v)` from `trig` = (cos beta, sin beta, cos gamma, sin gamma):
+/// 12 operations instead of R's 4 products and 15, and legs 2 and 3, whose `b_y`, `b_z` are
+/// one pair (see `P::platform`), share `Rx(gamma) b`.
+fn rotate(g: &mut Graph, trig: [NodeId; 4], v: Vec3) -> Vec3 {
+    let [cb, sb, cg, sg] = trig;
+    let (cy, sz) = (g.mul(cg, v[1]), g.mul(sg, v[2]));
+    let (sy, cz) = (g.mul(sg, v[1]), g.mul(cg, v[2]));
+    let y = g.sub(cy, sz);
+    let z = g.add(sy, cz);
+    let (cx, sx) = (g.mul(cb, v[0]), g.mul(sb, v[0]));
+    let (sbz, cbz) = (g.mul(sb, z), g.mul(cb, z));
+    [g.add(cx, sbz), y, g.sub(cbz, sx)]
+}
+
 /// `cof v (-1 / det)` with `ninv = -1 / det`: `-JA^-T v` for JA's cofactor and determinant.
 fn neg_inv_t(g: &mut Graph, cof: &Mat3, ninv: NodeId, v: Vec3) -> Vec3 {
     let cv = mx::mat_vec(g, cof, v);
@@ -435,6 +492,13 @@ fn neg_inv_t(g: &mut Graph, cof: &Mat3, ninv: NodeId, v: Vec3) -> Vec3 {
 }
 
 impl Chain {
+    /// The whole generalized wrench, `H - JA^T sigma` ([`Chain::generalized`]): the forces
+    /// solve `JA^T F = -(H - JA^T sigma)`.
+    pub fn whole_generalized(&self, g: &mut Graph) -> Vec3 {
+        let ja_t_sigma = mx::mat_vec(g, &mx::transpose(&self.ja), self.along_s);
+        mx::sub(g, self.generalized, ja_t_sigma)
+    }
+
     /// `-JA^-T v`, the forces of a generalized wrench v (`JA^T F = -v`), from the chain's
     /// own factors.
     pub fn neg_ja_inv_t(&self, g: &mut Graph, v: Vec3) -> Vec3 {
@@ -472,14 +536,14 @@ fn leg_coefficients(g: &mut Graph, hm_p: NodeId, c2: NodeId, il: NodeId) -> [Nod
 /// `w = m_p (g - a) + P (c_a a - (c_g / l) g) - 2 c_u ld u - h_p m_p (u . u) s`
 /// with `c_a = (2 h_p m_p - c2 / l) / l`, `c_u = (h_p m_p - c2 / l) / l`,
 /// `c2 = h_p^2 m_p + c_du`. `coef` = (m_p, h_p m_p, c2); `m_p_g`, `c_g_g` = m_p g, c_g g.
-/// With `load` F (the leg's actuator force held, [`build_chain_with`]), the result is
-/// `w + F s`: F enters as `- F` in the factor along s.
-fn leg_wrench(g: &mut Graph, coef: [NodeId; 3], m_p_g: Vec3, c_g_g: Vec3, leg: LegState, load: Option<NodeId>) -> Vec3 {
+/// It returns `(m_p (g - a) + x, kappa, sigma)` (x, kappa and sigma below): `w` is the first
+/// less `kappa u` and `sigma s`, whose share the chain places ([`Axial`]).
+fn leg_wrench(g: &mut Graph, coef: [NodeId; 3], m_p_g: Vec3, c_g_g: Vec3, leg: LegState) -> (Vec3, NodeId, NodeId) {
     let [m_p, hm_p, c2] = coef;
     let LegState { s, il, ld, u, a } = leg;
     let [c_a, c_u] = leg_coefficients(g, hm_p, c2, il);
     // x = c_a a - (c_g / l) g, and everything along s in one factor:
-    // w = m_p (g - a) + x - sigma s - 2 c_u ld u, sigma = s . x + h_p m_p (u . u) (- F).
+    // w = m_p (g - a) + x - sigma s - 2 c_u ld u, sigma = s . x + h_p m_p (u . u).
     let ca_a = mx::scale(g, c_a, a);
     let cg_l = mx::scale(g, il, c_g_g);
     let x = mx::sub(g, ca_a, cg_l);
@@ -487,19 +551,12 @@ fn leg_wrench(g: &mut Graph, coef: [NodeId; 3], m_p_g: Vec3, c_g_g: Vec3, leg: L
     let uu = mx::dot(g, u, u);
     let huu = g.mul(hm_p, uu);
     let sigma = g.add(sx, huu);
-    let sigma = match load {
-        Some(f) => g.sub(sigma, f),
-        None => sigma,
-    };
     let cu_ld = g.mul(c_u, ld);
     let kappa = g.add(cu_ld, cu_ld);
     let mpa = mx::scale(g, m_p, a);
     let f = mx::sub(g, m_p_g, mpa);
     let fx = mx::add(g, f, x);
-    let ss = mx::scale(g, sigma, s);
-    let kappa_u = mx::scale(g, kappa, u);
-    let t = mx::add(g, ss, kappa_u);
-    mx::sub(g, fx, t)
+    (fx, kappa, sigma)
 }
 
 /// `d(R b)/dq` (3x3) of a vector `v = R b` fixed in the platform: column j is
@@ -810,18 +867,25 @@ pub fn design_kernel() -> Kernel {
 }
 
 /// `dF/dq_j`, `dF/dqd_j`, `dF/dqdd_j` of the chain's forces (3x3 each, rows F1..F3), from the
-/// generalized wrench: differentiating `JA^T F = -H` gives
-/// `dF/dx = -JA^-T (dH/dx + (dJA/dx)^T F)` with `-JA^-T = cof(JA) (-1 / det JA)`, the
-/// chain's own factors ([`generalized_columns`]; M uses the closed-form K, [`inertia_matrix`]).
+/// generalized wrench: differentiating `JA^T (F - sigma) = -H` ([`Chain::generalized`]) gives
+/// `dF/dx = -JA^-T (dH/dx + (dJA/dx)^T (F - sigma)) + dsigma/dx` with
+/// `-JA^-T = cof(JA) (-1 / det JA)`, the chain's own factors ([`generalized_columns`]).
+/// M is `-JA^-T K` with the closed-form K of the whole wrench ([`inertia_matrix`]).
 fn force_jacobians(g: &mut Graph, c: &Chain, st: &StateSyms) -> [Mat3; 3] {
-    let cols = generalized_columns(g, c, st, Some(c.out.force));
-    let k: [Vec3; 3] = std::array::from_fn(|j| std::array::from_fn(|i| c.inertia[i][j]));
+    let held = mx::sub(g, c.out.force, c.along_s);
+    let (cols, dsigma) = generalized_columns(g, c, st, Some(held));
     let mut out = [[[c.out.force[0]; 3]; 3]; 3];
-    let columns = cols.chunks(3).map(|v| [v[0], v[1], v[2]]).chain(k);
-    for (x, v) in columns.enumerate() {
-        let d = c.neg_ja_inv_t(g, v);
+    for (x, v) in cols.chunks(3).enumerate() {
+        let d = c.neg_ja_inv_t(g, [v[0], v[1], v[2]]);
+        let d = mx::add(g, d, [dsigma[3 * x], dsigma[3 * x + 1], dsigma[3 * x + 2]]);
         for i in 0..3 {
             out[x / 3][i][x % 3] = d[i];
+        }
+    }
+    for j in 0..3 {
+        let d = c.neg_ja_inv_t(g, [c.inertia[0][j], c.inertia[1][j], c.inertia[2][j]]);
+        for i in 0..3 {
+            out[2][i][j] = d[i];
         }
     }
     out
@@ -834,7 +898,7 @@ pub fn jacobians_kernel() -> Kernel {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
-    let c = build_chain(&mut g, &ps, &st);
+    let c = build_chain_with(&mut g, &ps, &st, Axial::InForce);
     let [df_dq, df_dqd, mass_matrix] = force_jacobians(&mut g, &c, &st);
     let mut out = InverseJacobians { df_dq, df_dqd, mass_matrix }.to_array().to_vec();
     out.extend(c.out.leg_len);
@@ -858,13 +922,17 @@ pub fn jacobians_kernel() -> Kernel {
 /// (dJA_i/dq_j) . qd` (from dJA/dq_j, taken first, for the columns' `(dJA/dq_j)^T u`); along
 /// qd_j, the rates' `d(dx/dt)/dqd_j = dx/dq_j` and `d(d2x/dt2)/dqd_j = 2 d(dx/dt)/dq_j` from
 /// the q_j pass ([`Chain::rates`]). Each identity is checked against the plain rules in
-/// codegen/tests/passes.rs. The columns are `dH/dq_j (+ (dJA/dq_j)^T u)`, then `dH/dqd_j`.
-fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Option<Vec3>) -> Vec<NodeId> {
-    let (h, ja) = (c.generalized, c.ja);
+/// codegen/tests/passes.rs. The columns are `dH/dq_j (+ (dJA/dq_j)^T u)`, then `dH/dqd_j`;
+/// with them, in the same order, the partials of [`Chain::along_s`].
+fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Option<Vec3>) -> (Vec<NodeId>, Vec<NodeId>) {
+    let ja = c.ja;
+    let mut h = c.generalized.to_vec();
+    h.extend(c.along_s);
     let qd = [st.nodes[3], st.nodes[4], st.nodes[5]];
     let mut cols = Vec::with_capacity(18);
     let mut rate_partials = Vec::with_capacity(3);
     let mut djas: Vec<Vec<NodeId>> = Vec::with_capacity(3);
+    let mut dsigma = Vec::with_capacity(18);
     for j in 0..3 {
         let mut known: Vec<(NodeId, NodeId)> = (0..3).map(|i| (c.out.leg_len[i], ja[i][j])).collect();
         // dJA_ik/dq_j = d2 l_i/(dq_k dq_j) = dJA_ij/dq_k, taken in the q_k pass for k < j.
@@ -884,8 +952,9 @@ fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Option<Vec3>
         let mut roots = h.to_vec();
         roots.extend(c.rates.iter().flat_map(|&[x, xd, _]| [x, xd]));
         let d = differentiate(g, &roots, &seed);
-        rate_partials.push(d[3..].chunks(2).map(|p| [p[0], p[1]]).collect::<Vec<_>>());
+        rate_partials.push(d[6..].chunks(2).map(|p| [p[0], p[1]]).collect::<Vec<_>>());
         let dh = [d[0], d[1], d[2]];
+        dsigma.extend(&d[3..6]);
         match (u, dja) {
             (Some(u), Some(dja)) => {
                 let dja_t: Mat3 = std::array::from_fn(|r| std::array::from_fn(|cc| dja[3 * cc + r]));
@@ -902,9 +971,11 @@ fn generalized_columns(g: &mut Graph, c: &Chain, st: &StateSyms, u: Option<Vec3>
             let two_dxd = g.add(dxd, dxd);
             known.extend([(xd, dx), (xdd, two_dxd)]);
         }
-        cols.extend(differentiate(g, &h, &PartialWithKnown { of: st.ids[3 + j], known }));
+        let d = differentiate(g, &h, &PartialWithKnown { of: st.ids[3 + j], known });
+        cols.extend(&d[..3]);
+        dsigma.extend(&d[3..]);
     }
-    cols
+    (cols, dsigma)
 }
 
 /// The linearization kernel: `(p[45], q[3], qd[3], force[3]) -> out[62]`: A (6x6) and B
@@ -929,13 +1000,13 @@ pub fn linearize_kernel() -> Kernel {
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
     let u = fsyms.map(|s| g.sym_node(s));
-    let c = build_chain_with(&mut g, &ps, &st, Some(u));
+    let c = build_chain_with(&mut g, &ps, &st, Axial::Loaded(u));
     let (h, ja) = (c.generalized, c.ja);
     let zero = g.c(0.0);
     let one = g.c(1.0);
     let ja_t = mx::transpose(&ja);
     let qdd_syms = [st.ids[6], st.ids[7], st.ids[8]];
-    let cols = generalized_columns(&mut g, &c, &st, None);
+    let (cols, _) = generalized_columns(&mut g, &c, &st, None);
     // K = dH/dqdd (closed form, free of qdd) and H(qdd = 0).
     let k = c.inertia;
     let at_rest: Vec<(SymId, NodeId)> = qdd_syms.iter().map(|&a| (a, zero)).collect();
@@ -1029,7 +1100,7 @@ pub fn design_tangent_kernel() -> Kernel {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
-    let c = build_chain(&mut g, &ps, &st);
+    let c = build_chain_with(&mut g, &ps, &st, Axial::InForce);
     let reactions = build_reactions(&mut g, &c);
     let ds = direction(&mut g, &STATE_NAMES);
     let dw: Vec<SymId> = DW_NAMES.iter().map(|n| g.sym_id(n)).collect();
@@ -1071,7 +1142,7 @@ pub fn forward_tangent_kernel() -> Kernel {
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
     let fsyms = ["F1", "F2", "F3"].map(|n| g.sym_id(n));
-    let c = build_chain(&mut g, &ps, &st);
+    let c = build_chain_with(&mut g, &ps, &st, Axial::InForce);
     let ForwardDynamics { det_m, acc, .. } = forward_dynamics(&mut g, &c, &st, fsyms);
     let dq = direction(&mut g, &STATE_NAMES[..3]);
     let dqd = direction(&mut g, &STATE_NAMES[3..6]);

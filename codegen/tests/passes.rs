@@ -2,7 +2,7 @@
 //! time derivatives of the model checked against the plain differentiation rules.
 
 use rps3_codegen::diff::differentiate;
-use rps3_codegen::model::{self, build_chain, param_symbols, state_symbols, time_seed};
+use rps3_codegen::model::{self, build_chain, param_symbols, state_symbols, time_seed, Axial};
 use rps3_codegen::verify::{verify_graph, verify_kernel, verify_schedule};
 use rps3_codegen::{Graph, NodeId};
 
@@ -187,9 +187,10 @@ fn closed_form_inertia_is_the_derivative_of_the_generalized_wrench() {
     let ps = param_symbols(&mut g);
     let st = state_symbols(&mut g);
     let chain = build_chain(&mut g, &ps, &st);
+    let whole = chain.whole_generalized(&mut g);
     let mut pairs = Vec::new();
     for j in 0..3 {
-        let by_rules = differentiate(&mut g, &chain.generalized, &Partial(st.ids[6 + j]));
+        let by_rules = differentiate(&mut g, &whole, &Partial(st.ids[6 + j]));
         let closed: Vec<_> = (0..3).map(|i| chain.inertia[i][j]).collect();
         for k in 0..3 {
             let second = differentiate(&mut g, &by_rules, &Partial(st.ids[6 + k]));
@@ -200,7 +201,7 @@ fn closed_form_inertia_is_the_derivative_of_the_generalized_wrench() {
     assert_equal_values(&g, &pairs, "K column");
 }
 
-/// With a load u on the legs (`build_chain_with`), the generalized wrench is `H + JA^T u`.
+/// With a load u on the legs (`Axial::Loaded`), the generalized wrench is `H + JA^T u`.
 #[test]
 fn a_load_on_the_legs_adds_ja_t_u() {
     use rps3_codegen::matrix as mx;
@@ -211,8 +212,31 @@ fn a_load_on_the_legs_adds_ja_t_u() {
     let free = build_chain(&mut g, &ps, &st);
     let ja_t_u = mx::mat_vec(&mut g, &mx::transpose(&free.ja), u);
     let expected = mx::add(&mut g, free.generalized, ja_t_u);
-    let loaded = model::build_chain_with(&mut g, &ps, &st, Some(u));
+    let loaded = model::build_chain_with(&mut g, &ps, &st, Axial::Loaded(u));
     assert_equal_values(&g, &[(loaded.generalized.to_vec(), expected.to_vec())], "loaded H");
+}
+
+/// With the legs' axial shares out of the wrenches (`Axial::InForce`), the forces are the
+/// same, and so is the whole generalized wrench `H - JA^T sigma`; in the wrenches, nothing is
+/// left out (sigma = 0).
+#[test]
+fn axial_shares_in_the_forces_give_the_same_forces() {
+    let mut g = Graph::new();
+    let ps = param_symbols(&mut g);
+    let st = state_symbols(&mut g);
+    let whole = build_chain(&mut g, &ps, &st);
+    let split = model::build_chain_with(&mut g, &ps, &st, Axial::InForce);
+    let split_h = split.whole_generalized(&mut g);
+    let zero = vec![g.c(0.0); 3];
+    assert_equal_values(
+        &g,
+        &[
+            (split.out.force.to_vec(), whole.out.force.to_vec()),
+            (split_h.to_vec(), whole.generalized.to_vec()),
+            (whole.along_s.to_vec(), zero),
+        ],
+        "axial shares",
+    );
 }
 
 /// The partials along q the chain lists for the platform joints and for the vectors fixed in
