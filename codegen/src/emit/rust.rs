@@ -59,10 +59,11 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         math: math.prefix().to_string(),
         sincos: sincos_call,
         indent: "    ",
-        // LLVM places the stores itself (`&mut` outputs cannot overlap the inputs); emitted
-        // early they gave mixed counts (inverse kernel 1,399 to 1,356 instructions, the
-        // dispatched forward 1,207 to 1,237, the linearization unchanged).
-        early_stores: false,
+        // Each output stored as soon as it is computed (`&mut` outputs cannot overlap the
+        // inputs), so that it need not stay live to the end: callgrind, raw inverse kernel
+        // 1,362 -> 1,332 instructions, forward 1,639 -> 1,629, the dispatched forward
+        // 1,226 -> 1,174, the linearization 5,766 -> 5,747.
+        early_stores: true,
     };
     for k in kernels {
         let mut args: Vec<String> = k
