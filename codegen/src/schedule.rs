@@ -3,18 +3,18 @@
 //! gcc does not reorder a basic block before register allocation on x86, so the emitted
 //! order decides how many values are live at once, and with 16 vector registers the larger
 //! kernels spill: in the C inverse kernel about a quarter of the instructions are spill
-//! stores and reloads. Two orders are built and the one with fewer simulated spills is kept:
+//! stores and reloads. Four orders are built and the one with fewer simulated spills is kept:
 //!
 //! * [`depth_first`]: each output's operands just before their first use, in output order,
 //!   the operand that needs more registers (its Sethi-Ullman number) first;
 //! * [`pressure_list`]: bottom-up list scheduling, from the last statement back, each step
 //!   taking the ready statement that makes the fewest values live, ties going to the one
-//!   latest in the depth-first order or to the one whose value was needed most recently
-//!   ([`Tie`]): two orders.
+//!   latest in the depth-first order, to the one whose value was needed most recently, or to
+//!   the one that needs fewer registers ([`Tie`]): three orders.
 //!
 //! [`simulated_spills`] runs a 16-register allocator over an order (Belady: the value used
 //! furthest ahead is evicted) and counts its spill stores and reloads; the list order with
-//! fewer replaces the depth-first one only where it saves at least [`MIN_GAIN_PERCENT`],
+//! fewest replaces the depth-first one only where it saves at least [`MIN_GAIN_PERCENT`],
 //! since the simulation ranks orders that are within a few percent of each other no better
 //! than chance (measured with callgrind, gcc -O3 -march=x86-64: see docs/benchmarks.md).
 
@@ -24,14 +24,17 @@ use crate::kernel::{Kernel, Schedule};
 /// Vector registers of x86-64 without AVX-512 (xmm0 to xmm15).
 pub const REGISTERS: usize = 16;
 
-/// The simulated saving at which the list order replaces the depth-first one.
-pub const MIN_GAIN_PERCENT: usize = 3;
+/// The simulated saving at which a list order replaces the depth-first one. Measured: the
+/// design kernel's orders 4.8 % and the hoisted design kernel's 5.2 % apart in the
+/// simulation executed 0 % and 2.3 % more instructions (the linearization's 4 %: 0.1 %
+/// more); where the simulation saw 7 % to 21 %, callgrind saw -0.4 % to 4 %.
+pub const MIN_GAIN_PERCENT: usize = 6;
 
 /// The kernel's schedule: the order with fewer simulated spills ([`self`]).
 pub fn choose(k: &Kernel) -> Schedule {
     let dfs = depth_first(k);
     let base = simulated_spills(k, &dfs, REGISTERS);
-    let (list, spills) = [Tie::DepthFirst, Tie::Recent]
+    let (list, spills) = Tie::ALL
         .into_iter()
         .map(|tie| {
             let s = pressure_list(k, &dfs, tie);
@@ -39,7 +42,7 @@ pub fn choose(k: &Kernel) -> Schedule {
             (s, n)
         })
         .min_by_key(|(_, n)| *n)
-        .expect("two orders");
+        .expect("three orders");
     if spills < base && spills * 100 <= base * (100 - MIN_GAIN_PERCENT) {
         list
     } else {
@@ -55,6 +58,12 @@ pub enum Tie {
     /// The one whose value a placed statement needed most recently (the list's own
     /// depth-first walk).
     Recent,
+    /// The one that needs fewer registers (its Sethi-Ullman number), then as `DepthFirst`.
+    Need,
+}
+
+impl Tie {
+    pub const ALL: [Tie; 3] = [Tie::DepthFirst, Tie::Recent, Tie::Need];
 }
 
 fn is_statement(g: &Graph, id: NodeId) -> bool {
@@ -147,6 +156,7 @@ pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
         position[id.index()] = p + 1;
     }
     let operands = operand_lists(g, dfs);
+    let need = register_need(g);
     let mut pending = vec![0usize; n];
     for &id in &dfs.statements {
         for c in &operands[id.index()] {
@@ -171,11 +181,12 @@ pub fn pressure_list(k: &Kernel, dfs: &Schedule, tie: Tie) -> Schedule {
             .map(|(r, &id)| {
                 let new = operands[id.index()].iter().filter(|c| !live[c.index()]).count() as i64;
                 let delta = new - i64::from(live[id.index()]);
-                let last = match tie {
-                    Tie::DepthFirst => position[id.index()],
-                    Tie::Recent => needed[id.index()],
+                let (first, last) = match tie {
+                    Tie::DepthFirst => (0, position[id.index()]),
+                    Tie::Recent => (0, needed[id.index()]),
+                    Tie::Need => (need[id.index()], position[id.index()]),
                 };
-                (r, (delta, std::cmp::Reverse(last)))
+                (r, (delta, first, std::cmp::Reverse(last)))
             })
             .min_by_key(|&(_, key)| key)
             .expect("ready is not empty");

@@ -269,7 +269,7 @@ fn scheduler_orders_are_valid_and_the_chosen_one_spills_least() {
     for k in model::all_kernels() {
         let dfs = depth_first(&k);
         verify_schedule(&k, &dfs).unwrap_or_else(|e| panic!("{} depth-first: {e}", k.name));
-        for tie in [Tie::DepthFirst, Tie::Recent] {
+        for tie in Tie::ALL {
             let list = pressure_list(&k, &dfs, tie);
             verify_schedule(&k, &list).unwrap_or_else(|e| panic!("{} list ({tie:?}): {e}", k.name));
         }
