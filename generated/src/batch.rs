@@ -3,7 +3,7 @@
 //!
 //! Why a separate path: one state at a time leaves both the SIMD width and the second core
 //! unused. Here the states go through the lane form of the generated kernel
-//! (`inverse_prepared_kernel_x4` of `rps3_codegen_macro::kernels!(.., lanes = 4)`, [`LANES`]
+//! (`inverse_prepared_kernel_x8` of `rps3_codegen_macro::kernels!(.., lanes = 8)`, [`LANES`]
 //! states per call, structure of arrays, which LLVM vectorises), and batches of at least [`PARALLEL_MIN_ROWS`] states are split over the
 //! rayon thread pool in blocks of [`BLOCK_ROWS`].
 //!
@@ -68,17 +68,21 @@ fn lane<const N: usize>(v: &Lanes<N>, l: usize) -> [f64; N] {
 
 /// Lane groups per call of a dispatched group loop ([`inverse_groups`]): the buffers of
 /// one call (states, outputs) take 13 kB, well inside the L1 data cache.
-const CHUNK_GROUPS: usize = 16;
+const CHUNK_GROUPS: usize = 8;
 
-/// States per call of the lane kernel: 4 f64 fill an AVX2 register (two SSE2 registers on
-/// the baseline x86-64 target). Measured on the baseline target (CPU time per state, one
-/// thread, `generated/examples/batch_rate.rs` under `perf stat -e task-clock`): 2 lanes
-/// 91 ns, 4 lanes 78 ns, 8 lanes 78 to 87 ns, against 104 to 108 ns for the scalar kernel.
-/// The sine and cosine are `rps3_trig::sincos_lanes`, branch-free, so they run four lanes to
-/// an instruction with the rest (libm's `sincos` went lane by lane): with AVX2, 614 against
-/// 831 instructions per state for the whole block, 60.9 against 69.2 ns per state (callgrind
-/// and the best of 7 runs of `batch_rate batch 30 16384`).
-pub const LANES: usize = 4;
+/// States per call of the lane kernel: 8 f64 fill an AVX-512 register (two AVX2 registers,
+/// four SSE2 registers on the baseline x86-64 target). Why 8 and not 4: a group is one
+/// dependency chain (the sine and cosine, a square root and divisions deep), and with 4
+/// lanes the AVX2 loop waited on it (about 2.9 instructions per cycle against the scalar
+/// loop's 4); with 8 the halves of a group overlap, and AVX-512's 32 registers hold a group
+/// without the spills. Measured on the development machine (Xeon Sapphire Rapids, 2 cores
+/// under KVM; CPU time per state on one thread, `batch_rate MODE 30 65536`, three runs each,
+/// 2026-12-15 17:10 UTC): scalar kernel 97 to 107 ns; AVX-512 36 ns with 8 lanes against 61
+/// to 76 with 4; AVX2 41 to 46 against 46 to 56; baseline 61 to 76 against 66 to 71.
+/// Callgrind (AVX2): 397 instructions per state against 538. The sine and cosine are
+/// `rps3_trig::sincos_lanes`, branch-free, so they run with the lanes (libm's `sincos` went
+/// lane by lane).
+pub const LANES: usize = 8;
 
 /// Batches of at least this many states are split over the rayon thread pool; smaller ones
 /// run on the calling thread. Why this value: measured on the 2-core development machine
@@ -117,17 +121,14 @@ impl SimdLevel {
     /// Every level, lowest first.
     pub const ALL: [SimdLevel; 3] = [SimdLevel::Baseline, SimdLevel::Avx2, SimdLevel::Avx512];
 
-    /// The level the batch functions use on this CPU: [`SimdLevel::Avx2`] when it has AVX2
-    /// and FMA, else the baseline (detected once, then cached). AVX-512 is not selected: on
-    /// the development machine (Xeon Sapphire Rapids, 2 cores under KVM, load average about 4)
-    /// its version measured slower than AVX2's, CPU time per state on one thread with
-    /// `generated/examples/batch_rate.rs` (medians of 7 runs, 4,096 states in cache): scalar
-    /// kernel 93 ns, baseline 64, AVX2 54, AVX-512 68, and 68 with 8 lanes per call as well
-    /// (that one with the lane kernel forced inline; LLVM does not inline the 8-lane kernel
-    /// by itself, so it would run the baseline code). Its version is compiled and tested so
-    /// that other CPUs can be measured through the `_at` functions.
+    /// The level the batch functions use on this CPU: the best it supports
+    /// ([`SimdLevel::best_supported`], detected once, then cached). With 8 lanes AVX-512 is
+    /// the fastest on the development machine (see [`LANES`]; the forward batch, 16,384
+    /// states on one thread: AVX-512 620 us, AVX2 800 us, baseline 1.21 ms, the scalar kernel
+    /// 1.76 ms, `cargo bench -p rps3-bench --bench simd_batch -- forward_batch_simd`). With 4
+    /// lanes it was the slowest of the vector versions, and AVX2 was selected.
     pub fn selected() -> SimdLevel {
-        SimdLevel::best_supported().min(SimdLevel::Avx2)
+        SimdLevel::best_supported()
     }
 
     /// The best level this CPU supports (detected once, then cached).
@@ -518,12 +519,12 @@ fn eval_block<S: Source + ?Sized, D: Sink + ?Sized>(
 macro_rules! inverse_group_loop {
     ($p:expr, $s:expr, $o:expr, $ok:expr) => {{
         #[cfg(not(feature = "libm"))]
-        rps3_codegen_macro::kernels!(math = std, kernels = [inverse_prepared], lanes = 4);
+        rps3_codegen_macro::kernels!(math = std, kernels = [inverse_prepared], lanes = 8);
         #[cfg(feature = "libm")]
-        rps3_codegen_macro::kernels!(math = libm, kernels = [inverse_prepared], lanes = 4);
+        rps3_codegen_macro::kernels!(math = libm, kernels = [inverse_prepared], lanes = 8);
         let p: &Flat = $p;
         for ((s, o), ok) in $s.iter().zip($o.iter_mut()).zip($ok.iter_mut()) {
-            inverse_prepared_kernel_x4(&p.params, &p.pre.inverse, s, o);
+            inverse_prepared_kernel_x8(&p.params, &p.pre.inverse, s, o);
             *ok = all_pass(&p.workspace, s, o);
         }
     }};

@@ -50,8 +50,8 @@ fn expected_best() -> SimdLevel {
 fn the_selected_version_is_the_one_the_cpu_calls_for() {
     let best = expected_best();
     assert_eq!(SimdLevel::best_supported(), best);
-    // AVX-512 measured slower than AVX2 (see `SimdLevel::selected`): AVX2 where available.
-    assert_eq!(SimdLevel::selected(), best.min(SimdLevel::Avx2));
+    // The best the CPU supports (with 8 lanes AVX-512 measured fastest; `SimdLevel::selected`).
+    assert_eq!(SimdLevel::selected(), best);
     assert_eq!(simd_level(), SimdLevel::selected().name());
     for level in SimdLevel::ALL {
         assert_eq!(level.is_supported(), level <= best, "{level}");

@@ -231,12 +231,12 @@ struct Inputs {
 macro_rules! forward_group_loop {
     ($p:expr, $x:expr, $o:expr, $ok:expr) => {{
         #[cfg(not(feature = "libm"))]
-        rps3_codegen_macro::kernels!(math = std, kernels = [forward_prepared], lanes = 4);
+        rps3_codegen_macro::kernels!(math = std, kernels = [forward_prepared], lanes = 8);
         #[cfg(feature = "libm")]
-        rps3_codegen_macro::kernels!(math = libm, kernels = [forward_prepared], lanes = 4);
+        rps3_codegen_macro::kernels!(math = libm, kernels = [forward_prepared], lanes = 8);
         let p: &Flat = $p;
         for ((x, o), ok) in $x.iter().zip($o.iter_mut()).zip($ok.iter_mut()) {
-            forward_prepared_kernel_x4(&p.params, &p.pre.forward, &x.q, &x.qd, &x.f, o);
+            forward_prepared_kernel_x8(&p.params, &p.pre.forward, &x.q, &x.qd, &x.f, o);
             *ok = all_pass(&p.workspace, &x.q, &x.qd, &x.f, o);
         }
     }};
