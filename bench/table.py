@@ -258,7 +258,9 @@ def targets(target):
     b_kernel = median_ns(target, "inverse_batch", "scalar_kernel/65536")
     for row, label, goal in (("rust_batch", "Rust batch API, 2 cores", 4.0),
                              ("rust_batch_1thread", "Rust batch API, one thread", 2.0),
-                             ("c_abi_batch", "C ABI batch", 4.0)):
+                             # One thread by design (the caller owns the threads):
+                             # the per-thread goal.
+                             ("c_abi_batch", "C ABI batch (one thread)", 2.0)):
         b_row = median_ns(target, "inverse_batch", f"{row}/65536")
         b = None if b_kernel is None or b_row is None else b_kernel / b_row
         add(f"{label}, 65,536 states: rate vs the scalar kernel loop's", x(b), f">= {goal:.0f}x", at_least(b, goal))
