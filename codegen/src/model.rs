@@ -291,7 +291,12 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
             ja[i][j] = g.add(a, b);
         }
         let wxr = mx::cross(g, w_b, r);
-        let v = mx::add(g, v_b, wxr);
+        let mut v = mx::add(g, v_b, wxr);
+        // The joint stays in its leg's plane (x = a_1x, y = a_2y: the structural zero of L
+        // above), so its velocity's component across the plane is zero; as written,
+        // V_B + w_B x r_i, it is a difference of equal terms (dx/dq . qd against
+        // d r_1x/dt), which the graph cannot see.
+        v[plane_normal(i)] = zero;
         let ld = mx::dot(g, s, v);
         // u = w_i x s_i = (V_bi - ld s_i) / l_i, the transverse velocity over l_i.
         let lds = mx::scale(g, ld, s);
@@ -442,7 +447,8 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let hb = g.sub(cny, sgnz);
     let h = [h_legs[0], g.add(h_legs[1], hb), g.add(h_legs[2], n_body[0])];
     let mut rotated: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.r, rotated_partials(g, &j2a, leg.r))).collect();
-    let joints: Vec<(Vec3, Mat3)> = legs.iter().zip(&rotated).map(|(leg, (_, jr))| (leg.pa, joint_jacobian(g, &j2a, jr))).collect();
+    let joints: Vec<(Vec3, Mat3)> =
+        legs.iter().zip(&rotated).enumerate().map(|(i, (leg, (_, jr)))| (leg.pa, joint_jacobian(g, &j2a, jr, i))).collect();
     rotated.push((rfw, rotated_partials(g, &j2a, rfw)));
     let legs_k: Vec<(NodeId, Mat3)> = legs.iter().zip(&joints).map(|(leg, j)| (leg.il, j.1)).collect();
     let t = [[zero, zero, one], [zero, cg, zero], [zero, nsg, zero]];
@@ -574,9 +580,24 @@ fn rotated_partials(g: &mut Graph, j2a: &Mat6x3, v: Vec3) -> Mat3 {
 }
 
 /// `dp_ai/dq` (3x3) of the platform joint `p_ai = (x, y, z) + r_i`: `Jv + dr_i/dq`, with
-/// `Jv` the translational rows of J2A and `dr_i/dq` from [`rotated_partials`].
-fn joint_jacobian(g: &mut Graph, j2a: &Mat6x3, dr: &Mat3) -> Mat3 {
-    std::array::from_fn(|k| std::array::from_fn(|j| g.add(j2a[k][j], dr[k][j])))
+/// `Jv` the translational rows of J2A and `dr_i/dq` from [`rotated_partials`]; the row
+/// across the leg's plane is zero ([`plane_normal`]).
+fn joint_jacobian(g: &mut Graph, j2a: &Mat6x3, dr: &Mat3, leg: usize) -> Mat3 {
+    let zero = g.c(0.0);
+    std::array::from_fn(|k| {
+        std::array::from_fn(|j| if k == plane_normal(leg) { zero } else { g.add(j2a[k][j], dr[k][j]) })
+    })
+}
+
+/// The axis across leg `leg`'s plane (MODEL.md section 1: the revolute axes): leg 1 moves in
+/// `x = a_1x`, legs 2 and 3 in `y = a_2y`, so that component of the platform joint is a
+/// constant and its velocity, acceleration and partials are zero.
+fn plane_normal(leg: usize) -> usize {
+    if leg == 0 {
+        0
+    } else {
+        1
+    }
 }
 
 /// `M^T M` (3x3, symmetric: each product is formed once).

@@ -1134,7 +1134,7 @@ void rps3_kernel_forward_prepared(const double p[45], const double pre[10], cons
  *   p[42] = leg[3].platform[1]  (not read, see below)
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[14] (out):
+ * pre[16] (out):
  *   pre[0] = p23*p24
  *   pre[1] = p19*p20
  *   pre[2] = p21+p25
@@ -1149,10 +1149,12 @@ void rps3_kernel_forward_prepared(const double p[45], const double pre[10], cons
  *   pre[11] = p0*p19
  *   pre[12] = p1*p19
  *   pre[13] = p2*p19
+ *   pre[14] = p0*p23+p0*p19
+ *   pre[15] = p1*p23+p1*p19
  */
 #define RPS3_KERNEL_DESIGN_PREPARE_P_LEN 45
-#define RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN 14
-void rps3_kernel_design_prepare(const double p[45], double pre[14]);
+#define RPS3_KERNEL_DESIGN_PREPARE_PRE_LEN 16
+void rps3_kernel_design_prepare(const double p[45], double pre[16]);
 
 /* Inverse dynamics with the joint reactions (MODEL.md section 11) of one state. From the prepared array of `design_prepare`.
  * p[45] (in):
@@ -1201,7 +1203,7 @@ void rps3_kernel_design_prepare(const double p[45], double pre[14]);
  *   p[42] = leg[3].platform[1]
  *   p[43] = leg[3].platform[2]  (not read, see below)
  *   p[44] = leg[3].platform[3]  (not read, see below)
- * pre[14] (in):
+ * pre[16] (in):
  *   pre[0] = p23*p24
  *   pre[1] = p19*p20
  *   pre[2] = p21+p25
@@ -1216,6 +1218,8 @@ void rps3_kernel_design_prepare(const double p[45], double pre[14]);
  *   pre[11] = p0*p19
  *   pre[12] = p1*p19
  *   pre[13] = p2*p19
+ *   pre[14] = p0*p23+p0*p19
+ *   pre[15] = p1*p23+p1*p19
  * s[9] (in):
  *   s[0] = z
  *   s[1] = beta
@@ -1273,10 +1277,10 @@ void rps3_kernel_design_prepare(const double p[45], double pre[14]);
  *   out[43] = nR3z
  */
 #define RPS3_KERNEL_DESIGN_PREPARED_P_LEN 45
-#define RPS3_KERNEL_DESIGN_PREPARED_PRE_LEN 14
+#define RPS3_KERNEL_DESIGN_PREPARED_PRE_LEN 16
 #define RPS3_KERNEL_DESIGN_PREPARED_S_LEN 9
 #define RPS3_KERNEL_DESIGN_PREPARED_OUT_LEN 44
-void rps3_kernel_design_prepared(const double p[45], const double pre[14], const double s[9], double out[44]);
+void rps3_kernel_design_prepared(const double p[45], const double pre[16], const double s[9], double out[44]);
 
 /* The workspace check of MODEL.md section 14, to run on every evaluated state.
  * limits[12] (in), the flat layout of rps3_model::LIMIT_NAMES:
