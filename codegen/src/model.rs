@@ -103,8 +103,9 @@ pub struct DesignTerms {
     pub legs: Vec<LegTerms>,
     /// W_B,force (in A).
     pub f_b: Vec3,
-    /// R and the platform torque in frame B (W_B,torque = R n_body).
-    pub rot: Mat3,
+    /// (cos beta, sin beta, cos gamma, sin gamma), which give R ([`rotate`]), and the
+    /// platform torque in frame B (W_B,torque = R n_body).
+    pub trig: [NodeId; 4],
     pub n_body: Vec3,
     pub params: ParamFile<NodeId>,
 }
@@ -211,11 +212,6 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let (cb, sb, cg, sg) = (g.cos(beta), g.sin(beta), g.cos(gamma), g.sin(gamma));
     let nsb = g.neg(sb);
     let nsg = g.neg(sg);
-    let r = [
-        [cb, g.mul(sb, sg), g.mul(sb, cg)],
-        [zero, cg, nsg],
-        [nsb, g.mul(cb, sg), g.mul(cb, cg)],
-    ];
     let trig = [cb, sb, cg, sg];
     let rb: Vec<Vec3> = (0..3).map(|i| rotate(g, trig, p.platform(i))).collect();
     let x = g.sub(p.base(0)[0], rb[0][0]);
@@ -463,7 +459,7 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
 
     Chain {
         out: InverseOutput { force, leg_len, leg_rate, leg_acc, x, y, xd: v_b[0], yd: v_b[1], det_ja },
-        design: DesignTerms { legs: leg_terms, f_b, rot: r, n_body, params: p.0 },
+        design: DesignTerms { legs: leg_terms, f_b, trig, n_body, params: p.0 },
         generalized: h,
         along_s,
         ja,
@@ -724,7 +720,7 @@ pub fn build_reactions(g: &mut Graph, c: &Chain) -> Reactions<NodeId> {
     let gamma1 = rest[0];
     let c_y = rest[1];
     // Its moment about z: sum r_i x f_S,i = R n_body; (r x X)_z = -r_y, (r x Y)_z = r_x.
-    let w_bt = mx::mat_vec(g, &d.rot, d.n_body);
+    let w_bt = rotate(g, d.trig, d.n_body);
     let mut tz = w_bt[2];
     for i in 0..3 {
         let rk = mx::cross(g, d.legs[i].r, known[i]);
