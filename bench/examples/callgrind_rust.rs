@@ -5,6 +5,10 @@
 //! `callgrind_rust kernel|api|flat|reference inverse|forward N`, `callgrind_rust kernel linearize N`
 //! (kernel: the raw generated kernel; api: rps3_generated's checked API; flat: its `*_flat` functions on a
 //! prepared `Flat`, whose kernel is the CPU-dispatched copy; reference: rps3_reference)
+//!
+//! The raw kernel and the `*_flat` rows read the state in the kernels' layout (`[f64; 9]`),
+//! converted before the loop, as the C driver's inputs are; the api and reference rows take a
+//! `State`, as their signatures do.
 
 use std::hint::black_box;
 use std::process::exit;
@@ -13,9 +17,9 @@ use rps3_bench::inputs::{states, FORCE, N_STATES};
 use rps3_model::{Params, State};
 
 #[inline(never)]
-fn eval_kernel_inverse(p: &[f64; 45], s: &State) -> f64 {
+fn eval_kernel_inverse(p: &[f64; 45], s: &[f64; 9]) -> f64 {
     let mut out = [0.0; 17];
-    rps3_generated::inverse_kernel(p, &s.to_array(), &mut out);
+    rps3_generated::inverse_kernel(p, s, &mut out);
     // Every output is observed, or the inlined kernel would lose the unused ones.
     black_box(&out)[0]
 }
@@ -46,8 +50,8 @@ fn eval_api_forward(p: &Params, s: &State) -> f64 {
 }
 
 #[inline(never)]
-fn eval_flat_inverse(p: &rps3_generated::Flat, s: &State) -> f64 {
-    black_box(rps3_generated::inverse_flat(p, &s.to_array())).map_or(f64::NAN, |o| o.force[0])
+fn eval_flat_inverse(p: &rps3_generated::Flat, s: &[f64; 9]) -> f64 {
+    black_box(rps3_generated::inverse_flat(p, s)).map_or(f64::NAN, |o| o.force[0])
 }
 
 #[inline(never)]
@@ -80,19 +84,22 @@ fn main() {
     let flat = params.to_array();
     let prepared = rps3_generated::Flat::new(&params);
     let st = states();
-    let eval: Box<dyn Fn(&State) -> f64> = match (args[1].as_str(), args[2].as_str()) {
-        ("kernel", "inverse") => Box::new(|s| eval_kernel_inverse(black_box(&flat), s)),
-        ("kernel", "forward") => Box::new(|s| eval_kernel_forward(black_box(&flat), s)),
-        ("kernel", "linearize") => Box::new(|s| eval_kernel_linearize(black_box(&flat), s)),
-        ("api", "inverse") => Box::new(|s| eval_api_inverse(black_box(&params), s)),
-        ("api", "forward") => Box::new(|s| eval_api_forward(black_box(&params), s)),
-        ("flat", "inverse") => Box::new(|s| eval_flat_inverse(black_box(&prepared), s)),
-        ("flat", "forward") => Box::new(|s| eval_flat_forward(black_box(&prepared), s)),
-        ("reference", "inverse") => Box::new(|s| eval_reference_inverse(black_box(&params), s)),
-        ("reference", "forward") => Box::new(|s| eval_reference_forward(black_box(&params), s)),
+    // The kernels' own state layout, built before the loop as the C driver's inputs are, so
+    // that the rows count the kernel and not the conversion.
+    let arrays: Vec<[f64; 9]> = st.iter().map(State::to_array).collect();
+    let eval: Box<dyn Fn(usize) -> f64> = match (args[1].as_str(), args[2].as_str()) {
+        ("kernel", "inverse") => Box::new(|k| eval_kernel_inverse(black_box(&flat), &arrays[k])),
+        ("kernel", "forward") => Box::new(|k| eval_kernel_forward(black_box(&flat), &st[k])),
+        ("kernel", "linearize") => Box::new(|k| eval_kernel_linearize(black_box(&flat), &st[k])),
+        ("api", "inverse") => Box::new(|k| eval_api_inverse(black_box(&params), &st[k])),
+        ("api", "forward") => Box::new(|k| eval_api_forward(black_box(&params), &st[k])),
+        ("flat", "inverse") => Box::new(|k| eval_flat_inverse(black_box(&prepared), &arrays[k])),
+        ("flat", "forward") => Box::new(|k| eval_flat_forward(black_box(&prepared), &st[k])),
+        ("reference", "inverse") => Box::new(|k| eval_reference_inverse(black_box(&params), &st[k])),
+        ("reference", "forward") => Box::new(|k| eval_reference_forward(black_box(&params), &st[k])),
         _ => usage(),
     };
-    let sum: f64 = (0..n).map(|k| eval(black_box(&st[k % N_STATES]))).sum();
+    let sum: f64 = (0..n).map(|k| eval(black_box(k % N_STATES))).sum();
     // Printing the sum keeps the calls observable.
     println!("{sum:e}");
 }

@@ -16,6 +16,7 @@ pub const STATE_NAMES: [&str; 9] =
 
 impl State {
     /// `q, qd, qdd` in one array (the C ABI's and the kernels' state layout).
+    #[inline]
     pub fn to_array(&self) -> [f64; 9] {
         let mut a = [0.0; 9];
         a[..3].copy_from_slice(&self.q);
@@ -24,6 +25,7 @@ impl State {
         a
     }
 
+    #[inline]
     pub fn from_array(a: &[f64; 9]) -> State {
         State {
             q: [a[0], a[1], a[2]],
