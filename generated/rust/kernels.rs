@@ -14,7 +14,7 @@
 #[inline]
 pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
     let k0: f64 = 2.0;
-    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[2], s[1]]);
+    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(s[2], s[1]);
     let t67: f64 = p[37] * t52;
     let t68: f64 = p[38] * t51;
     let t70: f64 = t67 + t68;
@@ -606,7 +606,7 @@ pub fn inverse_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 17]) {
 #[inline]
 pub fn forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
     let k0: f64 = 2.0;
-    let ([t49, t47], [t48, t46]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[2], q[1]]);
+    let ([t49, t47], [t48, t46]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(q[2], q[1]);
     let t53: f64 = p[32] * t48;
     let t52: f64 = p[31] * t49;
     let t55: f64 = t52 + t53;
@@ -1423,7 +1423,7 @@ pub fn forward_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 
 #[inline]
 pub fn design_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 44]) {
     let k0: f64 = 2.0;
-    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[2], s[1]]);
+    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(s[2], s[1]);
     let t67: f64 = p[37] * t52;
     let t68: f64 = p[38] * t51;
     let t70: f64 = t67 + t68;
@@ -2308,7 +2308,7 @@ pub fn design_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 44]) {
 #[inline(never)]
 pub fn jacobians_kernel(p: &[f64; 45], s: &[f64; 9], out: &mut [f64; 31]) {
     let k0: f64 = 2.0;
-    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[2], s[1]]);
+    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(s[2], s[1]);
     let t67: f64 = p[37] * t52;
     let t68: f64 = p[38] * t51;
     let t70: f64 = t67 + t68;
@@ -4686,7 +4686,7 @@ pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64
     let k0: f64 = 0.0;
     let k1: f64 = 1.0;
     let k2: f64 = 2.0;
-    let ([t54, t52], [t53, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[2], q[1]]);
+    let ([t54, t52], [t53, t51]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(q[2], q[1]);
     let t55: f64 = p[31] * t53;
     let t56: f64 = p[32] * t54;
     let t59: f64 = t55 - t56;
@@ -7197,7 +7197,7 @@ pub fn linearize_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64
 pub fn design_tangent_kernel(p: &[f64; 45], s: &[f64; 9], ds: &[f64; 9], dw: &[f64; 6], out: &mut [f64; 48]) {
     let k0: f64 = 2.0;
     let k1: f64 = 0.5;
-    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[2], s[1]]);
+    let ([t52, t50], [t51, t49]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(s[2], s[1]);
     let t55: f64 = p[31] * t52;
     let t56: f64 = p[32] * t51;
     let t58: f64 = t55 + t56;
@@ -9414,7 +9414,7 @@ pub fn design_tangent_kernel(p: &[f64; 45], s: &[f64; 9], ds: &[f64; 9], dw: &[f
 pub fn forward_tangent_kernel(p: &[f64; 45], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], dq: &[f64; 3], dqd: &[f64; 3], dforce: &[f64; 3], dw: &[f64; 6], out: &mut [f64; 20]) {
     let k0: f64 = 2.0;
     let k1: f64 = 0.5;
-    let ([t49, t47], [t48, t46]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[2], q[1]]);
+    let ([t49, t47], [t48, t46]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(q[2], q[1]);
     let t50: f64 = p[31] * t48;
     let t51: f64 = p[32] * t49;
     let t54: f64 = t50 - t51;
@@ -11671,7 +11671,7 @@ pub const INVERSE_PRE_LEN: usize = 9;
 #[inline]
 pub fn inverse_prepared_kernel(p: &[f64; 45], pre: &[f64; 9], s: &[f64; 9], out: &mut [f64; 17]) {
     let k0: f64 = 2.0;
-    let ([t56, t54], [t55, t53]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[2], s[1]]);
+    let ([t56, t54], [t55, t53]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(s[2], s[1]);
     let t71: f64 = p[37] * t56;
     let t72: f64 = p[38] * t55;
     let t74: f64 = t71 + t72;
@@ -12292,7 +12292,7 @@ pub const FORWARD_PRE_LEN: usize = 10;
 #[inline]
 pub fn forward_prepared_kernel(p: &[f64; 45], pre: &[f64; 10], q: &[f64; 3], qd: &[f64; 3], force: &[f64; 3], out: &mut [f64; 20]) {
     let k0: f64 = 2.0;
-    let ([t53, t51], [t52, t50]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([q[2], q[1]]);
+    let ([t53, t51], [t52, t50]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(q[2], q[1]);
     let t57: f64 = p[32] * t52;
     let t56: f64 = p[31] * t53;
     let t59: f64 = t56 + t57;
@@ -13147,7 +13147,7 @@ pub const DESIGN_PRE_LEN: usize = 16;
 #[inline]
 pub fn design_prepared_kernel(p: &[f64; 45], pre: &[f64; 16], s: &[f64; 9], out: &mut [f64; 44]) {
     let k0: f64 = 2.0;
-    let ([t65, t63], [t64, t62]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2([s[2], s[1]]);
+    let ([t65, t63], [t64, t62]): ([f64; 2], [f64; 2]) = ::rps3_trig::sincos2(s[2], s[1]);
     let t80: f64 = p[37] * t65;
     let t81: f64 = p[38] * t64;
     let t83: f64 = t80 + t81;

@@ -105,12 +105,14 @@ pub fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
 }
 
 /// [`sincos`] of two angles, for the scalar kernels (their beta and gamma): lane `l` gives
-/// exactly `sincos(x[l])`. Not inlined: as a function of its own the two angles' operations
+/// exactly `sincos(x_l)`. Not inlined: as a function of its own the two angles' operations
 /// are paired into two-lane vector instructions, which they are not once inlined into a
-/// kernel of hundreds of statements.
+/// kernel of hundreds of statements. The angles come as two values, which the calling
+/// convention passes in registers (an array is copied to the stack and passed by address:
+/// 4 instructions more per call, callgrind, in the Rust inverse kernel).
 #[inline(never)]
-pub fn sincos2(x: [f64; 2]) -> ([f64; 2], [f64; 2]) {
-    sincos_lanes(x)
+pub fn sincos2(x0: f64, x1: f64) -> ([f64; 2], [f64; 2]) {
+    sincos_lanes([x0, x1])
 }
 
 #[cfg(test)]

@@ -19,7 +19,7 @@ fn sincos_call(names: &[[String; 3]]) -> String {
     match names {
         [[a, s, c]] => format!("let ({s}, {c}): (f64, f64) = {TRIG}sincos({a});"),
         [[a0, s0, c0], [a1, s1, c1]] => {
-            format!("let ([{s0}, {s1}], [{c0}, {c1}]): ([f64; 2], [f64; 2]) = {TRIG}sincos2([{a0}, {a1}]);")
+            format!("let ([{s0}, {s1}], [{c0}, {c1}]): ([f64; 2], [f64; 2]) = {TRIG}sincos2({a0}, {a1});")
         }
         _ => unreachable!("one or two angles per call"),
     }
