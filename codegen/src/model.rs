@@ -4,9 +4,13 @@
 //! The chain is evaluated in the cheap order, which is the same mathematics as the paper's:
 //!
 //! * `J̄ci = Jci J̄` and `J̄pi = Jpi J̄` (6x3) are never formed. Since
-//!   `J̄ci^T W = J̄^T (Jci^T W)`, the kernel accumulates one 6-vector
-//!   `G = W_B + sum_i (Jci^T W_ci + Jpi^T W_pi)` and then `F = -J̄^T G = -JA^-T (J2A^T G)`,
-//!   with `JA^-T = cof(JA) / det JA` (one division).
+//!   `J̄ci^T W = J̄^T (Jci^T W)`, the kernel maps the 6-vector
+//!   `G = W_B + sum_i (Jci^T W_ci + Jpi^T W_pi)` to `H = J2A^T G` and then
+//!   `F = -J̄^T G = -JA^-T H`, with `JA^-T = cof(JA) / det JA` (one division). Each leg's
+//!   share of G is a wrench `[w; r_i x w]` at its platform joint (below), and
+//!   `J2A^T [w; r_i x w] = Jpa_i^T w` with `Jpa_i = dp_ai/dq`, whose row across the leg's
+//!   plane is zero: H takes the legs' shares as `sum_i Jpa_i^T w_i` and J2A^T only for
+//!   the platform's own wrench.
 //! * With `S = skew(s_i)`, `X = skew(r_i)`, `S^T = -S`, `X^T = -X`, MODEL.md 3 gives
 //!   `Jci^T [f; n] = [u; r_i x u]` with `u = -(h_c S^2 f + S n) / l_i`, and
 //!   `Jpi^T [f; n] = [v; r_i x v]` with `v = f + (h_p/l_i) S^2 f - S n / l_i`. The sum of
@@ -340,9 +344,17 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let mut leg_rate = [zero; 3];
     let mut leg_acc = [zero; 3];
     let mut along_s = [zero; 3];
-    // G, the 6-vector of the summed wrenches mapped to the platform twist.
-    let mut g_f = [zero; 3];
-    let mut g_n = [zero; 3];
+    // Each leg's wrench [w_i; r_i x w_i] at the platform joint maps to the generalized
+    // coordinates as J2A^T [w_i; r_i x w_i] = Jpa_i^T w_i, with Jpa_i = dp_ai/dq
+    // ([`joint_jacobian`], which K needs too), whose row across the leg's plane is zero:
+    // 6 products per leg where the torque r_i x w_i and its share of J2A^T G took more.
+    // Operations: inverse 561 -> 543, forward 785 -> 757, linearize 2,434 -> 2,267 (its
+    // columns differentiate Jpa_i^T w_i, with dJpa_i/dq from the plain rules), Jacobians
+    // 2,331 -> 2,187.
+    let mut rotated: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.r, rotated_partials(g, &j2a, leg.r))).collect();
+    let joints: Vec<(Vec3, Mat3)> =
+        legs.iter().zip(&rotated).enumerate().map(|(i, (leg, (_, jr)))| (leg.pa, joint_jacobian(g, &j2a, jr, i))).collect();
+    let mut h_legs = [zero; 3];
     for (i, leg) in legs.iter().enumerate() {
         let Leg {
             pa,
@@ -399,9 +411,8 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
                 mx::sub(g, fx, kappa_u)
             }
         };
-        let rxw = mx::cross(g, r, w);
-        g_f = mx::add(g, g_f, w);
-        g_n = mx::add(g, g_n, rxw);
+        let jw = mx::mat_vec(g, &mx::transpose(&joints[i].1), w);
+        h_legs = mx::add(g, h_legs, jw);
 
         leg_len[i] = l;
         leg_rate[i] = ld;
@@ -430,11 +441,12 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let gyro = mx::cross(g, w_body, iw);
     let t = mx::add(g, ie, gyro);
     let n_body = mx::sub(g, p.external_torque(), t);
-    g_f = mx::add(g, g_f, f_b);
 
-    // Section 6: F = -JA^-T (J2A^T G), JA^-T = cof(JA) / det JA.
-    let gv = [g_f[0], g_f[1], g_f[2], g_n[0], g_n[1], g_n[2]];
-    let h_legs = mx::mat6x3_tvec(g, &j2a, gv);
+    // Section 6: F = -JA^-T H, JA^-T = cof(JA) / det JA, with H = J2A^T G: the legs'
+    // shares as above, the platform force through J2A^T's translational rows.
+    let gv = [f_b[0], f_b[1], f_b[2], zero, zero, zero];
+    let h_b = mx::mat6x3_tvec(g, &j2a, gv);
+    let h_legs = mx::add(g, h_legs, h_b);
     // The platform torque R n_body enters J2A^T G through the rotational columns of J2A,
     // (0, 1, 0) = R (0, cg, -sg) and (cb, 0, -sb) = R (1, 0, 0): so its share of J2A^T G is
     // (0, cg n_y - sg n_z, n_x) in frame B, without rotating n_body.
@@ -442,9 +454,6 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let sgnz = g.mul(sg, n_body[2]);
     let hb = g.sub(cny, sgnz);
     let h = [h_legs[0], g.add(h_legs[1], hb), g.add(h_legs[2], n_body[0])];
-    let mut rotated: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.r, rotated_partials(g, &j2a, leg.r))).collect();
-    let joints: Vec<(Vec3, Mat3)> =
-        legs.iter().zip(&rotated).enumerate().map(|(i, (leg, (_, jr)))| (leg.pa, joint_jacobian(g, &j2a, jr, i))).collect();
     rotated.push((rfw, rotated_partials(g, &j2a, rfw)));
     let legs_k: Vec<(NodeId, Mat3)> = legs.iter().zip(&joints).map(|(leg, j)| (leg.il, j.1)).collect();
     let t = [[zero, zero, one], [zero, cg, zero], [zero, nsg, zero]];
@@ -453,7 +462,7 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let det_ja = mx::det_from_cofactor(g, &ja, &cof);
     let inv_det = g.recip(det_ja);
     let ninv = g.neg(inv_det);
-    // F = -JA^-T (J2A^T G) + sigma, with sigma the axial shares left out of G (if any).
+    // F = -JA^-T H + sigma, with sigma the axial shares left out of G (if any).
     let f_g = neg_inv_t(g, &cof, ninv, h);
     let force = mx::add(g, f_g, along_s);
 
