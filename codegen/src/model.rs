@@ -282,13 +282,11 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
         let l = g.sqrt(l2);
         let il = g.recip(l);
         let s = mx::scale(g, il, big_l);
-        let rxs = mx::cross(g, r, s);
+        // Row i of JA is dl_i/dq = s_i^T Jpa_i (the same nodes as the H shares' Jpa_i).
+        let jr = rotated_partials(g, &j2a, r);
+        let jpa = joint_jacobian(g, &j2a, &jr, i);
         for j in 0..3 {
-            let col = [j2a[0][j], j2a[1][j], j2a[2][j]];
-            let colw = [j2a[3][j], j2a[4][j], j2a[5][j]];
-            let a = mx::dot(g, s, col);
-            let b = mx::dot(g, rxs, colw);
-            ja[i][j] = g.add(a, b);
+            ja[i][j] = mx::dot(g, s, [jpa[0][j], jpa[1][j], jpa[2][j]]);
         }
         let wxr = mx::cross(g, w_b, r);
         let mut v = mx::add(g, v_b, wxr);
