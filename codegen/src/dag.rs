@@ -78,6 +78,9 @@ impl Node {
     }
 }
 
+/// How deep [`Graph::negated`] looks for a term that carries a sign for free.
+pub const NEGATED_DEPTH: usize = 3;
+
 /// The expression DAG: nodes, the interning table and the symbol names.
 #[derive(Clone, Debug, Default)]
 pub struct Graph {
@@ -351,6 +354,52 @@ impl Graph {
             Node::Neg(x) => x,
             Node::Sub(x, y) => self.sub(y, x),
             _ => self.intern(Node::Neg(a)),
+        }
+    }
+
+    /// `-a` with the sign taken into a's own terms where a difference can carry it:
+    /// `-(x - y) = y - x`, `-(x + y) = (-x) - y` and `-(x y) = (-x) y`, down to a difference,
+    /// a negation or a constant (at most [`NEGATED_DEPTH`] levels), so that the result is no
+    /// negation; otherwise `Neg(a)`. Exactly `-a` in floating point (IEEE rounding is
+    /// symmetric in sign). It builds one new node per level: for a determinant whose
+    /// reciprocal scales many results that would each be negated, `1 / (-det)` and the
+    /// determinant itself as `-(-det)` (one flipped difference) cost a few operations where
+    /// the negations cost one per result.
+    pub fn negated(&mut self, a: NodeId) -> NodeId {
+        match self.negation_path(a, NEGATED_DEPTH) {
+            Some(_) => self.negate_along(a),
+            None => self.neg(a),
+        }
+    }
+
+    /// The new nodes [`Graph::negated`] builds for `-a` without a negation, if it can.
+    fn negation_path(&self, a: NodeId, depth: usize) -> Option<usize> {
+        match self.node(a) {
+            Node::Neg(_) | Node::Const(_) => Some(0),
+            Node::Sub(..) => Some(1),
+            Node::Add(x, y) | Node::Mul(x, y) if depth > 0 => {
+                let cx = self.negation_path(x, depth - 1);
+                let cy = self.negation_path(y, depth - 1);
+                cx.into_iter().chain(cy).min().map(|c| c + 1)
+            }
+            _ => None,
+        }
+    }
+
+    fn negate_along(&mut self, a: NodeId) -> NodeId {
+        match self.node(a) {
+            Node::Add(x, y) | Node::Mul(x, y) => {
+                let d = NEGATED_DEPTH;
+                let (cx, cy) = (self.negation_path(x, d), self.negation_path(y, d));
+                let (x, y) = if cy.is_some() && cx.is_none_or(|cx| cy < Some(cx)) { (y, x) } else { (x, y) };
+                let nx = self.negate_along(x);
+                if matches!(self.node(a), Node::Add(..)) {
+                    self.sub(nx, y)
+                } else {
+                    self.mul(nx, y)
+                }
+            }
+            _ => self.neg(a),
         }
     }
 

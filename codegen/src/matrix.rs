@@ -136,3 +136,66 @@ pub fn inverse_adjugate(g: &mut Graph, m: &Mat3) -> (Mat3, NodeId) {
     }
     (inv, det)
 }
+
+/// `m = L U` without pivoting (for a definite m, whose pivots are nonzero), kept in the form
+/// that applies `-m^-1` with no negation: the multipliers negated (`-l21, -l31, -l32`), U's
+/// off-diagonal entries, and `-1 / u_kk` (each reciprocal of `-u_kk` formed from u_kk's own
+/// terms, [`Graph::negated`]). 18 operations, 3 of them divisions, where `adj(m) (-1/det m)`
+/// takes 42; a solve ([`neg_lu_solve`]) costs what a product with the inverse does.
+pub struct NegLu {
+    neg_l: [NodeId; 3],
+    u: [NodeId; 3],
+    neg_inv_diag: [NodeId; 3],
+    /// `(-u11, u22, u33)`: `det m = -(-u11) u22 u33`.
+    pub neg_u11_u22_u33: [NodeId; 3],
+}
+
+pub fn neg_lu(g: &mut Graph, m: &Mat3) -> NegLu {
+    let neg_recip = |g: &mut Graph, x: NodeId| {
+        let n = g.negated(x);
+        (n, g.recip(n))
+    };
+    let (u12, u13) = (m[0][1], m[0][2]);
+    let (nu11, n1) = neg_recip(g, m[0][0]);
+    let nl21 = g.mul(m[1][0], n1);
+    let nl31 = g.mul(m[2][0], n1);
+    let a = g.mul(nl21, u12);
+    let u22 = g.add(m[1][1], a);
+    let b = g.mul(nl21, u13);
+    let u23 = g.add(m[1][2], b);
+    let c = g.mul(nl31, u12);
+    let t = g.add(m[2][1], c);
+    let (_, n2) = neg_recip(g, u22);
+    let nl32 = g.mul(t, n2);
+    let d = g.mul(nl31, u13);
+    let e = g.mul(nl32, u23);
+    let de = g.add(d, e);
+    let u33 = g.add(m[2][2], de);
+    let (_, n3) = neg_recip(g, u33);
+    NegLu { neg_l: [nl21, nl31, nl32], u: [u12, u13, u23], neg_inv_diag: [n1, n2, n3], neg_u11_u22_u33: [nu11, u22, u33] }
+}
+
+/// `-m^-1 b` from [`neg_lu`]: `y = L^-1 b`, then `-U^-1 y` by back substitution with the
+/// negated reciprocals (15 operations).
+pub fn neg_lu_solve(g: &mut Graph, lu: &NegLu, b: Vec3) -> Vec3 {
+    let [nl21, nl31, nl32] = lu.neg_l;
+    let [u12, u13, u23] = lu.u;
+    let [n1, n2, n3] = lu.neg_inv_diag;
+    let y1 = b[0];
+    let p = g.mul(nl21, y1);
+    let y2 = g.add(b[1], p);
+    let p = g.mul(nl31, y1);
+    let q = g.mul(nl32, y2);
+    let pq = g.add(p, q);
+    let y3 = g.add(b[2], pq);
+    let x3 = g.mul(y3, n3);
+    let p = g.mul(u23, x3);
+    let s2 = g.add(y2, p);
+    let x2 = g.mul(s2, n2);
+    let p = g.mul(u12, x2);
+    let q = g.mul(u13, x3);
+    let pq = g.add(p, q);
+    let s1 = g.add(y1, pq);
+    let x1 = g.mul(s1, n1);
+    [x1, x2, x3]
+}

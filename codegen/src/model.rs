@@ -1028,7 +1028,6 @@ pub fn linearize_kernel() -> Kernel {
     let (h, ja) = (c.generalized, c.ja);
     let zero = g.c(0.0);
     let one = g.c(1.0);
-    let ja_t = mx::transpose(&ja);
     let qdd_syms = [st.ids[6], st.ids[7], st.ids[8]];
     let (cols, _) = generalized_columns(&mut g, &c, &st, None);
     // K = dH/dqdd (closed form, free of qdd) and H(qdd = 0).
@@ -1036,24 +1035,29 @@ pub fn linearize_kernel() -> Kernel {
     let at_rest: Vec<(SymId, NodeId)> = qdd_syms.iter().map(|&a| (a, zero)).collect();
     let sub = substitute(&mut g, &h, &at_rest);
     let h0 = [sub[0], sub[1], sub[2]];
-    // -K^-1 = adj(K) (-1 / det K).
-    let cof = mx::cofactor(&mut g, &k);
-    let det_k = mx::det_from_cofactor(&mut g, &k, &cof);
-    let inv_det_k = g.recip(det_k);
-    let ninv = g.neg(inv_det_k);
-    let adj = mx::transpose(&cof);
-    let nkinv: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| g.mul(adj[i][j], ninv)));
-    let acc = mx::mat_vec(&mut g, &nkinv, h0);
-    let minv = mx::mat_mul(&mut g, &nkinv, &ja_t);
+    // -K^-1 applied through K = L U ([`mx::neg_lu`]: 18 operations where adj(K) (-1/det K)
+    // took 42, and the same 15 per vector as a product with -K^-1): the forward
+    // acceleration, B = M^-1 = -K^-1 JA^T (by JA's rows), det M = -det K / det JA.
+    let lu = mx::neg_lu(&mut g, &k);
+    let acc = mx::neg_lu_solve(&mut g, &lu, h0);
+    let mut minv = [[zero; 3]; 3];
+    for j in 0..3 {
+        let col = mx::neg_lu_solve(&mut g, &lu, ja[j]);
+        for r in 0..3 {
+            minv[r][j] = col[r];
+        }
+    }
+    let [nu11, u22, u33] = lu.neg_u11_u22_u33;
     let inv_det_ja = g.recip(c.out.det_ja);
-    let det_k_ja = g.mul(det_k, inv_det_ja);
-    let det_m = g.neg(det_k_ja);
+    let u = g.mul(u22, u33);
+    let nu = g.mul(nu11, u);
+    let det_m = g.mul(nu, inv_det_ja);
     // The columns at the forward qdd, mapped by -K^-1.
     let at_acc: Vec<(SymId, NodeId)> = qdd_syms.iter().copied().zip(acc).collect();
     let cols = substitute(&mut g, &cols, &at_acc);
     let mut lin = Linearization { a: [[zero; 6]; 6], b: [[zero; 3]; 6] };
     for (x, col) in cols.chunks(3).enumerate() {
-        let a = mx::mat_vec(&mut g, &nkinv, [col[0], col[1], col[2]]);
+        let a = mx::neg_lu_solve(&mut g, &lu, [col[0], col[1], col[2]]);
         for r in 0..3 {
             lin.a[3 + r][x] = a[r];
         }

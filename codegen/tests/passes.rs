@@ -94,6 +94,69 @@ fn inverse_kernel_meets_the_operation_budget() {
 }
 
 #[test]
+fn negated_is_exactly_minus_and_ends_in_a_difference_where_one_carries_the_sign() {
+    let mut g = Graph::new();
+    let [a, b, c, d] = ["a", "b", "c", "d"].map(|n| g.sym(n));
+    let (ab, cd) = (g.mul(a, b), g.sub(c, d));
+    let cd_b = g.mul(cd, b);
+    let sum = g.add(ab, cd_b); // a b + (c - d) b: the sign goes into (c - d)
+    let plain = g.add(a, b); // no term to carry it
+    let cases = [sum, g.add(sum, ab), plain];
+    let negs: Vec<NodeId> = cases.iter().map(|&x| g.negated(x)).collect();
+    for (&x, &n) in cases.iter().zip(&negs) {
+        for seed in 0..200 {
+            let v: Vec<f64> = random_inputs(seed, 4).iter().map(|r| 1e3 * r).collect();
+            let e = g.eval(&[x, n], &v);
+            assert_eq!((-e[0]).to_bits(), e[1].to_bits(), "-({}) at {v:?}", g.display(x));
+        }
+    }
+    assert!(!matches!(g.node(negs[0]), rps3_codegen::Node::Neg(_)), "{}", g.display(negs[0]));
+    assert!(!matches!(g.node(negs[1]), rps3_codegen::Node::Neg(_)), "{}", g.display(negs[1]));
+    assert_eq!(g.node(negs[2]), rps3_codegen::Node::Neg(plain));
+}
+
+/// `-m^-1 b` through [`neg_lu`] against `m x = -b` on random diagonally dominant matrices
+/// (definite, as K is), and the determinant from its pivots.
+#[test]
+fn neg_lu_solve_is_minus_the_inverse() {
+    use rps3_codegen::matrix::{neg_lu, neg_lu_solve};
+    let mut g = Graph::new();
+    let m: [[NodeId; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| g.sym(&format!("m{i}{j}"))));
+    let b: [NodeId; 3] = std::array::from_fn(|i| g.sym(&format!("b{i}")));
+    let lu = neg_lu(&mut g, &m);
+    let x = neg_lu_solve(&mut g, &lu, b);
+    let [nu11, u22, u33] = lu.neg_u11_u22_u33;
+    let mut roots = x.to_vec();
+    roots.extend([nu11, u22, u33]);
+    for seed in 0..200 {
+        let r = random_inputs(seed, 12);
+        // Symbols in creation order: m00..m22, then b0..b2.
+        let mut v: Vec<f64> = r[..9].to_vec();
+        for i in 0..3 {
+            v[4 * i] = -(3.0 + r[4 * i].abs()); // negative definite, like K
+        }
+        v.extend(&r[9..12]);
+        let e = g.eval(&roots, &v);
+        for i in 0..3 {
+            let mx: f64 = (0..3).map(|j| v[3 * i + j] * e[j]).sum();
+            assert!((mx + v[9 + i]).abs() < 1e-12, "row {i}: m x = {mx}, -b = {}", -v[9 + i]);
+        }
+        let mm = |i: usize, j: usize| v[3 * i + j];
+        let det = mm(0, 0) * (mm(1, 1) * mm(2, 2) - mm(1, 2) * mm(2, 1)) - mm(0, 1) * (mm(1, 0) * mm(2, 2) - mm(1, 2) * mm(2, 0))
+            + mm(0, 2) * (mm(1, 0) * mm(2, 1) - mm(1, 1) * mm(2, 0));
+        let got = -e[3] * e[4] * e[5];
+        assert!((got - det).abs() < 1e-12 * det.abs().max(1.0), "det {got} against {det}");
+    }
+}
+
+/// The linearization's -K^-1 (through [`neg_lu`]) leaves no negation on A and B.
+#[test]
+fn the_linearization_has_no_negation() {
+    let k = model::linearize_kernel();
+    assert_eq!(k.op_counts().negs, 0, "{}", k.op_counts());
+}
+
+#[test]
 fn known_time_derivatives_equal_the_plain_rules() {
     let mut g = Graph::new();
     let ps = param_symbols(&mut g);
