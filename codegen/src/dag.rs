@@ -367,12 +367,13 @@ impl Graph {
     /// the negations cost one per result.
     pub fn negated(&mut self, a: NodeId) -> NodeId {
         match self.negation_path(a, NEGATED_DEPTH) {
-            Some(_) => self.negate_along(a),
+            Some(_) => self.negate_along(a, NEGATED_DEPTH),
             None => self.neg(a),
         }
     }
 
-    /// The new nodes [`Graph::negated`] builds for `-a` without a negation, if it can.
+    /// How many new nodes [`Graph::negated`] builds for `-a` without a negation, looking
+    /// `depth` levels down; `None` if it cannot.
     fn negation_path(&self, a: NodeId, depth: usize) -> Option<usize> {
         match self.node(a) {
             Node::Neg(_) | Node::Const(_) => Some(0),
@@ -386,13 +387,15 @@ impl Graph {
         }
     }
 
-    fn negate_along(&mut self, a: NodeId) -> NodeId {
+    /// `-a` along the cheapest path [`Graph::negation_path`] finds within `depth` levels
+    /// (each step an exact identity, so a node off the path is negated plainly).
+    fn negate_along(&mut self, a: NodeId, depth: usize) -> NodeId {
         match self.node(a) {
-            Node::Add(x, y) | Node::Mul(x, y) => {
-                let d = NEGATED_DEPTH;
+            Node::Add(x, y) | Node::Mul(x, y) if depth > 0 => {
+                let d = depth - 1;
                 let (cx, cy) = (self.negation_path(x, d), self.negation_path(y, d));
                 let (x, y) = if cy.is_some() && cx.is_none_or(|cx| cy < Some(cx)) { (y, x) } else { (x, y) };
-                let nx = self.negate_along(x);
+                let nx = self.negate_along(x, d);
                 if matches!(self.node(a), Node::Add(..)) {
                     self.sub(nx, y)
                 } else {
