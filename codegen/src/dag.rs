@@ -361,10 +361,9 @@ impl Graph {
     /// `-(x - y) = y - x`, `-(x + y) = (-x) - y` and `-(x y) = (-x) y`, down to a difference,
     /// a negation or a constant (at most [`NEGATED_DEPTH`] levels), so that the result is no
     /// negation; otherwise `Neg(a)`. Exactly `-a` in floating point (IEEE rounding is
-    /// symmetric in sign). It builds one new node per level: for a determinant whose
-    /// reciprocal scales many results that would each be negated, `1 / (-det)` and the
-    /// determinant itself as `-(-det)` (one flipped difference) cost a few operations where
-    /// the negations cost one per result.
+    /// symmetric in sign). It builds one new node per level, so it pays where the negated
+    /// value replaces one that would leave a negation on many results: the LU pivots of
+    /// [`crate::matrix::neg_lu`], whose reciprocals `1 / (-u_kk)` scale every solve.
     pub fn negated(&mut self, a: NodeId) -> NodeId {
         match self.negation_path(a, NEGATED_DEPTH) {
             Some(_) => self.negate_along(a, NEGATED_DEPTH),

@@ -270,6 +270,9 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
         wxr: Vec3,
         ld: NodeId,
         u: Vec3,
+        /// `d r_i/dq` ([`rotated_partials`]) and `Jpa_i = dp_ai/dq` ([`joint_jacobian`]).
+        dr: Mat3,
+        jpa: Mat3,
     }
     let mut legs = Vec::with_capacity(3);
     let mut leg_terms = Vec::with_capacity(3);
@@ -282,9 +285,9 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
         let l = g.sqrt(l2);
         let il = g.recip(l);
         let s = mx::scale(g, il, big_l);
-        // Row i of JA is dl_i/dq = s_i^T Jpa_i (the same nodes as the H shares' Jpa_i).
-        let jr = rotated_partials(g, &j2a, r);
-        let jpa = joint_jacobian(g, &j2a, &jr, i);
+        // Row i of JA is dl_i/dq = s_i^T Jpa_i (the Jpa_i the H shares and K read).
+        let dr = rotated_partials(g, &j2a, r);
+        let jpa = joint_jacobian(g, &j2a, &dr, i);
         for j in 0..3 {
             ja[i][j] = mx::dot(g, s, [jpa[0][j], jpa[1][j], jpa[2][j]]);
         }
@@ -310,6 +313,8 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
             wxr,
             ld,
             u,
+            dr,
+            jpa,
         });
     }
 
@@ -343,15 +348,10 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let mut leg_acc = [zero; 3];
     let mut along_s = [zero; 3];
     // Each leg's wrench [w_i; r_i x w_i] at the platform joint maps to the generalized
-    // coordinates as J2A^T [w_i; r_i x w_i] = Jpa_i^T w_i, with Jpa_i = dp_ai/dq
-    // ([`joint_jacobian`], which K needs too), whose row across the leg's plane is zero:
-    // 6 products per leg where the torque r_i x w_i and its share of J2A^T G took more.
-    // Operations: inverse 561 -> 543, forward 785 -> 757, linearize 2,434 -> 2,267 (its
-    // columns differentiate Jpa_i^T w_i, with dJpa_i/dq from the plain rules), Jacobians
-    // 2,331 -> 2,187.
-    let mut rotated: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.r, rotated_partials(g, &j2a, leg.r))).collect();
-    let joints: Vec<(Vec3, Mat3)> =
-        legs.iter().zip(&rotated).enumerate().map(|(i, (leg, (_, jr)))| (leg.pa, joint_jacobian(g, &j2a, jr, i))).collect();
+    // coordinates as J2A^T [w_i; r_i x w_i] = Jpa_i^T w_i, with Jpa_i = dp_ai/dq, whose row
+    // across the leg's plane is zero: 6 products per leg, where the torque r_i x w_i and its
+    // share of J2A^T G took more (the linearization's columns then differentiate
+    // Jpa_i^T w_i, with dJpa_i/dq from the plain rules).
     let mut h_legs = [zero; 3];
     for (i, leg) in legs.iter().enumerate() {
         let Leg {
@@ -409,7 +409,7 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
                 mx::sub(g, fx, kappa_u)
             }
         };
-        let jw = mx::mat_vec(g, &mx::transpose(&joints[i].1), w);
+        let jw = mx::mat_vec(g, &mx::transpose(&leg.jpa), w);
         h_legs = mx::add(g, h_legs, jw);
 
         leg_len[i] = l;
@@ -452,8 +452,10 @@ pub fn build_chain_with(g: &mut Graph, psyms: &[SymId], st: &StateSyms, axial: A
     let sgnz = g.mul(sg, n_body[2]);
     let hb = g.sub(cny, sgnz);
     let h = [h_legs[0], g.add(h_legs[1], hb), g.add(h_legs[2], n_body[0])];
+    let mut rotated: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.r, leg.dr)).collect();
     rotated.push((rfw, rotated_partials(g, &j2a, rfw)));
-    let legs_k: Vec<(NodeId, Mat3)> = legs.iter().zip(&joints).map(|(leg, j)| (leg.il, j.1)).collect();
+    let joints: Vec<(Vec3, Mat3)> = legs.iter().map(|leg| (leg.pa, leg.jpa)).collect();
+    let legs_k: Vec<(NodeId, Mat3)> = legs.iter().map(|leg| (leg.il, leg.jpa)).collect();
     let t = [[zero, zero, one], [zero, cg, zero], [zero, nsg, zero]];
     let inertia = inertia_matrix(g, &j2a, &ja, &legs_k, [m_p, hm_p, c2], m_b, &ib, &t);
     let cof = mx::cofactor(g, &ja);
@@ -1049,9 +1051,9 @@ pub fn linearize_kernel() -> Kernel {
     }
     let [nu11, u22, u33] = lu.neg_u11_u22_u33;
     let inv_det_ja = g.recip(c.out.det_ja);
-    let u = g.mul(u22, u33);
-    let nu = g.mul(nu11, u);
-    let det_m = g.mul(nu, inv_det_ja);
+    let u22_u33 = g.mul(u22, u33);
+    let neg_det_k = g.mul(nu11, u22_u33);
+    let det_m = g.mul(neg_det_k, inv_det_ja);
     // The columns at the forward qdd, mapped by -K^-1.
     let at_acc: Vec<(SymId, NodeId)> = qdd_syms.iter().copied().zip(acc).collect();
     let cols = substitute(&mut g, &cols, &at_acc);
