@@ -67,6 +67,7 @@ pub fn split(k: &Kernel) -> Split {
         graph: g.clone(),
         inputs: vec![k.inputs[0].clone()],
         outputs: vec![Output { name: PREPARED.into(), nodes: hoisted.clone(), labels: labels.clone() }],
+        columnwise: false,
     };
     prepare.remove_dead_nodes();
 
@@ -117,6 +118,7 @@ pub fn split(k: &Kernel) -> Split {
         graph: sg,
         inputs,
         outputs,
+        columnwise: k.columnwise,
     };
     state.remove_dead_nodes();
     Split { prepare, state }

@@ -32,6 +32,10 @@ pub struct Kernel {
     pub graph: Graph,
     pub inputs: Vec<Input>,
     pub outputs: Vec<Output>,
+    /// Whether the outputs are matrices built a column (one derivative pass) at a time, so
+    /// that neighbouring outputs are computed far apart: the emitters then keep each store
+    /// where the schedule puts it (see [`crate::emit::rust`] and [`crate::emit::c`]).
+    pub columnwise: bool,
 }
 
 impl Kernel {
@@ -101,6 +105,12 @@ impl Kernel {
         crate::schedule::choose(self)
     }
 
+    /// Whether the kernel is one of the large ones (the derivative kernels, over
+    /// [`LARGE_OPS`] operations), which the Rust emitter does not inline.
+    pub fn is_large(&self) -> bool {
+        self.op_counts().total() > LARGE_OPS
+    }
+
     /// How many leading inputs are the same for every state: the parameters, and the
     /// prepared array of a per-state kernel ([`crate::hoist`]).
     pub fn shared_inputs(&self) -> usize {
@@ -167,6 +177,9 @@ pub struct Schedule {
     /// Operation nodes in evaluation order.
     pub statements: Vec<NodeId>,
 }
+
+/// Kernels over this many operations are large ([`Kernel::is_large`]).
+pub const LARGE_OPS: usize = 2000;
 
 /// Arithmetic operations after CSE, by kind. `Powi(x, n)` counts `n-1` multiplications.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

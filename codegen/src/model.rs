@@ -797,6 +797,7 @@ pub fn inverse_kernel_built() -> Kernel {
             input("s", st.ids.to_vec(), &STATE_NAMES),
         ],
         outputs: vec![output("out", out, &INVERSE_OUT_NAMES)],
+        columnwise: false,
     }
 }
 
@@ -865,6 +866,7 @@ pub fn forward_kernel_built() -> Kernel {
             input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
         ],
         outputs: vec![output("out", out, &FORWARD_OUT_NAMES)],
+        columnwise: false,
     }
 }
 
@@ -889,6 +891,7 @@ pub fn design_kernel() -> Kernel {
         graph: g,
         inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
         outputs: vec![output("out", out, &labels)],
+        columnwise: false,
     })
 }
 
@@ -938,6 +941,7 @@ pub fn jacobians_kernel() -> Kernel {
         graph: g,
         inputs: vec![input("p", ps, &PARAM_NAMES), input("s", st.ids.to_vec(), &STATE_NAMES)],
         outputs: vec![output("out", out, &labels)],
+        columnwise: true,
     })
 }
 
@@ -1086,6 +1090,7 @@ pub fn linearize_kernel() -> Kernel {
             input("force", fsyms.to_vec(), &["F1", "F2", "F3"]),
         ],
         outputs: vec![output("out", out, &labels)],
+        columnwise: true,
     })
 }
 
@@ -1160,6 +1165,7 @@ pub fn design_tangent_kernel() -> Kernel {
             input("dw", dw, &DW_NAMES),
         ],
         outputs: vec![output("out", out, &labels)],
+        columnwise: false,
     })
 }
 
@@ -1210,6 +1216,7 @@ pub fn forward_tangent_kernel() -> Kernel {
             input("dw", dw, &DW_NAMES),
         ],
         outputs: vec![output("out", out, &labels)],
+        columnwise: false,
     })
 }
 

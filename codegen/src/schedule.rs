@@ -30,6 +30,15 @@ pub const REGISTERS: usize = 16;
 /// more); where the simulation saw 7 % to 21 %, callgrind saw -0.4 % to 4 %.
 pub const MIN_GAIN_PERCENT: usize = 6;
 
+/// The saving at which a list order replaces the depth-first one in a column-wise kernel
+/// ([`Kernel::columnwise`]), whose stores stay where the order puts them (the Rust emitter's
+/// fences), so that LLVM executes much the order simulated. Measured (callgrind, 2026-12-24):
+/// the linearization's orders at 1,257 (depth-first), 1,252, 1,283 and 1,215 simulated spills
+/// executed 4,589, 4,476, 4,714 and 4,413 Rust instructions (the same ranking) and 4,410,
+/// 4,397, 4,391 and 4,373 C instructions; the Jacobians' depth-first order (1,266) 4,463 Rust
+/// instructions, the list order 1 % fewer in the simulation (1,253) 4,497.
+pub const COLUMNWISE_MIN_GAIN_PERCENT: usize = 2;
+
 /// The kernel's schedule: the order with fewer simulated spills ([`self`]).
 pub fn choose(k: &Kernel) -> Schedule {
     let dfs = depth_first(k);
@@ -43,7 +52,8 @@ pub fn choose(k: &Kernel) -> Schedule {
         })
         .min_by_key(|(_, n)| *n)
         .expect("three orders");
-    if spills < base && spills * 100 <= base * (100 - MIN_GAIN_PERCENT) {
+    let min_gain = if k.columnwise { COLUMNWISE_MIN_GAIN_PERCENT } else { MIN_GAIN_PERCENT };
+    if spills < base && spills * 100 <= base * (100 - min_gain) {
         list
     } else {
         dfs

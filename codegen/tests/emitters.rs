@@ -69,7 +69,14 @@ fn rust_is_flat_and_no_std_with_libm() {
         })
         .sum();
     assert_eq!(lets, expected);
-    // The only calls are sqrt through the chosen path and rps3_trig's sincos.
+    // The only calls are sqrt through the chosen path, rps3_trig's sincos and, in the
+    // column-wise kernels, a compiler fence after each store (from `core`).
+    for (k, body) in kernels.iter().zip(code.split("pub fn ").skip(1)) {
+        let (stores, fences) = (body.matches("] = ").count(), body.matches("compiler_fence(").count());
+        let expected = if k.columnwise { k.outputs.iter().map(|o| o.nodes.len()).sum() } else { 0 };
+        assert_eq!((fences, stores), (expected, k.outputs.iter().map(|o| o.nodes.len()).sum()), "{}", k.name);
+    }
+    assert!(code.contains("::core::sync::atomic::compiler_fence("), "the fences come from core");
     assert!(code.contains("::libm::sqrt("), "sqrt goes through ::libm");
     assert!(code.contains("::rps3_trig::sincos"), "sin and cos go through ::rps3_trig");
     for w in ["sin", "cos"] {
@@ -104,7 +111,13 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
         let kernels_only = kernels_only
             .replacen("static inline void rps3_kernel_sincos(", "void rps3_kernel_sincos(", 1)
             .replacen("static RPS3_KERNEL_NOINLINE void rps3_kernel_sincos2(", "void rps3_kernel_sincos2(", 1);
-        let words = idents(&strip_comments(&kernels_only));
+        // Preprocessor conditionals (the source's `#if` choosing `restrict`) are not branches.
+        let code: String = strip_comments(&kernels_only)
+            .lines()
+            .filter(|l| !l.trim_start().starts_with('#'))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let words = idents(&code);
         for banned in [
             "malloc", "free", "static", "for", "if", "while", "goto", "printf", "sin", "cos",
         ] {
@@ -113,6 +126,12 @@ fn c_is_standalone_and_prints_each_constant_once_exactly() {
                 "emitted C uses `{banned}`"
             );
         }
+    }
+    // `restrict` only in the column-wise kernels' definitions: the header stays C++-clean.
+    assert!(!idents(&strip_comments(&hdr)).iter().any(|w| w == "restrict"), "restrict in the header");
+    for k in &kernels {
+        let def = src.lines().find(|l| l.starts_with(&format!("void rps3_kernel_{}(", k.name))).unwrap();
+        assert_eq!(def.contains("RPS3_KERNEL_RESTRICT"), k.columnwise, "{def}");
     }
     // Every exported symbol is prefixed.
     for line in src.lines().filter(|l| l.starts_with("void ") || l.starts_with("int ")) {

@@ -10,19 +10,32 @@ use crate::kernel::Kernel;
 pub const HEADER_NAME: &str = "rps3_kernels.h";
 pub const SOURCE_NAME: &str = "rps3_kernels.c";
 
-fn signature(k: &Kernel) -> String {
+/// The kernel's prototype; with `qualifier`, each array parameter carries it (`p[Q 45]`).
+fn signature(k: &Kernel, qualifier: Option<&str>) -> String {
+    let q = qualifier.map_or(String::new(), |q| format!("{q} "));
     let mut args: Vec<String> = k
         .inputs
         .iter()
-        .map(|i| format!("const double {}[{}]", i.name, i.symbols.len()))
+        .map(|i| format!("const double {}[{q}{}]", i.name, i.symbols.len()))
         .collect();
     args.extend(
         k.outputs
             .iter()
-            .map(|o| format!("double {}[{}]", o.name, o.nodes.len())),
+            .map(|o| format!("double {}[{q}{}]", o.name, o.nodes.len())),
     );
     format!("void rps3_kernel_{}({})", k.name, args.join(", "))
 }
+
+/// What the column-wise kernels' definitions ([`Kernel::columnwise`]) qualify their arrays
+/// with: `restrict` where the compiler has C99's (the header's contract, outputs that overlap
+/// no input, told to the compiler), so that gcc may load inputs ahead of the early stores.
+/// Measured with gcc -O3 (best of 15 in one process, in two code placements, AMD EPYC,
+/// 2026-12-24): the linearization 385-403 -> 265-269 ns (callgrind 4,324 -> 4,410
+/// instructions), the Jacobians 250-408 -> 253-257 ns; the tangent kernels ran 2 to 5 %
+/// slower with it, the one-state kernels gain nothing (inverse 1,122 -> 1,140 instructions),
+/// and they keep plain arrays. The header's prototypes have none (C++ has no `restrict`, and
+/// C ignores a parameter's qualifiers when it compares a declaration with the definition).
+const RESTRICT: &str = "RPS3_KERNEL_RESTRICT";
 
 /// The header: prototypes, and the layout of every array with its names.
 pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::Result {
@@ -125,7 +138,7 @@ pub fn write_header(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
             let macro_name = format!("RPS3_KERNEL_{}_{}_LEN", k.name, name).to_uppercase();
             writeln!(out, "#define {macro_name} {len}")?;
         }
-        writeln!(out, "{};", signature(k))?;
+        writeln!(out, "{};", signature(k, None))?;
     }
     writeln!(out)?;
     write_workspace_decl(out)?;
@@ -315,6 +328,13 @@ pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
         }
     }
     write_sincos(out, used)?;
+    writeln!(out)?;
+    writeln!(out, "/* The column-wise kernels' arrays are `restrict` in their definitions (the header's contract). */")?;
+    writeln!(out, "#if defined(__STDC_VERSION__) && __STDC_VERSION__ >= 199901L && !defined(_MSC_VER)")?;
+    writeln!(out, "#define {RESTRICT} restrict")?;
+    writeln!(out, "#else")?;
+    writeln!(out, "#define {RESTRICT}")?;
+    writeln!(out, "#endif")?;
     let syn = Syntax {
         decl: "const double ",
         ty: "",
@@ -329,7 +349,7 @@ pub fn write_source(kernels: &[Kernel], dir: &str, out: &mut dyn Write) -> fmt::
     for k in kernels {
         writeln!(out)?;
         writeln!(out, "/* {} {} */", k.doc, k.op_counts())?;
-        writeln!(out, "{} {{", signature(k))?;
+        writeln!(out, "{} {{", signature(k, k.columnwise.then_some(RESTRICT)))?;
         write_body(k, &syn, out, &|a, i, v| format!("{a}[{i}] = {v};"))?;
         writeln!(out, "}}")?;
     }

@@ -25,6 +25,9 @@ fn sincos_call(names: &[[String; 3]]) -> String {
     }
 }
 
+/// The compiler fence after each store of a column-wise kernel (`core`: `no_std` builds have it).
+const FENCE: &str = "::core::sync::atomic::compiler_fence(::core::sync::atomic::Ordering::SeqCst);";
+
 /// Where sqrt comes from in the emitted Rust.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Math {
@@ -42,9 +45,6 @@ impl Math {
         }
     }
 }
-
-/// Kernels up to this many operations are marked `#[inline]`, larger ones `#[inline(never)]`.
-pub const INLINE_MAX_OPS: usize = 2000;
 
 /// The Rust name of a kernel function.
 pub fn fn_name(k: &Kernel) -> String {
@@ -116,10 +116,27 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         // The derivative kernels (thousands of statements) are not inlined into their callers:
         // nothing is gained, and a caller built with debug info would hand LLVM's debug-info
         // pass a function it overflows its stack on.
-        let inline = if k.op_counts().total() <= INLINE_MAX_OPS { "#[inline]" } else { "#[inline(never)]" };
+        let inline = if k.is_large() { "#[inline(never)]" } else { "#[inline]" };
         writeln!(out, "{inline}")?;
         writeln!(out, "pub fn {}({}) {{", fn_name(k), args.join(", "))?;
-        write_body(k, &syn, out, &|a, i, v| format!("{a}[{i}] = {v};"))?;
+        // In the column-wise kernels each store is followed by a compiler fence, so that it
+        // stays where the schedule put it. Without, LLVM's straight-line vectoriser pairs the
+        // stores of neighbouring outputs, which there come from different derivative passes
+        // (the linearization's 62 outputs: 24 paired stores), keeps the first of each pair
+        // live until the second is computed, and packs what feeds them, with 344 shuffles and
+        // a 4.5 KB stack frame. With the fences (which emit no instruction) nothing is packed:
+        // callgrind, linearization 4,719 -> 4,589 instructions, frame 2.4 KB, and 480-540 ->
+        // 280-310 ns; the Jacobians 440-490 -> 250-280 ns (best of 15 in one process, in two
+        // code placements, AMD EPYC, 2026-12-24). The tangent kernels, whose neighbouring
+        // outputs come from one pass, ran 3 to 6 % slower with them, and have none.
+        let store = |a: &str, i: usize, v: &str| {
+            if k.columnwise {
+                format!("{a}[{i}] = {v}; {FENCE}")
+            } else {
+                format!("{a}[{i}] = {v};")
+            }
+        };
+        write_body(k, &syn, out, &store)?;
         writeln!(out, "}}")?;
         writeln!(out)?;
         // The length of a prepared array, for the caller's storage (the C header's
