@@ -105,12 +105,6 @@ impl Kernel {
         crate::schedule::choose(self)
     }
 
-    /// Whether the kernel is one of the large ones (the derivative kernels, over
-    /// [`LARGE_OPS`] operations), which the Rust emitter does not inline.
-    pub fn is_large(&self) -> bool {
-        self.op_counts().total() > LARGE_OPS
-    }
-
     /// How many leading inputs are the same for every state: the parameters, and the
     /// prepared array of a per-state kernel ([`crate::hoist`]).
     pub fn shared_inputs(&self) -> usize {
@@ -177,9 +171,6 @@ pub struct Schedule {
     /// Operation nodes in evaluation order.
     pub statements: Vec<NodeId>,
 }
-
-/// Kernels over this many operations are large ([`Kernel::is_large`]).
-pub const LARGE_OPS: usize = 2000;
 
 /// Arithmetic operations after CSE, by kind. `Powi(x, n)` counts `n-1` multiplications.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

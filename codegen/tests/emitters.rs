@@ -73,8 +73,8 @@ fn rust_is_flat_and_no_std_with_libm() {
     // column-wise kernels, a compiler fence after each store (from `core`).
     for (k, body) in kernels.iter().zip(code.split("pub fn ").skip(1)) {
         let (stores, fences) = (body.matches("] = ").count(), body.matches("compiler_fence(").count());
-        let expected = if k.columnwise { k.outputs.iter().map(|o| o.nodes.len()).sum() } else { 0 };
-        assert_eq!((fences, stores), (expected, k.outputs.iter().map(|o| o.nodes.len()).sum()), "{}", k.name);
+        let outputs: usize = k.outputs.iter().map(|o| o.nodes.len()).sum();
+        assert_eq!((fences, stores), (if k.columnwise { outputs } else { 0 }, outputs), "{}", k.name);
     }
     assert!(code.contains("::core::sync::atomic::compiler_fence("), "the fences come from core");
     assert!(code.contains("::libm::sqrt("), "sqrt goes through ::libm");

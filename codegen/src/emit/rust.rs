@@ -46,6 +46,9 @@ impl Math {
     }
 }
 
+/// Kernels up to this many operations are marked `#[inline]`, larger ones `#[inline(never)]`.
+pub const INLINE_MAX_OPS: usize = 2000;
+
 /// The Rust name of a kernel function.
 pub fn fn_name(k: &Kernel) -> String {
     format!("{}_kernel", k.name)
@@ -116,7 +119,7 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         // The derivative kernels (thousands of statements) are not inlined into their callers:
         // nothing is gained, and a caller built with debug info would hand LLVM's debug-info
         // pass a function it overflows its stack on.
-        let inline = if k.is_large() { "#[inline(never)]" } else { "#[inline]" };
+        let inline = if k.op_counts().total() <= INLINE_MAX_OPS { "#[inline]" } else { "#[inline(never)]" };
         writeln!(out, "{inline}")?;
         writeln!(out, "pub fn {}({}) {{", fn_name(k), args.join(", "))?;
         // In the column-wise kernels each store is followed by a compiler fence, so that it
@@ -129,14 +132,8 @@ pub fn write_items(kernels: &[Kernel], math: Math, out: &mut dyn Write) -> fmt::
         // 280-310 ns; the Jacobians 440-490 -> 250-280 ns (best of 15 in one process, in two
         // code placements, AMD EPYC, 2026-12-24). The tangent kernels, whose neighbouring
         // outputs come from one pass, ran 3 to 6 % slower with them, and have none.
-        let store = |a: &str, i: usize, v: &str| {
-            if k.columnwise {
-                format!("{a}[{i}] = {v}; {FENCE}")
-            } else {
-                format!("{a}[{i}] = {v};")
-            }
-        };
-        write_body(k, &syn, out, &store)?;
+        let fence = if k.columnwise { format!(" {FENCE}") } else { String::new() };
+        write_body(k, &syn, out, &|a, i, v| format!("{a}[{i}] = {v};{fence}"))?;
         writeln!(out, "}}")?;
         writeln!(out)?;
         // The length of a prepared array, for the caller's storage (the C header's
